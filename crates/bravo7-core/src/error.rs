@@ -1,0 +1,67 @@
+//! The one error type of the core.
+//!
+//! Hot calls (kinematics, Jacobians) only produce the variants with `&'static str` names and numbers,
+//! so building an error never allocates there. Model construction may allocate its messages.
+
+/// Everything that can go wrong in bravo7-core.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// An input slice or matrix has the wrong length or shape.
+    #[error("{what}: expected {expected} values, got {got}")]
+    SizeMismatch {
+        /// Name of the argument.
+        what: &'static str,
+        /// Expected number of values.
+        expected: usize,
+        /// Received number of values.
+        got: usize,
+    },
+    /// An input contains NaN or ±inf.
+    #[error("{what}: element {index} is {value}, expected a finite number")]
+    NonFinite {
+        /// Name of the argument.
+        what: &'static str,
+        /// Flat index of the first offending element.
+        index: usize,
+        /// The offending value.
+        value: f64,
+    },
+    /// A model description is invalid (bad inertia, limits, DH table, ...).
+    #[error("invalid model: {what}: {reason}")]
+    InvalidModel {
+        /// The item that is wrong, e.g. `"joint 3 limits"` or `"body link2 inertia"`.
+        what: String,
+        /// What is wrong with it, with the expected and received values.
+        reason: String,
+    },
+    /// A URDF document could not be read or does not describe a usable chain.
+    #[error("URDF: {0}")]
+    Urdf(String),
+}
+
+/// Result alias of the core.
+pub type Result<T> = std::result::Result<T, Error>;
+
+/// Checks that `values` has `expected` elements, all finite.
+#[inline]
+pub(crate) fn check_vector(what: &'static str, values: &[f64], expected: usize) -> Result<()> {
+    if values.len() != expected {
+        return Err(Error::SizeMismatch { what, expected, got: values.len() });
+    }
+    check_finite(what, values)
+}
+
+/// Checks that every element of `values` is finite.
+#[inline]
+pub(crate) fn check_finite(what: &'static str, values: &[f64]) -> Result<()> {
+    match values.iter().position(|v| !v.is_finite()) {
+        None => Ok(()),
+        Some(index) => Err(Error::NonFinite { what, index, value: values[index] }),
+    }
+}
+
+/// Shorthand for an [`Error::InvalidModel`].
+pub(crate) fn invalid(what: impl Into<String>, reason: impl Into<String>) -> Error {
+    Error::InvalidModel { what: what.into(), reason: reason.into() }
+}

@@ -1,0 +1,67 @@
+//! Geometric Jacobian of the tool frame.
+//!
+//! Rows are `[linear; angular]`: `[v; ω] = J(q) q̇`, with `v` the velocity of the tool origin and `ω`
+//! the angular velocity of the tool frame. Two expressions:
+//! - [`JacobianFrame::World`]: both in world axes, `v` of the tool origin (Robotics Toolbox `jacob0`,
+//!   Pinocchio `LOCAL_WORLD_ALIGNED`);
+//! - [`JacobianFrame::Tool`]: both in tool axes (`jacobe`, Pinocchio `LOCAL`).
+
+use nalgebra::{Matrix6xX, Vector3};
+
+use crate::data::Data;
+use crate::error::{Error, Result};
+use crate::kinematics::{batch_count, forward_kinematics};
+use crate::model::{JointKind, Model};
+
+/// The axes a Jacobian is expressed in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum JacobianFrame {
+    /// World axes at the tool origin (`jacob0`, `LOCAL_WORLD_ALIGNED`).
+    World,
+    /// Tool axes (`jacobe`, `LOCAL`).
+    Tool,
+}
+
+/// Runs forward kinematics for `q` and returns the 6 × dof tool Jacobian in `frame`'s axes.
+/// No allocation. Errors as [`forward_kinematics`].
+pub fn tool_jacobian<'d>(model: &Model, data: &'d mut Data, q: &[f64], frame: JacobianFrame) -> Result<&'d Matrix6xX<f64>> {
+    forward_kinematics(model, data, q)?;
+    let tool_origin = data.tool.translation.vector;
+    let tool_rot_t = data.tool.rotation.matrix().transpose();
+    for (i, joint) in model.joints().iter().enumerate() {
+        let f = &data.joint_frames[i];
+        let z: Vector3<f64> = f.rotation.matrix().column(2).into_owned();
+        let (mut lin, mut ang) = match joint.kind {
+            JointKind::Revolute => (z.cross(&(tool_origin - f.translation.vector)), z),
+            JointKind::Prismatic => (z, Vector3::zeros()),
+        };
+        if frame == JacobianFrame::Tool {
+            lin = tool_rot_t * lin;
+            ang = tool_rot_t * ang;
+        }
+        let mut col = data.jacobian.column_mut(i);
+        col.fixed_rows_mut::<3>(0).copy_from(&lin);
+        col.fixed_rows_mut::<3>(3).copy_from(&ang);
+    }
+    Ok(&data.jacobian)
+}
+
+/// Batch Jacobians: `qs` is `N × dof` row-major, `out` receives `N` row-major 6 × dof matrices.
+/// No allocation.
+pub fn tool_jacobians_batch(model: &Model, data: &mut Data, qs: &[f64], frame: JacobianFrame, out: &mut [f64]) -> Result<()> {
+    let n = model.dof();
+    let count = batch_count("qs", qs.len(), n)?;
+    crate::error::check_finite("qs", qs)?;
+    if out.len() != count * 6 * n {
+        return Err(Error::SizeMismatch { what: "out (N × 6 × dof)", expected: count * 6 * n, got: out.len() });
+    }
+    for (q, o) in qs.chunks_exact(n).zip(out.chunks_exact_mut(6 * n)) {
+        let j = tool_jacobian(model, data, q, frame)?;
+        for r in 0..6 {
+            for c in 0..n {
+                o[r * n + c] = j[(r, c)];
+            }
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,133 @@
+//! Forward kinematics: world poses of every frame of the chain.
+
+use nalgebra::{IsometryMatrix3, Matrix3};
+
+use crate::data::Data;
+use crate::error::{Error, Result};
+use crate::model::{Frame, JointKind, Model};
+
+/// `R ← R · Rz(angle)`, in place: only the first two columns change.
+#[inline(always)]
+fn post_rotate_z(r: &mut Matrix3<f64>, sin: f64, cos: f64) {
+    for row in 0..3 {
+        let x = r[(row, 0)];
+        let y = r[(row, 1)];
+        r[(row, 0)] = cos * x + sin * y;
+        r[(row, 1)] = cos * y - sin * x;
+    }
+}
+
+/// Forward kinematics of the whole chain for `q` (`dof` values, rad or m). Stores every joint frame
+/// in `data` and returns the tool pose (world ← tool). No allocation.
+///
+/// Errors: [`Error::SizeMismatch`] for a wrong length of `q` or a `data` made for another model,
+/// [`Error::NonFinite`] for NaN or ±inf in `q`.
+pub fn forward_kinematics<'d>(model: &Model, data: &'d mut Data, q: &[f64]) -> Result<&'d IsometryMatrix3<f64>> {
+    data.check_model(model)?;
+    model.check_q("q", q)?;
+    let mut parent = IsometryMatrix3::identity();
+    for (i, (placement, joint)) in model.placements().iter().zip(model.joints()).enumerate() {
+        let mut frame = parent * placement;
+        match joint.kind {
+            JointKind::Revolute => {
+                let (s, c) = q[i].sin_cos();
+                // SAFETY-free: matrix_mut_unchecked only skips the orthonormality guarantee, which a
+                // rotation about z preserves.
+                post_rotate_z(frame.rotation.matrix_mut_unchecked(), s, c);
+            }
+            JointKind::Prismatic => {
+                let axis = frame.rotation.matrix().column(2).into_owned();
+                frame.translation.vector += axis * q[i];
+            }
+        }
+        data.joint_frames[i] = frame;
+        parent = frame;
+    }
+    data.tool = parent * model.tool_offset();
+    Ok(&data.tool)
+}
+
+/// Tool pose (world ← tool) for `q`; shorthand for [`forward_kinematics`].
+pub fn tool_pose(model: &Model, data: &mut Data, q: &[f64]) -> Result<IsometryMatrix3<f64>> {
+    forward_kinematics(model, data, q).copied()
+}
+
+/// Number of frames [`all_frame_poses`] writes: frame {0}, the `dof` link frames, the tool.
+pub fn frame_count(model: &Model) -> usize {
+    model.dof() + 2
+}
+
+/// World poses of every frame for `q`, in the order frame {0} (base), link frames {1}..{dof}, tool.
+/// `out` must hold [`frame_count`] poses. No allocation.
+pub fn all_frame_poses(model: &Model, data: &mut Data, q: &[f64], out: &mut [IsometryMatrix3<f64>]) -> Result<()> {
+    let count = frame_count(model);
+    if out.len() != count {
+        return Err(Error::SizeMismatch { what: "out (frame poses)", expected: count, got: out.len() });
+    }
+    forward_kinematics(model, data, q)?;
+    out[0] = data.frame_pose(model, Frame::Base);
+    for i in 0..model.dof() {
+        out[i + 1] = data.frame_pose(model, Frame::Link(i));
+    }
+    out[count - 1] = data.tool;
+    Ok(())
+}
+
+/// Writes `pose` as a row-major 4 × 4 homogeneous matrix into `out[..16]`.
+#[inline]
+pub fn write_homogeneous(pose: &IsometryMatrix3<f64>, out: &mut [f64]) {
+    let r = pose.rotation.matrix();
+    let t = &pose.translation.vector;
+    for row in 0..3 {
+        out[4 * row] = r[(row, 0)];
+        out[4 * row + 1] = r[(row, 1)];
+        out[4 * row + 2] = r[(row, 2)];
+        out[4 * row + 3] = t[row];
+    }
+    out[12..16].copy_from_slice(&[0.0, 0.0, 0.0, 1.0]);
+}
+
+/// Batch tool FK: `qs` holds `N` configurations back to back (`N × dof`, row-major); `out` receives
+/// `N` row-major 4 × 4 matrices (`N × 16`). No allocation.
+pub fn tool_poses_batch(model: &Model, data: &mut Data, qs: &[f64], out: &mut [f64]) -> Result<()> {
+    let n = model.dof();
+    let count = batch_count("qs", qs.len(), n)?;
+    crate::error::check_finite("qs", qs)?;
+    if out.len() != count * 16 {
+        return Err(Error::SizeMismatch { what: "out (N × 4 × 4)", expected: count * 16, got: out.len() });
+    }
+    for (q, o) in qs.chunks_exact(n).zip(out.chunks_exact_mut(16)) {
+        let pose = forward_kinematics(model, data, q)?;
+        write_homogeneous(pose, o);
+    }
+    Ok(())
+}
+
+/// Batch FK of every frame: `out` receives `N × frame_count × 16` values (row-major 4 × 4 per frame,
+/// frames ordered as in [`all_frame_poses`]). No allocation.
+pub fn all_frame_poses_batch(model: &Model, data: &mut Data, qs: &[f64], out: &mut [f64]) -> Result<()> {
+    let n = model.dof();
+    let frames = frame_count(model);
+    let count = batch_count("qs", qs.len(), n)?;
+    crate::error::check_finite("qs", qs)?;
+    if out.len() != count * frames * 16 {
+        return Err(Error::SizeMismatch { what: "out (N × frames × 4 × 4)", expected: count * frames * 16, got: out.len() });
+    }
+    for (q, o) in qs.chunks_exact(n).zip(out.chunks_exact_mut(frames * 16)) {
+        forward_kinematics(model, data, q)?;
+        write_homogeneous(model.base(), &mut o[..16]);
+        for i in 0..n {
+            write_homogeneous(&data.frame_pose(model, Frame::Link(i)), &mut o[16 * (i + 1)..16 * (i + 2)]);
+        }
+        write_homogeneous(&data.tool, &mut o[16 * (frames - 1)..]);
+    }
+    Ok(())
+}
+
+/// Number of configurations in a flat batch of length `len`, or an error if it is not a multiple of `dof`.
+pub(crate) fn batch_count(what: &'static str, len: usize, dof: usize) -> Result<usize> {
+    if len % dof != 0 {
+        return Err(Error::SizeMismatch { what, expected: (len / dof + 1) * dof, got: len });
+    }
+    Ok(len / dof)
+}

@@ -1,0 +1,43 @@
+//! # bravo7-core
+//!
+//! Kinematics of serial manipulators — first of all the Reach Bravo 7 underwater arm — in pure
+//! Rust on nalgebra, with no heap allocation in any hot call.
+//!
+//! ## Architecture
+//! - [`model`]: the immutable [`Model`] (joints, placements, bodies, limits), built from DH tables
+//!   ([`model::dh`]), URDF ([`model::urdf`]) or the shipped presets ([`model::presets`]).
+//! - [`Data`]: the workspace of one model; sized once, reused by every call.
+//! - Algorithms are free functions: [`kinematics::forward_kinematics`], [`jacobian::tool_jacobian`]
+//!   and their batch forms.
+//!
+//! ## Conventions (kept everywhere)
+//! - SI units: m, kg, s, rad, N, N·m. Documents' mm, kg·mm² and litres are converted once, in the
+//!   presets.
+//! - Poses are `world ← frame` transforms ([`nalgebra::IsometryMatrix3`]); as arrays, row-major 4 × 4
+//!   homogeneous matrices.
+//! - Spatial vectors and Jacobian rows are `[linear; angular]`.
+//! - Joint variables are the describing document's variables: `θ = q + offset` for DH rows.
+//! - Frame order of "all frames" results: frame {0} (base), link frames {1}..{dof}, tool.
+//!
+//! ```
+//! use bravo7_core::{kinematics, model::presets, Data};
+//! let model = presets::thesis().unwrap();
+//! let mut data = Data::new(&model);
+//! let q = [0.0, std::f64::consts::FRAC_PI_2, 0.0, 0.0, std::f64::consts::FRAC_PI_2, 0.0];
+//! let tool = kinematics::forward_kinematics(&model, &mut data, &q).unwrap();
+//! // The thesis's Appendix G target: (0.2468, 0, 0.7061) m.
+//! assert!((tool.translation.vector - nalgebra::Vector3::new(0.2468, 0.0, 0.7061)).norm() < 1e-12);
+//! ```
+#![deny(missing_docs)]
+
+pub mod data;
+pub mod error;
+pub mod jacobian;
+pub mod kinematics;
+pub mod model;
+pub mod random;
+
+pub use data::Data;
+pub use error::{Error, Result};
+pub use jacobian::JacobianFrame;
+pub use model::{Frame, Model};

@@ -1,0 +1,290 @@
+//! The three shipped Bravo 7 models, each built from its document's tables with every conversion
+//! made here, once: mm → m, kg·mm² → kg·m², litres → m³, SolidWorks products of inertia → standard
+//! tensor signs, tensors about a link frame's origin → about the COM.
+//!
+//! | preset | source | purpose |
+//! |---|---|---|
+//! | [`thesis`] | thesis Table 6.2 and Appendix D | reproduce the thesis's numbers exactly |
+//! | [`bravo7`] | Blueprint Lab, *Reach Bravo Kinematics and Dynamics*, Aug 2020 | physically faithful MK1 |
+//! | [`bravo7_mk2`] | Blueprint Lab, *Reach Bravo MKII Kinematic and Dynamic Properties* V2.0, Nov 2022 | physically faithful MK2 |
+//!
+//! # Inertial frames (both manufacturer documents, V2.0 §1.2)
+//! Body 0 is the fixed base. Body `k` (k = 1..6) is moved by the `k`-th joint and its data are given
+//! in the frame at the origin of the DH frame where that joint turns, *after* the joint's rotation
+//! (`θ` including its offset) and before the row's `d`, `a`, `α`. That is, in link-frame terms,
+//! `link_k ← body_k = (Tz(d) Tx(a) Rx(α))⁻¹` of row `k`. This reading puts every COM and centre of
+//! buoyancy inside its link (the upper arm's COM 117 mm / 176 mm along the arm, the base column's
+//! COM along `d`), which the other readings do not. Body 7 (the closed jaws) is rigid on the last
+//! joint, at the origin of the last link frame; the 2020 table gives it in the axes of the tool row
+//! (after its `θ = −π/2`), the 2022 table in the link frame itself — the choice each table's own tensor
+//! supports (its axis of least inertia lies along the jaws; `tests/presets.rs` checks it).
+//!
+//! # Inertia tensors
+//! The 2020 table lists one tensor per body; its magnitudes are those of V2.0's *ILink* (about the
+//! frame origin, not the COM) and its products use the SolidWorks sign, as V2.0 states for its own
+//! tables. Read that way all eight 2020 tensors become physical COM tensors; read with standard
+//! signs, five of them are not positive definite (tested). For V2.0 the ICOM column is used, and the
+//! ILink column serves as a consistency check.
+
+use std::f64::consts::{FRAC_PI_2, PI};
+
+use nalgebra::{IsometryMatrix3, Matrix3, Vector3};
+
+use super::dh::{rot_z, standard_transform, DhConvention, DhRow, DhTable};
+use super::inertia::{tensor_from_solidworks, Inertia};
+use super::{Body, EncoderMap, JointLimits, Model};
+use crate::error::Result;
+
+const MM: f64 = 1e-3;
+const KG_MM2: f64 = 1e-6;
+const LITRE: f64 = 1e-3;
+
+/// One row of a document's inertial table, in the document's units (kg, mm, kg·mm², L, mm).
+#[derive(Debug, Clone, Copy)]
+pub struct DocumentBody {
+    /// Mass, kg.
+    pub mass: f64,
+    /// COM, mm, in the body's document frame.
+    pub com_mm: [f64; 3],
+    /// Inertia tensor, kg·mm², row-major, as printed (SolidWorks product signs for the manufacturer).
+    pub inertia_kg_mm2: [f64; 9],
+    /// Displaced volume, litres.
+    pub volume_l: f64,
+    /// Centre of buoyancy, mm, same frame.
+    pub cob_mm: [f64; 3],
+}
+
+fn mat(m: &[f64; 9], scale: f64) -> Matrix3<f64> {
+    Matrix3::from_row_slice(m) * scale
+}
+fn vec_mm(v: &[f64; 3]) -> Vector3<f64> {
+    Vector3::new(v[0], v[1], v[2]) * MM
+}
+
+/// 2020 document, Table 2 (mass, COM, tensor about the frame origin) and Table 3 (buoyancy).
+pub const KD_2020_BODIES: [DocumentBody; 8] = [
+    DocumentBody { mass: 1.25, com_mm: [-18.0, -4.0, -1.0], inertia_kg_mm2: [2108.0, 182.0, -15.0, 182.0, 2573.0, -21.0, -15.0, -21.0, 3483.0], volume_l: 0.72, cob_mm: [-18.0, -3.0, -3.0] },
+    DocumentBody { mass: 1.55, com_mm: [17.0, -7.0, 57.0], inertia_kg_mm2: [11442.0, -484.0, 3405.0, -484.0, 12980.0, -1265.0, 3405.0, -1265.0, 3202.0], volume_l: 0.60, cob_mm: [27.0, -11.0, 92.0] },
+    DocumentBody { mass: 1.98, com_mm: [117.0, 15.0, 6.0], inertia_kg_mm2: [3960.0, 4200.0, 3204.0, 4200.0, 69099.0, -24.0, 3204.0, -24.0, 70450.0], volume_l: 1.94, cob_mm: [145.0, 35.0, -1.0] },
+    DocumentBody { mass: 1.14, com_mm: [22.0, -29.0, 1.0], inertia_kg_mm2: [3213.0, -1548.0, -31.0, -1548.0, 2327.0, 6.0, -31.0, 6.0, 4340.0], volume_l: 0.47, cob_mm: [33.0, -43.0, -7.0] },
+    DocumentBody { mass: 1.14, com_mm: [18.0, 6.0, -117.0], inertia_kg_mm2: [21232.0, 330.0, -3738.0, 330.0, 22252.0, -1278.0, -3738.0, -1278.0, 2054.0], volume_l: 0.51, cob_mm: [20.0, 12.0, -140.0] },
+    DocumentBody { mass: 1.03, com_mm: [20.0, -24.0, 1.0], inertia_kg_mm2: [2430.0, -1144.0, -40.0, -1144.0, 2026.0, 11.0, -40.0, 11.0, 3330.0], volume_l: 0.43, cob_mm: [33.0, -38.0, -8.0] },
+    DocumentBody { mass: 1.04, com_mm: [0.0, 0.0, -128.0], inertia_kg_mm2: [22359.0, 1.0, -19.0, 1.0, 22363.0, 15.0, -19.0, 15.0, 936.0], volume_l: 0.48, cob_mm: [0.0, 0.0, -152.0] },
+    DocumentBody { mass: 0.47, com_mm: [28.0, -1.0, 0.0], inertia_kg_mm2: [244.0, -12.0, 0.0, -12.0, 1130.0, 1.0, 0.0, 1.0, 1178.0], volume_l: 0.16, cob_mm: [28.0, 1.0, 0.0] },
+];
+
+/// V2.0 document, Table 2 (mass, COM, ICOM) and Table 4 (buoyancy).
+pub const KD_2022_BODIES: [DocumentBody; 8] = [
+    DocumentBody { mass: 1.85, com_mm: [-15.0, 1.0, -2.0], inertia_kg_mm2: [2528.0, -20.0, 23.0, -20.0, 2593.0, 7.0, 23.0, 7.0, 3312.0], volume_l: 0.81, cob_mm: [-16.0, 1.0, -1.0] },
+    DocumentBody { mass: 1.62, com_mm: [31.0, 10.0, -98.0], inertia_kg_mm2: [3179.0, 233.0, -1024.0, 233.0, 4209.0, -344.0, -1024.0, -344.0, 2387.0], volume_l: 0.74, cob_mm: [27.0, 9.0, -101.0] },
+    DocumentBody { mass: 2.12, com_mm: [176.0, 22.0, 4.0], inertia_kg_mm2: [3420.0, -1868.0, 3150.0, -1868.0, 35166.0, -79.0, 3150.0, -79.0, 35981.0], volume_l: 1.96, cob_mm: [157.0, 39.0, 0.0] },
+    DocumentBody { mass: 1.33, com_mm: [34.0, -46.0, -3.0], inertia_kg_mm2: [1809.0, -398.0, 156.0, -398.0, 1557.0, -197.0, 156.0, -197.0, 2024.0], volume_l: 0.44, cob_mm: [38.0, -48.0, -6.0] },
+    DocumentBody { mass: 1.33, com_mm: [28.0, 12.0, -145.0], inertia_kg_mm2: [1983.0, 180.0, -641.0, 180.0, 2676.0, -264.0, -641.0, -264.0, 1526.0], volume_l: 0.59, cob_mm: [23.0, 9.0, -146.0] },
+    DocumentBody { mass: 0.97, com_mm: [31.0, -39.0, -6.0], inertia_kg_mm2: [1272.0, -346.0, 116.0, -346.0, 1205.0, -189.0, 116.0, -189.0, 1511.0], volume_l: 0.39, cob_mm: [36.0, -42.0, -9.0] },
+    DocumentBody { mass: 1.09, com_mm: [0.0, 0.0, -127.0], inertia_kg_mm2: [1977.0, 0.0, -15.0, 0.0, 1986.0, 1.0, -15.0, 1.0, 1035.0], volume_l: 0.53, cob_mm: [0.0, 0.0, -145.0] },
+    DocumentBody { mass: 0.64, com_mm: [1.0, 1.0, 0.0], inertia_kg_mm2: [2237.0, -18.0, 0.0, -18.0, 309.0, 1.0, 0.0, 1.0, 2258.0], volume_l: 0.16, cob_mm: [1.0, -27.0, 0.0] },
+];
+
+/// V2.0 document, Table 2, ILink column (tensor about the frame origin, SolidWorks signs), kg·mm².
+/// Not used to build the model: a consistency check of the ICOM column.
+pub const KD_2022_ILINK_KG_MM2: [[f64; 9]; 8] = [
+    [2535.0, -53.0, 65.0, -53.0, 2980.0, 4.0, 65.0, 4.0, 3697.0],
+    [18856.0, 771.0, -5936.0, 771.0, 21257.0, -2039.0, -5936.0, -2039.0, 4130.0],
+    [4439.0, 6169.0, 4586.0, 6169.0, 100570.0, 98.0, 4586.0, 98.0, 102343.0],
+    [4660.0, -2512.0, 21.0, -2512.0, 3143.0, -15.0, 21.0, -15.0, 6438.0],
+    [29892.0, 624.0, -6084.0, 624.0, 31470.0, -2526.0, -6084.0, -2526.0, 2780.0],
+    [2761.0, -1534.0, -53.0, -1534.0, 2204.0, 20.0, -53.0, 20.0, 3938.0],
+    [19498.0, -1.0, -35.0, -1.0, 19506.0, 14.0, -35.0, 14.0, 1035.0],
+    [2238.0, -18.0, 0.0, -18.0, 309.0, 1.0, 0.0, 1.0, 2259.0],
+];
+
+/// Joint names of the manufacturer's arm (the Reach protocol's device letters), base to wrist.
+pub const BRAVO_JOINT_NAMES: [&str; 6] = ["axis_g", "axis_f", "axis_e", "axis_d", "axis_c", "axis_b"];
+
+/// Joint speed limit of every Bravo 7 joint: the integration manual's 45 deg/s, the low end of its
+/// "45 – 80 deg/s (24 – 48 V)", which holds at every supply voltage.
+pub const BRAVO_VELOCITY_LIMIT: f64 = 45.0 * PI / 180.0;
+
+/// Effort limits, N·m: the manual's "base joint torque 110 N·m" for the two large actuators
+/// (joints 1–2, actuator type 1 of V2.0 Table 6) and "wrist torque 20 N·m" for joints 3–6. The
+/// manual gives no other figure; the elbow's real limit may be higher.
+pub const BRAVO_EFFORT_LIMITS: [f64; 6] = [110.0, 110.0, 20.0, 20.0, 20.0, 20.0];
+
+fn limits(lower: f64, upper: f64, effort: f64) -> JointLimits {
+    JointLimits { lower, upper, velocity: BRAVO_VELOCITY_LIMIT, effort }
+}
+
+/// The thesis's model: Table 6.2 (standard DH, no offsets, no tool row; the tool frame is DH frame 6)
+/// and the six bodies of Appendix D.
+///
+/// Reproduced as the thesis uses them, including its departures from the manufacturer's document
+/// (see `docs/models.md`): bodies 0..5 of the 2020 table on joints 1..6 (the fixed base moving with
+/// joint 1, bodies 6 and 7 left out); each tensor taken as about the COM with standard product signs;
+/// Appendix D's COM z = −57 mm for its second body (the table says +57); each body in DH frame `i`.
+/// Converted to SI (the thesis works in mm). No buoyancy data (volumes 0). Joint limits are not in the
+/// thesis: ±π on every joint, so that all of its poses are admissible; speed and effort limits are the
+/// manual's, as for [`bravo7`].
+pub fn thesis() -> Result<Model> {
+    let rows = vec![
+        DhRow::revolute(0.1074, 0.0, 0.046, FRAC_PI_2),
+        DhRow::revolute(0.0, 0.0, 0.2936, 0.0),
+        DhRow::revolute(0.0, 0.0, 0.0408, -FRAC_PI_2),
+        DhRow::revolute(-0.160, 0.0, 0.0408, -FRAC_PI_2),
+        DhRow::revolute(0.0, 0.0, 0.0408, -FRAC_PI_2),
+        DhRow::revolute(-0.2235, 0.0, 0.0, FRAC_PI_2),
+    ];
+    let mut table = DhTable::new("thesis", DhConvention::Standard, rows);
+    table.joint_names = Some((1..=6).map(|i| format!("q{i}")).collect());
+    table.limits = Some((0..6).map(|i| limits(-PI, PI, BRAVO_EFFORT_LIMITS[i])).collect());
+    let mut b = table.builder()?;
+    for (i, doc) in KD_2020_BODIES[..6].iter().enumerate() {
+        let mut com = doc.com_mm;
+        if i == 1 {
+            com[2] = -57.0; // Appendix D line 74: rci{2} = [17; -7; -57]
+        }
+        b = b.body(Body {
+            name: format!("thesis link {}", i + 1),
+            joint: Some(i),
+            inertia: Inertia::new(doc.mass, vec_mm(&com), mat(&doc.inertia_kg_mm2, KG_MM2)),
+            volume: 0.0,
+            center_of_buoyancy: Vector3::zeros(),
+        });
+    }
+    b.build()
+}
+
+/// `atan(5.2 / 293.55)`, the 2020 table's elbow angle θa.
+pub fn theta_a_2020() -> f64 {
+    (5.2f64 / 293.55).atan()
+}
+
+/// `atan(5.2 / 290.77)`, the 2022 table's elbow angle θs.
+pub fn theta_s_2022() -> f64 {
+    (5.2f64 / 290.77).atan()
+}
+
+/// The 2020 DH table (rows 0..5 moving, row 6 the fixed 120 mm tool row to the jaw tip), SI.
+pub fn kd_2020_table() -> DhTable {
+    let ta = theta_a_2020();
+    let rows = vec![
+        DhRow::revolute(107.4 * MM, PI, 46.0 * MM, FRAC_PI_2),
+        DhRow::revolute(0.0, -FRAC_PI_2 + ta, 293.6 * MM, 0.0),
+        DhRow::revolute(0.0, -FRAC_PI_2 - ta, 40.8 * MM, -FRAC_PI_2),
+        DhRow::revolute(-160.0 * MM, 0.0, 40.8 * MM, -FRAC_PI_2),
+        DhRow::revolute(0.0, 0.0, 40.8 * MM, -FRAC_PI_2),
+        DhRow::revolute(-223.5 * MM, 0.0, 0.0, FRAC_PI_2),
+        DhRow::fixed(0.0, -FRAC_PI_2, 120.0 * MM, 0.0),
+    ];
+    let mut t = DhTable::new("bravo7", DhConvention::Standard, rows);
+    t.joint_names = Some(BRAVO_JOINT_NAMES.iter().map(|s| s.to_string()).collect());
+    // Position limits: the MK1 URDF's (g ∈ [0, 6.3], f, e, c ∈ [0, 3.2], d ∈ [0, 6.2], b continuous)
+    // mapped through the encoder map below (q1 = −g, q4 = d − π).
+    t.limits = Some(vec![
+        limits(-6.3, 0.0, BRAVO_EFFORT_LIMITS[0]),
+        limits(0.0, 3.2, BRAVO_EFFORT_LIMITS[1]),
+        limits(0.0, 3.2, BRAVO_EFFORT_LIMITS[2]),
+        limits(-PI, 6.2 - PI, BRAVO_EFFORT_LIMITS[3]),
+        limits(0.0, 3.2, BRAVO_EFFORT_LIMITS[4]),
+        limits(f64::NEG_INFINITY, f64::INFINITY, BRAVO_EFFORT_LIMITS[5]),
+    ]);
+    t
+}
+
+/// The 2022 (V2.0) DH table: fixed base row 0, joint rows 1..6, fixed tool row 7, SI.
+pub fn kd_2022_table() -> DhTable {
+    let ts = theta_s_2022();
+    let a2 = (5.2f64 * 5.2 + 290.77 * 290.77).sqrt() * MM;
+    let rows = vec![
+        DhRow::fixed(41.45 * MM, 0.0, 67.5 * MM, PI),
+        DhRow::revolute(-117.48 * MM, PI, 46.0 * MM, -FRAC_PI_2),
+        DhRow::revolute(0.0, -FRAC_PI_2 + ts, a2, 0.0),
+        DhRow::revolute(0.0, -FRAC_PI_2 - ts, 40.8 * MM, -FRAC_PI_2),
+        DhRow::revolute(-160.26 * MM, PI, 40.8 * MM, -FRAC_PI_2),
+        DhRow::revolute(0.0, 0.0, 40.8 * MM, -FRAC_PI_2),
+        DhRow::revolute(-224.16 * MM, 0.0, 0.0, FRAC_PI_2),
+        DhRow::fixed(0.0, -FRAC_PI_2, 120.0 * MM, 0.0),
+    ];
+    let mut t = DhTable::new("bravo7_mk2", DhConvention::Standard, rows);
+    t.joint_names = Some(BRAVO_JOINT_NAMES.iter().map(|s| s.to_string()).collect());
+    // Position limits: the MK2 URDF's f, e, c ∈ [0, 3.2] and b continuous. The MK2 URDF comments out
+    // the limits of g and d, but the integration manual (§1.3, §3.2) says axes G and D have software
+    // limits (base 359°, not continuous): the MK1 URDF's [0, 6.3] and [0, 6.2] are kept for them.
+    t.limits = Some(vec![
+        limits(0.0, 6.3, BRAVO_EFFORT_LIMITS[0]),
+        limits(0.0, 3.2, BRAVO_EFFORT_LIMITS[1]),
+        limits(0.0, 3.2, BRAVO_EFFORT_LIMITS[2]),
+        limits(0.0, 6.2, BRAVO_EFFORT_LIMITS[3]),
+        limits(0.0, 3.2, BRAVO_EFFORT_LIMITS[4]),
+        limits(f64::NEG_INFINITY, f64::INFINITY, BRAVO_EFFORT_LIMITS[5]),
+    ]);
+    t
+}
+
+/// `link_k ← body_k` for the manufacturer's bodies 1..6: undo the row's `Tz(d) Tx(a) Rx(α)`.
+fn body_in_link_frame(row: &DhRow) -> IsometryMatrix3<f64> {
+    standard_transform(row.d, 0.0, row.a, row.alpha).inverse()
+}
+
+fn manufacturer_body(name: String, joint: Option<usize>, doc: &DocumentBody, inertia_about_origin: bool, link_from_body: &IsometryMatrix3<f64>) -> Body {
+    let tensor = tensor_from_solidworks(&mat(&doc.inertia_kg_mm2, KG_MM2));
+    let com = vec_mm(&doc.com_mm);
+    let in_body = if inertia_about_origin {
+        Inertia::from_origin_tensor(doc.mass, com, tensor)
+    } else {
+        Inertia::new(doc.mass, com, tensor)
+    };
+    Body {
+        name,
+        joint,
+        inertia: in_body.expressed_in(link_from_body),
+        volume: doc.volume_l * LITRE,
+        center_of_buoyancy: (link_from_body * nalgebra::Point3::from(vec_mm(&doc.cob_mm))).coords,
+    }
+}
+
+fn manufacturer_model(table: DhTable, docs: &[DocumentBody; 8], about_origin: bool, base_from_body0: IsometryMatrix3<f64>, link6_from_jaws: IsometryMatrix3<f64>, encoder: EncoderMap) -> Result<Model> {
+    let moving: Vec<DhRow> = table.rows.iter().copied().filter(|r| r.kind != super::dh::RowKind::Fixed).collect();
+    let mut b = table.builder()?.encoder(encoder);
+    b = b.body(manufacturer_body("link 0 (base)".into(), None, &docs[0], about_origin, &base_from_body0));
+    for k in 1..=6 {
+        b = b.body(manufacturer_body(format!("link {k}"), Some(k - 1), &docs[k], about_origin, &body_in_link_frame(&moving[k - 1])));
+    }
+    b = b.body(manufacturer_body("link 7 (jaws, closed)".into(), Some(5), &docs[7], about_origin, &link6_from_jaws));
+    b.build()
+}
+
+/// The Reach Bravo 7 (MK1) from the manufacturer's 2020 document: its DH table with offsets and the
+/// 120 mm tool row to the jaw tip; its eight bodies (base fixed, bodies 1..6 on joints 1..6, the
+/// closed jaws rigid on joint 6) placed as the module docs explain; its buoyancy table. Limits: see
+/// [`kd_2020_table`]. Encoder map (checked against the MK1 URDF): `q = (−g, f, e, d − π, c, b)`.
+pub fn bravo7() -> Result<Model> {
+    let encoder = EncoderMap { sign: vec![-1.0, 1.0, 1.0, 1.0, 1.0, 1.0], offset: vec![0.0, 0.0, 0.0, -PI, 0.0, 0.0] };
+    // Body 0 is in frame {0}; the jaws in the axes of the tool row (after its θ = −π/2).
+    manufacturer_model(kd_2020_table(), &KD_2020_BODIES, true, IsometryMatrix3::identity(), rot_z(-FRAC_PI_2), encoder)
+}
+
+/// The Reach Bravo 7 MK2 from the V2.0 (2022) document: its DH table with the fixed base row and the
+/// tool row; ICOM tensors; buoyancy table. Body 0 sits at DH frame {1} (after the fixed base row,
+/// before joint 1); the jaws at the last link frame, unrotated. Encoder map: the identity (the MK2
+/// URDF's joint positions are this table's `q`). The actuator table (friction, damping, gear ratio)
+/// is used by the dynamics.
+pub fn bravo7_mk2() -> Result<Model> {
+    let table = kd_2022_table();
+    let base_row = table.rows[0];
+    let base_from_body0 = standard_transform(base_row.d, base_row.theta, base_row.a, base_row.alpha);
+    let encoder = EncoderMap { sign: vec![1.0; 6], offset: vec![0.0; 6] };
+    manufacturer_model(table, &KD_2022_BODIES, false, base_from_body0, IsometryMatrix3::identity(), encoder)
+}
+
+/// A preset by name: `"thesis"`, `"bravo7"` or `"bravo7_mk2"`.
+pub fn by_name(name: &str) -> Option<Result<Model>> {
+    match name {
+        "thesis" => Some(thesis()),
+        "bravo7" => Some(bravo7()),
+        "bravo7_mk2" => Some(bravo7_mk2()),
+        _ => None,
+    }
+}
+
+/// The names [`by_name`] accepts.
+pub const PRESET_NAMES: [&str; 3] = ["thesis", "bravo7", "bravo7_mk2"];

@@ -1,0 +1,124 @@
+//! Test helpers shared by the integration tests: independent reference formulas, not bravo7 code.
+#![allow(dead_code)]
+
+use bravo7::model::dh::{DhConvention, DhTable, RowKind};
+use bravo7::random::Rng;
+use bravo7::Model;
+
+pub type M4 = [[f64; 4]; 4];
+
+pub fn mul(a: &M4, b: &M4) -> M4 {
+    let mut c = [[0.0; 4]; 4];
+    for i in 0..4 {
+        for j in 0..4 {
+            for k in 0..4 {
+                c[i][j] += a[i][k] * b[k][j];
+            }
+        }
+    }
+    c
+}
+
+pub fn eye() -> M4 {
+    let mut m = [[0.0; 4]; 4];
+    for (i, row) in m.iter_mut().enumerate() {
+        row[i] = 1.0;
+    }
+    m
+}
+
+/// The textbook closed-form standard DH matrix (Spong): Rz(θ) Tz(d) Tx(a) Rx(α).
+pub fn dh_standard(theta: f64, d: f64, a: f64, alpha: f64) -> M4 {
+    let (st, ct) = theta.sin_cos();
+    let (sa, ca) = alpha.sin_cos();
+    [[ct, -st * ca, st * sa, a * ct], [st, ct * ca, -ct * sa, a * st], [0.0, sa, ca, d], [0.0, 0.0, 0.0, 1.0]]
+}
+
+/// Craig's closed-form modified DH matrix: Rx(α) Tx(a) Rz(θ) Tz(d).
+pub fn dh_modified(theta: f64, d: f64, a: f64, alpha: f64) -> M4 {
+    let (st, ct) = theta.sin_cos();
+    let (sa, ca) = alpha.sin_cos();
+    [[ct, -st, 0.0, a], [st * ca, ct * ca, -sa, -sa * d], [st * sa, ct * sa, ca, ca * d], [0.0, 0.0, 0.0, 1.0]]
+}
+
+/// FK of a DH table by multiplying the closed-form row matrices (no bravo7 code involved), frames
+/// after each row; returns (frame after each *moving* row, tool).
+pub fn dh_reference_fk(t: &DhTable, q: &[f64]) -> (Vec<M4>, M4) {
+    let mut m = from_iso(&t.base);
+    let mut links = Vec::new();
+    let mut j = 0;
+    for r in &t.rows {
+        let (mut theta, mut d) = (r.theta, r.d);
+        match r.kind {
+            RowKind::Revolute => theta += q[j],
+            RowKind::Prismatic => d += q[j],
+            RowKind::Fixed => {}
+        }
+        let a = match t.convention {
+            DhConvention::Standard => dh_standard(theta, d, r.a, r.alpha),
+            DhConvention::Modified => dh_modified(theta, d, r.a, r.alpha),
+        };
+        m = mul(&m, &a);
+        if r.kind != RowKind::Fixed {
+            links.push(m);
+            j += 1;
+        }
+    }
+    let tool = mul(&m, &from_iso(&t.tool));
+    (links, tool)
+}
+
+pub fn from_iso(x: &nalgebra::IsometryMatrix3<f64>) -> M4 {
+    let h = x.to_homogeneous();
+    let mut m = [[0.0; 4]; 4];
+    for i in 0..4 {
+        for j in 0..4 {
+            m[i][j] = h[(i, j)];
+        }
+    }
+    m
+}
+
+pub fn max_abs_diff(a: &M4, b: &M4) -> f64 {
+    let mut e: f64 = 0.0;
+    for i in 0..4 {
+        for j in 0..4 {
+            e = e.max((a[i][j] - b[i][j]).abs());
+        }
+    }
+    e
+}
+
+/// A random configuration: uniform within finite limits, within ±π where a limit is infinite.
+pub fn random_q(model: &Model, rng: &mut Rng) -> Vec<f64> {
+    model
+        .joints()
+        .iter()
+        .map(|j| {
+            let lo = if j.limits.lower.is_finite() { j.limits.lower } else { -std::f64::consts::PI };
+            let hi = if j.limits.upper.is_finite() { j.limits.upper } else { std::f64::consts::PI };
+            rng.uniform(lo, hi)
+        })
+        .collect()
+}
+
+pub fn presets() -> Vec<Model> {
+    bravo7::model::presets::PRESET_NAMES.iter().map(|n| bravo7::model::presets::by_name(n).unwrap().unwrap()).collect()
+}
+
+pub fn preset_tables() -> Vec<(&'static str, DhTable)> {
+    use bravo7::model::presets;
+    let mut thesis = DhTable::new("thesis", DhConvention::Standard, vec![]);
+    // Table 6.2, written out again here so that the preset is checked against the thesis's own numbers.
+    use std::f64::consts::FRAC_PI_2 as H;
+    use bravo7::model::dh::DhRow;
+    thesis.rows = vec![
+        DhRow::revolute(0.1074, 0.0, 0.046, H),
+        DhRow::revolute(0.0, 0.0, 0.2936, 0.0),
+        DhRow::revolute(0.0, 0.0, 0.0408, -H),
+        DhRow::revolute(-0.160, 0.0, 0.0408, -H),
+        DhRow::revolute(0.0, 0.0, 0.0408, -H),
+        DhRow::revolute(-0.2235, 0.0, 0.0, H),
+    ];
+    vec![("thesis", thesis), ("bravo7", presets::kd_2020_table()), ("bravo7_mk2", presets::kd_2022_table())]
+}
