@@ -1,0 +1,83 @@
+//! Proof of "no heap allocation in hot calls": a counting global allocator around every hot call,
+//! after setup (Model and Data built, inputs and outputs allocated).
+
+mod support;
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+
+use bravo7::jacobian::{tool_jacobian, tool_jacobians_batch};
+use bravo7::kinematics::{all_frame_poses, all_frame_poses_batch, forward_kinematics, frame_count, tool_poses_batch};
+use bravo7::random::Rng;
+use bravo7::{Data, Frame, JacobianFrame};
+use nalgebra::IsometryMatrix3;
+
+thread_local! {
+    // Const-initialised, no destructor: reading it never allocates.
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+}
+
+struct Counting;
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCATIONS.with(|c| c.set(c.get() + 1));
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        ALLOCATIONS.with(|c| c.set(c.get() + 1));
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+fn allocations_during(f: impl FnOnce()) -> usize {
+    let before = ALLOCATIONS.with(|c| c.get());
+    f();
+    ALLOCATIONS.with(|c| c.get()) - before
+}
+
+#[test]
+fn the_counter_sees_allocations() {
+    assert!(allocations_during(|| drop(std::hint::black_box(vec![1u8; 10]))) >= 1);
+}
+
+#[test]
+fn kinematics_calls_never_allocate() {
+    for model in support::presets() {
+        let n = model.dof();
+        let mut data = Data::new(&model);
+        let mut rng = Rng::new(1);
+        let count = 64;
+        let mut qs = Vec::new();
+        for _ in 0..count {
+            qs.extend(support::random_q(&model, &mut rng));
+        }
+        let mut frames = vec![IsometryMatrix3::identity(); frame_count(&model)];
+        let mut poses = vec![0.0; count * 16];
+        let mut all = vec![0.0; count * frame_count(&model) * 16];
+        let mut jacs = vec![0.0; count * 6 * n];
+        let bad = vec![f64::NAN; n];
+        let used = allocations_during(|| {
+            for q in qs.chunks_exact(n) {
+                std::hint::black_box(forward_kinematics(&model, &mut data, q).unwrap());
+                std::hint::black_box(data.frame_pose(&model, Frame::Link(n - 1)));
+                all_frame_poses(&model, &mut data, q, &mut frames).unwrap();
+                std::hint::black_box(tool_jacobian(&model, &mut data, q, JacobianFrame::World).unwrap());
+                std::hint::black_box(tool_jacobian(&model, &mut data, q, JacobianFrame::Tool).unwrap());
+            }
+            tool_poses_batch(&model, &mut data, &qs, &mut poses).unwrap();
+            all_frame_poses_batch(&model, &mut data, &qs, &mut all).unwrap();
+            tool_jacobians_batch(&model, &mut data, &qs, JacobianFrame::World, &mut jacs).unwrap();
+            // Errors are allocation-free too.
+            std::hint::black_box(forward_kinematics(&model, &mut data, &bad).unwrap_err());
+            std::hint::black_box(forward_kinematics(&model, &mut data, &qs[..n - 1]).unwrap_err());
+        });
+        assert_eq!(used, 0, "{}: {used} heap allocations in hot calls", model.name());
+    }
+}
