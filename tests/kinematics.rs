@@ -178,3 +178,64 @@ fn bad_inputs_are_named_errors() {
     qs[7] = f64::INFINITY;
     assert!(matches!(tool_poses_batch(&model, &mut data, &qs, &mut out), Err(Error::NonFinite { what: "qs", index: 7, .. })));
 }
+
+/// Random chains with every kind of consecutive-axis geometry (generic, parallel, intersecting,
+/// coincident, nearly parallel) against the naive product of `origin · Rot(axis, q)` transforms.
+#[test]
+fn arbitrary_chains_match_the_naive_product_of_joint_transforms() {
+    use bravo7::model::{JointKind, JointLimits, JointSpec, ModelBuilder};
+    use nalgebra::{Rotation3, Translation3, Unit};
+    let mut rng = Rng::new(77);
+    let mut random_unit = |rng: &mut Rng| Unit::new_normalize(Vector3::new(rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0)));
+    for case in 0..300 {
+        let n = 1 + case % 7;
+        let mut origins = Vec::new();
+        let mut axes = Vec::new();
+        let mut kinds = Vec::new();
+        for i in 0..n {
+            let geometry = (case + i) % 5;
+            let rotation = match geometry {
+                1 => Rotation3::from_axis_angle(&Vector3::z_axis(), rng.uniform(-3.0, 3.0)), // parallel z
+                3 => Rotation3::from_axis_angle(&Vector3::x_axis(), 1e-6), // nearly parallel
+                _ => Rotation3::from_axis_angle(&random_unit(&mut rng), rng.uniform(-3.0, 3.0)),
+            };
+            let translation = match geometry {
+                2 => Vector3::zeros(), // intersecting (or coincident when also parallel)
+                4 => Vector3::new(0.0, 0.0, rng.uniform(-0.3, 0.3)), // along the previous axis
+                _ => Vector3::new(rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3)),
+            };
+            origins.push(IsometryMatrix3::from_parts(Translation3::from(translation), rotation));
+            axes.push(if geometry == 0 { random_unit(&mut rng).into_inner() } else { Vector3::z() });
+            kinds.push(if (case + i) % 4 == 3 { JointKind::Prismatic } else { JointKind::Revolute });
+        }
+        let tool = IsometryMatrix3::new(Vector3::new(0.01, 0.02, 0.1), Vector3::new(0.3, 0.2, 0.1));
+        let mut b = ModelBuilder::new("random");
+        for i in 0..n {
+            let spec = JointSpec { name: format!("j{i}"), kind: kinds[i], axis: axes[i], continuous: false, limits: JointLimits::NONE };
+            b = b.joint(spec, origins[i], IsometryMatrix3::identity());
+        }
+        let model = b.tool(tool).build().unwrap();
+        let mut data = Data::new(&model);
+        for _ in 0..20 {
+            let q: Vec<f64> = (0..n).map(|_| rng.uniform(-3.0, 3.0)).collect();
+            let mut expected = IsometryMatrix3::identity();
+            for i in 0..n {
+                let axis = Unit::new_normalize(axes[i]);
+                let motion = match kinds[i] {
+                    JointKind::Revolute => IsometryMatrix3::from_parts(Translation3::identity(), Rotation3::from_axis_angle(&axis, q[i])),
+                    JointKind::Prismatic => IsometryMatrix3::from_parts(Translation3::from(axis.into_inner() * q[i]), Rotation3::identity()),
+                };
+                expected = expected * origins[i] * motion;
+                let link = data_link_after(&model, &mut data, &q, i);
+                assert!(max_abs_diff(&from_iso(&link), &from_iso(&expected)) < 1e-12, "case {case} joint {i}");
+            }
+            let got = forward_kinematics(&model, &mut data, &q).unwrap();
+            assert!(max_abs_diff(&from_iso(got), &from_iso(&(expected * tool))) < 1e-12, "case {case}");
+        }
+    }
+}
+
+fn data_link_after(model: &bravo7::Model, data: &mut Data, q: &[f64], i: usize) -> IsometryMatrix3<f64> {
+    forward_kinematics(model, data, q).unwrap();
+    data.frame_pose(model, Frame::Link(i))
+}

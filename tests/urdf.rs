@@ -3,7 +3,7 @@
 mod support;
 
 use bravo7::kinematics::forward_kinematics;
-use bravo7::model::dh::{standard_transform, DhTable, RowKind};
+use bravo7::model::dh::{rot_z, standard_transform, DhTable, RowKind};
 use bravo7::model::urdf::{from_urdf_str, import_urdf_file, import_urdf_str};
 use bravo7::random::Rng;
 use bravo7::{Data, Error, Frame, Model};
@@ -63,9 +63,10 @@ fn urdf_written_from_the_thesis_dh_reproduces_its_fk_and_bodies() {
         let td = *forward_kinematics(&dh_model, &mut dd, &q).unwrap();
         worst = worst.max(max_abs_diff(&from_iso(&tu), &from_iso(&td)));
         for i in 0..6 {
-            // URDF link i+1 is the DH model's joint frame i.
+            // URDF link i+1 is DH frame i turned by joint i+1: DH{i} · Rz(q_{i+1}).
             let lu = du.frame_pose(&urdf_model, Frame::Link(i));
-            worst = worst.max(max_abs_diff(&from_iso(&lu), &from_iso(dd.joint_frame(i))));
+            let dh_before = if i == 0 { dd.frame_pose(&dh_model, Frame::Base) } else { dd.frame_pose(&dh_model, Frame::Link(i - 1)) };
+            worst = worst.max(max_abs_diff(&from_iso(&lu), &from_iso(&(dh_before * rot_z(q[i])))));
         }
     }
     assert!(worst < 1e-12, "max |FK_urdf - FK_dh| = {worst:e}");
@@ -74,8 +75,10 @@ fn urdf_written_from_the_thesis_dh_reproduces_its_fk_and_bodies() {
     for (bu, bd) in urdf_model.bodies().iter().zip(dh_model.bodies()) {
         assert_eq!(bu.joint, bd.joint);
         let j = bd.joint.unwrap();
-        let expected = bd.inertia.expressed_in(dh_model.link_offset(j));
-        let got = bu.inertia.expressed_in(urdf_model.link_offset(j));
+        // DH body data are in DH frame j+1 = URDF link j+1 · constant part of row j+1.
+        let row = &table.rows[j];
+        let expected = bd.inertia.expressed_in(&standard_transform(row.d, row.theta, row.a, row.alpha));
+        let got = bu.inertia;
         assert!((got.mass - expected.mass).abs() < 1e-15);
         assert!((got.com - expected.com).amax() < 1e-12, "{} vs {}", got.com, expected.com);
         assert!((got.inertia_com - expected.inertia_com).amax() < 1e-12);

@@ -1,10 +1,41 @@
 //! Forward kinematics: world poses of every frame of the chain.
 
-use nalgebra::{IsometryMatrix3, Matrix3};
+use nalgebra::{IsometryMatrix3, Matrix3, Rotation3};
 
 use crate::data::Data;
 use crate::error::{Error, Result};
+use crate::math::{sin_cos_block, BLOCK};
+use crate::model::chain::Placement;
 use crate::model::{Frame, JointKind, Model};
+
+/// Sines and cosines of the first `len` (≤ [`BLOCK`]) angles, in the narrowest block that holds them
+/// (a 6-joint arm computes 6 lanes, not 8).
+#[inline(always)]
+fn sin_cos_first(len: usize, angles: &[f64; BLOCK], sin: &mut [f64; BLOCK], cos: &mut [f64; BLOCK]) {
+    fn lanes<const N: usize>(angles: &[f64; BLOCK], sin: &mut [f64; BLOCK], cos: &mut [f64; BLOCK]) {
+        let (mut s, mut c) = ([0.0; N], [0.0; N]);
+        sin_cos_block::<N>(angles[..N].try_into().unwrap_or(&[0.0; N]), &mut s, &mut c);
+        sin[..N].copy_from_slice(&s);
+        cos[..N].copy_from_slice(&c);
+    }
+    match len {
+        0..=2 => lanes::<2>(angles, sin, cos),
+        3..=4 => lanes::<4>(angles, sin, cos),
+        5..=6 => lanes::<6>(angles, sin, cos),
+        _ => lanes::<8>(angles, sin, cos),
+    }
+}
+
+/// `R ← R · Rx(angle)`, in place: only the last two columns change.
+#[inline(always)]
+fn post_rotate_x(r: &mut Matrix3<f64>, sin: f64, cos: f64) {
+    for row in 0..3 {
+        let y = r[(row, 1)];
+        let z = r[(row, 2)];
+        r[(row, 1)] = cos * y + sin * z;
+        r[(row, 2)] = cos * z - sin * y;
+    }
+}
 
 /// `R ← R · Rz(angle)`, in place: only the first two columns change.
 #[inline(always)]
@@ -25,24 +56,43 @@ fn post_rotate_z(r: &mut Matrix3<f64>, sin: f64, cos: f64) {
 pub fn forward_kinematics<'d>(model: &Model, data: &'d mut Data, q: &[f64]) -> Result<&'d IsometryMatrix3<f64>> {
     data.check_model(model)?;
     model.check_q("q", q)?;
-    let mut parent = IsometryMatrix3::identity();
-    for (i, (placement, joint)) in model.placements().iter().zip(model.joints()).enumerate() {
-        let mut frame = parent * placement;
-        match joint.kind {
-            JointKind::Revolute => {
-                let (s, c) = q[i].sin_cos();
-                // SAFETY-free: matrix_mut_unchecked only skips the orthonormality guarantee, which a
-                // rotation about z preserves.
-                post_rotate_z(frame.rotation.matrix_mut_unchecked(), s, c);
-            }
-            JointKind::Prismatic => {
-                let axis = frame.rotation.matrix().column(2).into_owned();
-                frame.translation.vector += axis * q[i];
-            }
+    let chain = model.chain();
+    let joints = model.joints();
+    let mut rotation = *chain.first.rotation.matrix();
+    let mut origin = chain.first.translation.vector;
+    // Sines and cosines a block of joints at a time (vectorised), then the chain product.
+    for start in (0..q.len()).step_by(BLOCK) {
+        let end = (start + BLOCK).min(q.len());
+        let mut angles = [0.0; BLOCK];
+        for i in start..end {
+            let motion = if joints[i].kind == JointKind::Revolute { q[i] } else { 0.0 };
+            angles[i - start] = motion + chain.steps[i].theta_offset;
         }
-        data.joint_frames[i] = frame;
-        parent = frame;
+        let (mut sin, mut cos) = ([0.0; BLOCK], [0.0; BLOCK]);
+        sin_cos_first(end - start, &angles, &mut sin, &mut cos);
+        for i in start..end {
+            if i > 0 {
+                // Placement of joint frame i in joint frame i−1.
+                match &chain.steps[i].placement {
+                    Placement::Dh { a, d, cos_alpha, sin_alpha } => {
+                        origin += rotation.column(0) * *a + rotation.column(2) * *d;
+                        post_rotate_x(&mut rotation, *sin_alpha, *cos_alpha);
+                    }
+                    Placement::General(x) => {
+                        origin += rotation * x.translation.vector;
+                        rotation *= x.rotation.matrix();
+                    }
+                }
+            }
+            if joints[i].kind == JointKind::Prismatic {
+                origin += rotation.column(2) * q[i];
+            }
+            post_rotate_z(&mut rotation, sin[i - start], cos[i - start]);
+            // The product of exact rotations about coordinate axes stays orthonormal to rounding.
+            data.joint_frames[i] = IsometryMatrix3::from_parts(origin.into(), Rotation3::from_matrix_unchecked(rotation));
+        }
     }
+    let parent = data.joint_frames[q.len() - 1];
     data.tool = parent * model.tool_offset();
     Ok(&data.tool)
 }

@@ -34,6 +34,7 @@ pub mod data;
 pub mod error;
 pub mod jacobian;
 pub mod kinematics;
+pub mod math;
 pub mod model;
 pub mod random;
 

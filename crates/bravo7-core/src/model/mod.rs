@@ -18,6 +18,7 @@
 //! `d = q + offset` (prismatic); for a URDF joint, the URDF position. The arm's own encoder readings may
 //! use another zero and sign, described by an [`EncoderMap`].
 
+pub(crate) mod chain;
 pub mod dh;
 pub mod inertia;
 pub mod presets;
@@ -140,8 +141,8 @@ pub struct Model {
     joints: Vec<Joint>,
     /// world ← frame {0}.
     base: IsometryMatrix3<f64>,
-    /// Per joint: previous joint frame (world for joint 0) ← this joint frame at q = 0.
-    placements: Vec<IsometryMatrix3<f64>>,
+    /// The joint placements in the reduced form the kinematic loops run on.
+    chain: chain::Chain,
     /// Per joint: joint frame ← link frame.
     link_offsets: Vec<IsometryMatrix3<f64>>,
     /// Last joint frame ← tool frame.
@@ -195,8 +196,8 @@ impl Model {
     pub fn tool_offset(&self) -> &IsometryMatrix3<f64> {
         &self.tool_offset
     }
-    pub(crate) fn placements(&self) -> &[IsometryMatrix3<f64>] {
-        &self.placements
+    pub(crate) fn chain(&self) -> &chain::Chain {
+        &self.chain
     }
     /// The frame that holds body `body`'s data, relative to the joint frame (identity-free lookup
     /// for later algorithms): joint frame ← body frame.
@@ -361,13 +362,16 @@ impl ModelBuilder {
         if self.joints.is_empty() {
             return Err(invalid("chain", "a model needs at least one moving joint"));
         }
-        let tool_offset = self.pending * self.tool;
+        for (i, p) in self.placements.iter().chain(&self.link_offsets).enumerate() {
+            validate_transform(&format!("segment {i}"), p)?;
+        }
+        let (chain, link_offsets, tool_offset) = chain::reduce(&self.placements, &self.link_offsets, &(self.pending * self.tool))?;
         let model = Model {
             name: self.name,
             joints: std::mem::take(&mut self.joints),
             base: self.base,
-            placements: self.placements,
-            link_offsets: self.link_offsets,
+            chain,
+            link_offsets,
             tool_offset,
             bodies: self.bodies,
             encoder: self.encoder,
@@ -430,9 +434,10 @@ fn validate_transform(what: &str, t: &IsometryMatrix3<f64>) -> Result<()> {
 
 fn validate_parts(m: &Model) -> Result<()> {
     let n = m.joints.len();
-    if m.placements.len() != n || m.link_offsets.len() != n {
+    if m.chain.steps.len() != n || m.link_offsets.len() != n {
         return Err(invalid("chain", "placements and link offsets must have one entry per joint"));
     }
+    validate_transform("first joint placement", &m.chain.first)?;
     validate_transform("base", &m.base)?;
     validate_transform("tool", &m.tool_offset)?;
     for (i, j) in m.joints.iter().enumerate() {
@@ -443,7 +448,11 @@ fn validate_parts(m: &Model) -> Result<()> {
         if m.joints[..i].iter().any(|o| o.name == j.name) {
             return Err(invalid(what, "joint names must be unique"));
         }
-        validate_transform(&format!("{what} placement"), &m.placements[i])?;
+        let s = &m.chain.steps[i];
+        validate_transform(&format!("{what} placement"), &s.placement.isometry())?;
+        if !s.theta_offset.is_finite() {
+            return Err(invalid(format!("{what} placement"), format!("invalid reduced placement {s:?}")));
+        }
         validate_transform(&format!("{what} link offset"), &m.link_offsets[i])?;
         let l = &j.limits;
         if l.lower.is_nan() || l.upper.is_nan() || l.lower > l.upper {
