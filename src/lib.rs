@@ -1,3 +1,5 @@
-//! `bravo7`: the Rust entry point of the bravo7 toolkit. It re-exports [`bravo7_core`]; see its
-//! documentation for the architecture and conventions.
+#![doc = include_str!("../README.md")]
+//!
+//! ---
+//! The `bravo7` crate re-exports [`bravo7_core`]: see its documentation for the architecture.
 pub use bravo7_core::*;

@@ -1,1 +1,26 @@
+//! `bravo7._bravo7`: the Python binding of bravo7-core.
+//!
+//! Thin by design: argument conversion and checks (`convert`), GIL release around batch work, error
+//! mapping (`errors`), and the `Robot` class (`robot`). Every algorithm lives in bravo7-core.
 
+mod convert;
+mod errors;
+mod robot;
+
+use pyo3::prelude::*;
+
+#[pymodule]
+fn _bravo7(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    let py = m.py();
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add("Bravo7Error", py.get_type::<errors::Bravo7Error>())?;
+    m.add("ShapeError", py.get_type::<errors::ShapeError>())?;
+    m.add("NonFiniteError", py.get_type::<errors::NonFiniteError>())?;
+    m.add("InputTypeError", py.get_type::<errors::InputTypeError>())?;
+    m.add("ModelError", py.get_type::<errors::ModelError>())?;
+    m.add("UrdfError", py.get_type::<errors::UrdfError>())?;
+    m.add_class::<robot::Robot>()?;
+    m.add_function(wrap_pyfunction!(robot::_robot_from_bytes, m)?)?;
+    m.add("PRESETS", bravo7_core::model::presets::PRESET_NAMES.to_vec())?;
+    Ok(())
+}

@@ -174,7 +174,7 @@ impl DhTable {
             b = b.joint(spec, pre, post);
             j += 1;
         }
-        Ok(b.tool(self.tool))
+        Ok(b.tool(self.tool).dh_table(self.clone()))
     }
 
     /// Builds the (kinematic) model.

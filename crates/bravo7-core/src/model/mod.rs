@@ -149,6 +149,8 @@ pub struct Model {
     tool_offset: IsometryMatrix3<f64>,
     bodies: Vec<Body>,
     encoder: Option<EncoderMap>,
+    /// The DH table the model was built from, if any (for display and export).
+    dh_table: Option<dh::DhTable>,
 }
 
 impl Model {
@@ -178,11 +180,15 @@ impl Model {
     }
     /// Sum of the body masses, kg.
     pub fn total_mass(&self) -> f64 {
-        self.bodies.iter().map(|b| b.inertia.mass).sum()
+        self.bodies.iter().fold(0.0, |total, b| total + b.inertia.mass)
     }
     /// The map from the arm's own readings to `q`, when the model describes a real arm.
     pub fn encoder(&self) -> Option<&EncoderMap> {
         self.encoder.as_ref()
+    }
+    /// The DH table the model was built from, when it was built from one.
+    pub fn dh_table(&self) -> Option<&dh::DhTable> {
+        self.dh_table.as_ref()
     }
     /// world ← frame {0}.
     pub fn base(&self) -> &IsometryMatrix3<f64> {
@@ -276,6 +282,7 @@ pub struct ModelBuilder {
     tool: IsometryMatrix3<f64>,
     bodies: Vec<Body>,
     encoder: Option<EncoderMap>,
+    dh_table: Option<dh::DhTable>,
     problems: Vec<Error>,
 }
 
@@ -292,6 +299,7 @@ impl ModelBuilder {
             tool: IsometryMatrix3::identity(),
             bodies: Vec::new(),
             encoder: None,
+            dh_table: None,
             problems: Vec::new(),
         }
     }
@@ -349,6 +357,12 @@ impl ModelBuilder {
         self
     }
 
+    /// Records the DH table the chain was built from (kept by the model for display and export).
+    pub fn dh_table(mut self, table: dh::DhTable) -> Self {
+        self.dh_table = Some(table);
+        self
+    }
+
     /// Number of joints appended so far.
     pub fn dof(&self) -> usize {
         self.joints.len()
@@ -375,6 +389,7 @@ impl ModelBuilder {
             tool_offset,
             bodies: self.bodies,
             encoder: self.encoder,
+            dh_table: self.dh_table,
         };
         validate_parts(&model)?;
         Ok(model)

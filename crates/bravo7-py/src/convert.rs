@@ -1,0 +1,129 @@
+//! Array-like → contiguous float64 NumPy arrays, with errors that name the argument.
+
+use numpy::{PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
+use pyo3::prelude::*;
+use pyo3::sync::PyOnceLock;
+use pyo3::types::PyAny;
+
+use crate::errors::{InputTypeError, NonFiniteError, ShapeError};
+
+static ASCONTIGUOUSARRAY: PyOnceLock<Py<PyAny>> = PyOnceLock::new();
+static FLOAT64: PyOnceLock<Py<PyAny>> = PyOnceLock::new();
+
+/// `obj` as a C-contiguous float64 array: the array itself when it already is one (no copy), else
+/// `numpy.ascontiguousarray(obj, dtype=float64)`. Non-numeric input is an [`InputTypeError`].
+pub fn as_array<'py>(obj: &Bound<'py, PyAny>, what: &str) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    if let Ok(a) = obj.cast::<PyArrayDyn<f64>>() {
+        if a.is_c_contiguous() {
+            return Ok(a.clone());
+        }
+    }
+    let py = obj.py();
+    let type_name = || obj.get_type().name().map(|n| n.to_string()).unwrap_or_else(|_| "?".into());
+    if obj.is_none() {
+        return Err(InputTypeError::new_err(format!("{what}: expected an array-like of real numbers, got NoneType")));
+    }
+    let numpy = || py.import("numpy");
+    let f = ASCONTIGUOUSARRAY.get_or_try_init(py, || numpy()?.getattr("ascontiguousarray").map(Bound::unbind))?;
+    let dtype = FLOAT64.get_or_try_init(py, || numpy()?.getattr("float64").map(Bound::unbind))?;
+    let complex_error = || InputTypeError::new_err(format!("{what}: expected real numbers, got complex values"));
+    if obj.hasattr("dtype")? && obj.getattr("dtype")?.getattr("kind")?.extract::<String>()? == "c" {
+        return Err(complex_error());
+    }
+    let converted = match f.bind(py).call1((obj, dtype.bind(py))) {
+        Ok(c) => c,
+        Err(e) => {
+            // Say "complex" when that is why: numpy reads the array-like without a dtype.
+            let as_is = numpy()?.getattr("asarray")?.call1((obj,));
+            if let Ok(kind) = as_is.and_then(|a| a.getattr("dtype")?.getattr("kind")?.extract::<String>()) {
+                if kind == "c" {
+                    return Err(complex_error());
+                }
+            }
+            return Err(InputTypeError::new_err(format!("{what}: expected an array-like of real numbers, got {} ({})", type_name(), e.value(py))));
+        }
+    };
+    Ok(converted.cast_into::<PyArrayDyn<f64>>()?)
+}
+
+/// A readable view of a contiguous float64 array (no copy).
+pub fn slice<'a>(a: &'a numpy::PyReadonlyArrayDyn<'_, f64>) -> &'a [f64] {
+    a.as_slice().expect("as_array returns C-contiguous arrays")
+}
+
+/// Whether `q` holds one configuration (`(dof,)`) or a batch (`(N, dof)`); anything else is a
+/// [`ShapeError`] naming the expected and received shapes.
+pub enum Batch {
+    Single,
+    Many(usize),
+}
+
+pub fn batch_shape(shape: &[usize], dof: usize, what: &str) -> PyResult<Batch> {
+    match shape {
+        [n] if *n == dof => Ok(Batch::Single),
+        [n, d] if *d == dof => Ok(Batch::Many(*n)),
+        _ => Err(ShapeError::new_err(format!("{what}: expected shape ({dof},) or (N, {dof}), got {}", fmt_shape(shape)))),
+    }
+}
+
+pub fn fmt_shape(shape: &[usize]) -> String {
+    match shape {
+        [n] => format!("({n},)"),
+        _ => format!("({})", shape.iter().map(|d| d.to_string()).collect::<Vec<_>>().join(", ")),
+    }
+}
+
+/// A 1-D float vector of exactly `len` finite values (names the argument otherwise).
+pub fn vector(obj: &Bound<'_, PyAny>, what: &str, len: usize) -> PyResult<Vec<f64>> {
+    let a = as_array(obj, what)?;
+    let shape = a.shape().to_vec();
+    if shape != [len] {
+        return Err(ShapeError::new_err(format!("{what}: expected shape ({len},), got {}", fmt_shape(&shape))));
+    }
+    let r = a.readonly();
+    let v = slice(&r).to_vec();
+    finite(&v, what)?;
+    Ok(v)
+}
+
+/// A 1-D float vector of any length.
+pub fn any_vector(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<f64>> {
+    let a = as_array(obj, what)?;
+    let shape = a.shape().to_vec();
+    if shape.len() != 1 {
+        return Err(ShapeError::new_err(format!("{what}: expected a 1-D array, got shape {}", fmt_shape(&shape))));
+    }
+    let r = a.readonly();
+    Ok(slice(&r).to_vec())
+}
+
+/// A 4 × 4 rigid transform (orthonormal rotation, last row 0 0 0 1) as an isometry.
+pub fn transform(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<nalgebra::IsometryMatrix3<f64>> {
+    let a = as_array(obj, what)?;
+    let shape = a.shape().to_vec();
+    if shape != [4, 4] {
+        return Err(ShapeError::new_err(format!("{what}: expected shape (4, 4), got {}", fmt_shape(&shape))));
+    }
+    let r = a.readonly();
+    let m = slice(&r);
+    finite(m, what)?;
+    let rot = nalgebra::Matrix3::new(m[0], m[1], m[2], m[4], m[5], m[6], m[8], m[9], m[10]);
+    let err = (rot.transpose() * rot - nalgebra::Matrix3::identity()).abs().max();
+    if err > 1e-9 || rot.determinant() < 0.0 || m[12..16] != [0.0, 0.0, 0.0, 1.0] {
+        return Err(crate::errors::Bravo7Error::new_err(format!(
+            "{what}: expected a rigid transform (orthonormal right-handed rotation, last row [0, 0, 0, 1]); |RᵀR − I| = {err:.1e}, last row {:?}",
+            &m[12..16]
+        )));
+    }
+    Ok(nalgebra::IsometryMatrix3::from_parts(
+        nalgebra::Translation3::new(m[3], m[7], m[11]),
+        nalgebra::Rotation3::from_matrix_unchecked(rot),
+    ))
+}
+
+pub fn finite(v: &[f64], what: &str) -> PyResult<()> {
+    match v.iter().position(|x| !x.is_finite()) {
+        None => Ok(()),
+        Some(i) => Err(NonFiniteError::new_err(format!("{what}: element [{i}] is {}, expected a finite number", v[i]))),
+    }
+}

@@ -1,0 +1,489 @@
+//! The `Robot` class: a model plus its workspace, with NumPy in and out.
+
+use std::sync::{Arc, Mutex};
+
+use bravo7_core::jacobian::{tool_jacobian, tool_jacobians_batch, JacobianFrame};
+use bravo7_core::kinematics::{all_frame_poses_batch, forward_kinematics, frame_count, tool_poses_batch, write_homogeneous};
+use bravo7_core::model::dh::{DhConvention, DhRow, DhTable, RowKind};
+use bravo7_core::model::{presets, urdf, JointLimits, Model};
+use bravo7_core::{Data, Frame};
+use numpy::{PyArray1, PyArray2, PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
+use pyo3::prelude::*;
+use pyo3::types::{PyBytes, PyDict, PyList};
+
+use crate::convert::{any_vector, as_array, batch_shape, slice, transform, vector, Batch};
+use crate::errors::{core, to_py, ModelError, ShapeError};
+
+/// A serial manipulator model with its workspace.
+///
+/// Build one with ``Robot.thesis()``, ``Robot.bravo7()`` (the default model), ``Robot.bravo7_mk2()``,
+/// ``Robot.preset(name)``, ``Robot.from_dh(...)`` or ``Robot.from_urdf(...)``. Units are SI (m, rad);
+/// poses are 4 × 4 homogeneous ``world ← frame`` matrices; Jacobian rows are [linear; angular].
+/// A Robot is immutable, thread-safe, and pickles to an equal Robot.
+#[pyclass(module = "bravo7._bravo7", frozen)]
+pub struct Robot {
+    model: Arc<Model>,
+    data: Mutex<Data>,
+    notes: Vec<String>,
+}
+
+impl Robot {
+    fn new(model: Model, notes: Vec<String>) -> Self {
+        let data = Mutex::new(Data::new(&model));
+        Robot { model: Arc::new(model), data, notes }
+    }
+
+    /// Runs `f` with this robot's workspace; a fresh one when another thread holds it.
+    fn with_data<T>(&self, f: impl FnOnce(&mut Data) -> T) -> T {
+        match self.data.try_lock() {
+            Ok(mut d) => f(&mut d),
+            Err(_) => f(&mut Data::new(&self.model)),
+        }
+    }
+}
+
+fn parse_frame(frame: &str) -> PyResult<JacobianFrame> {
+    match frame {
+        "world" => Ok(JacobianFrame::World),
+        "tool" => Ok(JacobianFrame::Tool),
+        other => Err(crate::errors::Bravo7Error::new_err(format!("frame: expected \"world\" or \"tool\", got {other:?}"))),
+    }
+}
+
+fn pose_array<'py>(py: Python<'py>, pose: &nalgebra::IsometryMatrix3<f64>) -> Bound<'py, PyArray2<f64>> {
+    let mut buf = [0.0; 16];
+    write_homogeneous(pose, &mut buf);
+    let out = PyArray2::<f64>::zeros(py, [4, 4], false);
+    // SAFETY: `out` is a new, C-contiguous array that nothing else references yet.
+    unsafe { out.as_slice_mut() }.expect("new array is contiguous").copy_from_slice(&buf);
+    out
+}
+
+fn opt_vector(obj: Option<&Bound<'_, PyAny>>, what: &str, len: usize) -> PyResult<Option<Vec<f64>>> {
+    obj.map(|o| vector(o, what, len)).transpose()
+}
+
+/// Like `vector`, but infinities are allowed (limits).
+fn opt_limits(obj: Option<&Bound<'_, PyAny>>, what: &str, len: usize) -> PyResult<Option<Vec<f64>>> {
+    let Some(o) = obj else { return Ok(None) };
+    let v = any_vector(o, what)?;
+    if v.len() != len {
+        return Err(ShapeError::new_err(format!("{what}: expected shape ({len},), got ({},)", v.len())));
+    }
+    if let Some(i) = v.iter().position(|x| x.is_nan()) {
+        return Err(crate::errors::NonFiniteError::new_err(format!("{what}: element [{i}] is NaN")));
+    }
+    Ok(Some(v))
+}
+
+#[pymethods]
+impl Robot {
+    /// The thesis's model (Table 6.2 and Appendix D), in SI, to reproduce its published numbers.
+    #[staticmethod]
+    fn thesis() -> PyResult<Self> {
+        Ok(Robot::new(presets::thesis().map_err(core)?, vec![]))
+    }
+
+    /// The Reach Bravo 7 from the manufacturer's 2020 document (the default, physically faithful model).
+    #[staticmethod]
+    fn bravo7() -> PyResult<Self> {
+        Ok(Robot::new(presets::bravo7().map_err(core)?, vec![]))
+    }
+
+    /// The Reach Bravo 7 MK2 from the manufacturer's 2022 (V2.0) document.
+    #[staticmethod]
+    fn bravo7_mk2() -> PyResult<Self> {
+        Ok(Robot::new(presets::bravo7_mk2().map_err(core)?, vec![]))
+    }
+
+    /// A preset by name: "thesis", "bravo7" or "bravo7_mk2".
+    #[staticmethod]
+    fn preset(name: &str) -> PyResult<Self> {
+        match presets::by_name(name) {
+            Some(m) => Ok(Robot::new(m.map_err(core)?, vec![])),
+            None => Err(ModelError::new_err(format!("name: expected one of {:?}, got {name:?}", presets::PRESET_NAMES))),
+        }
+    }
+
+    /// A model from a DH table. Arrays have one entry per row (m, rad):
+    ///
+    /// - ``d``, ``a``, ``alpha``: the row parameters; ``offset``: θ offset of revolute rows, d offset
+    ///   of prismatic rows, the constant θ of fixed rows (default 0);
+    /// - ``joint_types``: a string or list of "R" (revolute), "P" (prismatic), "F" (fixed), default all "R";
+    /// - ``convention``: "standard" (distal: Rz(θ) Tz(d) Tx(a) Rx(α)) or "modified" (Craig: Rx(α) Tx(a) Rz(θ) Tz(d));
+    /// - ``base``, ``tool``: 4 × 4 transforms world ← frame 0 and last frame ← tool (default identity);
+    /// - ``joint_names``, ``lower``, ``upper``, ``velocity_limit``, ``effort_limit``: one per moving
+    ///   row (limits default to none, i.e. ±inf).
+    #[staticmethod]
+    #[pyo3(signature = (d, a, alpha, offset=None, joint_types=None, convention="standard", base=None, tool=None, joint_names=None, lower=None, upper=None, velocity_limit=None, effort_limit=None, name="dh"))]
+    #[allow(clippy::too_many_arguments)]
+    fn from_dh(
+        d: &Bound<'_, PyAny>,
+        a: &Bound<'_, PyAny>,
+        alpha: &Bound<'_, PyAny>,
+        offset: Option<&Bound<'_, PyAny>>,
+        joint_types: Option<&Bound<'_, PyAny>>,
+        convention: &str,
+        base: Option<&Bound<'_, PyAny>>,
+        tool: Option<&Bound<'_, PyAny>>,
+        joint_names: Option<Vec<String>>,
+        lower: Option<&Bound<'_, PyAny>>,
+        upper: Option<&Bound<'_, PyAny>>,
+        velocity_limit: Option<&Bound<'_, PyAny>>,
+        effort_limit: Option<&Bound<'_, PyAny>>,
+        name: &str,
+    ) -> PyResult<Self> {
+        let d = any_vector(d, "d")?;
+        let rows = d.len();
+        crate::convert::finite(&d, "d")?;
+        let a = vector(a, "a", rows)?;
+        let alpha = vector(alpha, "alpha", rows)?;
+        let offset = opt_vector(offset, "offset", rows)?.unwrap_or_else(|| vec![0.0; rows]);
+        let kinds: Vec<RowKind> = match joint_types {
+            None => vec![RowKind::Revolute; rows],
+            Some(t) => {
+                let letters: Vec<String> = match t.extract::<String>() {
+                    Ok(s) => s.chars().map(String::from).collect(),
+                    Err(_) => t.extract::<Vec<String>>()?,
+                };
+                if letters.len() != rows {
+                    return Err(ShapeError::new_err(format!("joint_types: expected {rows} entries, got {}", letters.len())));
+                }
+                letters
+                    .iter()
+                    .map(|l| match l.to_ascii_uppercase().as_str() {
+                        "R" => Ok(RowKind::Revolute),
+                        "P" => Ok(RowKind::Prismatic),
+                        "F" => Ok(RowKind::Fixed),
+                        other => Err(ModelError::new_err(format!("joint_types: expected \"R\", \"P\" or \"F\", got {other:?}"))),
+                    })
+                    .collect::<PyResult<_>>()?
+            }
+        };
+        let convention = match convention {
+            "standard" => DhConvention::Standard,
+            "modified" => DhConvention::Modified,
+            other => return Err(ModelError::new_err(format!("convention: expected \"standard\" or \"modified\", got {other:?}"))),
+        };
+        let table_rows = (0..rows)
+            .map(|i| match kinds[i] {
+                RowKind::Revolute => DhRow::revolute(d[i], offset[i], a[i], alpha[i]),
+                RowKind::Prismatic => DhRow { d: d[i] + offset[i], ..DhRow::prismatic(0.0, 0.0, a[i], alpha[i]) },
+                RowKind::Fixed => DhRow::fixed(d[i], offset[i], a[i], alpha[i]),
+            })
+            .collect();
+        let mut table = DhTable::new(name, convention, table_rows);
+        let moving = table.dof();
+        if let Some(b) = base {
+            table.base = transform(b, "base")?;
+        }
+        if let Some(t) = tool {
+            table.tool = transform(t, "tool")?;
+        }
+        table.joint_names = joint_names;
+        let lo = opt_limits(lower, "lower", moving)?;
+        let hi = opt_limits(upper, "upper", moving)?;
+        let ve = opt_limits(velocity_limit, "velocity_limit", moving)?;
+        let ef = opt_limits(effort_limit, "effort_limit", moving)?;
+        if lo.is_some() || hi.is_some() || ve.is_some() || ef.is_some() {
+            let pick = |v: &Option<Vec<f64>>, i: usize, default: f64| v.as_ref().map_or(default, |v| v[i]);
+            table.limits = Some(
+                (0..moving)
+                    .map(|i| JointLimits {
+                        lower: pick(&lo, i, f64::NEG_INFINITY),
+                        upper: pick(&hi, i, f64::INFINITY),
+                        velocity: pick(&ve, i, f64::INFINITY),
+                        effort: pick(&ef, i, f64::INFINITY),
+                    })
+                    .collect(),
+            );
+        }
+        Ok(Robot::new(table.build().map_err(core)?, vec![]))
+    }
+
+    /// A model from URDF: ``source`` is a file path or the XML text itself. ``base_link`` defaults to
+    /// the root link, ``tip_link`` (the tool frame) to the only leaf below the base. What the reader
+    /// had to interpret is listed in ``import_notes``.
+    #[staticmethod]
+    #[pyo3(signature = (source, base_link=None, tip_link=None))]
+    fn from_urdf(py: Python<'_>, source: &Bound<'_, PyAny>, base_link: Option<&str>, tip_link: Option<&str>) -> PyResult<Self> {
+        let text: String = if let Ok(s) = source.extract::<String>() {
+            s
+        } else {
+            // os.PathLike
+            let fspath = py.import("os")?.getattr("fspath")?.call1((source,))?;
+            fspath.extract::<String>()?
+        };
+        let import = if text.trim_start().starts_with('<') {
+            urdf::import_urdf_str(&text, base_link, tip_link)
+        } else {
+            urdf::import_urdf_file(&text, base_link, tip_link)
+        }
+        .map_err(core)?;
+        Ok(Robot::new(import.model, import.notes))
+    }
+
+    /// Model name.
+    #[getter]
+    fn name(&self) -> &str {
+        self.model.name()
+    }
+
+    /// Number of joints.
+    #[getter]
+    fn dof(&self) -> usize {
+        self.model.dof()
+    }
+
+    /// Joint names, base to tip.
+    #[getter]
+    fn joint_names(&self) -> Vec<String> {
+        self.model.joints().iter().map(|j| j.name.clone()).collect()
+    }
+
+    /// Lower position limits, shape (dof,), rad or m (-inf where none).
+    #[getter]
+    fn lower<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_vec(py, self.model.lower())
+    }
+
+    /// Upper position limits, shape (dof,), rad or m (+inf where none).
+    #[getter]
+    fn upper<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_vec(py, self.model.upper())
+    }
+
+    /// Speed limits, shape (dof,), rad/s or m/s (+inf where none).
+    #[getter]
+    fn velocity_limit<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_vec(py, self.model.joints().iter().map(|j| j.limits.velocity).collect())
+    }
+
+    /// Torque or force limits, shape (dof,), N·m or N (+inf where none).
+    #[getter]
+    fn effort_limit<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_vec(py, self.model.joints().iter().map(|j| j.limits.effort).collect())
+    }
+
+    /// Which joints are continuous (wrap around), shape (dof,).
+    #[getter]
+    fn continuous(&self) -> Vec<bool> {
+        self.model.joints().iter().map(|j| j.continuous).collect()
+    }
+
+    /// Total mass of the bodies, kg.
+    #[getter]
+    fn total_mass(&self) -> f64 {
+        self.model.total_mass()
+    }
+
+    /// The bodies: a list of dicts with ``name``, ``joint`` (0-based index of the joint whose link frame
+    /// holds it, or None for the fixed base), ``mass`` (kg), ``com`` (m, in that link frame),
+    /// ``inertia`` (3 × 3 about the COM, kg·m², standard signs), ``volume`` (m³),
+    /// ``center_of_buoyancy`` (m).
+    #[getter]
+    fn bodies<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+        let list = PyList::empty(py);
+        for b in self.model.bodies() {
+            let d = PyDict::new(py);
+            d.set_item("name", &b.name)?;
+            d.set_item("joint", b.joint)?;
+            d.set_item("mass", b.inertia.mass)?;
+            d.set_item("com", PyArray1::from_slice(py, b.inertia.com.as_slice()))?;
+            let i = b.inertia.inertia_com;
+            let rows: Vec<Vec<f64>> = (0..3).map(|r| (0..3).map(|c| i[(r, c)]).collect()).collect();
+            d.set_item("inertia", PyArray2::from_vec2(py, &rows)?)?;
+            d.set_item("volume", b.volume)?;
+            d.set_item("center_of_buoyancy", PyArray1::from_slice(py, b.center_of_buoyancy.as_slice()))?;
+            list.append(d)?;
+        }
+        Ok(list)
+    }
+
+    /// The DH table the model was built from (None for URDF models): a dict with ``convention`` and
+    /// arrays ``d``, ``theta`` (offset or constant angle), ``a``, ``alpha`` (m, rad) and ``joint_types``.
+    #[getter]
+    fn dh_table<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
+        let Some(t) = self.model.dh_table() else { return Ok(None) };
+        let d = PyDict::new(py);
+        d.set_item("convention", match t.convention {
+            DhConvention::Standard => "standard",
+            DhConvention::Modified => "modified",
+        })?;
+        d.set_item("d", PyArray1::from_vec(py, t.rows.iter().map(|r| r.d).collect()))?;
+        d.set_item("theta", PyArray1::from_vec(py, t.rows.iter().map(|r| r.theta).collect()))?;
+        d.set_item("a", PyArray1::from_vec(py, t.rows.iter().map(|r| r.a).collect()))?;
+        d.set_item("alpha", PyArray1::from_vec(py, t.rows.iter().map(|r| r.alpha).collect()))?;
+        let kinds: String = t.rows.iter().map(|r| match r.kind {
+            RowKind::Revolute => 'R',
+            RowKind::Prismatic => 'P',
+            RowKind::Fixed => 'F',
+        }).collect();
+        d.set_item("joint_types", kinds)?;
+        Ok(Some(d))
+    }
+
+    /// Notes from the URDF reader (empty for other models).
+    #[getter]
+    fn import_notes(&self) -> Vec<String> {
+        self.notes.clone()
+    }
+
+    /// Tool pose for ``q``: ``(4, 4)`` for ``q`` of shape ``(dof,)``, ``(N, 4, 4)`` for ``(N, dof)``
+    /// (world ← tool, m). Batches release the GIL.
+    fn fk<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+        let arr = as_array(q, "q")?;
+        let n = self.model.dof();
+        let shape = arr.shape().to_vec();
+        let view = arr.readonly();
+        let qs = slice(&view);
+        match batch_shape(&shape, n, "q")? {
+            Batch::Single => {
+                let pose = self.with_data(|data| forward_kinematics(&self.model, data, qs).copied()).map_err(core)?;
+                Ok(pose_array(py, &pose).into_any())
+            }
+            Batch::Many(count) => {
+                let out = PyArrayDyn::<f64>::zeros(py, vec![count, 4, 4], false);
+                // SAFETY: `out` is new and contiguous; no Python code can see it until we return.
+                let buf = unsafe { out.as_slice_mut() }.expect("new array is contiguous");
+                py.detach(|| self.with_data(|data| tool_poses_batch(&self.model, data, qs, buf)))
+                    .map_err(|e| to_py(e, Some(("q", &shape))))?;
+                Ok(out.into_any())
+            }
+        }
+    }
+
+    /// World poses of every frame for ``q``: ``(dof + 2, 4, 4)`` (or ``(N, dof + 2, 4, 4)``), in the
+    /// order frame {0} (base), link frames {1}..{dof}, tool.
+    fn fk_all<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+        let arr = as_array(q, "q")?;
+        let n = self.model.dof();
+        let frames = frame_count(&self.model);
+        let shape = arr.shape().to_vec();
+        let view = arr.readonly();
+        let qs = slice(&view);
+        let (count, dims) = match batch_shape(&shape, n, "q")? {
+            Batch::Single => (1, vec![frames, 4, 4]),
+            Batch::Many(count) => (count, vec![count, frames, 4, 4]),
+        };
+        let out = PyArrayDyn::<f64>::zeros(py, dims, false);
+        // SAFETY: as in `fk`.
+        let buf = unsafe { out.as_slice_mut() }.expect("new array is contiguous");
+        let detach = count > 1;
+        let mut run = move || self.with_data(|data| all_frame_poses_batch(&self.model, data, qs, buf));
+        if detach { py.detach(run) } else { run() }.map_err(|e| to_py(e, Some(("q", &shape))))?;
+        Ok(out.into_any())
+    }
+
+    /// Geometric Jacobian of the tool frame, rows [linear; angular]: ``(6, dof)`` for ``q`` of shape
+    /// ``(dof,)``, ``(N, 6, dof)`` for ``(N, dof)``. ``frame="world"``: world axes at the tool origin
+    /// (jacob0, LOCAL_WORLD_ALIGNED); ``frame="tool"``: tool axes (jacobe, LOCAL).
+    #[pyo3(signature = (q, frame="world"))]
+    fn jacobian<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, frame: &str) -> PyResult<Bound<'py, PyAny>> {
+        let frame = parse_frame(frame)?;
+        let arr = as_array(q, "q")?;
+        let n = self.model.dof();
+        let shape = arr.shape().to_vec();
+        let view = arr.readonly();
+        let qs = slice(&view);
+        match batch_shape(&shape, n, "q")? {
+            Batch::Single => {
+                let out = PyArray2::<f64>::zeros(py, [6, n], false);
+                // SAFETY: as in `fk`.
+                let buf = unsafe { out.as_slice_mut() }.expect("new array is contiguous");
+                self.with_data(|data| {
+                    let j = tool_jacobian(&self.model, data, qs, frame)?;
+                    for r in 0..6 {
+                        for c in 0..n {
+                            buf[r * n + c] = j[(r, c)];
+                        }
+                    }
+                    Ok(())
+                })
+                .map_err(core)?;
+                Ok(out.into_any())
+            }
+            Batch::Many(count) => {
+                let out = PyArrayDyn::<f64>::zeros(py, vec![count, 6, n], false);
+                // SAFETY: as in `fk`.
+                let buf = unsafe { out.as_slice_mut() }.expect("new array is contiguous");
+                py.detach(|| self.with_data(|data| tool_jacobians_batch(&self.model, data, qs, frame, buf)))
+                    .map_err(|e| to_py(e, Some(("q", &shape))))?;
+                Ok(out.into_any())
+            }
+        }
+    }
+
+    /// Model joint variables from the arm's own readings (encoders, Reach protocol), shape (dof,):
+    /// ``q = sign · reading + offset`` (see ``encoder_map``).
+    fn from_encoder<'py>(&self, py: Python<'py>, reading: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let map = self.model.encoder().ok_or_else(|| ModelError::new_err(format!("model {:?} has no encoder map", self.model.name())))?;
+        let r = vector(reading, "reading", self.model.dof())?;
+        let mut q = vec![0.0; r.len()];
+        map.to_model(&r, &mut q).map_err(core)?;
+        Ok(PyArray1::from_vec(py, q))
+    }
+
+    /// The arm's own readings for model variables ``q`` (inverse of ``from_encoder``).
+    fn to_encoder<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let map = self.model.encoder().ok_or_else(|| ModelError::new_err(format!("model {:?} has no encoder map", self.model.name())))?;
+        let q = vector(q, "q", self.model.dof())?;
+        let mut r = vec![0.0; q.len()];
+        map.to_reading(&q, &mut r).map_err(core)?;
+        Ok(PyArray1::from_vec(py, r))
+    }
+
+    /// The encoder map as ``(sign, offset)`` arrays, or None.
+    #[getter]
+    fn encoder_map<'py>(&self, py: Python<'py>) -> Option<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)> {
+        self.model.encoder().map(|m| (PyArray1::from_slice(py, &m.sign), PyArray1::from_slice(py, &m.offset)))
+    }
+
+    /// World pose of link frame ``i`` (1..dof), 0 for the base frame, or dof + 1 for the tool, at ``q``.
+    fn frame_pose<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, i: usize) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let n = self.model.dof();
+        let q = vector(q, "q", n)?;
+        let frame = match i {
+            0 => Frame::Base,
+            i if i <= n => Frame::Link(i - 1),
+            i if i == n + 1 => Frame::Tool,
+            _ => return Err(ShapeError::new_err(format!("i: expected a frame index in 0..={}, got {i}", n + 1))),
+        };
+        let pose = self.with_data(|data| -> bravo7_core::Result<_> {
+            forward_kinematics(&self.model, data, &q)?;
+            Ok(data.frame_pose(&self.model, frame))
+        }).map_err(core)?;
+        Ok(pose_array(py, &pose))
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Robot(name={:?}, dof={}, joints={:?}, bodies={}, mass={:.3} kg)",
+            self.model.name(),
+            self.model.dof(),
+            self.model.joints().iter().map(|j| j.name.as_str()).collect::<Vec<_>>(),
+            self.model.bodies().len(),
+            self.model.total_mass()
+        )
+    }
+
+    fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
+        match other.cast::<Robot>() {
+            Ok(o) => *self.model == *o.get().model,
+            Err(_) => false,
+        }
+    }
+
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, (Bound<'py, PyBytes>, Vec<String>))> {
+        let bytes = bincode::serialize(&*self.model).map_err(|e| ModelError::new_err(format!("cannot serialise the model: {e}")))?;
+        let rebuild = py.import("bravo7._bravo7")?.getattr("_robot_from_bytes")?;
+        Ok((rebuild, (PyBytes::new(py, &bytes), self.notes.clone())))
+    }
+}
+
+/// Rebuilds a pickled Robot (validating the model again).
+#[pyfunction]
+pub fn _robot_from_bytes(data: &[u8], notes: Vec<String>) -> PyResult<Robot> {
+    let model: Model = bincode::deserialize(data).map_err(|e| ModelError::new_err(format!("malformed pickled model: {e}")))?;
+    Ok(Robot::new(model.validated().map_err(core)?, notes))
+}

@@ -1,0 +1,82 @@
+"""The ``bravo7`` command.
+
+``bravo7 info [--model NAME]`` prints a model's tables and its forward kinematics at the thesis's
+configuration q_d = [0, pi/2, 0, 0, pi/2, 0]. Later subcommands run the scenarios.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from typing import Optional, Sequence
+
+import numpy as np
+
+from . import PRESETS, Robot
+
+Q_D = np.array([0.0, math.pi / 2, 0.0, 0.0, math.pi / 2, 0.0])
+FRESH_WATER_DENSITY = 1000.0  # kg/m^3
+
+
+def _fmt(x: float, width: int = 9, digits: int = 4) -> str:
+    if math.isinf(x):
+        return f"{'-inf' if x < 0 else 'inf':>{width}}"
+    return f"{x:>{width}.{digits}f}"
+
+
+def info(robot: Robot, out=None) -> None:
+    """Prints the model's joint, DH and body tables and its FK at q_d (to ``out``, default stdout)."""
+    w = (out or sys.stdout).write
+    w(f"{robot!r}\n\n")
+    w("Joints (q in rad; limits rad, rad/s, N·m)\n")
+    w(f"  {'#':>2} {'name':<12} {'lower':>9} {'upper':>9} {'velocity':>9} {'effort':>9}  continuous\n")
+    for i, name in enumerate(robot.joint_names):
+        w(
+            f"  {i + 1:>2} {name:<12} {_fmt(robot.lower[i])} {_fmt(robot.upper[i])} "
+            f"{_fmt(robot.velocity_limit[i])} {_fmt(robot.effort_limit[i])}  {robot.continuous[i]}\n"
+        )
+    table = robot.dh_table
+    if table is not None:
+        w(f"\nDH table ({table['convention']}; m, rad; theta is the joint offset of R rows)\n")
+        w(f"  {'row':>3} {'type':>4} {'d':>9} {'theta':>9} {'a':>9} {'alpha':>9}\n")
+        for k in range(len(table["d"])):
+            w(
+                f"  {k:>3} {table['joint_types'][k]:>4} {_fmt(table['d'][k])} {_fmt(table['theta'][k])} "
+                f"{_fmt(table['a'][k])} {_fmt(table['alpha'][k])}\n"
+            )
+    bodies = robot.bodies
+    if bodies:
+        w("\nBodies (in their link frames: mass kg, COM m, volume L, centre of buoyancy m)\n")
+        w(f"  {'name':<22} {'joint':>5} {'mass':>6} {'com':>26} {'volume':>7} {'cob':>26}\n")
+        for b in bodies:
+            joint = "base" if b["joint"] is None else str(b["joint"] + 1)
+            com = " ".join(f"{v:8.4f}" for v in b["com"])
+            cob = " ".join(f"{v:8.4f}" for v in b["center_of_buoyancy"])
+            w(f"  {b['name']:<22} {joint:>5} {b['mass']:6.3f} {com:>26} {1000 * b['volume']:7.3f} {cob:>26}\n")
+        volume = sum(b["volume"] for b in bodies)
+        w(
+            f"  total mass {robot.total_mass:.3f} kg; displaced volume {1000 * volume:.3f} L; "
+            f"apparent mass in fresh water {robot.total_mass - FRESH_WATER_DENSITY * volume:.3f} kg "
+            "(integration manual: 9 kg in air, 4.5 kg in water)\n"
+        )
+    if robot.dof == 6:
+        pose = robot.fk(Q_D)
+        w("\nTool pose at q_d = [0, pi/2, 0, 0, pi/2, 0] (world <- tool, m)\n")
+        for row in pose:
+            w("  [" + " ".join(f"{v:9.5f}" for v in row) + "]\n")
+
+
+def main(argv: Optional[Sequence[str]] = None) -> int:
+    parser = argparse.ArgumentParser(prog="bravo7", description="Kinematics and dynamics of the Reach Bravo 7.")
+    sub = parser.add_subparsers(dest="command", required=True)
+    p_info = sub.add_parser("info", help="print a model's tables and its FK at the thesis's pose q_d")
+    p_info.add_argument("--model", default="bravo7", choices=PRESETS, help="preset to show (default: bravo7)")
+    args = parser.parse_args(argv)
+    if args.command == "info":
+        info(Robot.preset(args.model))
+    return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,89 @@
+"""Bad input: clear errors that name the argument and say what was expected and received."""
+
+import pickle
+
+import numpy as np
+import pytest
+
+import bravo7
+from conftest import random_q
+
+
+@pytest.mark.parametrize("method", ["fk", "fk_all", "jacobian"])
+@pytest.mark.parametrize(
+    "q, error, message",
+    [
+        (np.zeros(5), bravo7.ShapeError, r"q: expected shape \(6,\) or \(N, 6\), got \(5,\)"),
+        (np.zeros((3, 7)), bravo7.ShapeError, r"got \(3, 7\)"),
+        (np.zeros((2, 2, 6)), bravo7.ShapeError, r"got \(2, 2, 6\)"),
+        (np.zeros(()), bravo7.ShapeError, r"got \(\)"),
+        ([0, 0, np.nan, 0, 0, 0], bravo7.NonFiniteError, r"q: element \[2\] is NaN"),
+        (np.array([[0.0] * 6, [0, 0, 0, 0, np.inf, 0]]), bravo7.NonFiniteError, r"q: element \[1, 4\] is inf"),
+        ("abcdef", bravo7.InputTypeError, r"q: expected an array-like of real numbers, got str"),
+        ([1j] * 6, bravo7.InputTypeError, r"q: expected real numbers, got complex"),
+        (np.zeros(6, dtype=complex), bravo7.InputTypeError, r"q: expected real numbers, got complex"),
+        ([[0.0] * 6, [0.0] * 5], bravo7.InputTypeError, r"q: expected an array-like"),
+        (None, bravo7.InputTypeError, r"q: expected an array-like of real numbers, got NoneType"),
+    ],
+)
+def test_bad_q(method, q, error, message):
+    robot = bravo7.Robot.thesis()
+    with pytest.raises(error, match=message):
+        getattr(robot, method)(q)
+
+
+def test_every_error_is_a_value_error_subclass():
+    for cls in (bravo7.ShapeError, bravo7.NonFiniteError, bravo7.InputTypeError, bravo7.ModelError, bravo7.UrdfError):
+        assert issubclass(cls, bravo7.Bravo7Error) and issubclass(cls, ValueError)
+
+
+def test_bad_arguments_elsewhere():
+    robot = bravo7.Robot.bravo7()
+    with pytest.raises(bravo7.Bravo7Error, match='frame: expected "world" or "tool", got "base"'):
+        robot.jacobian(np.zeros(6), frame="base")
+    with pytest.raises(bravo7.ModelError, match="name: expected one of"):
+        bravo7.Robot.preset("bravo9")
+    with pytest.raises(bravo7.ShapeError, match=r"i: expected a frame index in 0..=7, got 9"):
+        robot.frame_pose(np.zeros(6), 9)
+    with pytest.raises(bravo7.ShapeError, match=r"a: expected shape \(2,\), got \(3,\)"):
+        bravo7.Robot.from_dh([0, 0], [1, 1, 1], [0, 0])
+    with pytest.raises(bravo7.ModelError, match='convention: expected "standard" or "modified"'):
+        bravo7.Robot.from_dh([0], [1], [0], convention="craig")
+    with pytest.raises(bravo7.ModelError, match="lower <= upper"):
+        bravo7.Robot.from_dh([0], [1], [0], lower=[1.0], upper=[-1.0])
+    with pytest.raises(bravo7.Bravo7Error, match="base: expected a rigid transform"):
+        bravo7.Robot.from_dh([0], [1], [0], base=np.diag([2.0, 1, 1, 1]))
+    with pytest.raises(bravo7.UrdfError, match="malformed"):
+        bravo7.Robot.from_urdf("<robot name='x'><link name='a'>")
+    with pytest.raises(bravo7.UrdfError, match="cannot read"):
+        bravo7.Robot.from_urdf("/nonexistent/arm.urdf")
+
+
+def test_pickle_round_trip_gives_an_equal_model(robot):
+    clone = pickle.loads(pickle.dumps(robot))
+    assert clone == robot and clone is not robot
+    assert clone != bravo7.Robot.from_dh([0], [1], [0])
+    qs = random_q(robot, np.random.default_rng(7), 20)
+    assert np.array_equal(clone.fk(qs), robot.fk(qs))
+    assert np.array_equal(clone.jacobian(qs), robot.jacobian(qs))
+
+
+def test_corrupt_pickles_are_rejected():
+    with pytest.raises(bravo7.ModelError, match="malformed pickled model"):
+        bravo7._bravo7._robot_from_bytes(b"\x00\x01", [])
+
+
+def test_robots_ship_to_worker_processes():
+    import concurrent.futures
+    import multiprocessing
+
+    robot = bravo7.Robot.bravo7()
+    q = np.array([-1.0, 0.5, 1.0, 0.2, 1.5, -0.3])
+    ctx = multiprocessing.get_context("spawn")
+    with concurrent.futures.ProcessPoolExecutor(1, mp_context=ctx) as pool:
+        remote = pool.submit(_fk_in_worker, robot, q).result(timeout=120)
+    assert np.array_equal(remote, robot.fk(q))
+
+
+def _fk_in_worker(robot, q):
+    return robot.fk(q)
