@@ -1,0 +1,14 @@
+#!/usr/bin/env bash
+# Every benchmark of BENCHMARKS.md in one run, pinned to core 1: Pinocchio C++ (../shared/peers),
+# bravo7's criterion benches, and the Python side-by-side script. Needs the test venv (.venv with
+# `pip install .[test]`); installs cmeel-eigen there for the C++ build (~4 minutes, once).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+venv=${BRAVO7_VENV:-.venv}
+out=${1:-target/bench-results}
+mkdir -p "$out"
+"$venv/bin/python" -m pip install --quiet cmeel-eigen
+[ -x "$out/bench_pin" ] || PYTHON="$venv/bin/python" bash ../shared/peers/build.sh "$out/bench_pin"
+taskset -c 1 "$out/bench_pin" 1000000 5 1000 | tee "$out/pinocchio_cpp.txt"
+taskset -c 1 cargo bench --bench kinematics -- --warm-up-time 1 --measurement-time 5 | tee "$out/criterion.txt"
+OMP_NUM_THREADS=1 taskset -c 1 "$venv/bin/python" bench/compare_pinocchio.py --cpp "$out/pinocchio_cpp.txt" | tee "$out/compare.txt"
