@@ -70,26 +70,30 @@ pub fn forward_kinematics<'d>(model: &Model, data: &'d mut Data, q: &[f64]) -> R
         }
         let (mut sin, mut cos) = ([0.0; BLOCK], [0.0; BLOCK]);
         sin_cos_first(end - start, &angles, &mut sin, &mut cos);
-        for i in start..end {
-            if i > 0 {
+        let frames = &mut data.joint_frames[start..end];
+        let steps = &chain.steps[start..end];
+        let kinds = &joints[start..end];
+        for (k, (frame, (step, (joint, &qi)))) in frames.iter_mut().zip(steps.iter().zip(kinds.iter().zip(&q[start..end]))).enumerate() {
+            if start + k > 0 {
                 // Placement of joint frame i in joint frame i−1.
-                match &chain.steps[i].placement {
+                match step.placement {
                     Placement::Dh { a, d, cos_alpha, sin_alpha } => {
-                        origin += rotation.column(0) * *a + rotation.column(2) * *d;
-                        post_rotate_x(&mut rotation, *sin_alpha, *cos_alpha);
+                        origin += rotation.column(0) * a + rotation.column(2) * d;
+                        post_rotate_x(&mut rotation, sin_alpha, cos_alpha);
                     }
-                    Placement::General(x) => {
+                    Placement::General(g) => {
+                        let x = &chain.general[g];
                         origin += rotation * x.translation.vector;
                         rotation *= x.rotation.matrix();
                     }
                 }
             }
-            if joints[i].kind == JointKind::Prismatic {
-                origin += rotation.column(2) * q[i];
+            if joint.kind == JointKind::Prismatic {
+                origin += rotation.column(2) * qi;
             }
-            post_rotate_z(&mut rotation, sin[i - start], cos[i - start]);
+            post_rotate_z(&mut rotation, sin[k], cos[k]);
             // The product of exact rotations about coordinate axes stays orthonormal to rounding.
-            data.joint_frames[i] = IsometryMatrix3::from_parts(origin.into(), Rotation3::from_matrix_unchecked(rotation));
+            *frame = IsometryMatrix3::from_parts(origin.into(), Rotation3::from_matrix_unchecked(rotation));
         }
     }
     let parent = data.joint_frames[q.len() - 1];

@@ -18,9 +18,10 @@ use crate::error::Result;
 pub(crate) enum Placement {
     /// `Tz(d) · Tx(a) · Rx(α)`.
     Dh { a: f64, d: f64, cos_alpha: f64, sin_alpha: f64 },
-    /// Any rigid transform: for axes so nearly parallel that their common normal is ill-conditioned
+    /// Any rigid transform, stored in [`Chain::general`] at this index (kept out of line so that the
+    /// steps stay small): for axes so nearly parallel that their common normal is ill-conditioned
     /// (e.g. URDF rotations written as 3.14159).
-    General(IsometryMatrix3<f64>),
+    General(usize),
 }
 
 /// One joint of the reduced chain: its placement, and the constant angle added to the joint's own
@@ -31,15 +32,17 @@ pub(crate) struct Step {
     pub theta_offset: f64,
 }
 
-impl Placement {
-    /// The placement as an isometry.
-    pub fn isometry(&self) -> IsometryMatrix3<f64> {
-        match *self {
-            Placement::Dh { a, d, cos_alpha: c, sin_alpha: s } => {
-                let rx = nalgebra::Matrix3::new(1.0, 0.0, 0.0, 0.0, c, -s, 0.0, s, c);
-                IsometryMatrix3::from_parts(Translation3::new(a, 0.0, d), Rotation3::from_matrix_unchecked(rx))
-            }
-            Placement::General(x) => x,
+fn dh_isometry(a: f64, d: f64, c: f64, s: f64) -> IsometryMatrix3<f64> {
+    let rx = nalgebra::Matrix3::new(1.0, 0.0, 0.0, 0.0, c, -s, 0.0, s, c);
+    IsometryMatrix3::from_parts(Translation3::new(a, 0.0, d), Rotation3::from_matrix_unchecked(rx))
+}
+
+impl Chain {
+    /// Placement of step `i` as an isometry.
+    pub fn placement(&self, i: usize) -> IsometryMatrix3<f64> {
+        match self.steps[i].placement {
+            Placement::Dh { a, d, cos_alpha, sin_alpha } => dh_isometry(a, d, cos_alpha, sin_alpha),
+            Placement::General(k) => self.general[k],
         }
     }
 }
@@ -51,6 +54,8 @@ pub(crate) struct Chain {
     pub first: IsometryMatrix3<f64>,
     /// One per joint; the placement of step 0 is unused (identity).
     pub steps: Vec<Step>,
+    /// The general placements, referred to by [`Placement::General`].
+    pub general: Vec<IsometryMatrix3<f64>>,
 }
 
 fn rot_z(angle: f64) -> IsometryMatrix3<f64> {
@@ -93,7 +98,7 @@ fn decompose(q: &IsometryMatrix3<f64>) -> Option<(f64, Placement, IsometryMatrix
     let (sin_alpha, cos_alpha) = (z1.cross(&z2).dot(&x), z1.dot(&z2));
     let h = sin_alpha.hypot(cos_alpha);
     let placement = Placement::Dh { a, d, cos_alpha: cos_alpha / h, sin_alpha: sin_alpha / h };
-    let dh = rot_z(phi) * placement.isometry();
+    let dh = rot_z(phi) * dh_isometry(a, d, cos_alpha / h, sin_alpha / h);
     let c = dh.inverse() * q;
     let off_axis = (c.rotation * Vector3::z() - Vector3::z()).norm() + c.translation.vector.xy().norm();
     (off_axis < 1e-13).then_some((phi, placement, c))
@@ -107,8 +112,8 @@ pub(crate) fn reduce(
     tool_offset: &IsometryMatrix3<f64>,
 ) -> Result<(Chain, Vec<IsometryMatrix3<f64>>, IsometryMatrix3<f64>)> {
     let n = placements.len();
-    let identity = Placement::General(IsometryMatrix3::identity());
-    let mut steps = vec![Step { placement: identity, theta_offset: 0.0 }; n];
+    let mut general = vec![IsometryMatrix3::identity()];
+    let mut steps = vec![Step { placement: Placement::General(0), theta_offset: 0.0 }; n];
     // new frame i = old frame i · k[i] (k a screw about z, before the Rz(φ) of the next joint).
     let mut k = vec![IsometryMatrix3::identity(); n];
     for i in 1..n {
@@ -119,7 +124,10 @@ pub(crate) fn reduce(
                 steps[i - 1].theta_offset = phi;
                 k[i] = c.inverse();
             }
-            None => steps[i].placement = Placement::General(q),
+            None => {
+                steps[i].placement = Placement::General(general.len());
+                general.push(q);
+            }
         }
     }
     let mut offsets = Vec::with_capacity(n);
@@ -127,5 +135,5 @@ pub(crate) fn reduce(
         offsets.push(rot_z(-steps[i].theta_offset) * k[i].inverse() * link_offsets[i]);
     }
     let tool = rot_z(-steps[n - 1].theta_offset) * k[n - 1].inverse() * tool_offset;
-    Ok((Chain { first: placements[0], steps }, offsets, tool))
+    Ok((Chain { first: placements[0], steps, general }, offsets, tool))
 }

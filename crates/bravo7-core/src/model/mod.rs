@@ -464,7 +464,12 @@ fn validate_parts(m: &Model) -> Result<()> {
             return Err(invalid(what, "joint names must be unique"));
         }
         let s = &m.chain.steps[i];
-        validate_transform(&format!("{what} placement"), &s.placement.isometry())?;
+        if let chain::Placement::General(k) = s.placement {
+            if k >= m.chain.general.len() {
+                return Err(invalid(format!("{what} placement"), "refers to a missing general placement"));
+            }
+        }
+        validate_transform(&format!("{what} placement"), &m.chain.placement(i))?;
         if !s.theta_offset.is_finite() {
             return Err(invalid(format!("{what} placement"), format!("invalid reduced placement {s:?}")));
         }
