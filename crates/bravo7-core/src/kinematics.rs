@@ -157,8 +157,25 @@ pub fn tool_poses_batch(model: &Model, data: &mut Data, qs: &[f64], out: &mut [f
     Ok(())
 }
 
-/// Batch FK of every frame: `out` receives `N × frame_count × 16` values (row-major 4 × 4 per frame,
-/// frames ordered as in [`all_frame_poses`]). No allocation.
+/// FK of every frame for one configuration, written flat: `out` receives `frame_count × 16` values
+/// (row-major 4 × 4 per frame, frames ordered as in [`all_frame_poses`]). No allocation.
+pub fn all_frame_poses_flat(model: &Model, data: &mut Data, q: &[f64], out: &mut [f64]) -> Result<()> {
+    let n = model.dof();
+    let frames = frame_count(model);
+    if out.len() != frames * 16 {
+        return Err(Error::SizeMismatch { what: "out (frames × 4 × 4)", expected: frames * 16, got: out.len() });
+    }
+    forward_kinematics(model, data, q)?;
+    write_homogeneous(model.base(), &mut out[..16]);
+    for i in 0..n {
+        write_homogeneous(&data.frame_pose(model, Frame::Link(i)), &mut out[16 * (i + 1)..16 * (i + 2)]);
+    }
+    write_homogeneous(&data.tool, &mut out[16 * (frames - 1)..]);
+    Ok(())
+}
+
+/// Batch FK of every frame: `out` receives `N × frame_count × 16` values, one
+/// [`all_frame_poses_flat`] per configuration. No allocation.
 pub fn all_frame_poses_batch(model: &Model, data: &mut Data, qs: &[f64], out: &mut [f64]) -> Result<()> {
     let n = model.dof();
     let frames = frame_count(model);
@@ -168,12 +185,7 @@ pub fn all_frame_poses_batch(model: &Model, data: &mut Data, qs: &[f64], out: &m
         return Err(Error::SizeMismatch { what: "out (N × frames × 4 × 4)", expected: count * frames * 16, got: out.len() });
     }
     for (q, o) in qs.chunks_exact(n).zip(out.chunks_exact_mut(frames * 16)) {
-        forward_kinematics(model, data, q)?;
-        write_homogeneous(model.base(), &mut o[..16]);
-        for i in 0..n {
-            write_homogeneous(&data.frame_pose(model, Frame::Link(i)), &mut o[16 * (i + 1)..16 * (i + 2)]);
-        }
-        write_homogeneous(&data.tool, &mut o[16 * (frames - 1)..]);
+        all_frame_poses_flat(model, data, q, o)?;
     }
     Ok(())
 }

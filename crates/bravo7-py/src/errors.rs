@@ -14,33 +14,15 @@ create_exception!(bravo7, InputTypeError, Bravo7Error, "An argument is not a rea
 create_exception!(bravo7, ModelError, Bravo7Error, "A model description is invalid.");
 create_exception!(bravo7, UrdfError, ModelError, "A URDF document cannot be read or does not describe a usable chain.");
 
-/// Maps a core error to the matching Python exception. For a batch call, `batch` gives the Python
-/// argument's name and shape, so that errors name the argument as the caller wrote it and report
-/// the element as `[row, column]` instead of a flat index.
-pub fn to_py(e: Error, batch: Option<(&str, &[usize])>) -> PyErr {
-    let shape = batch.map(|b| b.1);
-    // The core names a batch argument "qs"; Python users passed it under another name.
-    let rename = |what: &'static str| -> String {
-        match batch {
-            Some((arg, _)) if what == "qs" => arg.to_string(),
-            _ => what.to_string(),
-        }
-    };
+/// Maps a core error to the matching Python exception. `row` is the configuration's index in a
+/// batch call, so that errors report the element as `[row, column]`.
+pub fn to_py(e: Error, row: Option<usize>) -> PyErr {
     match e {
-        Error::SizeMismatch { what, expected, got } => ShapeError::new_err(format!("{}: expected {expected} values, got {got}", rename(what))),
+        Error::SizeMismatch { .. } => ShapeError::new_err(e.to_string()),
         Error::NonFinite { what, index, value } => {
-            let what = rename(what);
-            let at = match shape {
-                Some(dims) if dims.len() > 1 => {
-                    let mut rest = index;
-                    let mut idx = vec![0; dims.len()];
-                    for (k, d) in dims.iter().enumerate().rev() {
-                        idx[k] = rest % d;
-                        rest /= d;
-                    }
-                    format!("{idx:?}")
-                }
-                _ => format!("[{index}]"),
+            let at = match row {
+                Some(r) => format!("[{r}, {index}]"),
+                None => format!("[{index}]"),
             };
             NonFiniteError::new_err(format!("{what}: element {at} is {value}, expected a finite number"))
         }

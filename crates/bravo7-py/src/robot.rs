@@ -2,12 +2,12 @@
 
 use std::sync::{Arc, Mutex};
 
-use bravo7_core::jacobian::{tool_jacobian, tool_jacobians_batch, JacobianFrame};
-use bravo7_core::kinematics::{all_frame_poses_batch, forward_kinematics, frame_count, tool_poses_batch, write_homogeneous};
+use bravo7_core::jacobian::{tool_jacobian, JacobianFrame};
+use bravo7_core::kinematics::{all_frame_poses_flat, forward_kinematics, frame_count, write_homogeneous};
 use bravo7_core::model::dh::{DhConvention, DhRow, DhTable, RowKind};
 use bravo7_core::model::{presets, urdf, JointLimits, Model};
 use bravo7_core::{Data, Frame};
-use numpy::{PyArray1, PyArray2, PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
+use numpy::{PyArray1, PyArray2, PyArrayDyn, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict, PyList};
 
@@ -33,6 +33,59 @@ impl Robot {
         Robot { model: Arc::new(model), data, notes }
     }
 
+    /// Runs `kernel` on one configuration or on each of a batch. Every input must have shape
+    /// `(dof,)` (then the result has shape `item_shape`) or all the same `(N, dof)` (then
+    /// `(N, *item_shape)`, computed with the GIL released). `kernel` gets one slice per input and the
+    /// item's output slice (row-major `item_shape`). `K` inputs, fixed per call site, so that a single
+    /// call allocates nothing but its result.
+    fn map_configurations<'py, const K: usize, F>(&self, py: Python<'py>, inputs: [(&str, &Bound<'py, PyAny>); K], item_shape: &[usize], kernel: F) -> PyResult<Bound<'py, PyAny>>
+    where
+        F: Fn(&Model, &mut Data, &[&[f64]; K], &mut [f64]) -> bravo7_core::Result<()> + Sync,
+    {
+        let n = self.model.dof();
+        let mut views: [Option<PyReadonlyArrayDyn<'py, f64>>; K] = std::array::from_fn(|_| None);
+        let mut rows: Option<Option<usize>> = None; // None: not seen yet; Some(None): single; Some(Some(m)): batch of m
+        for (k, (name, obj)) in inputs.iter().enumerate() {
+            let a = as_array(obj, name)?;
+            let this = match batch_shape(a.shape(), n, name)? {
+                Batch::Single => None,
+                Batch::Many(m) => Some(m),
+            };
+            if rows.is_some_and(|r| r != this) {
+                let first = inputs[0].0;
+                return Err(ShapeError::new_err(format!("{name}: expected the same shape as {first}, got {}", crate::convert::fmt_shape(a.shape()))));
+            }
+            rows = Some(this);
+            views[k] = Some(a.readonly());
+        }
+        let slices: [&[f64]; K] = std::array::from_fn(|k| slice(views[k].as_ref().expect("every input was read")));
+        let rows = rows.flatten();
+        let dims = match rows {
+            None => item_shape.to_vec(),
+            Some(m) => [&[m][..], item_shape].concat(),
+        };
+        let out = PyArrayDyn::<f64>::zeros(py, dims, false);
+        // SAFETY: `out` is new and C-contiguous; no Python code can see it until we return it.
+        let buf = unsafe { out.as_slice_mut() }.expect("a new array is contiguous");
+        match rows {
+            None => self.with_data(|data| kernel(&self.model, data, &slices, buf)).map_err(|e| to_py(e, None))?,
+            Some(_) => {
+                let item = item_shape.iter().product::<usize>().max(1);
+                py.detach(|| {
+                    self.with_data(|data| {
+                        for (row, o) in buf.chunks_exact_mut(item).enumerate() {
+                            let x: [&[f64]; K] = std::array::from_fn(|k| &slices[k][row * n..(row + 1) * n]);
+                            kernel(&self.model, data, &x, o).map_err(|e| (row, e))?;
+                        }
+                        Ok(())
+                    })
+                })
+                .map_err(|(row, e)| to_py(e, Some(row)))?
+            }
+        }
+        Ok(out.into_any())
+    }
+
     /// Runs `f` with this robot's workspace; a fresh one when another thread holds it.
     fn with_data<T>(&self, f: impl FnOnce(&mut Data) -> T) -> T {
         match self.data.try_lock() {
@@ -47,6 +100,16 @@ fn parse_frame(frame: &str) -> PyResult<JacobianFrame> {
         "world" => Ok(JacobianFrame::World),
         "tool" => Ok(JacobianFrame::Tool),
         other => Err(crate::errors::Bravo7Error::new_err(format!("frame: expected \"world\" or \"tool\", got {other:?}"))),
+    }
+}
+
+/// Writes a (column-major) nalgebra matrix row-major into `out`.
+fn write_row_major(m: &nalgebra::Matrix6xX<f64>, out: &mut [f64]) {
+    let cols = m.ncols();
+    for r in 0..6 {
+        for c in 0..cols {
+            out[r * cols + c] = m[(r, c)];
+        }
     }
 }
 
@@ -332,47 +395,19 @@ impl Robot {
     /// Tool pose for ``q``: ``(4, 4)`` for ``q`` of shape ``(dof,)``, ``(N, 4, 4)`` for ``(N, dof)``
     /// (world ← tool, m). Batches release the GIL.
     fn fk<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
-        let arr = as_array(q, "q")?;
-        let n = self.model.dof();
-        let shape = arr.shape().to_vec();
-        let view = arr.readonly();
-        let qs = slice(&view);
-        match batch_shape(&shape, n, "q")? {
-            Batch::Single => {
-                let pose = self.with_data(|data| forward_kinematics(&self.model, data, qs).copied()).map_err(core)?;
-                Ok(pose_array(py, &pose).into_any())
-            }
-            Batch::Many(count) => {
-                let out = PyArrayDyn::<f64>::zeros(py, vec![count, 4, 4], false);
-                // SAFETY: `out` is new and contiguous; no Python code can see it until we return.
-                let buf = unsafe { out.as_slice_mut() }.expect("new array is contiguous");
-                py.detach(|| self.with_data(|data| tool_poses_batch(&self.model, data, qs, buf)))
-                    .map_err(|e| to_py(e, Some(("q", &shape))))?;
-                Ok(out.into_any())
-            }
-        }
+        self.map_configurations(py, [("q", q)], &[4, 4], |model, data, x, out| {
+            write_homogeneous(forward_kinematics(model, data, x[0])?, out);
+            Ok(())
+        })
     }
 
     /// World poses of every frame for ``q``: ``(dof + 2, 4, 4)`` (or ``(N, dof + 2, 4, 4)``), in the
     /// order frame {0} (base), link frames {1}..{dof}, tool.
     fn fk_all<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
-        let arr = as_array(q, "q")?;
-        let n = self.model.dof();
         let frames = frame_count(&self.model);
-        let shape = arr.shape().to_vec();
-        let view = arr.readonly();
-        let qs = slice(&view);
-        let (count, dims) = match batch_shape(&shape, n, "q")? {
-            Batch::Single => (1, vec![frames, 4, 4]),
-            Batch::Many(count) => (count, vec![count, frames, 4, 4]),
-        };
-        let out = PyArrayDyn::<f64>::zeros(py, dims, false);
-        // SAFETY: as in `fk`.
-        let buf = unsafe { out.as_slice_mut() }.expect("new array is contiguous");
-        let detach = count > 1;
-        let mut run = move || self.with_data(|data| all_frame_poses_batch(&self.model, data, qs, buf));
-        if detach { py.detach(run) } else { run() }.map_err(|e| to_py(e, Some(("q", &shape))))?;
-        Ok(out.into_any())
+        self.map_configurations(py, [("q", q)], &[frames, 4, 4], |model, data, x, out| {
+            all_frame_poses_flat(model, data, x[0], out)
+        })
     }
 
     /// Geometric Jacobian of the tool frame, rows [linear; angular]: ``(6, dof)`` for ``q`` of shape
@@ -381,37 +416,11 @@ impl Robot {
     #[pyo3(signature = (q, frame="world"))]
     fn jacobian<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, frame: &str) -> PyResult<Bound<'py, PyAny>> {
         let frame = parse_frame(frame)?;
-        let arr = as_array(q, "q")?;
         let n = self.model.dof();
-        let shape = arr.shape().to_vec();
-        let view = arr.readonly();
-        let qs = slice(&view);
-        match batch_shape(&shape, n, "q")? {
-            Batch::Single => {
-                let out = PyArray2::<f64>::zeros(py, [6, n], false);
-                // SAFETY: as in `fk`.
-                let buf = unsafe { out.as_slice_mut() }.expect("new array is contiguous");
-                self.with_data(|data| {
-                    let j = tool_jacobian(&self.model, data, qs, frame)?;
-                    for r in 0..6 {
-                        for c in 0..n {
-                            buf[r * n + c] = j[(r, c)];
-                        }
-                    }
-                    Ok(())
-                })
-                .map_err(core)?;
-                Ok(out.into_any())
-            }
-            Batch::Many(count) => {
-                let out = PyArrayDyn::<f64>::zeros(py, vec![count, 6, n], false);
-                // SAFETY: as in `fk`.
-                let buf = unsafe { out.as_slice_mut() }.expect("new array is contiguous");
-                py.detach(|| self.with_data(|data| tool_jacobians_batch(&self.model, data, qs, frame, buf)))
-                    .map_err(|e| to_py(e, Some(("q", &shape))))?;
-                Ok(out.into_any())
-            }
-        }
+        self.map_configurations(py, [("q", q)], &[6, n], |model, data, x, out| {
+            write_row_major(tool_jacobian(model, data, x[0], frame)?, out);
+            Ok(())
+        })
     }
 
     /// Model joint variables from the arm's own readings (encoders, Reach protocol), shape (dof,):
