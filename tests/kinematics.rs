@@ -186,7 +186,7 @@ fn arbitrary_chains_match_the_naive_product_of_joint_transforms() {
     use bravo7::model::{JointKind, JointLimits, JointSpec, ModelBuilder};
     use nalgebra::{Rotation3, Translation3, Unit};
     let mut rng = Rng::new(77);
-    let mut random_unit = |rng: &mut Rng| Unit::new_normalize(Vector3::new(rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0)));
+    let random_unit = |rng: &mut Rng| Unit::new_normalize(Vector3::new(rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0)));
     for case in 0..300 {
         let n = 1 + case % 7;
         let mut origins = Vec::new();

@@ -89,10 +89,10 @@ def test_encoder_map_round_trips_and_matches_documented_signs():
     sign, offset = robot.encoder_map
     assert list(sign) == [-1, 1, 1, 1, 1, 1] and offset[3] == pytest.approx(-np.pi)
     reading = np.array([1.0, 2.0, 0.5, 3.0, 1.5, -2.0])
-    assert np.allclose(robot.to_encoder(robot.from_encoder(reading)), reading, atol=1e-15)
+    assert np.allclose(robot.q_to_encoder(robot.encoder_to_q(reading)), reading, atol=1e-15)
     assert bravo7.Robot.thesis().encoder_map is None
     with pytest.raises(bravo7.ModelError, match="no encoder map"):
-        bravo7.Robot.thesis().from_encoder(reading)
+        bravo7.Robot.thesis().encoder_to_q(reading)
 
 
 def test_from_dh_matches_the_preset_it_copies_and_supports_modified_and_prismatic():

@@ -24,7 +24,7 @@ def test_mk1_urdf_matches_bravo7_through_the_encoder_map():
     worst = 0.0
     for r in readings:
         t_urdf = arm.fk(r) @ rz
-        t_dh = base @ model.frame_pose(model.from_encoder(r), 6)
+        t_dh = base @ model.frame_pose(model.encoder_to_q(r), 6)
         worst = max(worst, np.linalg.norm(t_urdf[:3, 3] - t_dh[:3, 3]))
     assert worst < 0.012, worst
 

@@ -29,6 +29,8 @@
 //! assert!((tool.translation.vector - nalgebra::Vector3::new(0.2468, 0.0, 0.7061)).norm() < 1e-12);
 //! ```
 #![deny(missing_docs)]
+// `!(x < limit)` is how this crate rejects NaN along with out-of-range values.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod data;
 pub mod error;

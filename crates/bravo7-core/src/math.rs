@@ -11,6 +11,8 @@
 //! below an ulp); the quadrant `j mod 4`, read from the rounding's bits, selects and flips by bit
 //! masks. Inputs with |x| ≥ 2²⁰ (a million radians) or non-finite go through `f64::sin_cos`.
 //! Accuracy against libm: within 3e-16 absolute on |x| ≤ 1e5 (tested).
+// The constants keep all the digits of their derivation; the compiler rounds them to f64.
+#![allow(clippy::excessive_precision)]
 
 /// Largest block [`sin_cos_block`] is used with.
 pub const BLOCK: usize = 8;

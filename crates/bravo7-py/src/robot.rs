@@ -14,6 +14,10 @@ use pyo3::types::{PyBytes, PyDict, PyList};
 use crate::convert::{any_vector, as_array, batch_shape, slice, transform, vector, Batch};
 use crate::errors::{core, to_py, ModelError, ShapeError};
 
+type Array1<'py> = Bound<'py, PyArray1<f64>>;
+/// What `__reduce__` returns: the rebuilding function and its arguments.
+type Reduced<'py> = (Bound<'py, PyAny>, (Bound<'py, PyBytes>, Vec<String>));
+
 /// A serial manipulator model with its workspace.
 ///
 /// Build one with ``Robot.thesis()``, ``Robot.bravo7()`` (the default model), ``Robot.bravo7_mk2()``,
@@ -425,7 +429,7 @@ impl Robot {
 
     /// Model joint variables from the arm's own readings (encoders, Reach protocol), shape (dof,):
     /// ``q = sign · reading + offset`` (see ``encoder_map``).
-    fn from_encoder<'py>(&self, py: Python<'py>, reading: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    fn encoder_to_q<'py>(&self, py: Python<'py>, reading: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let map = self.model.encoder().ok_or_else(|| ModelError::new_err(format!("model {:?} has no encoder map", self.model.name())))?;
         let r = vector(reading, "reading", self.model.dof())?;
         let mut q = vec![0.0; r.len()];
@@ -433,8 +437,8 @@ impl Robot {
         Ok(PyArray1::from_vec(py, q))
     }
 
-    /// The arm's own readings for model variables ``q`` (inverse of ``from_encoder``).
-    fn to_encoder<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    /// The arm's own readings for model variables ``q`` (inverse of ``encoder_to_q``).
+    fn q_to_encoder<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let map = self.model.encoder().ok_or_else(|| ModelError::new_err(format!("model {:?} has no encoder map", self.model.name())))?;
         let q = vector(q, "q", self.model.dof())?;
         let mut r = vec![0.0; q.len()];
@@ -444,7 +448,7 @@ impl Robot {
 
     /// The encoder map as ``(sign, offset)`` arrays, or None.
     #[getter]
-    fn encoder_map<'py>(&self, py: Python<'py>) -> Option<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)> {
+    fn encoder_map<'py>(&self, py: Python<'py>) -> Option<(Array1<'py>, Array1<'py>)> {
         self.model.encoder().map(|m| (PyArray1::from_slice(py, &m.sign), PyArray1::from_slice(py, &m.offset)))
     }
 
@@ -483,7 +487,7 @@ impl Robot {
         }
     }
 
-    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, (Bound<'py, PyBytes>, Vec<String>))> {
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Reduced<'py>> {
         let bytes = bincode::serialize(&*self.model).map_err(|e| ModelError::new_err(format!("cannot serialise the model: {e}")))?;
         let rebuild = py.import("bravo7._bravo7")?.getattr("_robot_from_bytes")?;
         Ok((rebuild, (PyBytes::new(py, &bytes), self.notes.clone())))
