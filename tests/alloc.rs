@@ -48,6 +48,42 @@ fn the_counter_sees_allocations() {
 }
 
 #[test]
+fn dynamics_calls_never_allocate_in_air_water_with_payload_and_friction() {
+    use bravo7::dynamics::params::{Medium, Payload};
+    use bravo7::dynamics::*;
+    use nalgebra::{Vector3, Vector6};
+    for base in support::presets() {
+        let mut wet = base.clone();
+        wet.set_medium(Medium { current: Vector3::new(0.2, 0.1, 0.0), ..Medium::sea_water() }).unwrap();
+        wet.set_payload(Some(Payload::point_mass(0.5, Vector3::new(0.0, 0.0, 0.05)))).unwrap();
+        for model in [base.clone(), wet] {
+            let n = model.dof();
+            let mut data = Data::new(&model);
+            let mut rng = Rng::new(2);
+            let states: Vec<[Vec<f64>; 3]> = (0..32)
+                .map(|_| [support::random_q(&model, &mut rng), support::random_q(&model, &mut rng), support::random_q(&model, &mut rng)])
+                .collect();
+            let fext = vec![Vector6::new(1.0, 2.0, 3.0, 0.1, 0.2, 0.3); n + 1];
+            let used = allocations_during(|| {
+                for [q, v, a] in &states {
+                    std::hint::black_box(rnea(&model, &mut data, q, v, a).unwrap());
+                    std::hint::black_box(rnea_with_wrenches(&model, &mut data, q, v, a, &fext).unwrap());
+                    std::hint::black_box(nonlinear_effects(&model, &mut data, q, v).unwrap());
+                    std::hint::black_box(mass_matrix(&model, &mut data, q).unwrap());
+                    std::hint::black_box(coriolis_matrix(&model, &mut data, q, v).unwrap());
+                    std::hint::black_box(gravity_torque(&model, &mut data, q).unwrap());
+                    std::hint::black_box(aba(&model, &mut data, q, v, a).unwrap());
+                    std::hint::black_box(aba_with_wrenches(&model, &mut data, q, v, a, &fext).unwrap());
+                    std::hint::black_box(energy(&model, &mut data, q, v).unwrap());
+                    std::hint::black_box(tool_acceleration_bias(&model, &mut data, q, v).unwrap());
+                }
+            });
+            assert_eq!(used, 0, "{} ({:?}): {used} heap allocations in dynamics calls", model.name(), model.environment().medium.density);
+        }
+    }
+}
+
+#[test]
 fn kinematics_calls_never_allocate() {
     for model in support::presets() {
         let n = model.dof();

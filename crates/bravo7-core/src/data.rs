@@ -1,6 +1,8 @@
 //! The workspace of the algorithms: every buffer they need, sized once from a [`Model`].
 
-use nalgebra::{IsometryMatrix3, Matrix6xX};
+use nalgebra::{DMatrix, DVector, IsometryMatrix3, Matrix6, Matrix6xX, Vector3, Vector6};
+
+use crate::spatial::RigidInertia;
 
 use crate::error::{Error, Result};
 use crate::model::{Frame, Model};
@@ -15,6 +17,55 @@ pub struct Data {
     pub(crate) tool: IsometryMatrix3<f64>,
     /// The last Jacobian computed (6 × dof, rows [linear; angular]).
     pub(crate) jacobian: Matrix6xX<f64>,
+    /// Buffers of the dynamics algorithms.
+    pub(crate) dyn_: DynamicsData,
+}
+
+/// Per-joint buffers of the dynamics algorithms (world coordinates) and their results.
+#[derive(Debug, Clone)]
+pub(crate) struct DynamicsData {
+    pub s: Vec<Vector6<f64>>,
+    pub rigid: Vec<RigidInertia>,
+    pub added: Vec<Matrix6<f64>>,
+    pub buoyancy_moment: Vec<Vector3<f64>>,
+    pub v: Vec<Vector6<f64>>,
+    pub f: Vec<Vector6<f64>>,
+    pub c: Vec<Vector6<f64>>,
+    pub ia: Vec<Matrix6<f64>>,
+    pub u_vec: Vec<Vector6<f64>>,
+    pub d: Vec<f64>,
+    pub u: Vec<f64>,
+    pub tau: DVector<f64>,
+    pub qdd: DVector<f64>,
+    /// Always zero (`dof` long): the acceleration of `nonlinear_effects`.
+    pub zeros: DVector<f64>,
+    pub gravity: DVector<f64>,
+    pub mass: DMatrix<f64>,
+    pub coriolis: DMatrix<f64>,
+}
+
+impl DynamicsData {
+    fn new(n: usize) -> Self {
+        DynamicsData {
+            s: vec![Vector6::zeros(); n],
+            rigid: vec![RigidInertia::ZERO; n],
+            added: vec![Matrix6::zeros(); n],
+            buoyancy_moment: vec![Vector3::zeros(); n],
+            v: vec![Vector6::zeros(); n],
+            f: vec![Vector6::zeros(); n],
+            c: vec![Vector6::zeros(); n],
+            ia: vec![Matrix6::zeros(); n],
+            u_vec: vec![Vector6::zeros(); n],
+            d: vec![0.0; n],
+            u: vec![0.0; n],
+            tau: DVector::zeros(n),
+            qdd: DVector::zeros(n),
+            zeros: DVector::zeros(n),
+            gravity: DVector::zeros(n),
+            mass: DMatrix::zeros(n, n),
+            coriolis: DMatrix::zeros(n, n),
+        }
+    }
 }
 
 impl Data {
@@ -25,6 +76,7 @@ impl Data {
             joint_frames: vec![IsometryMatrix3::identity(); n],
             tool: IsometryMatrix3::identity(),
             jacobian: Matrix6xX::zeros(n),
+            dyn_: DynamicsData::new(n),
         }
     }
 

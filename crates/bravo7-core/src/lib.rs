@@ -33,12 +33,14 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod data;
+pub mod dynamics;
 pub mod error;
 pub mod jacobian;
 pub mod kinematics;
 pub mod math;
 pub mod model;
 pub mod random;
+pub mod spatial;
 
 pub use data::Data;
 pub use error::{Error, Result};

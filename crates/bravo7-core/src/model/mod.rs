@@ -27,6 +27,7 @@ pub mod urdf;
 use nalgebra::{IsometryMatrix3, Rotation3, Unit, Vector3};
 use serde::{Deserialize, Serialize};
 
+use crate::dynamics::params::{self, DynamicsCache, Environment, Hydrodynamics, JointFriction, Medium, Payload};
 use crate::error::{invalid, Error, Result};
 pub use inertia::Inertia;
 
@@ -84,6 +85,8 @@ pub struct Body {
     pub volume: f64,
     /// Centre of buoyancy in the same frame, m.
     pub center_of_buoyancy: Vector3<f64>,
+    /// Drag and added-mass description (a cylinder, same frame); `None`: the body has neither.
+    pub hydrodynamics: Option<Hydrodynamics>,
 }
 
 /// Maps the arm's own joint readings (encoders, the Reach protocol) to the model's `q` and back:
@@ -151,6 +154,10 @@ pub struct Model {
     encoder: Option<EncoderMap>,
     /// The DH table the model was built from, if any (for display and export).
     dh_table: Option<dh::DhTable>,
+    /// Medium, payload, friction, armature.
+    environment: Environment,
+    /// Per-joint dynamic parameters derived from the bodies and the environment.
+    dynamics: DynamicsCache,
 }
 
 impl Model {
@@ -214,6 +221,76 @@ impl Model {
         }
     }
 
+    /// The dynamic environment: medium, payload, friction, armature.
+    pub fn environment(&self) -> &Environment {
+        &self.environment
+    }
+
+    pub(crate) fn dynamics(&self) -> &DynamicsCache {
+        &self.dynamics
+    }
+
+    /// Replaces the whole environment (validated); the model's dynamic parameters are re-derived,
+    /// nothing is reallocated in any `Data`.
+    pub fn set_environment(&mut self, environment: Environment) -> Result<()> {
+        environment.validate(self.dof())?;
+        self.environment = environment;
+        self.rederive();
+        Ok(())
+    }
+
+    /// Sets the medium (air, fresh water, sea water, any density; gravity; current).
+    pub fn set_medium(&mut self, medium: Medium) -> Result<()> {
+        self.set_environment(Environment { medium, ..self.environment.clone() })
+    }
+
+    /// Sets (or with `None` removes) the payload held at the tool.
+    pub fn set_payload(&mut self, payload: Option<Payload>) -> Result<()> {
+        self.set_environment(Environment { payload, ..self.environment.clone() })
+    }
+
+    /// Sets every joint's friction (`dof` entries).
+    pub fn set_friction(&mut self, friction: Vec<JointFriction>) -> Result<()> {
+        self.set_environment(Environment { friction, ..self.environment.clone() })
+    }
+
+    /// Switches friction on or off (the parameters are kept).
+    pub fn set_friction_enabled(&mut self, enabled: bool) -> Result<()> {
+        self.set_environment(Environment { friction_enabled: enabled, ..self.environment.clone() })
+    }
+
+    /// Sets every joint's armature (rotor inertia reflected to the joint), kg·m².
+    pub fn set_armature(&mut self, armature: Vec<f64>) -> Result<()> {
+        self.set_environment(Environment { armature, ..self.environment.clone() })
+    }
+
+    /// Switches the armature on or off (the values are kept).
+    pub fn set_armature_enabled(&mut self, enabled: bool) -> Result<()> {
+        self.set_environment(Environment { armature_enabled: enabled, ..self.environment.clone() })
+    }
+
+    /// Sets (or removes) body `index`'s hydrodynamic description, in its link frame.
+    pub fn set_hydrodynamics(&mut self, index: usize, hydrodynamics: Option<Hydrodynamics>) -> Result<()> {
+        if index >= self.bodies.len() {
+            return Err(Error::SizeMismatch { what: "body index (must be < number of bodies)", expected: self.bodies.len(), got: index });
+        }
+        if let Some(h) = &hydrodynamics {
+            h.validate(&format!("body {} hydrodynamics", self.bodies[index].name))?;
+        }
+        self.bodies[index].hydrodynamics = hydrodynamics;
+        self.rederive();
+        Ok(())
+    }
+
+    fn rederive(&mut self) {
+        let bodies: Vec<_> = self
+            .bodies
+            .iter()
+            .filter_map(|b| b.joint.map(|j| (j, self.link_offsets[j], b)))
+            .collect();
+        self.dynamics = params::derive(self.joints.len(), &bodies, &self.tool_offset, &self.environment);
+    }
+
     /// A copy of the model with another name.
     pub fn with_name(mut self, name: impl Into<String>) -> Self {
         self.name = name.into();
@@ -232,9 +309,11 @@ impl Model {
         crate::error::check_vector(what, q, self.dof())
     }
 
-    /// The same model with its parts validated again (used after deserialisation).
-    pub fn validated(self) -> Result<Self> {
+    /// The same model with its parts validated again and its dynamic parameters re-derived (used
+    /// after deserialisation).
+    pub fn validated(mut self) -> Result<Self> {
         validate_parts(&self)?;
+        self.rederive();
         Ok(self)
     }
 }
@@ -283,6 +362,7 @@ pub struct ModelBuilder {
     bodies: Vec<Body>,
     encoder: Option<EncoderMap>,
     dh_table: Option<dh::DhTable>,
+    friction: Option<Vec<JointFriction>>,
     problems: Vec<Error>,
 }
 
@@ -300,6 +380,7 @@ impl ModelBuilder {
             bodies: Vec::new(),
             encoder: None,
             dh_table: None,
+            friction: None,
             problems: Vec::new(),
         }
     }
@@ -357,6 +438,12 @@ impl ModelBuilder {
         self
     }
 
+    /// Sets the joints' friction (one entry per joint, checked at build).
+    pub fn friction(mut self, friction: Vec<JointFriction>) -> Self {
+        self.friction = Some(friction);
+        self
+    }
+
     /// Records the DH table the chain was built from (kept by the model for display and export).
     pub fn dh_table(mut self, table: dh::DhTable) -> Self {
         self.dh_table = Some(table);
@@ -380,7 +467,12 @@ impl ModelBuilder {
             validate_transform(&format!("segment {i}"), p)?;
         }
         let (chain, link_offsets, tool_offset) = chain::reduce(&self.placements, &self.link_offsets, &(self.pending * self.tool))?;
-        let model = Model {
+        let n = self.joints.len();
+        let mut environment = Environment::new(n);
+        if let Some(f) = self.friction {
+            environment.friction = f;
+        }
+        let mut model = Model {
             name: self.name,
             joints: std::mem::take(&mut self.joints),
             base: self.base,
@@ -390,8 +482,11 @@ impl ModelBuilder {
             bodies: self.bodies,
             encoder: self.encoder,
             dh_table: self.dh_table,
+            environment,
+            dynamics: params::derive(0, &[], &IsometryMatrix3::identity(), &Environment::new(0)),
         };
         validate_parts(&model)?;
+        model.rederive();
         Ok(model)
     }
 }
@@ -503,5 +598,10 @@ fn validate_parts(m: &Model) -> Result<()> {
     if let Some(map) = &m.encoder {
         validate_encoder(map, n)?;
     }
-    Ok(())
+    for b in &m.bodies {
+        if let Some(h) = &b.hydrodynamics {
+            h.validate(&format!("body {} hydrodynamics", b.name))?;
+        }
+    }
+    m.environment.validate(n)
 }

@@ -33,6 +33,7 @@ use nalgebra::{IsometryMatrix3, Matrix3, Vector3};
 use super::dh::{rot_z, standard_transform, DhConvention, DhRow, DhTable};
 use super::inertia::{tensor_from_solidworks, Inertia};
 use super::{Body, EncoderMap, JointLimits, Model};
+use crate::dynamics::params::{Hydrodynamics, JointFriction};
 use crate::error::Result;
 
 const MM: f64 = 1e-3;
@@ -110,6 +111,14 @@ pub const BRAVO_VELOCITY_LIMIT: f64 = 45.0 * PI / 180.0;
 /// manual gives no other figure; the elbow's real limit may be higher.
 pub const BRAVO_EFFORT_LIMITS: [f64; 6] = [110.0, 110.0, 20.0, 20.0, 20.0, 20.0];
 
+/// Joint-side friction of each MK2 joint from V2.0 Table 6 (see `dynamics::params` for the
+/// conversion): Coulomb 120 × 79 N·mm, viscous 120² × 1.43 N·mm·s/rad, smooth sign over 0.01 rad/s.
+pub const BRAVO_MK2_FRICTION: JointFriction = JointFriction {
+    coulomb: 120.0 * 79.0 * 1e-3,
+    viscous: 120.0 * 120.0 * 1.43 * 1e-3,
+    smoothing_velocity: 0.01,
+};
+
 fn limits(lower: f64, upper: f64, effort: f64) -> JointLimits {
     JointLimits { lower, upper, velocity: BRAVO_VELOCITY_LIMIT, effort }
 }
@@ -148,6 +157,7 @@ pub fn thesis() -> Result<Model> {
             inertia: Inertia::new(doc.mass, vec_mm(&com), mat(&doc.inertia_kg_mm2, KG_MM2)),
             volume: 0.0,
             center_of_buoyancy: Vector3::zeros(),
+            hydrodynamics: None,
         });
     }
     b.build()
@@ -225,7 +235,9 @@ fn body_in_link_frame(row: &DhRow) -> IsometryMatrix3<f64> {
     standard_transform(row.d, 0.0, row.a, row.alpha).inverse()
 }
 
-fn manufacturer_body(name: String, joint: Option<usize>, doc: &DocumentBody, inertia_about_origin: bool, link_from_body: &IsometryMatrix3<f64>) -> Body {
+/// A manufacturer's body in its link frame. `segment` (body frame, m): the link's extent from the body
+/// frame's origin, along which its hydrodynamic cylinder lies (see `dynamics::params`).
+fn manufacturer_body(name: String, joint: Option<usize>, doc: &DocumentBody, inertia_about_origin: bool, link_from_body: &IsometryMatrix3<f64>, segment: Option<Vector3<f64>>) -> Body {
     let tensor = tensor_from_solidworks(&mat(&doc.inertia_kg_mm2, KG_MM2));
     let com = vec_mm(&doc.com_mm);
     let in_body = if inertia_about_origin {
@@ -233,23 +245,43 @@ fn manufacturer_body(name: String, joint: Option<usize>, doc: &DocumentBody, ine
     } else {
         Inertia::new(doc.mass, com, tensor)
     };
+    let volume = doc.volume_l * LITRE;
+    let cob = vec_mm(&doc.cob_mm);
+    // A cylinder along the link's segment, centred at the centre of buoyancy, with the radius its
+    // displaced volume implies.
+    let hydrodynamics = segment.map(|seg| {
+        let length = seg.norm();
+        let radius = (volume / (std::f64::consts::PI * length)).sqrt();
+        Hydrodynamics::cylinder(cob, seg / length, length, radius).expressed_in(link_from_body)
+    });
     Body {
         name,
         joint,
         inertia: in_body.expressed_in(link_from_body),
-        volume: doc.volume_l * LITRE,
-        center_of_buoyancy: (link_from_body * nalgebra::Point3::from(vec_mm(&doc.cob_mm))).coords,
+        volume,
+        center_of_buoyancy: (link_from_body * nalgebra::Point3::from(cob)).coords,
+        hydrodynamics,
     }
 }
 
-fn manufacturer_model(table: DhTable, docs: &[DocumentBody; 8], about_origin: bool, base_from_body0: IsometryMatrix3<f64>, link6_from_jaws: IsometryMatrix3<f64>, encoder: EncoderMap) -> Result<Model> {
+/// Length of the closed jaws (the tool row's `a`), m.
+const JAW_LENGTH: f64 = 120.0 * MM;
+
+#[allow(clippy::too_many_arguments)]
+fn manufacturer_model(table: DhTable, docs: &[DocumentBody; 8], about_origin: bool, base_from_body0: IsometryMatrix3<f64>, link6_from_jaws: IsometryMatrix3<f64>, jaw_axis: Vector3<f64>, encoder: EncoderMap, friction: Option<Vec<JointFriction>>) -> Result<Model> {
     let moving: Vec<DhRow> = table.rows.iter().copied().filter(|r| r.kind != super::dh::RowKind::Fixed).collect();
     let mut b = table.builder()?.encoder(encoder);
-    b = b.body(manufacturer_body("link 0 (base)".into(), None, &docs[0], about_origin, &base_from_body0));
-    for k in 1..=6 {
-        b = b.body(manufacturer_body(format!("link {k}"), Some(k - 1), &docs[k], about_origin, &body_in_link_frame(&moving[k - 1])));
+    if let Some(f) = friction {
+        b = b.friction(f);
     }
-    b = b.body(manufacturer_body("link 7 (jaws, closed)".into(), Some(5), &docs[7], about_origin, &link6_from_jaws));
+    // The fixed base never moves: it needs no drag or added mass.
+    b = b.body(manufacturer_body("link 0 (base)".into(), None, &docs[0], about_origin, &base_from_body0, None));
+    for k in 1..=6 {
+        let row = &moving[k - 1];
+        let segment = Vector3::new(row.a, 0.0, row.d); // Tz(d) Tx(a) in the body frame (after Rz(θ))
+        b = b.body(manufacturer_body(format!("link {k}"), Some(k - 1), &docs[k], about_origin, &body_in_link_frame(row), Some(segment)));
+    }
+    b = b.body(manufacturer_body("link 7 (jaws, closed)".into(), Some(5), &docs[7], about_origin, &link6_from_jaws, Some(jaw_axis * JAW_LENGTH)));
     b.build()
 }
 
@@ -260,20 +292,23 @@ fn manufacturer_model(table: DhTable, docs: &[DocumentBody; 8], about_origin: bo
 pub fn bravo7() -> Result<Model> {
     let encoder = EncoderMap { sign: vec![-1.0, 1.0, 1.0, 1.0, 1.0, 1.0], offset: vec![0.0, 0.0, 0.0, -PI, 0.0, 0.0] };
     // Body 0 is in frame {0}; the jaws in the axes of the tool row (after its θ = −π/2).
-    manufacturer_model(kd_2020_table(), &KD_2020_BODIES, true, IsometryMatrix3::identity(), rot_z(-FRAC_PI_2), encoder)
+    // The jaws run along x of the tool row's axes, the frame their data are given in.
+    manufacturer_model(kd_2020_table(), &KD_2020_BODIES, true, IsometryMatrix3::identity(), rot_z(-FRAC_PI_2), Vector3::x(), encoder, None)
 }
 
 /// The Reach Bravo 7 MK2 from the V2.0 (2022) document: its DH table with the fixed base row and the
 /// tool row; ICOM tensors; buoyancy table. Body 0 sits at DH frame {1} (after the fixed base row,
 /// before joint 1); the jaws at the last link frame, unrotated. Encoder map: the identity (the MK2
-/// URDF's joint positions are this table's `q`). The actuator table (friction, damping, gear ratio)
-/// is used by the dynamics.
+/// URDF's joint positions are this table's `q`). Joint friction from the actuator table
+/// ([`BRAVO_MK2_FRICTION`]; switch off with `Model::set_friction_enabled(false)`).
 pub fn bravo7_mk2() -> Result<Model> {
     let table = kd_2022_table();
     let base_row = table.rows[0];
     let base_from_body0 = standard_transform(base_row.d, base_row.theta, base_row.a, base_row.alpha);
     let encoder = EncoderMap { sign: vec![1.0; 6], offset: vec![0.0; 6] };
-    manufacturer_model(table, &KD_2022_BODIES, false, base_from_body0, IsometryMatrix3::identity(), encoder)
+    // The jaws run along the tool row's x = Rz(−π/2) x = −y of the last link frame.
+    let friction = vec![BRAVO_MK2_FRICTION; 6];
+    manufacturer_model(table, &KD_2022_BODIES, false, base_from_body0, IsometryMatrix3::identity(), -Vector3::y(), encoder, Some(friction))
 }
 
 /// A preset by name: `"thesis"`, `"bravo7"` or `"bravo7_mk2"`.

@@ -191,6 +191,7 @@ pub fn import_urdf_str(xml: &str, base_link: Option<&str>, tip_link: Option<&str
             inertia: in_link.expressed_in(&owner_from_link),
             volume: 0.0,
             center_of_buoyancy: (owner_from_link * nalgebra::Point3::from(frame.translation.vector)).coords,
+            hydrodynamics: None,
         });
     }
     let model = b.build().map_err(|e| match e {

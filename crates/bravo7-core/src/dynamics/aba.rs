@@ -1,0 +1,67 @@
+//! Forward dynamics by the articulated-body algorithm (Featherstone), world coordinates.
+
+use nalgebra::{DVector, Vector6};
+
+use super::world::{bias_force, check, gravity_acceleration, setup, subtract_external_forces, total_inertia};
+use crate::data::Data;
+use crate::error::Result;
+use crate::model::Model;
+use crate::spatial::cross_motion;
+
+/// Joint accelerations `q̈` (rad/s²) for positions `q`, velocities `v` and joint torques `tau`, with the
+/// model's environment — the inverse of [`super::rnea`]. No allocation.
+pub fn aba<'d>(model: &Model, data: &'d mut Data, q: &[f64], v: &[f64], tau: &[f64]) -> Result<&'d DVector<f64>> {
+    aba_impl(model, data, q, v, tau, None)
+}
+
+/// [`aba`] with external wrenches, laid out as for [`super::rnea_with_wrenches`].
+pub fn aba_with_wrenches<'d>(model: &Model, data: &'d mut Data, q: &[f64], v: &[f64], tau: &[f64], fext: &[Vector6<f64>]) -> Result<&'d DVector<f64>> {
+    aba_impl(model, data, q, v, tau, Some(fext))
+}
+
+fn aba_impl<'d>(model: &Model, data: &'d mut Data, q: &[f64], v: &[f64], tau: &[f64], fext: Option<&[Vector6<f64>]>) -> Result<&'d DVector<f64>> {
+    check(model, "v", v)?;
+    check(model, "tau", tau)?;
+    setup(model, data, q)?;
+    let n = model.dof();
+    let a_g = gravity_acceleration(model);
+    // Pass 1: velocities, velocity-product accelerations c_i, isolated inertias and bias forces.
+    let mut vel = Vector6::zeros();
+    for i in 0..n {
+        let sq = data.dyn_.s[i] * v[i];
+        vel += sq;
+        data.dyn_.c[i] = cross_motion(&vel, &sq);
+        data.dyn_.ia[i] = total_inertia(model, data, i);
+        data.dyn_.f[i] = bias_force(model, data, i, &vel, &a_g);
+    }
+    if let Some(w) = fext {
+        subtract_external_forces(model, data, w)?;
+    }
+    // Pass 2: articulated inertias, tip to base.
+    let joints = &model.dynamics().joints;
+    let dd = &mut data.dyn_;
+    for i in (0..n).rev() {
+        let s = dd.s[i];
+        let u_vec = dd.ia[i] * s;
+        let d = s.dot(&u_vec) + joints[i].armature;
+        let u = tau[i] - joints[i].friction.torque(v[i]) - s.dot(&dd.f[i]);
+        dd.u_vec[i] = u_vec;
+        dd.d[i] = d;
+        dd.u[i] = u;
+        if i > 0 {
+            let ia = dd.ia[i] - u_vec * u_vec.transpose() / d;
+            let pa = dd.f[i] + ia * dd.c[i] + u_vec * (u / d);
+            dd.ia[i - 1] += ia;
+            dd.f[i - 1] += pa;
+        }
+    }
+    // Pass 3: accelerations, base to tip.
+    let mut acc = a_g;
+    for i in 0..n {
+        acc += dd.c[i];
+        let qdd = (dd.u[i] - dd.u_vec[i].dot(&acc)) / dd.d[i];
+        acc += dd.s[i] * qdd;
+        dd.qdd[i] = qdd;
+    }
+    Ok(&data.dyn_.qdd)
+}

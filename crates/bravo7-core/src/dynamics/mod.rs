@@ -1,0 +1,24 @@
+//! Rigid-body dynamics in air and under water: RNEA, CRBA, Coriolis, gravity, ABA, energy.
+//!
+//! All algorithms run in world coordinates (see [`crate::spatial`]) on the joint frames computed by
+//! forward kinematics, and never allocate. Besides the rigid bodies they include what the model's
+//! [`params::Environment`] describes: buoyancy, drag and added mass in a fluid, a payload at the tool,
+//! joint friction and armature.
+//!
+//! Equation of motion, with `M` including added mass and armature:
+//! `M(q) q̈ + C(q, q̇) q̇ + g(q) + τ_drag(q, q̇) + τ_friction(q̇) = τ + Σ Jᵢᵀ f_ext,i`,
+//! where `g` holds gravity and buoyancy (it is the torque that holds the arm still),
+//! [`nonlinear_effects`] is everything but `M q̈`, and `C` is the Coriolis matrix of the conservative
+//! part (no current, no drag, no friction), with `Ṁ − 2C` skew-symmetric.
+
+mod aba;
+mod crba;
+mod gravity;
+pub mod params;
+mod rnea;
+mod world;
+
+pub use aba::{aba, aba_with_wrenches};
+pub use crba::{coriolis_matrix, mass_matrix};
+pub use gravity::{energy, gravity_torque, tool_acceleration_bias, Energy};
+pub use rnea::{nonlinear_effects, rnea, rnea_with_wrenches};

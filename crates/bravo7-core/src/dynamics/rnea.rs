@@ -1,0 +1,63 @@
+//! Inverse dynamics by the recursive Newton–Euler algorithm (world coordinates).
+
+use nalgebra::{DVector, Vector6};
+
+use super::world::{bias_force, check, gravity_acceleration, inertia_times, setup, subtract_external_forces};
+use crate::data::Data;
+use crate::error::Result;
+use crate::model::Model;
+use crate::spatial::cross_motion;
+
+/// Joint torques (N·m, or N for prismatic joints) for positions `q`, velocities `v` and accelerations
+/// `a` (each `dof` long, rad, rad/s, rad/s²), with the model's environment (gravity, buoyancy, drag,
+/// added mass, payload, friction, armature). No allocation.
+pub fn rnea<'d>(model: &Model, data: &'d mut Data, q: &[f64], v: &[f64], a: &[f64]) -> Result<&'d DVector<f64>> {
+    rnea_impl(model, data, q, v, a, None)
+}
+
+/// [`rnea`] with external wrenches on the robot: `fext` holds `dof + 1` wrenches `[force; torque]`
+/// (N, N·m) in world axes, the first `dof` applied at the origins of link frames {1}..{dof}, the last at
+/// the tool origin — the wrenches the environment exerts on the arm.
+pub fn rnea_with_wrenches<'d>(model: &Model, data: &'d mut Data, q: &[f64], v: &[f64], a: &[f64], fext: &[Vector6<f64>]) -> Result<&'d DVector<f64>> {
+    rnea_impl(model, data, q, v, a, Some(fext))
+}
+
+/// Everything but the inertial term: `rnea(q, v, 0)` = `C(q, v) v + g(q)` + drag + friction (and, in
+/// a current, the current's forces). No allocation.
+pub fn nonlinear_effects<'d>(model: &Model, data: &'d mut Data, q: &[f64], v: &[f64]) -> Result<&'d DVector<f64>> {
+    // The workspace's zero vector, lent out for the call (taking an empty DVector allocates nothing).
+    let zeros = std::mem::take(&mut data.dyn_.zeros);
+    let result = rnea_impl(model, data, q, v, zeros.as_slice(), None).map(|_| ());
+    data.dyn_.zeros = zeros;
+    result.map(|_| &data.dyn_.tau)
+}
+
+fn rnea_impl<'d>(model: &Model, data: &'d mut Data, q: &[f64], v: &[f64], a: &[f64], fext: Option<&[Vector6<f64>]>) -> Result<&'d DVector<f64>> {
+    check(model, "v", v)?;
+    check(model, "a", a)?;
+    setup(model, data, q)?;
+    let n = model.dof();
+    let a_g = gravity_acceleration(model);
+    let mut vel = Vector6::zeros();
+    let mut acc = a_g;
+    for i in 0..n {
+        let s = data.dyn_.s[i];
+        let sq = s * v[i];
+        vel += sq;
+        acc += s * a[i] + cross_motion(&vel, &sq);
+        let f = inertia_times(model, data, i, &acc) + bias_force(model, data, i, &vel, &a_g);
+        data.dyn_.f[i] = f;
+    }
+    if let Some(w) = fext {
+        // The environment's wrenches reduce what the joints must supply.
+        subtract_external_forces(model, data, w)?;
+    }
+    let joints = &model.dynamics().joints;
+    let mut total = Vector6::zeros();
+    for i in (0..n).rev() {
+        total += data.dyn_.f[i];
+        let jd = &joints[i];
+        data.dyn_.tau[i] = data.dyn_.s[i].dot(&total) + jd.friction.torque(v[i]) + jd.armature * a[i];
+    }
+    Ok(&data.dyn_.tau)
+}
