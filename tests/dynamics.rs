@@ -353,3 +353,39 @@ fn drag_and_friction_only_ever_take_power() {
         assert_eq!(worst > 0.0, lossy, "{name}: min power taken {worst}");
     }
 }
+
+#[test]
+fn urdf_export_loads_back_with_the_same_kinematics_and_dynamics() {
+    use bravo7::kinematics::forward_kinematics;
+    use bravo7::model::urdf::from_urdf_str;
+    let mut rng = Rng::new(40);
+    for base in support::presets() {
+        let mut with_payload = base.clone();
+        with_payload.set_payload(Some(Payload { inertia: Inertia::new(0.5, Vector3::new(0.01, 0.02, 0.03), Matrix3::from_diagonal(&Vector3::new(1e-3, 2e-3, 2.5e-3))), volume: 0.0, center_of_buoyancy: Vector3::zeros() })).unwrap();
+        for model in [base.clone(), with_payload] {
+            let mut model = model;
+            model.set_friction_enabled(false).unwrap(); // URDF carries no friction
+            let xml = model.to_urdf();
+            let back = from_urdf_str(&xml, Some("base_link"), Some("tool")).unwrap();
+            assert_eq!(back.dof(), model.dof());
+            let (mut d1, mut d2) = (Data::new(&model), Data::new(&back));
+            for _ in 0..STATES {
+                let (q, v, a) = random_state(&model, &mut rng);
+                let (t1, t2) = (*forward_kinematics(&model, &mut d1, &q).unwrap(), *forward_kinematics(&back, &mut d2, &q).unwrap());
+                assert!((t1.to_homogeneous() - t2.to_homogeneous()).amax() < 1e-12);
+                for i in 0..model.dof() {
+                    let (l1, l2) = (d1.frame_pose(&model, bravo7::Frame::Link(i)), d2.joint_frame(i));
+                    // URDF link i+1 is the joint frame: same axis and a point on it.
+                    let z1 = (l1.rotation * model.link_offset(i).rotation.inverse()) * Vector3::z();
+                    assert!((z1 - l2.rotation * Vector3::z()).amax() < 1e-12);
+                }
+                assert!(rel(rnea(&back, &mut d2, &q, &v, &a).unwrap(), rnea(&model, &mut d1, &q, &v, &a).unwrap()) < 1e-10);
+                let m1 = mass_matrix(&model, &mut d1, &q).unwrap().clone();
+                assert!((mass_matrix(&back, &mut d2, &q).unwrap() - &m1).amax() < 1e-10 * m1.amax());
+                assert!(rel(gravity_torque(&back, &mut d2, &q).unwrap(), gravity_torque(&model, &mut d1, &q).unwrap()) < 1e-10);
+                let tau = vec![1.0; model.dof()];
+                assert!(rel(aba(&back, &mut d2, &q, &v, &tau).unwrap(), aba(&model, &mut d1, &q, &v, &tau).unwrap()) < 1e-9);
+            }
+        }
+    }
+}

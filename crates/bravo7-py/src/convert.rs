@@ -58,12 +58,15 @@ pub enum Batch {
     Many(usize),
 }
 
-pub fn batch_shape(shape: &[usize], dof: usize, what: &str) -> PyResult<Batch> {
-    match shape {
-        [n] if *n == dof => Ok(Batch::Single),
-        [n, d] if *d == dof => Ok(Batch::Many(*n)),
-        _ => Err(ShapeError::new_err(format!("{what}: expected shape ({dof},) or (N, {dof}), got {}", fmt_shape(shape)))),
+pub fn batch_shape(shape: &[usize], item: &[usize], what: &str) -> PyResult<Batch> {
+    if shape == item {
+        return Ok(Batch::Single);
     }
+    if shape.len() == item.len() + 1 && shape[1..] == *item {
+        return Ok(Batch::Many(shape[0]));
+    }
+    let inner = item.iter().map(|d| d.to_string()).collect::<Vec<_>>().join(", ");
+    Err(ShapeError::new_err(format!("{what}: expected shape {} or (N, {inner}), got {}", fmt_shape(item), fmt_shape(shape))))
 }
 
 pub fn fmt_shape(shape: &[usize]) -> String {

@@ -1,11 +1,13 @@
 //! The `Robot` class: a model plus its workspace, with NumPy in and out.
 
-use std::sync::{Arc, Mutex};
+use std::sync::{Arc, Mutex, RwLock};
 
 use bravo7_core::jacobian::{tool_jacobian, JacobianFrame};
 use bravo7_core::kinematics::{all_frame_poses_flat, forward_kinematics, frame_count, write_homogeneous};
 use bravo7_core::model::dh::{DhConvention, DhRow, DhTable, RowKind};
-use bravo7_core::model::{presets, urdf, JointLimits, Model};
+use bravo7_core::dynamics::{self, params::{JointFriction, Medium, Payload}};
+use bravo7_core::model::{presets, urdf, Inertia, JointLimits, Model};
+use nalgebra::Vector3;
 use bravo7_core::{Data, Frame};
 use numpy::{PyArray1, PyArray2, PyArrayDyn, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods};
 use pyo3::prelude::*;
@@ -26,7 +28,9 @@ type Reduced<'py> = (Bound<'py, PyAny>, (Bound<'py, PyBytes>, Vec<String>));
 /// A Robot is immutable, thread-safe, and pickles to an equal Robot.
 #[pyclass(module = "bravo7._bravo7", frozen)]
 pub struct Robot {
-    model: Arc<Model>,
+    /// The model; setters (medium, payload, friction, ...) swap in a modified copy, so a call in
+    /// progress keeps the model it started with.
+    model: RwLock<Arc<Model>>,
     data: Mutex<Data>,
     notes: Vec<String>,
 }
@@ -34,7 +38,21 @@ pub struct Robot {
 impl Robot {
     fn new(model: Model, notes: Vec<String>) -> Self {
         let data = Mutex::new(Data::new(&model));
-        Robot { model: Arc::new(model), data, notes }
+        Robot { model: RwLock::new(Arc::new(model)), data, notes }
+    }
+
+    /// The current model.
+    fn model(&self) -> Arc<Model> {
+        self.model.read().unwrap_or_else(|e| e.into_inner()).clone()
+    }
+
+    /// Replaces the model by `f` applied to a copy of it (the workspace keeps its size: dof is fixed).
+    fn update(&self, f: impl FnOnce(&mut Model) -> bravo7_core::Result<()>) -> PyResult<()> {
+        let mut guard = self.model.write().unwrap_or_else(|e| e.into_inner());
+        let mut m = Model::clone(&guard);
+        f(&mut m).map_err(core)?;
+        *guard = Arc::new(m);
+        Ok(())
     }
 
     /// Runs `kernel` on one configuration or on each of a batch. Every input must have shape
@@ -46,12 +64,25 @@ impl Robot {
     where
         F: Fn(&Model, &mut Data, &[&[f64]; K], &mut [f64]) -> bravo7_core::Result<()> + Sync,
     {
-        let n = self.model.dof();
+        let n = self.model().dof();
+        self.map_items(py, inputs.map(|(name, obj)| (name, obj, [n, 0])), item_shape, kernel)
+    }
+
+    /// [`Robot::map_configurations`] with an item shape per input: `[d, 0]` for a `(d,)` vector per
+    /// configuration, `[r, c]` for an `(r, c)` matrix.
+    fn map_items<'py, const K: usize, F>(&self, py: Python<'py>, inputs: [(&str, &Bound<'py, PyAny>, [usize; 2]); K], item_shape: &[usize], kernel: F) -> PyResult<Bound<'py, PyAny>>
+    where
+        F: Fn(&Model, &mut Data, &[&[f64]; K], &mut [f64]) -> bravo7_core::Result<()> + Sync,
+    {
+        let model = self.model();
         let mut views: [Option<PyReadonlyArrayDyn<'py, f64>>; K] = std::array::from_fn(|_| None);
+        let mut lengths = [0usize; K];
         let mut rows: Option<Option<usize>> = None; // None: not seen yet; Some(None): single; Some(Some(m)): batch of m
-        for (k, (name, obj)) in inputs.iter().enumerate() {
+        for (k, (name, obj, item)) in inputs.iter().enumerate() {
             let a = as_array(obj, name)?;
-            let this = match batch_shape(a.shape(), n, name)? {
+            let item: &[usize] = if item[1] == 0 { &item[..1] } else { &item[..] };
+            lengths[k] = item.iter().product();
+            let this = match batch_shape(a.shape(), item, name)? {
                 Batch::Single => None,
                 Batch::Many(m) => Some(m),
             };
@@ -72,14 +103,14 @@ impl Robot {
         // SAFETY: `out` is new and C-contiguous; no Python code can see it until we return it.
         let buf = unsafe { out.as_slice_mut() }.expect("a new array is contiguous");
         match rows {
-            None => self.with_data(|data| kernel(&self.model, data, &slices, buf)).map_err(|e| to_py(e, None))?,
+            None => self.with_data(&model, |data| kernel(&model, data, &slices, buf)).map_err(|e| to_py(e, None))?,
             Some(_) => {
                 let item = item_shape.iter().product::<usize>().max(1);
                 py.detach(|| {
-                    self.with_data(|data| {
+                    self.with_data(&model, |data| {
                         for (row, o) in buf.chunks_exact_mut(item).enumerate() {
-                            let x: [&[f64]; K] = std::array::from_fn(|k| &slices[k][row * n..(row + 1) * n]);
-                            kernel(&self.model, data, &x, o).map_err(|e| (row, e))?;
+                            let x: [&[f64]; K] = std::array::from_fn(|k| &slices[k][row * lengths[k]..(row + 1) * lengths[k]]);
+                            kernel(&model, data, &x, o).map_err(|e| (row, e))?;
                         }
                         Ok(())
                     })
@@ -91,10 +122,10 @@ impl Robot {
     }
 
     /// Runs `f` with this robot's workspace; a fresh one when another thread holds it.
-    fn with_data<T>(&self, f: impl FnOnce(&mut Data) -> T) -> T {
+    fn with_data<T>(&self, model: &Model, f: impl FnOnce(&mut Data) -> T) -> T {
         match self.data.try_lock() {
             Ok(mut d) => f(&mut d),
-            Err(_) => f(&mut Data::new(&self.model)),
+            Err(_) => f(&mut Data::new(model)),
         }
     }
 }
@@ -104,6 +135,21 @@ fn parse_frame(frame: &str) -> PyResult<JacobianFrame> {
         "world" => Ok(JacobianFrame::World),
         "tool" => Ok(JacobianFrame::Tool),
         other => Err(crate::errors::Bravo7Error::new_err(format!("frame: expected \"world\" or \"tool\", got {other:?}"))),
+    }
+}
+
+/// The wrenches of a row-major `(dof + 1, 6)` slice.
+fn wrenches(flat: &[f64]) -> Vec<nalgebra::Vector6<f64>> {
+    flat.chunks_exact(6).map(nalgebra::Vector6::from_column_slice).collect()
+}
+
+/// Writes a square (column-major) matrix row-major into `out`.
+fn write_square(m: &nalgebra::DMatrix<f64>, out: &mut [f64]) {
+    let n = m.nrows();
+    for r in 0..n {
+        for c in 0..n {
+            out[r * n + c] = m[(r, c)];
+        }
     }
 }
 
@@ -292,56 +338,56 @@ impl Robot {
 
     /// Model name.
     #[getter]
-    fn name(&self) -> &str {
-        self.model.name()
+    fn name(&self) -> String {
+        self.model().name().to_string()
     }
 
     /// Number of joints.
     #[getter]
     fn dof(&self) -> usize {
-        self.model.dof()
+        self.model().dof()
     }
 
     /// Joint names, base to tip.
     #[getter]
     fn joint_names(&self) -> Vec<String> {
-        self.model.joints().iter().map(|j| j.name.clone()).collect()
+        self.model().joints().iter().map(|j| j.name.clone()).collect()
     }
 
     /// Lower position limits, shape (dof,), rad or m (-inf where none).
     #[getter]
     fn lower<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        PyArray1::from_vec(py, self.model.lower())
+        PyArray1::from_vec(py, self.model().lower())
     }
 
     /// Upper position limits, shape (dof,), rad or m (+inf where none).
     #[getter]
     fn upper<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        PyArray1::from_vec(py, self.model.upper())
+        PyArray1::from_vec(py, self.model().upper())
     }
 
     /// Speed limits, shape (dof,), rad/s or m/s (+inf where none).
     #[getter]
     fn velocity_limit<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        PyArray1::from_vec(py, self.model.joints().iter().map(|j| j.limits.velocity).collect())
+        PyArray1::from_vec(py, self.model().joints().iter().map(|j| j.limits.velocity).collect())
     }
 
     /// Torque or force limits, shape (dof,), N·m or N (+inf where none).
     #[getter]
     fn effort_limit<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        PyArray1::from_vec(py, self.model.joints().iter().map(|j| j.limits.effort).collect())
+        PyArray1::from_vec(py, self.model().joints().iter().map(|j| j.limits.effort).collect())
     }
 
     /// Which joints are continuous (wrap around), shape (dof,).
     #[getter]
     fn continuous(&self) -> Vec<bool> {
-        self.model.joints().iter().map(|j| j.continuous).collect()
+        self.model().joints().iter().map(|j| j.continuous).collect()
     }
 
     /// Total mass of the bodies, kg.
     #[getter]
     fn total_mass(&self) -> f64 {
-        self.model.total_mass()
+        self.model().total_mass()
     }
 
     /// The bodies: a list of dicts with ``name``, ``joint`` (0-based index of the joint whose link frame
@@ -351,7 +397,7 @@ impl Robot {
     #[getter]
     fn bodies<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
         let list = PyList::empty(py);
-        for b in self.model.bodies() {
+        for b in self.model().bodies() {
             let d = PyDict::new(py);
             d.set_item("name", &b.name)?;
             d.set_item("joint", b.joint)?;
@@ -371,7 +417,8 @@ impl Robot {
     /// arrays ``d``, ``theta`` (offset or constant angle), ``a``, ``alpha`` (m, rad) and ``joint_types``.
     #[getter]
     fn dh_table<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
-        let Some(t) = self.model.dh_table() else { return Ok(None) };
+        let model = self.model();
+        let Some(t) = model.dh_table() else { return Ok(None) };
         let d = PyDict::new(py);
         d.set_item("convention", match t.convention {
             DhConvention::Standard => "standard",
@@ -408,7 +455,7 @@ impl Robot {
     /// World poses of every frame for ``q``: ``(dof + 2, 4, 4)`` (or ``(N, dof + 2, 4, 4)``), in the
     /// order frame {0} (base), link frames {1}..{dof}, tool.
     fn fk_all<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
-        let frames = frame_count(&self.model);
+        let frames = frame_count(&self.model());
         self.map_configurations(py, [("q", q)], &[frames, 4, 4], |model, data, x, out| {
             all_frame_poses_flat(model, data, x[0], out)
         })
@@ -420,7 +467,7 @@ impl Robot {
     #[pyo3(signature = (q, frame="world"))]
     fn jacobian<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, frame: &str) -> PyResult<Bound<'py, PyAny>> {
         let frame = parse_frame(frame)?;
-        let n = self.model.dof();
+        let n = self.model().dof();
         self.map_configurations(py, [("q", q)], &[6, n], |model, data, x, out| {
             write_row_major(tool_jacobian(model, data, x[0], frame)?, out);
             Ok(())
@@ -430,8 +477,9 @@ impl Robot {
     /// Model joint variables from the arm's own readings (encoders, Reach protocol), shape (dof,):
     /// ``q = sign · reading + offset`` (see ``encoder_map``).
     fn encoder_to_q<'py>(&self, py: Python<'py>, reading: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let map = self.model.encoder().ok_or_else(|| ModelError::new_err(format!("model {:?} has no encoder map", self.model.name())))?;
-        let r = vector(reading, "reading", self.model.dof())?;
+        let model = self.model();
+        let map = model.encoder().ok_or_else(|| ModelError::new_err(format!("model {:?} has no encoder map", model.name())))?;
+        let r = vector(reading, "reading", self.model().dof())?;
         let mut q = vec![0.0; r.len()];
         map.to_model(&r, &mut q).map_err(core)?;
         Ok(PyArray1::from_vec(py, q))
@@ -439,8 +487,9 @@ impl Robot {
 
     /// The arm's own readings for model variables ``q`` (inverse of ``encoder_to_q``).
     fn q_to_encoder<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let map = self.model.encoder().ok_or_else(|| ModelError::new_err(format!("model {:?} has no encoder map", self.model.name())))?;
-        let q = vector(q, "q", self.model.dof())?;
+        let model = self.model();
+        let map = model.encoder().ok_or_else(|| ModelError::new_err(format!("model {:?} has no encoder map", model.name())))?;
+        let q = vector(q, "q", self.model().dof())?;
         let mut r = vec![0.0; q.len()];
         map.to_reading(&q, &mut r).map_err(core)?;
         Ok(PyArray1::from_vec(py, r))
@@ -449,12 +498,13 @@ impl Robot {
     /// The encoder map as ``(sign, offset)`` arrays, or None.
     #[getter]
     fn encoder_map<'py>(&self, py: Python<'py>) -> Option<(Array1<'py>, Array1<'py>)> {
-        self.model.encoder().map(|m| (PyArray1::from_slice(py, &m.sign), PyArray1::from_slice(py, &m.offset)))
+        self.model().encoder().map(|m| (PyArray1::from_slice(py, &m.sign), PyArray1::from_slice(py, &m.offset)))
     }
 
     /// World pose of link frame ``i`` (1..dof), 0 for the base frame, or dof + 1 for the tool, at ``q``.
     fn frame_pose<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, i: usize) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let n = self.model.dof();
+        let model = self.model();
+        let n = model.dof();
         let q = vector(q, "q", n)?;
         let frame = match i {
             0 => Frame::Base,
@@ -462,33 +512,281 @@ impl Robot {
             i if i == n + 1 => Frame::Tool,
             _ => return Err(ShapeError::new_err(format!("i: expected a frame index in 0..={}, got {i}", n + 1))),
         };
-        let pose = self.with_data(|data| -> bravo7_core::Result<_> {
-            forward_kinematics(&self.model, data, &q)?;
-            Ok(data.frame_pose(&self.model, frame))
+        let pose = self.with_data(&model, |data| -> bravo7_core::Result<_> {
+            forward_kinematics(&model, data, &q)?;
+            Ok(data.frame_pose(&model, frame))
         }).map_err(core)?;
         Ok(pose_array(py, &pose))
+    }
+
+    // ---- dynamics -------------------------------------------------------------------------------
+
+    /// Inverse dynamics (RNEA): joint torques ``(dof,)`` (N·m) for ``q``, ``qd``, ``qdd`` (rad, rad/s,
+    /// rad/s²), or ``(N, dof)`` for ``(N, dof)`` inputs, with the robot's medium (gravity, buoyancy,
+    /// drag, added mass, current), payload, friction and armature. ``f_ext``: optional external
+    /// wrenches on the arm, shape ``(dof + 1, 6)`` (or ``(N, dof + 1, 6)``), rows ``[force; torque]``
+    /// (N, N·m) in world axes: rows 0..dof−1 at the origins of link frames 1..dof, the last at the
+    /// tool origin.
+    #[pyo3(signature = (q, qd, qdd, f_ext=None))]
+    fn rnea<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, qd: &Bound<'py, PyAny>, qdd: &Bound<'py, PyAny>, f_ext: Option<&Bound<'py, PyAny>>) -> PyResult<Bound<'py, PyAny>> {
+        let n = self.model().dof();
+        match f_ext {
+            None => self.map_configurations(py, [("q", q), ("qd", qd), ("qdd", qdd)], &[n], |m, d, x, out| {
+                out.copy_from_slice(dynamics::rnea(m, d, x[0], x[1], x[2])?.as_slice());
+                Ok(())
+            }),
+            Some(w) => self.map_items(py, [("q", q, [n, 0]), ("qd", qd, [n, 0]), ("qdd", qdd, [n, 0]), ("f_ext", w, [n + 1, 6])], &[n], |m, d, x, out| {
+                let fext = wrenches(x[3]);
+                out.copy_from_slice(dynamics::rnea_with_wrenches(m, d, x[0], x[1], x[2], &fext)?.as_slice());
+                Ok(())
+            }),
+        }
+    }
+
+    /// Forward dynamics (ABA): joint accelerations ``(dof,)`` (rad/s²) for ``q``, ``qd`` and joint
+    /// torques ``tau``; ``f_ext`` as for ``rnea``. Batches ``(N, dof)`` release the GIL.
+    #[pyo3(signature = (q, qd, tau, f_ext=None))]
+    fn aba<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, qd: &Bound<'py, PyAny>, tau: &Bound<'py, PyAny>, f_ext: Option<&Bound<'py, PyAny>>) -> PyResult<Bound<'py, PyAny>> {
+        let n = self.model().dof();
+        match f_ext {
+            None => self.map_configurations(py, [("q", q), ("qd", qd), ("tau", tau)], &[n], |m, d, x, out| {
+                out.copy_from_slice(dynamics::aba(m, d, x[0], x[1], x[2])?.as_slice());
+                Ok(())
+            }),
+            Some(w) => self.map_items(py, [("q", q, [n, 0]), ("qd", qd, [n, 0]), ("tau", tau, [n, 0]), ("f_ext", w, [n + 1, 6])], &[n], |m, d, x, out| {
+                let fext = wrenches(x[3]);
+                out.copy_from_slice(dynamics::aba_with_wrenches(m, d, x[0], x[1], x[2], &fext)?.as_slice());
+                Ok(())
+            }),
+        }
+    }
+
+    /// Alias of ``aba``.
+    #[pyo3(signature = (q, qd, tau, f_ext=None))]
+    fn forward_dynamics<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, qd: &Bound<'py, PyAny>, tau: &Bound<'py, PyAny>, f_ext: Option<&Bound<'py, PyAny>>) -> PyResult<Bound<'py, PyAny>> {
+        self.aba(py, q, qd, tau, f_ext)
+    }
+
+    /// Joint-space mass matrix ``(dof, dof)`` (or ``(N, dof, dof)``), symmetric, kg·m², including
+    /// added mass and armature.
+    fn mass_matrix<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+        let n = self.model().dof();
+        self.map_configurations(py, [("q", q)], &[n, n], |m, d, x, out| {
+            write_square(dynamics::mass_matrix(m, d, x[0])?, out);
+            Ok(())
+        })
+    }
+
+    /// Coriolis matrix ``C(q, qd)`` ``(dof, dof)`` of the conservative dynamics (no current, drag or
+    /// friction): ``C @ qd`` is the velocity-product torque and ``dM/dt − 2C`` is skew-symmetric.
+    fn coriolis_matrix<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, qd: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+        let n = self.model().dof();
+        self.map_configurations(py, [("q", q), ("qd", qd)], &[n, n], |m, d, x, out| {
+            write_square(dynamics::coriolis_matrix(m, d, x[0], x[1])?, out);
+            Ok(())
+        })
+    }
+
+    /// Holding torque against gravity and buoyancy ``g(q)``, ``(dof,)`` N·m (``rnea(q, 0, 0)`` in still
+    /// water).
+    fn gravity_torque<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+        let n = self.model().dof();
+        self.map_configurations(py, [("q", q)], &[n], |m, d, x, out| {
+            out.copy_from_slice(dynamics::gravity_torque(m, d, x[0])?.as_slice());
+            Ok(())
+        })
+    }
+
+    /// ``rnea(q, qd, 0)``: Coriolis, centrifugal, gravity, buoyancy, drag and friction torques, ``(dof,)``.
+    fn nonlinear_effects<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, qd: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+        let n = self.model().dof();
+        self.map_configurations(py, [("q", q), ("qd", qd)], &[n], |m, d, x, out| {
+            out.copy_from_slice(dynamics::nonlinear_effects(m, d, x[0], x[1])?.as_slice());
+            Ok(())
+        })
+    }
+
+    /// Kinetic and potential (gravity + buoyancy) energy, J: a tuple of two floats, or of two ``(N,)``
+    /// arrays for a batch.
+    fn energy<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, qd: &Bound<'py, PyAny>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
+        let both = self.map_configurations(py, [("q", q), ("qd", qd)], &[2], |m, d, x, out| {
+            let e = dynamics::energy(m, d, x[0], x[1])?;
+            out.copy_from_slice(&[e.kinetic, e.potential]);
+            Ok(())
+        })?;
+        let both = both.cast_into::<PyArrayDyn<f64>>()?;
+        if both.ndim() == 1 {
+            let e = both.readonly();
+            let e = slice(&e);
+            return Ok((e[0].into_pyobject(py)?.into_any(), e[1].into_pyobject(py)?.into_any()));
+        }
+        let ellipsis = py.eval(c"...", None, None)?;
+        let kinetic = both.get_item((ellipsis.clone(), 0))?;
+        let potential = both.get_item((ellipsis, 1))?;
+        Ok((kinetic, potential))
+    }
+
+    /// ``J̇ qd``: the tool's acceleration at zero joint acceleration, ``(6,)`` rows [linear; angular] in
+    /// world axes at the tool origin (m/s², rad/s²); no gravity.
+    fn tool_acceleration_bias<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, qd: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+        self.map_configurations(py, [("q", q), ("qd", qd)], &[6], |m, d, x, out| {
+            out.copy_from_slice(dynamics::tool_acceleration_bias(m, d, x[0], x[1])?.as_slice());
+            Ok(())
+        })
+    }
+
+    // ---- environment ----------------------------------------------------------------------------
+
+    /// Sets the medium: ``"air"`` (default; no buoyancy, drag or added mass), ``"fresh_water"``
+    /// (1000 kg/m³), ``"sea_water"`` (1025 kg/m³), or ``density=`` (kg/m³); ``gravity`` (m/s², world,
+    /// default (0, 0, −9.81)) and a uniform ``current`` (m/s, world, default 0).
+    #[pyo3(signature = (medium=None, *, density=None, gravity=None, current=None))]
+    fn set_medium(&self, medium: Option<&str>, density: Option<f64>, gravity: Option<&Bound<'_, PyAny>>, current: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
+        let mut m = match (medium, density) {
+            (Some(_), Some(_)) => return Err(ModelError::new_err("set_medium: give a medium name or a density, not both")),
+            (Some("air"), None) => Medium::air(),
+            (Some("fresh_water"), None) => Medium::fresh_water(),
+            (Some("sea_water"), None) => Medium::sea_water(),
+            (Some(other), None) => return Err(ModelError::new_err(format!("medium: expected \"air\", \"fresh_water\" or \"sea_water\", got {other:?}"))),
+            (None, Some(rho)) => Medium::with_density(rho),
+            (None, None) => self.model().environment().medium,
+        };
+        if let Some(g) = gravity {
+            m.gravity = Vector3::from_vec(vector(g, "gravity", 3)?);
+        }
+        if let Some(c) = current {
+            m.current = Vector3::from_vec(vector(c, "current", 3)?);
+        }
+        self.update(|model| model.set_medium(m))
+    }
+
+    /// The medium: a dict with ``density`` (kg/m³), ``gravity`` and ``current`` (world, m/s², m/s).
+    #[getter]
+    fn medium<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let m = self.model().environment().medium;
+        let d = PyDict::new(py);
+        d.set_item("density", m.density)?;
+        d.set_item("gravity", PyArray1::from_slice(py, m.gravity.as_slice()))?;
+        d.set_item("current", PyArray1::from_slice(py, m.current.as_slice()))?;
+        Ok(d)
+    }
+
+    /// Sets the payload held at the tool: ``mass`` (kg), ``com`` (m, tool frame), ``inertia`` (3 × 3
+    /// about the COM, tool axes, kg·m², default 0), ``volume`` (m³, default 0) and
+    /// ``center_of_buoyancy`` (m, tool frame, default the COM). Changes the model in place.
+    #[pyo3(signature = (mass, com=None, inertia=None, volume=0.0, center_of_buoyancy=None))]
+    fn set_payload(&self, mass: f64, com: Option<&Bound<'_, PyAny>>, inertia: Option<&Bound<'_, PyAny>>, volume: f64, center_of_buoyancy: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
+        let com = com.map(|c| vector(c, "com", 3)).transpose()?.map_or(Vector3::zeros(), Vector3::from_vec);
+        let tensor = match inertia {
+            None => nalgebra::Matrix3::zeros(),
+            Some(i) => {
+                let a = as_array(i, "inertia")?;
+                if a.shape() != [3, 3] {
+                    return Err(ShapeError::new_err(format!("inertia: expected shape (3, 3), got {}", crate::convert::fmt_shape(a.shape()))));
+                }
+                let r = a.readonly();
+                nalgebra::Matrix3::from_row_slice(slice(&r))
+            }
+        };
+        let cob = center_of_buoyancy.map(|c| vector(c, "center_of_buoyancy", 3)).transpose()?.map_or(com, Vector3::from_vec);
+        let payload = Payload { inertia: Inertia::new(mass, com, tensor), volume, center_of_buoyancy: cob };
+        self.update(|model| model.set_payload(Some(payload)))
+    }
+
+    /// Removes the payload.
+    fn clear_payload(&self) -> PyResult<()> {
+        self.update(|model| model.set_payload(None))
+    }
+
+    /// The payload as a dict (``mass``, ``com``, ``inertia``, ``volume``, ``center_of_buoyancy``), or None.
+    #[getter]
+    fn payload<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
+        let Some(p) = self.model().environment().payload else { return Ok(None) };
+        let d = PyDict::new(py);
+        d.set_item("mass", p.inertia.mass)?;
+        d.set_item("com", PyArray1::from_slice(py, p.inertia.com.as_slice()))?;
+        let rows: Vec<Vec<f64>> = (0..3).map(|r| (0..3).map(|c| p.inertia.inertia_com[(r, c)]).collect()).collect();
+        d.set_item("inertia", PyArray2::from_vec2(py, &rows)?)?;
+        d.set_item("volume", p.volume)?;
+        d.set_item("center_of_buoyancy", PyArray1::from_slice(py, p.center_of_buoyancy.as_slice()))?;
+        Ok(Some(d))
+    }
+
+    /// Sets every joint's friction: ``coulomb`` (N·m), ``viscous`` (N·m·s/rad), ``smoothing_velocity``
+    /// (rad/s; the Coulomb term is ``coulomb · tanh(qd / smoothing_velocity)``), each ``(dof,)``.
+    #[pyo3(signature = (coulomb, viscous, smoothing_velocity=None))]
+    fn set_friction(&self, coulomb: &Bound<'_, PyAny>, viscous: &Bound<'_, PyAny>, smoothing_velocity: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
+        let n = self.model().dof();
+        let c = vector(coulomb, "coulomb", n)?;
+        let v = vector(viscous, "viscous", n)?;
+        let s = opt_vector(smoothing_velocity, "smoothing_velocity", n)?.unwrap_or_else(|| vec![JointFriction::NONE.smoothing_velocity; n]);
+        let friction = (0..n).map(|i| JointFriction { coulomb: c[i], viscous: v[i], smoothing_velocity: s[i] }).collect();
+        self.update(|model| model.set_friction(friction))
+    }
+
+    /// Switches joint friction on or off (its parameters are kept).
+    fn set_friction_enabled(&self, enabled: bool) -> PyResult<()> {
+        self.update(|model| model.set_friction_enabled(enabled))
+    }
+
+    /// Joint friction as a dict of ``(dof,)`` arrays ``coulomb``, ``viscous``, ``smoothing_velocity``,
+    /// and ``enabled``.
+    #[getter]
+    fn friction<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let model = self.model();
+        let env = model.environment();
+        let d = PyDict::new(py);
+        d.set_item("coulomb", PyArray1::from_vec(py, env.friction.iter().map(|f| f.coulomb).collect()))?;
+        d.set_item("viscous", PyArray1::from_vec(py, env.friction.iter().map(|f| f.viscous).collect()))?;
+        d.set_item("smoothing_velocity", PyArray1::from_vec(py, env.friction.iter().map(|f| f.smoothing_velocity).collect()))?;
+        d.set_item("enabled", env.friction_enabled)?;
+        Ok(d)
+    }
+
+    /// Sets every joint's armature (rotor inertia reflected to the joint), ``(dof,)`` kg·m².
+    fn set_armature(&self, armature: &Bound<'_, PyAny>) -> PyResult<()> {
+        let a = vector(armature, "armature", self.model().dof())?;
+        self.update(|model| model.set_armature(a))
+    }
+
+    /// The armature, ``(dof,)`` kg·m².
+    #[getter]
+    fn armature<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_vec(py, self.model().environment().armature.clone())
+    }
+
+    /// The model as URDF text: kinematics, limits and inertials in URDF's conventions (inertia about
+    /// the COM, standard product signs), with links ``base_link``, ``link1..``, ``frame0..`` and ``tool``.
+    /// Buoyancy, drag and friction have no URDF element and are not written.
+    fn to_urdf(&self) -> String {
+        self.model().to_urdf()
+    }
+
+    /// An independent copy (its own medium, payload and friction settings).
+    fn copy(&self) -> Self {
+        Robot::new(Model::clone(&self.model()), self.notes.clone())
     }
 
     fn __repr__(&self) -> String {
         format!(
             "Robot(name={:?}, dof={}, joints={:?}, bodies={}, mass={:.3} kg)",
-            self.model.name(),
-            self.model.dof(),
-            self.model.joints().iter().map(|j| j.name.as_str()).collect::<Vec<_>>(),
-            self.model.bodies().len(),
-            self.model.total_mass()
+            self.model().name(),
+            self.model().dof(),
+            self.model().joints().iter().map(|j| j.name.as_str()).collect::<Vec<_>>(),
+            self.model().bodies().len(),
+            self.model().total_mass()
         )
     }
 
     fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
         match other.cast::<Robot>() {
-            Ok(o) => *self.model == *o.get().model,
+            Ok(o) => *self.model() == *o.get().model(),
             Err(_) => false,
         }
     }
 
     fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Reduced<'py>> {
-        let bytes = bincode::serialize(&*self.model).map_err(|e| ModelError::new_err(format!("cannot serialise the model: {e}")))?;
+        let bytes = bincode::serialize(&*self.model()).map_err(|e| ModelError::new_err(format!("cannot serialise the model: {e}")))?;
         let rebuild = py.import("bravo7._bravo7")?.getattr("_robot_from_bytes")?;
         Ok((rebuild, (PyBytes::new(py, &bytes), self.notes.clone())))
     }

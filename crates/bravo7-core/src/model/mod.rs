@@ -23,6 +23,7 @@ pub mod dh;
 pub mod inertia;
 pub mod presets;
 pub mod urdf;
+pub mod urdf_export;
 
 use nalgebra::{IsometryMatrix3, Rotation3, Unit, Vector3};
 use serde::{Deserialize, Serialize};
@@ -289,6 +290,11 @@ impl Model {
             .filter_map(|b| b.joint.map(|j| (j, self.link_offsets[j], b)))
             .collect();
         self.dynamics = params::derive(self.joints.len(), &bodies, &self.tool_offset, &self.environment);
+    }
+
+    /// The model as a URDF document: kinematics, limits, inertials (see [`urdf_export`]).
+    pub fn to_urdf(&self) -> String {
+        urdf_export::to_urdf(self)
     }
 
     /// A copy of the model with another name.
