@@ -35,6 +35,9 @@ K = 1000
 def python_side(repeats: int) -> dict[str, float]:
     rng = np.random.default_rng(2024)
     Q = [rng.uniform(-np.pi, np.pi, 6) for _ in range(K)]
+    # The same model as bravo7's `thesis` preset: Appendix D's COM z = −57 mm for the second body (the
+    # peers' file keeps the table's +57).
+    bravo_model.COM[1, 2] = -0.057
     model, ee = bravo_model.build_pin()
     data = model.createData()
     robot = bravo7.Robot.thesis()
@@ -55,8 +58,37 @@ def python_side(repeats: int) -> dict[str, float]:
     out = {}
     for name, (stmt, setup) in cases.items():
         out[name] = bench(name, stmt, setup, g, K, repeats=repeats)["median_ns"]
+    V = [rng.uniform(-2, 2, 6) for _ in range(K)]
+    A = [rng.uniform(-5, 5, 6) for _ in range(K)]
+    T = [pin.rnea(model, data, q, v, a).copy() for q, v, a in zip(Q, V, A)]
+    for q, v, a, t in list(zip(Q, V, A, T))[:50]:
+        assert np.abs(robot.rnea(q, v, a) - t).max() < 1e-9 * max(1.0, np.abs(t).max())
+    g.update(QVA=list(zip(Q, V, A)), QVT=list(zip(Q, V, T)), QV=list(zip(Q, V)))
+    dyn_cases = {
+        "pin rnea": ("for q,v,a in QVA: f(model,data,q,v,a)", "f=pin.rnea"),
+        "bravo7 rnea": ("for q,v,a in QVA: f(q,v,a)", "f=robot.rnea"),
+        "pin crba": ("for q in Q: f(model,data,q)", "f=pin.crba"),
+        "bravo7 mass_matrix": ("for q in Q: f(q)", "f=robot.mass_matrix"),
+        "pin aba": ("for q,v,t in QVT: f(model,data,q,v,t)", "f=pin.aba"),
+        "bravo7 aba": ("for q,v,t in QVT: f(q,v,t)", "f=robot.aba"),
+        "pin computeGeneralizedGravity": ("for q in Q: f(model,data,q)", "f=pin.computeGeneralizedGravity"),
+        "bravo7 gravity_torque": ("for q in Q: f(q)", "f=robot.gravity_torque"),
+        "pin nonLinearEffects": ("for q,v in QV: f(model,data,q,v)", "f=pin.nonLinearEffects"),
+        "bravo7 nonlinear_effects": ("for q,v in QV: f(q,v)", "f=robot.nonlinear_effects"),
+    }
+    for name, (stmt, setup) in dyn_cases.items():
+        out[name] = bench(name, stmt, setup, g, K, repeats=repeats)["median_ns"]
     big = np.random.default_rng(7).uniform(-np.pi, np.pi, (100_000, 6))
-    g.update(big=big)
+    bigv = np.random.default_rng(8).uniform(-2, 2, (100_000, 6))
+    biga = np.random.default_rng(9).uniform(-5, 5, (100_000, 6))
+    g.update(big=big, bigv=bigv, biga=biga)
+    for label, stmt, setup in [
+        ("bravo7 rnea batch N=100000 (per state)", "f(big,bigv,biga)", "f=robot.rnea"),
+        ("bravo7 mass_matrix batch N=100000 (per state)", "f(big)", "f=robot.mass_matrix"),
+        ("bravo7 aba batch N=100000 (per state)", "f(big,bigv,biga)", "f=robot.aba"),
+        ("bravo7 gravity_torque batch N=100000 (per state)", "f(big)", "f=robot.gravity_torque"),
+    ]:
+        out[label] = bench(label, stmt, setup, g, len(big), repeats=repeats)["median_ns"]
     out["bravo7 fk batch N=100000 (per configuration)"] = bench(
         "bravo7 fk batch N=100000 (per configuration)", "f(big)", "f=robot.fk", g, len(big), repeats=repeats)["median_ns"]
     out["bravo7 jacobian batch N=100000 (per configuration)"] = bench(
@@ -90,6 +122,13 @@ def main() -> None:
         ("bravo7 fk (returns the 4x4 pose)", "pin forwardKinematics + updateFramePlacement"),
         ("bravo7 jacobian (world)", "pin computeJointJacobians + getFrameJacobian(LWA)"),
     ]
+    pairs += [
+        ("bravo7 rnea", "pin rnea"),
+        ("bravo7 mass_matrix", "pin crba"),
+        ("bravo7 aba", "pin aba"),
+        ("bravo7 gravity_torque", "pin computeGeneralizedGravity"),
+        ("bravo7 nonlinear_effects", "pin nonLinearEffects"),
+    ]
     for ours, theirs in pairs:
         print(f"  {ours:<38} {py[ours]:8.0f}  vs {theirs:<50} {py[theirs]:8.0f}  ratio {py[ours] / py[theirs]:.2f}")
 
@@ -105,6 +144,34 @@ def main() -> None:
               f"{py['bravo7 fk batch N=100000 (per configuration)'] / rust['fk batch']:.2f}")
         print(f"  jacobian: {py['bravo7 jacobian batch N=100000 (per configuration)']:.1f} ns vs {rust['jac batch']:.1f} ns  ratio "
               f"{py['bravo7 jacobian batch N=100000 (per configuration)'] / rust['jac batch']:.2f}")
+    dyn_rust = {
+        name: criterion_ns(args.criterion, "dynamics_thesis_air", f"{name} (1000 calls)", 1000)
+        for name in ["rnea", "mass_matrix", "aba", "gravity_torque", "nonlinear_effects", "coriolis_matrix"]
+    }
+    if all(dyn_rust.values()):
+        print("\nPython batch per state vs the Rust single call (criterion, thesis model):")
+        for name in ["rnea", "mass_matrix", "aba", "gravity_torque"]:
+            ours = py[f"bravo7 {name} batch N=100000 (per state)"]
+            print(f"  {name:<16} {ours:8.1f} ns vs {dyn_rust[name]:8.1f} ns  ratio {ours / dyn_rust[name]:.2f}")
+        air = {n: criterion_ns(args.criterion, "dynamics_bravo7_air", f"{n} (1000 calls)", 1000) for n in dyn_rust}
+        wet = {n: criterion_ns(args.criterion, "dynamics_bravo7_fresh_water", f"{n} (1000 calls)", 1000) for n in dyn_rust}
+        if all(air.values()) and all(wet.values()):
+            print("\nRust, bravo7 model: fresh water (drag, added mass, buoyancy) vs air:")
+            for n in dyn_rust:
+                print(f"  {n:<18} {wet[n]:8.1f} ns vs {air[n]:8.1f} ns  ratio {wet[n] / air[n]:.2f}")
+    if args.cpp and all(dyn_rust.values()):
+        text = args.cpp.read_text()
+        print("\nRust core vs Pinocchio C++, dynamics (ns per call, median, thesis model):")
+        for ours, label in [
+            ("rnea", "rnea(q,v,a)"),
+            ("mass_matrix", "crba(q)  [Convention::LOCAL, default; upper triangle]"),
+            ("aba", "aba(q,v,tau)  [Convention::LOCAL, default]"),
+            ("aba", "aba(q,v,tau)  [Convention::WORLD]"),
+            ("gravity_torque", "computeGeneralizedGravity(q)"),
+            ("nonlinear_effects", "nonLinearEffects(q,v)"),
+        ]:
+            theirs = cpp_ns(text, label)
+            print(f"  {ours:<18} {dyn_rust[ours]:7.1f}  vs {label:<56} {theirs:7.1f}  ratio {dyn_rust[ours] / theirs:.2f}")
     if args.cpp and rust["fk"] and rust["jac"]:
         text = args.cpp.read_text()
         c_fk = cpp_ns(text, "forwardKinematics(q)")

@@ -26,7 +26,6 @@ pub struct Data {
 pub(crate) struct DynamicsData {
     pub s: Vec<Vector6<f64>>,
     pub rigid: Vec<RigidInertia>,
-    pub added: Vec<Matrix6<f64>>,
     pub buoyancy_moment: Vec<Vector3<f64>>,
     pub v: Vec<Vector6<f64>>,
     pub f: Vec<Vector6<f64>>,
@@ -49,7 +48,6 @@ impl DynamicsData {
         DynamicsData {
             s: vec![Vector6::zeros(); n],
             rigid: vec![RigidInertia::ZERO; n],
-            added: vec![Matrix6::zeros(); n],
             buoyancy_moment: vec![Vector3::zeros(); n],
             v: vec![Vector6::zeros(); n],
             f: vec![Vector6::zeros(); n],

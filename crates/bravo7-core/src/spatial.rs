@@ -89,18 +89,22 @@ impl RigidInertia {
     }
 
     /// The inertia of the same body in a parent frame where this frame has rotation `r` and origin `p`.
+    ///
+    /// `I_O' = R I Rᵀ + m(|p|²E − ppᵀ) + 2(p·h')E − p h'ᵀ − h' pᵀ` with `h' = R h`, computed on the six
+    /// distinct entries of the symmetric result.
     #[inline(always)]
     pub fn transformed(&self, r: &Matrix3<f64>, p: &Vector3<f64>) -> Self {
         let h_rot = r * self.h;
         let m = self.mass;
-        let ph = p.dot(&h_rot);
-        // I_O' = R I Rᵀ + m(|p|²E − ppᵀ) + 2(p·h')E − p h'ᵀ − h' pᵀ, with h' = R h.
-        let mut i_o = r * self.i_o * r.transpose() - p * p.transpose() * m - p * h_rot.transpose() - h_rot * p.transpose();
-        let diag = m * p.norm_squared() + 2.0 * ph;
-        for k in 0..3 {
-            i_o[(k, k)] += diag;
-        }
-        RigidInertia { mass: m, h: h_rot + p * m, i_o }
+        let t = r * self.i_o;
+        let diag = m * p.norm_squared() + 2.0 * p.dot(&h_rot);
+        let entry = |a: usize, b: usize| -> f64 {
+            let rir = t[(a, 0)] * r[(b, 0)] + t[(a, 1)] * r[(b, 1)] + t[(a, 2)] * r[(b, 2)];
+            rir - m * p[a] * p[b] - p[a] * h_rot[b] - h_rot[a] * p[b]
+        };
+        let (xx, yy, zz) = (entry(0, 0) + diag, entry(1, 1) + diag, entry(2, 2) + diag);
+        let (xy, xz, yz) = (entry(0, 1), entry(0, 2), entry(1, 2));
+        RigidInertia { mass: m, h: h_rot + p * m, i_o: Matrix3::new(xx, xy, xz, xy, yy, yz, xz, yz, zz) }
     }
 
     /// The 6 × 6 matrix of [`RigidInertia::mul`].

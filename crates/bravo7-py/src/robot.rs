@@ -31,14 +31,23 @@ pub struct Robot {
     /// The model; setters (medium, payload, friction, ...) swap in a modified copy, so a call in
     /// progress keeps the model it started with.
     model: RwLock<Arc<Model>>,
-    data: Mutex<Data>,
+    /// The model again with the workspace, behind one lock: a call takes a single uncontended lock.
+    slot: Mutex<Slot>,
+    /// Fixed for the robot's life (setters never change the chain).
+    dof: usize,
     notes: Vec<String>,
+}
+
+struct Slot {
+    model: Arc<Model>,
+    data: Data,
 }
 
 impl Robot {
     fn new(model: Model, notes: Vec<String>) -> Self {
-        let data = Mutex::new(Data::new(&model));
-        Robot { model: RwLock::new(Arc::new(model)), data, notes }
+        let model = Arc::new(model);
+        let slot = Mutex::new(Slot { model: model.clone(), data: Data::new(&model) });
+        Robot { dof: model.dof(), model: RwLock::new(model), slot, notes }
     }
 
     /// The current model.
@@ -51,8 +60,26 @@ impl Robot {
         let mut guard = self.model.write().unwrap_or_else(|e| e.into_inner());
         let mut m = Model::clone(&guard);
         f(&mut m).map_err(core)?;
-        *guard = Arc::new(m);
+        let m = Arc::new(m);
+        *guard = m.clone();
+        self.slot.lock().unwrap_or_else(|e| e.into_inner()).model = m;
         Ok(())
+    }
+
+    /// Runs `f` with the model and this robot's workspace; a fresh workspace when another thread
+    /// holds it.
+    fn with_model_data<T>(&self, f: impl FnOnce(&Model, &mut Data) -> T) -> T {
+        match self.slot.try_lock() {
+            Ok(mut slot) => {
+                let slot = &mut *slot;
+                f(&slot.model, &mut slot.data)
+            }
+            Err(_) => {
+                let model = self.model();
+                let mut data = Data::new(&model);
+                f(&model, &mut data)
+            }
+        }
     }
 
     /// Runs `kernel` on one configuration or on each of a batch. Every input must have shape
@@ -64,7 +91,7 @@ impl Robot {
     where
         F: Fn(&Model, &mut Data, &[&[f64]; K], &mut [f64]) -> bravo7_core::Result<()> + Sync,
     {
-        let n = self.model().dof();
+        let n = self.dof;
         self.map_items(py, inputs.map(|(name, obj)| (name, obj, [n, 0])), item_shape, kernel)
     }
 
@@ -74,7 +101,6 @@ impl Robot {
     where
         F: Fn(&Model, &mut Data, &[&[f64]; K], &mut [f64]) -> bravo7_core::Result<()> + Sync,
     {
-        let model = self.model();
         let mut views: [Option<PyReadonlyArrayDyn<'py, f64>>; K] = std::array::from_fn(|_| None);
         let mut lengths = [0usize; K];
         let mut rows: Option<Option<usize>> = None; // None: not seen yet; Some(None): single; Some(Some(m)): batch of m
@@ -103,14 +129,14 @@ impl Robot {
         // SAFETY: `out` is new and C-contiguous; no Python code can see it until we return it.
         let buf = unsafe { out.as_slice_mut() }.expect("a new array is contiguous");
         match rows {
-            None => self.with_data(&model, |data| kernel(&model, data, &slices, buf)).map_err(|e| to_py(e, None))?,
+            None => self.with_model_data(|model, data| kernel(model, data, &slices, buf)).map_err(|e| to_py(e, None))?,
             Some(_) => {
                 let item = item_shape.iter().product::<usize>().max(1);
                 py.detach(|| {
-                    self.with_data(&model, |data| {
+                    self.with_model_data(|model, data| {
                         for (row, o) in buf.chunks_exact_mut(item).enumerate() {
                             let x: [&[f64]; K] = std::array::from_fn(|k| &slices[k][row * lengths[k]..(row + 1) * lengths[k]]);
-                            kernel(&model, data, &x, o).map_err(|e| (row, e))?;
+                            kernel(model, data, &x, o).map_err(|e| (row, e))?;
                         }
                         Ok(())
                     })
@@ -121,13 +147,7 @@ impl Robot {
         Ok(out.into_any())
     }
 
-    /// Runs `f` with this robot's workspace; a fresh one when another thread holds it.
-    fn with_data<T>(&self, model: &Model, f: impl FnOnce(&mut Data) -> T) -> T {
-        match self.data.try_lock() {
-            Ok(mut d) => f(&mut d),
-            Err(_) => f(&mut Data::new(model)),
-        }
-    }
+
 }
 
 fn parse_frame(frame: &str) -> PyResult<JacobianFrame> {
@@ -467,7 +487,7 @@ impl Robot {
     #[pyo3(signature = (q, frame="world"))]
     fn jacobian<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, frame: &str) -> PyResult<Bound<'py, PyAny>> {
         let frame = parse_frame(frame)?;
-        let n = self.model().dof();
+        let n = self.dof;
         self.map_configurations(py, [("q", q)], &[6, n], |model, data, x, out| {
             write_row_major(tool_jacobian(model, data, x[0], frame)?, out);
             Ok(())
@@ -512,9 +532,9 @@ impl Robot {
             i if i == n + 1 => Frame::Tool,
             _ => return Err(ShapeError::new_err(format!("i: expected a frame index in 0..={}, got {i}", n + 1))),
         };
-        let pose = self.with_data(&model, |data| -> bravo7_core::Result<_> {
-            forward_kinematics(&model, data, &q)?;
-            Ok(data.frame_pose(&model, frame))
+        let pose = self.with_model_data(|model, data| -> bravo7_core::Result<_> {
+            forward_kinematics(model, data, &q)?;
+            Ok(data.frame_pose(model, frame))
         }).map_err(core)?;
         Ok(pose_array(py, &pose))
     }
@@ -529,7 +549,7 @@ impl Robot {
     /// tool origin.
     #[pyo3(signature = (q, qd, qdd, f_ext=None))]
     fn rnea<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, qd: &Bound<'py, PyAny>, qdd: &Bound<'py, PyAny>, f_ext: Option<&Bound<'py, PyAny>>) -> PyResult<Bound<'py, PyAny>> {
-        let n = self.model().dof();
+        let n = self.dof;
         match f_ext {
             None => self.map_configurations(py, [("q", q), ("qd", qd), ("qdd", qdd)], &[n], |m, d, x, out| {
                 out.copy_from_slice(dynamics::rnea(m, d, x[0], x[1], x[2])?.as_slice());
@@ -547,7 +567,7 @@ impl Robot {
     /// torques ``tau``; ``f_ext`` as for ``rnea``. Batches ``(N, dof)`` release the GIL.
     #[pyo3(signature = (q, qd, tau, f_ext=None))]
     fn aba<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, qd: &Bound<'py, PyAny>, tau: &Bound<'py, PyAny>, f_ext: Option<&Bound<'py, PyAny>>) -> PyResult<Bound<'py, PyAny>> {
-        let n = self.model().dof();
+        let n = self.dof;
         match f_ext {
             None => self.map_configurations(py, [("q", q), ("qd", qd), ("tau", tau)], &[n], |m, d, x, out| {
                 out.copy_from_slice(dynamics::aba(m, d, x[0], x[1], x[2])?.as_slice());
@@ -570,7 +590,7 @@ impl Robot {
     /// Joint-space mass matrix ``(dof, dof)`` (or ``(N, dof, dof)``), symmetric, kg·m², including
     /// added mass and armature.
     fn mass_matrix<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
-        let n = self.model().dof();
+        let n = self.dof;
         self.map_configurations(py, [("q", q)], &[n, n], |m, d, x, out| {
             write_square(dynamics::mass_matrix(m, d, x[0])?, out);
             Ok(())
@@ -580,7 +600,7 @@ impl Robot {
     /// Coriolis matrix ``C(q, qd)`` ``(dof, dof)`` of the conservative dynamics (no current, drag or
     /// friction): ``C @ qd`` is the velocity-product torque and ``dM/dt − 2C`` is skew-symmetric.
     fn coriolis_matrix<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, qd: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
-        let n = self.model().dof();
+        let n = self.dof;
         self.map_configurations(py, [("q", q), ("qd", qd)], &[n, n], |m, d, x, out| {
             write_square(dynamics::coriolis_matrix(m, d, x[0], x[1])?, out);
             Ok(())
@@ -590,7 +610,7 @@ impl Robot {
     /// Holding torque against gravity and buoyancy ``g(q)``, ``(dof,)`` N·m (``rnea(q, 0, 0)`` in still
     /// water).
     fn gravity_torque<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
-        let n = self.model().dof();
+        let n = self.dof;
         self.map_configurations(py, [("q", q)], &[n], |m, d, x, out| {
             out.copy_from_slice(dynamics::gravity_torque(m, d, x[0])?.as_slice());
             Ok(())
@@ -599,7 +619,7 @@ impl Robot {
 
     /// ``rnea(q, qd, 0)``: Coriolis, centrifugal, gravity, buoyancy, drag and friction torques, ``(dof,)``.
     fn nonlinear_effects<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, qd: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
-        let n = self.model().dof();
+        let n = self.dof;
         self.map_configurations(py, [("q", q), ("qd", qd)], &[n], |m, d, x, out| {
             out.copy_from_slice(dynamics::nonlinear_effects(m, d, x[0], x[1])?.as_slice());
             Ok(())
@@ -716,7 +736,7 @@ impl Robot {
     /// (rad/s; the Coulomb term is ``coulomb · tanh(qd / smoothing_velocity)``), each ``(dof,)``.
     #[pyo3(signature = (coulomb, viscous, smoothing_velocity=None))]
     fn set_friction(&self, coulomb: &Bound<'_, PyAny>, viscous: &Bound<'_, PyAny>, smoothing_velocity: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
-        let n = self.model().dof();
+        let n = self.dof;
         let c = vector(coulomb, "coulomb", n)?;
         let v = vector(viscous, "viscous", n)?;
         let s = opt_vector(smoothing_velocity, "smoothing_velocity", n)?.unwrap_or_else(|| vec![JointFriction::NONE.smoothing_velocity; n]);

@@ -2,7 +2,7 @@
 
 use nalgebra::{DVector, Vector6};
 
-use super::world::{bias_force, check, gravity_acceleration, setup, subtract_external_forces, total_inertia};
+use super::world::{check, fluid_force, gravity_acceleration, rigid_bias, setup, subtract_external_forces, total_inertia};
 use crate::data::Data;
 use crate::error::Result;
 use crate::model::Model;
@@ -32,7 +32,7 @@ fn aba_impl<'d>(model: &Model, data: &'d mut Data, q: &[f64], v: &[f64], tau: &[
         vel += sq;
         data.dyn_.c[i] = cross_motion(&vel, &sq);
         data.dyn_.ia[i] = total_inertia(model, data, i);
-        data.dyn_.f[i] = bias_force(model, data, i, &vel, &a_g);
+        data.dyn_.f[i] = rigid_bias(data, i, &vel) + fluid_force(model, data, i, &vel, &(-a_g));
     }
     if let Some(w) = fext {
         subtract_external_forces(model, data, w)?;

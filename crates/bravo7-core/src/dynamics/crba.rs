@@ -2,7 +2,7 @@
 
 use nalgebra::{DMatrix, Matrix6, Vector6};
 
-use super::world::{check, setup, total_inertia};
+use super::world::{added_inertia, check, setup, total_inertia};
 use crate::data::Data;
 use crate::error::Result;
 use crate::model::Model;
@@ -14,18 +14,18 @@ pub fn mass_matrix<'d>(model: &Model, data: &'d mut Data, q: &[f64]) -> Result<&
     setup(model, data, q)?;
     let n = model.dof();
     let water = model.dynamics().water;
-    let dd = &mut data.dyn_;
     // Composite inertia of bodies j..n−1; in world coordinates composites are plain sums.
     let mut composite = RigidInertia::ZERO;
     let mut composite_added = Matrix6::zeros();
     for j in (0..n).rev() {
-        composite = composite.add(&dd.rigid[j]);
-        let s_j = dd.s[j];
+        composite = composite.add(&data.dyn_.rigid[j]);
+        let s_j = data.dyn_.s[j];
         let mut f = composite.mul(&s_j);
         if water {
-            composite_added += dd.added[j];
+            composite_added += added_inertia(model, data, j);
             f += composite_added * s_j;
         }
+        let dd = &mut data.dyn_;
         for k in 0..=j {
             let m = dd.s[k].dot(&f);
             dd.mass[(k, j)] = m;

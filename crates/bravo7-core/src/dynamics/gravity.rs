@@ -2,7 +2,7 @@
 
 use nalgebra::{DVector, Vector3, Vector6};
 
-use super::world::{check, setup};
+use super::world::{added_times, check, setup};
 use crate::data::Data;
 use crate::error::Result;
 use crate::kinematics::forward_kinematics;
@@ -71,7 +71,7 @@ pub fn energy(model: &Model, data: &mut Data, q: &[f64], v: &[f64]) -> Result<En
         potential -= g.dot(&dd.rigid[i].h);
         if dyn_.water {
             let vr = vel - current;
-            kinetic += 0.5 * vr.dot(&(dd.added[i] * vr));
+            kinetic += 0.5 * vr.dot(&added_times(model, data, i, &vr));
             potential += g.dot(&dd.buoyancy_moment[i]);
         }
     }

@@ -31,12 +31,12 @@
 //! N·mm per rad/s at the motor: with it, 79 N·mm at 0.222 N·m/A is the 0.36 A no-load current a
 //! current–velocity fit gives). The table lists no rotor inertia, so the armature is 0 unless set.
 
-use nalgebra::{Matrix3, Matrix6, Vector3};
+use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{invalid, Result};
 use crate::model::Inertia;
-use crate::spatial::{transform_inertia6, RigidInertia};
+use crate::spatial::RigidInertia;
 
 /// Standard gravity used by default, m/s² (the thesis's value).
 pub const GRAVITY: f64 = 9.81;
@@ -170,17 +170,24 @@ impl Hydrodynamics {
     }
 }
 
-/// One drag quadrature point of a body, in its joint frame.
+/// One body's hydrodynamic cylinder, in its joint frame, with the coefficients the algorithms use.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub(crate) struct DragPoint {
+pub(crate) struct Cylinder {
     pub joint: usize,
-    pub point: Vector3<f64>,
+    pub center: Vector3<f64>,
+    /// Unit axis.
     pub axis: Vector3<f64>,
-    /// N·s/m: linear normal drag of this point's strip.
+    /// Distance of the two drag quadrature points from the centre, ±L/(2√3).
+    pub gauss_offset: f64,
+    /// Added mass normal to the axis, kg: `C_a ρ π r² L`.
+    pub added_mass: f64,
+    /// Added inertia about the normal axes through the centre, kg·m²: `C_a ρ π r² L³ / 12`.
+    pub added_inertia: f64,
+    /// Per quadrature point (half the length each): linear normal drag, N·s/m.
     pub linear: f64,
-    /// N·s²/m²: quadratic normal drag of this point's strip.
+    /// Per quadrature point: quadratic normal drag, N·s²/m².
     pub quadratic_normal: f64,
-    /// N·s²/m²: this point's share of the end-face drag.
+    /// Per quadrature point: half the end-face drag, N·s²/m².
     pub quadratic_axial: f64,
 }
 
@@ -191,8 +198,6 @@ pub(crate) struct JointDynamics {
     pub rigid_mass: f64,
     pub rigid_h: Vector3<f64>,
     pub rigid_i: Matrix3<f64>,
-    /// Added mass, 6 × 6, joint frame, about its origin.
-    pub added: Matrix6<f64>,
     /// ρ · Σ V (kg) and ρ · Σ V b (kg·m), joint frame.
     pub buoyancy_mass: f64,
     pub buoyancy_moment: Vector3<f64>,
@@ -210,9 +215,9 @@ impl JointDynamics {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub(crate) struct DynamicsCache {
     pub joints: Vec<JointDynamics>,
-    /// Drag points sorted by joint; `drag_ranges[j]` is joint `j`'s slice of them.
-    pub drag: Vec<DragPoint>,
-    pub drag_ranges: Vec<(usize, usize)>,
+    /// Hydrodynamic cylinders sorted by joint; `cylinder_ranges[j]` is joint `j`'s slice of them.
+    pub cylinders: Vec<Cylinder>,
+    pub cylinder_ranges: Vec<(usize, usize)>,
     /// Whether the medium is a fluid (density > 0).
     pub water: bool,
     pub gravity: Vector3<f64>,
@@ -287,14 +292,13 @@ pub(crate) fn derive(
             rigid_mass: 0.0,
             rigid_h: Vector3::zeros(),
             rigid_i: Matrix3::zeros(),
-            added: Matrix6::zeros(),
             buoyancy_mass: 0.0,
             buoyancy_moment: Vector3::zeros(),
             friction: if env.friction_enabled { env.friction[i] } else { JointFriction::NONE },
             armature: if env.armature_enabled { env.armature[i] } else { 0.0 },
         })
         .collect();
-    let mut drag = Vec::new();
+    let mut cylinders = Vec::new();
     fn add_mass(joints: &mut [JointDynamics], rho: f64, j: usize, inertia: &Inertia, volume: f64, cob: &Vector3<f64>, x: &nalgebra::IsometryMatrix3<f64>) {
         let local = inertia.expressed_in(x);
         let r = RigidInertia::from_com(local.mass, &local.com, &local.inertia_com);
@@ -311,34 +315,26 @@ pub(crate) fn derive(
         if rho > 0.0 {
             if let Some(h) = &body.hydrodynamics {
                 let h = h.expressed_in(x);
-                let axis = h.axis.normalize();
                 let (r, l) = (h.radius, h.length);
-                // Added mass about the cylinder centre in cylinder axes (n1, n2, axis), then to the joint frame.
-                let section = h.added_mass * rho * std::f64::consts::PI * r * r;
-                let cyl = Matrix6::from_diagonal(&nalgebra::Vector6::new(section * l, section * l, 0.0, section * l.powi(3) / 12.0, section * l.powi(3) / 12.0, 0.0));
-                let n1 = axis.cross(&if axis.x.abs() < 0.9 { Vector3::x() } else { Vector3::y() }).normalize();
-                let n2 = axis.cross(&n1);
-                let rot = Matrix3::from_columns(&[n1, n2, axis]);
-                joints[*j].added += transform_inertia6(&cyl, &rot, &h.center);
-                // Two Gauss–Legendre points at ±L/(2√3), each carrying half the length.
-                let offset = l / (2.0 * 3f64.sqrt());
-                for s in [-offset, offset] {
-                    drag.push(DragPoint {
-                        joint: *j,
-                        point: h.center + axis * s,
-                        axis,
-                        linear: h.drag_linear * l / 2.0,
-                        quadratic_normal: 0.5 * rho * h.drag_normal * 2.0 * r * l / 2.0,
-                        quadratic_axial: 0.5 * 0.5 * rho * h.drag_axial * std::f64::consts::PI * r * r,
-                    });
-                }
+                let section = std::f64::consts::PI * r * r;
+                cylinders.push(Cylinder {
+                    joint: *j,
+                    center: h.center,
+                    axis: h.axis.normalize(),
+                    gauss_offset: l / (2.0 * 3f64.sqrt()),
+                    added_mass: h.added_mass * rho * section * l,
+                    added_inertia: h.added_mass * rho * section * l.powi(3) / 12.0,
+                    linear: h.drag_linear * l / 2.0,
+                    quadratic_normal: 0.5 * rho * h.drag_normal * 2.0 * r * l / 2.0,
+                    quadratic_axial: 0.5 * 0.5 * rho * h.drag_axial * section,
+                });
             }
         }
     }
     if let Some(p) = &env.payload {
         add_mass(&mut joints, rho, dof - 1, &p.inertia, p.volume, &p.center_of_buoyancy, payload_frame);
     }
-    drag.sort_by_key(|d| d.joint);
-    let drag_ranges = (0..dof).map(|j| (drag.partition_point(|d| d.joint < j), drag.partition_point(|d| d.joint <= j))).collect();
-    DynamicsCache { joints, drag, drag_ranges, water: rho > 0.0, gravity: env.medium.gravity, current: env.medium.current }
+    cylinders.sort_by_key(|c| c.joint);
+    let cylinder_ranges = (0..dof).map(|j| (cylinders.partition_point(|c| c.joint < j), cylinders.partition_point(|c| c.joint <= j))).collect();
+    DynamicsCache { joints, cylinders, cylinder_ranges, water: rho > 0.0, gravity: env.medium.gravity, current: env.medium.current }
 }

@@ -2,7 +2,7 @@
 
 use nalgebra::{DVector, Vector6};
 
-use super::world::{bias_force, check, gravity_acceleration, inertia_times, setup, subtract_external_forces};
+use super::world::{check, fluid_force, gravity_acceleration, rigid_bias, setup, subtract_external_forces};
 use crate::data::Data;
 use crate::error::Result;
 use crate::model::Model;
@@ -45,7 +45,7 @@ fn rnea_impl<'d>(model: &Model, data: &'d mut Data, q: &[f64], v: &[f64], a: &[f
         let sq = s * v[i];
         vel += sq;
         acc += s * a[i] + cross_motion(&vel, &sq);
-        let f = inertia_times(model, data, i, &acc) + bias_force(model, data, i, &vel, &a_g);
+        let f = data.dyn_.rigid[i].mul(&acc) + rigid_bias(data, i, &vel) + fluid_force(model, data, i, &vel, &(acc - a_g));
         data.dyn_.f[i] = f;
     }
     if let Some(w) = fext {
