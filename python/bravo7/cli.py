@@ -65,6 +65,14 @@ def info(robot: Robot, out=None) -> None:
         w("\nTool pose at q_d = [0, pi/2, 0, 0, pi/2, 0] (world <- tool, m)\n")
         for row in pose:
             w("  [" + " ".join(f"{v:9.5f}" for v in row) + "]\n")
+        wet = robot.copy()
+        wet.set_medium("fresh_water")
+        w("\nHolding torque g(q_d), N·m (gravity and buoyancy)\n")
+        w("  air          [" + " ".join(f"{v:8.3f}" for v in robot.gravity_torque(Q_D)) + "]\n")
+        w("  fresh water  [" + " ".join(f"{v:8.3f}" for v in wet.gravity_torque(Q_D)) + "]\n")
+        if robot.name == "thesis":
+            w("  -1000 * g(q_d) in air (the thesis's eq. 7.14 convention, N·mm): ["
+              + " ".join(f"{v:.1f}" for v in -1000 * robot.gravity_torque(Q_D)) + "]\n")
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:

@@ -592,7 +592,8 @@ impl Robot {
     fn mass_matrix<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
         let n = self.dof;
         self.map_configurations(py, [("q", q)], &[n, n], |m, d, x, out| {
-            write_square(dynamics::mass_matrix(m, d, x[0])?, out);
+            // Symmetric: column-major storage is also row-major.
+            out.copy_from_slice(dynamics::mass_matrix(m, d, x[0])?.as_slice());
             Ok(())
         })
     }

@@ -25,14 +25,20 @@ fn aba_impl<'d>(model: &Model, data: &'d mut Data, q: &[f64], v: &[f64], tau: &[
     setup(model, data, q)?;
     let n = model.dof();
     let a_g = gravity_acceleration(model);
+    let water = model.dynamics().water;
     // Pass 1: velocities, velocity-product accelerations c_i, isolated inertias and bias forces.
     let mut vel = Vector6::zeros();
     for i in 0..n {
         let sq = data.dyn_.s[i] * v[i];
         vel += sq;
         data.dyn_.c[i] = cross_motion(&vel, &sq);
-        data.dyn_.ia[i] = total_inertia(model, data, i);
-        data.dyn_.f[i] = rigid_bias(data, i, &vel) + fluid_force(model, data, i, &vel, &(-a_g));
+        if water {
+            data.dyn_.ia[i] = total_inertia(model, data, i);
+            data.dyn_.f[i] = rigid_bias(data, i, &vel) + fluid_force(model, data, i, &vel, &(-a_g));
+        } else {
+            data.dyn_.ia[i] = data.dyn_.rigid[i].matrix();
+            data.dyn_.f[i] = rigid_bias(data, i, &vel);
+        }
     }
     if let Some(w) = fext {
         subtract_external_forces(model, data, w)?;

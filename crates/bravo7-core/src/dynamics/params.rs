@@ -122,7 +122,9 @@ impl JointFriction {
     /// The friction torque at joint velocity `qd`.
     #[inline(always)]
     pub fn torque(&self, qd: f64) -> f64 {
-        self.coulomb * (qd / self.smoothing_velocity).tanh() + self.viscous * qd
+        // tanh is a libm call: skip it for the (common) frictionless joint.
+        let coulomb = if self.coulomb == 0.0 { 0.0 } else { self.coulomb * (qd / self.smoothing_velocity).tanh() };
+        coulomb + self.viscous * qd
     }
 }
 

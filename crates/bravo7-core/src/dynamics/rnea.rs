@@ -38,6 +38,7 @@ fn rnea_impl<'d>(model: &Model, data: &'d mut Data, q: &[f64], v: &[f64], a: &[f
     setup(model, data, q)?;
     let n = model.dof();
     let a_g = gravity_acceleration(model);
+    let water = model.dynamics().water;
     let mut vel = Vector6::zeros();
     let mut acc = a_g;
     for i in 0..n {
@@ -45,7 +46,10 @@ fn rnea_impl<'d>(model: &Model, data: &'d mut Data, q: &[f64], v: &[f64], a: &[f
         let sq = s * v[i];
         vel += sq;
         acc += s * a[i] + cross_motion(&vel, &sq);
-        let f = data.dyn_.rigid[i].mul(&acc) + rigid_bias(data, i, &vel) + fluid_force(model, data, i, &vel, &(acc - a_g));
+        let mut f = data.dyn_.rigid[i].mul(&acc) + rigid_bias(data, i, &vel);
+        if water {
+            f += fluid_force(model, data, i, &vel, &(acc - a_g));
+        }
         data.dyn_.f[i] = f;
     }
     if let Some(w) = fext {
