@@ -27,6 +27,9 @@ pub(crate) struct DynamicsData {
     pub s: Vec<Vector6<f64>>,
     pub rigid: Vec<RigidInertia>,
     pub buoyancy_moment: Vec<Vector3<f64>>,
+    /// Local placements of joint frame i in frame i−1 (rotation, origin), for the local-frame CRBA.
+    pub xr: Vec<nalgebra::Matrix3<f64>>,
+    pub xp: Vec<Vector3<f64>>,
     pub v: Vec<Vector6<f64>>,
     pub f: Vec<Vector6<f64>>,
     pub c: Vec<Vector6<f64>>,
@@ -49,6 +52,8 @@ impl DynamicsData {
             s: vec![Vector6::zeros(); n],
             rigid: vec![RigidInertia::ZERO; n],
             buoyancy_moment: vec![Vector3::zeros(); n],
+            xr: vec![nalgebra::Matrix3::identity(); n],
+            xp: vec![Vector3::zeros(); n],
             v: vec![Vector6::zeros(); n],
             f: vec![Vector6::zeros(); n],
             c: vec![Vector6::zeros(); n],

@@ -1,6 +1,10 @@
 //! Joint-space mass matrix (composite rigid bodies) and Coriolis matrix, world coordinates.
 
-use nalgebra::{DMatrix, Matrix6, Vector6};
+use nalgebra::{DMatrix, Matrix3, Matrix6, Vector3, Vector6};
+
+use crate::math::{sin_cos_block, BLOCK};
+use crate::model::chain::Placement;
+use crate::model::JointKind;
 
 use super::world::{added_inertia, check, setup, total_inertia};
 use crate::data::Data;
@@ -10,7 +14,95 @@ use crate::spatial::{cross_force_matrix, cross_motion, RigidInertia};
 
 /// The full, symmetric joint-space mass matrix `M(q)` (dof × dof), including added mass in a fluid
 /// and armature. No allocation.
+///
+/// In air it runs in the joint frames (composite inertias carried from frame to frame by the
+/// DH-reduced placements, forces carried back up the chain); in a fluid, whose added mass is a
+/// general 6 × 6 inertia, in world coordinates.
 pub fn mass_matrix<'d>(model: &Model, data: &'d mut Data, q: &[f64]) -> Result<&'d DMatrix<f64>> {
+    if !model.dynamics().water {
+        return mass_matrix_local(model, data, q);
+    }
+    mass_matrix_world(model, data, q)
+}
+
+/// Composite-rigid-body algorithm in the joint frames.
+fn mass_matrix_local<'d>(model: &Model, data: &'d mut Data, q: &[f64]) -> Result<&'d DMatrix<f64>> {
+    data.check_model(model)?;
+    model.check_q("q", q)?;
+    let n = model.dof();
+    let chain = model.chain();
+    let joints = model.joints();
+    // Placements X_i = P_i · Tz(q_i if prismatic) · Rz(θ_i), θ_i = q_i (revolute) + offset.
+    for start in (0..n).step_by(BLOCK) {
+        let end = (start + BLOCK).min(n);
+        let mut angles = [0.0; BLOCK];
+        for i in start..end {
+            let motion = if joints[i].kind == JointKind::Revolute { q[i] } else { 0.0 };
+            angles[i - start] = motion + chain.steps[i].theta_offset;
+        }
+        let (mut sin, mut cos) = ([0.0; BLOCK], [0.0; BLOCK]);
+        sin_cos_block(&angles, &mut sin, &mut cos);
+        for i in start.max(1)..end {
+            let (s, c) = (sin[i - start], cos[i - start]);
+            let (r, mut p) = match chain.steps[i].placement {
+                Placement::Dh { a, d, cos_alpha: ca, sin_alpha: sa } => {
+                    // Rx(α) · Rz(θ)
+                    (Matrix3::new(c, -s, 0.0, ca * s, ca * c, -sa, sa * s, sa * c, ca), Vector3::new(a, 0.0, d))
+                }
+                Placement::General(g) => {
+                    let x = &chain.general[g];
+                    (x.rotation.matrix() * Matrix3::new(c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0), x.translation.vector)
+                }
+            };
+            if joints[i].kind == JointKind::Prismatic {
+                p += r.column(2) * q[i];
+            }
+            data.dyn_.xr[i] = r;
+            data.dyn_.xp[i] = p;
+        }
+    }
+    let dyn_ = &model.dynamics().joints;
+    let dd = &mut data.dyn_;
+    let mut composite = dyn_[n - 1].rigid();
+    for j in (0..n).rev() {
+        // F = Ic S in frame j; S is +z angular (revolute) or +z linear (prismatic).
+        let h = composite.h;
+        let mut f = match joints[j].kind {
+            JointKind::Revolute => {
+                let i = composite.i_o.column(2);
+                Vector6::new(-h.y, h.x, 0.0, i[0], i[1], i[2])
+            }
+            JointKind::Prismatic => Vector6::new(0.0, 0.0, composite.mass, h.y, -h.x, 0.0),
+        };
+        dd.mass[(j, j)] = component(joints[j].kind, &f) + dyn_[j].armature;
+        for k in (0..j).rev() {
+            // Carry the force from frame k+1 to frame k.
+            let (r, p) = (&dd.xr[k + 1], &dd.xp[k + 1]);
+            let lin = r * f.fixed_rows::<3>(0);
+            let ang = r * f.fixed_rows::<3>(3) + p.cross(&lin);
+            f = Vector6::new(lin.x, lin.y, lin.z, ang.x, ang.y, ang.z);
+            let m = component(joints[k].kind, &f);
+            dd.mass[(k, j)] = m;
+            dd.mass[(j, k)] = m;
+        }
+        if j > 0 {
+            composite = dyn_[j - 1].rigid().add(&composite.transformed(&dd.xr[j], &dd.xp[j]));
+        }
+    }
+    Ok(&data.dyn_.mass)
+}
+
+/// `S · f` for a joint moving about or along its frame's z.
+#[inline(always)]
+fn component(kind: JointKind, f: &Vector6<f64>) -> f64 {
+    match kind {
+        JointKind::Revolute => f[5],
+        JointKind::Prismatic => f[2],
+    }
+}
+
+/// Composite-rigid-body algorithm in world coordinates (any inertia, including added mass).
+fn mass_matrix_world<'d>(model: &Model, data: &'d mut Data, q: &[f64]) -> Result<&'d DMatrix<f64>> {
     setup(model, data, q)?;
     let n = model.dof();
     let water = model.dynamics().water;
@@ -70,4 +162,53 @@ pub fn coriolis_matrix<'d>(model: &Model, data: &'d mut Data, q: &[f64], v: &[f6
         }
     }
     Ok(&data.dyn_.coriolis)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::{presets, Body, Inertia, JointKind, JointLimits, JointSpec, ModelBuilder};
+    use crate::random::Rng;
+    use nalgebra::{IsometryMatrix3, Rotation3, Translation3, Unit};
+
+    /// A random chain with generic, parallel and nearly parallel axes, prismatic joints, and a body
+    /// on every joint.
+    fn random_chain(rng: &mut Rng, n: usize) -> Model {
+        let mut b = ModelBuilder::new("random");
+        for i in 0..n {
+            let axis = Unit::new_normalize(Vector3::new(rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0)));
+            let rotation = match i % 3 {
+                0 => Rotation3::from_axis_angle(&axis, rng.uniform(-3.0, 3.0)),
+                1 => Rotation3::from_axis_angle(&Vector3::x_axis(), 1e-6), // nearly parallel: general placement
+                _ => Rotation3::identity(),                                 // parallel
+            };
+            let origin = IsometryMatrix3::from_parts(Translation3::new(rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3)), rotation);
+            let kind = if i % 4 == 3 { JointKind::Prismatic } else { JointKind::Revolute };
+            let spec = JointSpec { name: format!("j{i}"), kind, axis: Vector3::z(), continuous: false, limits: JointLimits::NONE };
+            b = b.joint(spec, origin, IsometryMatrix3::identity());
+            let com = Vector3::new(rng.uniform(-0.1, 0.1), rng.uniform(-0.1, 0.1), rng.uniform(-0.1, 0.1));
+            let inertia = Matrix3::from_diagonal(&Vector3::new(0.02, 0.03, 0.04));
+            b = b.body(Body { name: format!("b{i}"), joint: Some(i), inertia: Inertia::new(rng.uniform(0.5, 2.0), com, inertia), volume: 0.0, center_of_buoyancy: com, hydrodynamics: None });
+        }
+        b.build().unwrap()
+    }
+
+    #[test]
+    fn local_and_world_crba_agree() {
+        let mut rng = Rng::new(5);
+        let mut models: Vec<Model> = presets::PRESET_NAMES.iter().map(|n| presets::by_name(n).unwrap().unwrap()).collect();
+        for n in 1..=8 {
+            models.push(random_chain(&mut rng, n));
+        }
+        for model in models {
+            let mut data = Data::new(&model);
+            for _ in 0..200 {
+                let q: Vec<f64> = (0..model.dof()).map(|_| rng.uniform(-2.0, 2.0)).collect();
+                let local = mass_matrix_local(&model, &mut data, &q).unwrap().clone();
+                let world = mass_matrix_world(&model, &mut data, &q).unwrap();
+                assert!(world.amax() > 1e-3);
+                assert!((&local - world).amax() <= 1e-12 * world.amax(), "{}: {}", model.name(), (&local - world).amax());
+            }
+        }
+    }
 }
