@@ -119,6 +119,20 @@ class Robot:
     def set_friction_enabled(self, enabled: bool) -> None: ...
     @property
     def friction(self) -> dict[str, Any]: ...
+    def set_hydrodynamics(
+        self,
+        index: int,
+        *,
+        center: Optional[_ArrayLike] = None,
+        axis: Optional[_ArrayLike] = None,
+        length: Optional[float] = None,
+        radius: Optional[float] = None,
+        drag_normal: Optional[float] = None,
+        drag_axial: Optional[float] = None,
+        drag_linear: Optional[float] = None,
+        added_mass: Optional[float] = None,
+        remove: bool = False,
+    ) -> None: ...
     def set_armature(self, armature: _ArrayLike) -> None: ...
     @property
     def armature(self) -> _F64: ...

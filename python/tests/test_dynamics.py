@@ -188,3 +188,26 @@ def test_external_tool_wrench_enters_through_the_jacobian_transpose():
         f_ext[6] = w
         expected = robot.rnea(q[k], v[k], a[k]) - robot.jacobian(q[k]).T @ w
         assert np.abs(robot.rnea(q[k], v[k], a[k], f_ext=f_ext) - expected).max() < 1e-10
+
+
+def test_hydrodynamic_coefficients_can_be_overridden_per_body():
+    robot = bravo7.Robot.bravo7()
+    robot.set_medium("fresh_water")
+    upper_arm = robot.bodies[2]["hydrodynamics"]
+    assert upper_arm["drag_normal"] == 1.2 and upper_arm["added_mass"] == 1.0
+    assert upper_arm["length"] == pytest.approx(0.2936) and upper_arm["radius"] == pytest.approx(0.0459, abs=1e-4)
+    q, v, a = states(robot, 5, 26)
+    before = robot.rnea(q, v, a)
+    robot.set_hydrodynamics(2, drag_normal=2.4)
+    assert robot.bodies[2]["hydrodynamics"]["drag_normal"] == 2.4
+    assert not np.array_equal(robot.rnea(q, v, a), before)
+    robot.set_hydrodynamics(2, drag_normal=1.2)
+    assert np.allclose(robot.rnea(q, v, a), before, rtol=0, atol=1e-12)
+    robot.set_hydrodynamics(2, remove=True)
+    assert robot.bodies[2]["hydrodynamics"] is None
+    with pytest.raises(bravo7.ModelError, match="give center, axis, length and radius"):
+        robot.set_hydrodynamics(2, drag_normal=1.0)
+    with pytest.raises(bravo7.ModelError, match="hydrodynamic parameters must be finite and >= 0"):
+        robot.set_hydrodynamics(3, drag_normal=-1.0)
+    with pytest.raises(bravo7.ShapeError, match="index: expected a body index"):
+        robot.set_hydrodynamics(99, drag_normal=1.0)

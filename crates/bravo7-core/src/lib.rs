@@ -31,6 +31,8 @@
 #![deny(missing_docs)]
 // `!(x < limit)` is how this crate rejects NaN along with out-of-range values.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
+// The recursive algorithms index several per-joint arrays by the joint number, as the literature does.
+#![allow(clippy::needless_range_loop)]
 
 pub mod data;
 pub mod dynamics;

@@ -5,7 +5,7 @@ use std::sync::{Arc, Mutex, RwLock};
 use bravo7_core::jacobian::{tool_jacobian, JacobianFrame};
 use bravo7_core::kinematics::{all_frame_poses_flat, forward_kinematics, frame_count, write_homogeneous};
 use bravo7_core::model::dh::{DhConvention, DhRow, DhTable, RowKind};
-use bravo7_core::dynamics::{self, params::{JointFriction, Medium, Payload}};
+use bravo7_core::dynamics::{self, params::{Hydrodynamics, JointFriction, Medium, Payload}};
 use bravo7_core::model::{presets, urdf, Inertia, JointLimits, Model};
 use nalgebra::Vector3;
 use bravo7_core::{Data, Frame};
@@ -428,6 +428,21 @@ impl Robot {
             d.set_item("inertia", PyArray2::from_vec2(py, &rows)?)?;
             d.set_item("volume", b.volume)?;
             d.set_item("center_of_buoyancy", PyArray1::from_slice(py, b.center_of_buoyancy.as_slice()))?;
+            match &b.hydrodynamics {
+                None => d.set_item("hydrodynamics", py.None())?,
+                Some(h) => {
+                    let hd = PyDict::new(py);
+                    hd.set_item("center", PyArray1::from_slice(py, h.center.as_slice()))?;
+                    hd.set_item("axis", PyArray1::from_slice(py, h.axis.as_slice()))?;
+                    hd.set_item("length", h.length)?;
+                    hd.set_item("radius", h.radius)?;
+                    hd.set_item("drag_normal", h.drag_normal)?;
+                    hd.set_item("drag_axial", h.drag_axial)?;
+                    hd.set_item("drag_linear", h.drag_linear)?;
+                    hd.set_item("added_mass", h.added_mass)?;
+                    d.set_item("hydrodynamics", hd)?;
+                }
+            }
             list.append(d)?;
         }
         Ok(list)
@@ -762,6 +777,39 @@ impl Robot {
         d.set_item("smoothing_velocity", PyArray1::from_vec(py, env.friction.iter().map(|f| f.smoothing_velocity).collect()))?;
         d.set_item("enabled", env.friction_enabled)?;
         Ok(d)
+    }
+
+    /// Overrides body ``index``'s hydrodynamic cylinder (see ``bodies`` for the current values; link
+    /// frame, m): any of ``center``, ``axis``, ``length``, ``radius`` and the coefficients
+    /// ``drag_normal`` (C_D), ``drag_axial`` (C_ax), ``drag_linear`` (N·s/m²), ``added_mass`` (C_a).
+    /// A body without one gets a cylinder from the given values (``center``, ``axis``, ``length``
+    /// and ``radius`` are then required). ``remove=True`` takes the body's drag and added mass away.
+    #[pyo3(signature = (index, *, center=None, axis=None, length=None, radius=None, drag_normal=None, drag_axial=None, drag_linear=None, added_mass=None, remove=false))]
+    #[allow(clippy::too_many_arguments)]
+    fn set_hydrodynamics(&self, index: usize, center: Option<&Bound<'_, PyAny>>, axis: Option<&Bound<'_, PyAny>>, length: Option<f64>, radius: Option<f64>, drag_normal: Option<f64>, drag_axial: Option<f64>, drag_linear: Option<f64>, added_mass: Option<f64>, remove: bool) -> PyResult<()> {
+        let model = self.model();
+        let Some(body) = model.bodies().get(index) else {
+            return Err(ShapeError::new_err(format!("index: expected a body index in 0..{}, got {index}", model.bodies().len())));
+        };
+        if remove {
+            return self.update(|m| m.set_hydrodynamics(index, None));
+        }
+        let center = center.map(|c| vector(c, "center", 3)).transpose()?.map(Vector3::from_vec);
+        let axis = axis.map(|c| vector(c, "axis", 3)).transpose()?.map(Vector3::from_vec);
+        let mut h = match (body.hydrodynamics, center, axis, length, radius) {
+            (Some(h), ..) => h,
+            (None, Some(c), Some(a), Some(l), Some(r)) => Hydrodynamics::cylinder(c, a, l, r),
+            (None, ..) => return Err(ModelError::new_err(format!("body {index} has no hydrodynamic cylinder: give center, axis, length and radius"))),
+        };
+        if let Some(c) = center { h.center = c; }
+        if let Some(a) = axis { h.axis = a; }
+        if let Some(l) = length { h.length = l; }
+        if let Some(r) = radius { h.radius = r; }
+        if let Some(x) = drag_normal { h.drag_normal = x; }
+        if let Some(x) = drag_axial { h.drag_axial = x; }
+        if let Some(x) = drag_linear { h.drag_linear = x; }
+        if let Some(x) = added_mass { h.added_mass = x; }
+        self.update(|m| m.set_hydrodynamics(index, Some(h)))
     }
 
     /// Sets every joint's armature (rotor inertia reflected to the joint), ``(dof,)`` kg·m².

@@ -1,7 +1,7 @@
 //! Rigid-body dynamics in air and under water: RNEA, CRBA, Coriolis, gravity, ABA, energy.
 //!
-//! All algorithms run in world coordinates (see [`crate::spatial`]) on the joint frames computed by
-//! forward kinematics, and never allocate. Besides the rigid bodies they include what the model's
+//! The algorithms run in world coordinates (see [`crate::spatial`]) on the joint frames computed by
+//! forward kinematics — the mass matrix in air in the joint frames — and never allocate. Besides the rigid bodies they include what the model's
 //! [`params::Environment`] describes: buoyancy, drag and added mass in a fluid, a payload at the tool,
 //! joint friction and armature.
 //!
