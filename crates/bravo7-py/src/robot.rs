@@ -25,7 +25,9 @@ type Reduced<'py> = (Bound<'py, PyAny>, (Bound<'py, PyBytes>, Vec<String>));
 /// Build one with ``Robot.thesis()``, ``Robot.bravo7()`` (the default model), ``Robot.bravo7_mk2()``,
 /// ``Robot.preset(name)``, ``Robot.from_dh(...)`` or ``Robot.from_urdf(...)``. Units are SI (m, rad);
 /// poses are 4 × 4 homogeneous ``world ← frame`` matrices; Jacobian rows are [linear; angular].
-/// A Robot is immutable, thread-safe, and pickles to an equal Robot.
+/// Its chain is fixed; its environment (medium, payload, friction, armature, hydrodynamics) changes
+/// in place through the ``set_*`` methods (``copy()`` gives an independent robot). Thread-safe; pickles
+/// to an equal Robot, environment included.
 #[pyclass(module = "bravo7._bravo7", frozen)]
 pub struct Robot {
     /// The model; setters (medium, payload, friction, ...) swap in a modified copy, so a call in
