@@ -17,6 +17,9 @@ use crate::convert::{any_vector, as_array, batch_shape, slice, transform, vector
 use crate::errors::{core, to_py, ModelError, ShapeError};
 
 type Array1<'py> = Bound<'py, PyArray1<f64>>;
+/// A core call `(model, data, q, qd, x) -> (dof,)` (RNEA, ABA) and its form with external wrenches.
+type StateFn = for<'d> fn(&Model, &'d mut Data, &[f64], &[f64], &[f64]) -> bravo7_core::Result<&'d nalgebra::DVector<f64>>;
+type StateWrenchFn = for<'d> fn(&Model, &'d mut Data, &[f64], &[f64], &[f64], &[nalgebra::Vector6<f64>]) -> bravo7_core::Result<&'d nalgebra::DVector<f64>>;
 /// What `__reduce__` returns: the rebuilding function and its arguments.
 type Reduced<'py> = (Bound<'py, PyAny>, (Bound<'py, PyBytes>, Vec<String>));
 
@@ -66,6 +69,25 @@ impl Robot {
         *guard = m.clone();
         self.slot.lock().unwrap_or_else(|e| e.into_inner()).model = m;
         Ok(())
+    }
+
+    /// A joint-space call on `(q, qd, x)` returning a `(dof,)` vector, with optional external wrenches
+    /// `(dof + 1, 6)` per state (RNEA and ABA).
+    fn state_call<'py>(&self, py: Python<'py>, inputs: [(&str, &Bound<'py, PyAny>); 3], f_ext: Option<&Bound<'py, PyAny>>, plain: StateFn, with_wrenches: StateWrenchFn) -> PyResult<Bound<'py, PyAny>> {
+        let n = self.dof;
+        match f_ext {
+            None => self.map_configurations(py, inputs, &[n], |m, d, x, out| {
+                out.copy_from_slice(plain(m, d, x[0], x[1], x[2])?.as_slice());
+                Ok(())
+            }),
+            Some(w) => {
+                let [a, b, c] = inputs.map(|(name, obj)| (name, obj, [n, 0]));
+                self.map_items(py, [a, b, c, ("f_ext", w, [n + 1, 6])], &[n], |m, d, x, out| {
+                    out.copy_from_slice(with_wrenches(m, d, x[0], x[1], x[2], &wrenches(x[3]))?.as_slice());
+                    Ok(())
+                })
+            }
+        }
     }
 
     /// Runs `f` with the model and this robot's workspace; a fresh workspace when another thread
@@ -566,36 +588,14 @@ impl Robot {
     /// tool origin.
     #[pyo3(signature = (q, qd, qdd, f_ext=None))]
     fn rnea<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, qd: &Bound<'py, PyAny>, qdd: &Bound<'py, PyAny>, f_ext: Option<&Bound<'py, PyAny>>) -> PyResult<Bound<'py, PyAny>> {
-        let n = self.dof;
-        match f_ext {
-            None => self.map_configurations(py, [("q", q), ("qd", qd), ("qdd", qdd)], &[n], |m, d, x, out| {
-                out.copy_from_slice(dynamics::rnea(m, d, x[0], x[1], x[2])?.as_slice());
-                Ok(())
-            }),
-            Some(w) => self.map_items(py, [("q", q, [n, 0]), ("qd", qd, [n, 0]), ("qdd", qdd, [n, 0]), ("f_ext", w, [n + 1, 6])], &[n], |m, d, x, out| {
-                let fext = wrenches(x[3]);
-                out.copy_from_slice(dynamics::rnea_with_wrenches(m, d, x[0], x[1], x[2], &fext)?.as_slice());
-                Ok(())
-            }),
-        }
+        self.state_call(py, [("q", q), ("qd", qd), ("qdd", qdd)], f_ext, dynamics::rnea, dynamics::rnea_with_wrenches)
     }
 
     /// Forward dynamics (ABA): joint accelerations ``(dof,)`` (rad/s²) for ``q``, ``qd`` and joint
     /// torques ``tau``; ``f_ext`` as for ``rnea``. Batches ``(N, dof)`` release the GIL.
     #[pyo3(signature = (q, qd, tau, f_ext=None))]
     fn aba<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, qd: &Bound<'py, PyAny>, tau: &Bound<'py, PyAny>, f_ext: Option<&Bound<'py, PyAny>>) -> PyResult<Bound<'py, PyAny>> {
-        let n = self.dof;
-        match f_ext {
-            None => self.map_configurations(py, [("q", q), ("qd", qd), ("tau", tau)], &[n], |m, d, x, out| {
-                out.copy_from_slice(dynamics::aba(m, d, x[0], x[1], x[2])?.as_slice());
-                Ok(())
-            }),
-            Some(w) => self.map_items(py, [("q", q, [n, 0]), ("qd", qd, [n, 0]), ("tau", tau, [n, 0]), ("f_ext", w, [n + 1, 6])], &[n], |m, d, x, out| {
-                let fext = wrenches(x[3]);
-                out.copy_from_slice(dynamics::aba_with_wrenches(m, d, x[0], x[1], x[2], &fext)?.as_slice());
-                Ok(())
-            }),
-        }
+        self.state_call(py, [("q", q), ("qd", qd), ("tau", tau)], f_ext, dynamics::aba, dynamics::aba_with_wrenches)
     }
 
     /// Alias of ``aba``.
