@@ -84,6 +84,28 @@ fn dynamics_calls_never_allocate_in_air_water_with_payload_and_friction() {
 }
 
 #[test]
+fn ik_solves_never_allocate() {
+    use bravo7::ik::{solve, IkOptions};
+    for model in support::presets() {
+        let mut data = Data::new(&model);
+        let mut rng = Rng::new(3);
+        let targets: Vec<_> = (0..20)
+            .map(|_| *bravo7::kinematics::forward_kinematics(&model, &mut data, &support::random_q(&model, &mut rng)).unwrap())
+            .collect();
+        let far = nalgebra::IsometryMatrix3::translation(2.0, 0.0, 0.0);
+        let q0 = vec![0.0; model.dof()];
+        let mut q = vec![0.0; model.dof()];
+        let options = IkOptions { max_restarts: 3, ..IkOptions::default() };
+        let used = allocations_during(|| {
+            for t in targets.iter().chain([&far]) {
+                std::hint::black_box(solve(&model, &mut data, t, &q0, &mut q, &options).unwrap());
+            }
+        });
+        assert_eq!(used, 0, "{}: {used} heap allocations in IK", model.name());
+    }
+}
+
+#[test]
 fn kinematics_calls_never_allocate() {
     for model in support::presets() {
         let n = model.dof();

@@ -37,6 +37,7 @@
 pub mod data;
 pub mod dynamics;
 pub mod error;
+pub mod ik;
 pub mod jacobian;
 pub mod kinematics;
 pub mod math;

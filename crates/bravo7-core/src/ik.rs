@@ -1,0 +1,256 @@
+//! Inverse kinematics of the tool frame: damped least squares (Levenberg–Marquardt) with adaptive
+//! damping, task masks and weights, joint limits enforced inside each step, and seeded restarts.
+//!
+//! # Method
+//! The task error is `e = [p* − p; log(R* Rᵀ)]` (m, rad), world axes at the tool origin, matching the
+//! `World` Jacobian. Masked-out rows are dropped, the rest scaled by `√w`. Each step solves
+//! `(J Jᵀ + λ I) y = e` by Cholesky (6 × 6, in place) and takes `Δq = Jᵀ y`. Joint limits: joints the
+//! step would push past a limit are stopped at it and removed from the step, and the remaining joints
+//! are solved again for the rest of the error (an active set; plain clamping is known to stall
+//! because the clamped joints' share of the motion is lost). A step is kept only if it lowers the
+//! weighted error; then `λ` halves, otherwise it quadruples and the step is retried. When `λ` grows
+//! without progress, or an attempt runs out of iterations, the solver restarts from a seeded
+//! pseudo-random configuration within the limits. Continuous joints wrap to (−π, π].
+//!
+//! An unreachable target is not an error: the report says `converged = false` and the best
+//! configuration found is returned.
+
+use nalgebra::{IsometryMatrix3, Matrix6, UnitQuaternion, Vector3, Vector6};
+
+use crate::data::Data;
+use crate::error::{invalid, Error, Result};
+use crate::jacobian::{tool_jacobian, JacobianFrame};
+use crate::kinematics::forward_kinematics;
+use crate::model::Model;
+use crate::random::Rng;
+
+/// Solver settings.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct IkOptions {
+    /// Position tolerance, m (default 1e-6).
+    pub position_tolerance: f64,
+    /// Orientation tolerance, rad (default 1e-6).
+    pub orientation_tolerance: f64,
+    /// Iterations per attempt (default 100).
+    pub max_iterations: usize,
+    /// Restarts after the first attempt (default 50).
+    pub max_restarts: usize,
+    /// Which task axes count, `[x, y, z, rx, ry, rz]` in world axes (default all).
+    pub mask: [bool; 6],
+    /// Weights of the task axes (default 1).
+    pub weights: [f64; 6],
+    /// Seed of the restarts' random configurations.
+    pub seed: u64,
+}
+
+impl Default for IkOptions {
+    fn default() -> Self {
+        IkOptions {
+            position_tolerance: 1e-6,
+            orientation_tolerance: 1e-6,
+            max_iterations: 100,
+            max_restarts: 50,
+            mask: [true; 6],
+            weights: [1.0; 6],
+            seed: 0,
+        }
+    }
+}
+
+/// What a solve did.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct IkReport {
+    /// True when the masked position and orientation errors are within tolerance.
+    pub converged: bool,
+    /// Iterations over all attempts.
+    pub iterations: usize,
+    /// Restarts used.
+    pub restarts: usize,
+    /// Norm of the masked position error, m.
+    pub position_error: f64,
+    /// Norm of the masked orientation error, rad.
+    pub orientation_error: f64,
+}
+
+/// Buffers of the solver (in [`Data`]).
+#[derive(Debug, Clone)]
+pub(crate) struct IkData {
+    q: Vec<f64>,
+    q_try: Vec<f64>,
+    best: Vec<f64>,
+    dq: Vec<f64>,
+    free: Vec<bool>,
+}
+
+impl IkData {
+    pub(crate) fn new(n: usize) -> Self {
+        IkData { q: vec![0.0; n], q_try: vec![0.0; n], best: vec![0.0; n], dq: vec![0.0; n], free: vec![true; n] }
+    }
+}
+
+/// Weighted, masked task error at the current FK pose.
+fn task_error(tool: &IsometryMatrix3<f64>, target: &IsometryMatrix3<f64>, o: &IkOptions) -> (Vector6<f64>, f64, f64) {
+    let dp: Vector3<f64> = target.translation.vector - tool.translation.vector;
+    let dr = UnitQuaternion::from_rotation_matrix(&(target.rotation * tool.rotation.inverse())).scaled_axis();
+    let mut e = Vector6::new(dp.x, dp.y, dp.z, dr.x, dr.y, dr.z);
+    let (mut pos, mut rot) = (0.0, 0.0);
+    for k in 0..6 {
+        if !o.mask[k] {
+            e[k] = 0.0;
+        } else if k < 3 {
+            pos += e[k] * e[k];
+        } else {
+            rot += e[k] * e[k];
+        }
+        e[k] *= o.weights[k].sqrt();
+    }
+    (e, pos.sqrt(), rot.sqrt())
+}
+
+fn validate(model: &Model, target: &IsometryMatrix3<f64>, o: &IkOptions) -> Result<()> {
+    let r = target.rotation.matrix();
+    let finite = r.iter().chain(target.translation.vector.iter()).all(|v| v.is_finite());
+    let err = (r.transpose() * r - nalgebra::Matrix3::identity()).amax();
+    if !finite || err > 1e-9 || r.determinant() < 0.0 {
+        return Err(invalid("target", format!("must be a rigid transform (finite, orthonormal rotation), |RᵀR − I| = {err:e}")));
+    }
+    if !(o.position_tolerance > 0.0 && o.orientation_tolerance > 0.0) || o.weights.iter().any(|w| !(w.is_finite() && *w > 0.0)) {
+        return Err(invalid("ik options", format!("tolerances and weights must be > 0, got {o:?}")));
+    }
+    let _ = model;
+    Ok(())
+}
+
+/// Solves for `q` (written to `q_out`, `dof` values) such that the tool pose reaches `target`
+/// (world ← tool) on the masked axes, starting from `q0`. No allocation.
+pub fn solve(model: &Model, data: &mut Data, target: &IsometryMatrix3<f64>, q0: &[f64], q_out: &mut [f64], options: &IkOptions) -> Result<IkReport> {
+    let n = model.dof();
+    model.check_q("q0", q0)?;
+    if q_out.len() != n {
+        return Err(Error::SizeMismatch { what: "q_out", expected: n, got: q_out.len() });
+    }
+    validate(model, target, options)?;
+    let mut ik = std::mem::replace(&mut data.ik, IkData::new(0));
+    let result = solve_with(model, data, &mut ik, target, q0, options);
+    q_out.copy_from_slice(&ik.best);
+    data.ik = ik;
+    result
+}
+
+fn solve_with(model: &Model, data: &mut Data, ik: &mut IkData, target: &IsometryMatrix3<f64>, q0: &[f64], o: &IkOptions) -> Result<IkReport> {
+    let n = model.dof();
+    let joints = model.joints();
+    let mut rng = Rng::new(o.seed);
+    ik.q.copy_from_slice(q0);
+    // Start inside the limits.
+    for (qi, j) in ik.q.iter_mut().zip(joints) {
+        *qi = qi.clamp(j.limits.lower, j.limits.upper);
+    }
+    let mut best_cost = f64::INFINITY;
+    let mut report = IkReport { converged: false, iterations: 0, restarts: 0, position_error: f64::INFINITY, orientation_error: f64::INFINITY };
+    for attempt in 0..=o.max_restarts {
+        if attempt > 0 {
+            report.restarts = attempt;
+            for (qi, j) in ik.q.iter_mut().zip(joints) {
+                let lo = if j.limits.lower.is_finite() { j.limits.lower } else { -std::f64::consts::PI };
+                let hi = if j.limits.upper.is_finite() { j.limits.upper } else { std::f64::consts::PI };
+                *qi = rng.uniform(lo, hi);
+            }
+        }
+        let tool = *forward_kinematics(model, data, &ik.q)?;
+        let (mut e, mut pos, mut rot) = task_error(&tool, target, o);
+        let mut cost = 0.5 * e.norm_squared();
+        let mut lambda = 1e-3;
+        for _ in 0..o.max_iterations {
+            if cost < best_cost {
+                best_cost = cost;
+                ik.best.copy_from_slice(&ik.q);
+                report.position_error = pos;
+                report.orientation_error = rot;
+            }
+            if pos <= o.position_tolerance && rot <= o.orientation_tolerance {
+                report.converged = true;
+                return Ok(report);
+            }
+            report.iterations += 1;
+            tool_jacobian(model, data, &ik.q, JacobianFrame::World)?;
+            let jm = &mut data.jacobian; // scaled in place: the Jacobian is recomputed each iteration
+            for k in 0..6 {
+                let s = if o.mask[k] { o.weights[k].sqrt() } else { 0.0 };
+                for c in 0..n {
+                    jm[(k, c)] *= s;
+                }
+            }
+            // A damped step with the joint limits as an active set.
+            ik.free.iter_mut().for_each(|f| *f = true);
+            let mut residual = e;
+            ik.dq.iter_mut().for_each(|d| *d = 0.0);
+            for _ in 0..=n {
+                let mut a = Matrix6::identity() * lambda;
+                for c in 0..n {
+                    if ik.free[c] {
+                        let col = jm.column(c);
+                        a += col * col.transpose();
+                    }
+                }
+                let Some(chol) = a.cholesky() else { break };
+                let y = chol.solve(&residual);
+                let mut violated = false;
+                for c in 0..n {
+                    if !ik.free[c] {
+                        continue;
+                    }
+                    let step = jm.column(c).dot(&y);
+                    let lim = &joints[c].limits;
+                    let next = ik.q[c] + ik.dq[c] + step;
+                    if next > lim.upper || next < lim.lower {
+                        let stop = next.clamp(lim.lower, lim.upper) - ik.q[c];
+                        residual -= jm.column(c) * (stop - ik.dq[c]);
+                        ik.dq[c] = stop;
+                        ik.free[c] = false;
+                        violated = true;
+                    }
+                }
+                if !violated {
+                    for c in 0..n {
+                        if ik.free[c] {
+                            ik.dq[c] += jm.column(c).dot(&y);
+                        }
+                    }
+                    break;
+                }
+            }
+            for c in 0..n {
+                let mut v = ik.q[c] + ik.dq[c];
+                if joints[c].continuous {
+                    v = (v + std::f64::consts::PI).rem_euclid(2.0 * std::f64::consts::PI) - std::f64::consts::PI;
+                }
+                ik.q_try[c] = v;
+            }
+            let tool_try = *forward_kinematics(model, data, &ik.q_try)?;
+            let (e_try, pos_try, rot_try) = task_error(&tool_try, target, o);
+            let cost_try = 0.5 * e_try.norm_squared();
+            if cost_try < cost {
+                std::mem::swap(&mut ik.q, &mut ik.q_try);
+                (e, pos, rot, cost) = (e_try, pos_try, rot_try, cost_try);
+                lambda = (lambda * 0.5).max(1e-12);
+            } else {
+                lambda *= 4.0;
+                if lambda > 1e6 {
+                    break; // stalled: restart
+                }
+            }
+        }
+        if cost < best_cost {
+            best_cost = cost;
+            ik.best.copy_from_slice(&ik.q);
+            report.position_error = pos;
+            report.orientation_error = rot;
+            if pos <= o.position_tolerance && rot <= o.orientation_tolerance {
+                report.converged = true;
+                return Ok(report);
+            }
+        }
+    }
+    Ok(report)
+}

@@ -1,0 +1,96 @@
+//! Inverse kinematics: the thesis's Appendix G, round trips FK → IK → FK, limits, masks, unreachable
+//! targets.
+
+mod support;
+
+use std::f64::consts::FRAC_PI_2;
+
+use bravo7::ik::{solve, IkOptions};
+use bravo7::kinematics::forward_kinematics;
+use bravo7::random::Rng;
+use bravo7::Data;
+use nalgebra::{IsometryMatrix3, Matrix3, Rotation3, Translation3, UnitQuaternion, Vector3};
+use support::random_q;
+
+fn pose_errors(a: &IsometryMatrix3<f64>, b: &IsometryMatrix3<f64>) -> (f64, f64) {
+    let dp = (a.translation.vector - b.translation.vector).norm();
+    let dr = UnitQuaternion::from_rotation_matrix(&(a.rotation * b.rotation.inverse())).angle();
+    (dp, dr)
+}
+
+#[test]
+fn appendix_g_target_is_reached_from_zero() {
+    let model = bravo7::model::presets::thesis().unwrap();
+    let mut data = Data::new(&model);
+    let target = IsometryMatrix3::from_parts(
+        Translation3::new(0.2468, 0.0, 0.7061),
+        Rotation3::from_matrix_unchecked(Matrix3::new(1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, -1.0, 0.0)),
+    );
+    let mut q = [0.0; 6];
+    let report = solve(&model, &mut data, &target, &[0.0; 6], &mut q, &IkOptions::default()).unwrap();
+    assert!(report.converged, "{report:?}");
+    let reached = *forward_kinematics(&model, &mut data, &q).unwrap();
+    let (dp, dr) = pose_errors(&reached, &target);
+    assert!(dp <= 1e-6 && dr <= 1e-6, "{dp} {dr}");
+    // q_d = [0, π/2, 0, 0, π/2, 0] reaches it; the solver's answer is q_d or an equivalent pose.
+    let q_d = [0.0, FRAC_PI_2, 0.0, 0.0, FRAC_PI_2, 0.0];
+    let at_q_d = *forward_kinematics(&model, &mut data, &q_d).unwrap();
+    assert!(pose_errors(&at_q_d, &target).0 < 1e-12);
+}
+
+#[test]
+fn round_trips_converge_within_limits_and_tolerance() {
+    let mut rng = Rng::new(41);
+    for model in support::presets() {
+        let n = model.dof();
+        let mut data = Data::new(&model);
+        let mid: Vec<f64> = model.joints().iter().map(|j| {
+            let (lo, hi) = (j.limits.lower, j.limits.upper);
+            if lo.is_finite() && hi.is_finite() { 0.5 * (lo + hi) } else { 0.0 }
+        }).collect();
+        let (mut ok, total) = (0, 500);
+        let mut q = vec![0.0; n];
+        for k in 0..total {
+            let q_true = random_q(&model, &mut rng);
+            let target = *forward_kinematics(&model, &mut data, &q_true).unwrap();
+            let options = IkOptions { seed: k as u64, ..IkOptions::default() };
+            let report = solve(&model, &mut data, &target, &mid, &mut q, &options).unwrap();
+            for (qi, j) in q.iter().zip(model.joints()) {
+                assert!(*qi >= j.limits.lower && *qi <= j.limits.upper, "{}: limit broken", model.name());
+            }
+            let reached = *forward_kinematics(&model, &mut data, &q).unwrap();
+            let (dp, dr) = pose_errors(&reached, &target);
+            if report.converged {
+                ok += 1;
+                assert!(dp <= 1.01e-6 && dr <= 1.01e-6, "{}: false success {dp} {dr}", model.name());
+            }
+        }
+        assert!(ok as f64 >= 0.99 * total as f64, "{}: {ok}/{total} converged", model.name());
+    }
+}
+
+#[test]
+fn unreachable_targets_never_report_success_and_position_only_masks_work() {
+    let model = bravo7::model::presets::bravo7().unwrap();
+    let mut data = Data::new(&model);
+    let mut q = [0.0; 6];
+    let far = IsometryMatrix3::from_parts(Translation3::new(1.5, 0.3, 0.2), Rotation3::identity());
+    let options = IkOptions { max_restarts: 5, ..IkOptions::default() };
+    let report = solve(&model, &mut data, &far, &[0.0; 6], &mut q, &options).unwrap();
+    assert!(!report.converged && report.position_error > 0.3, "{report:?}");
+    // Position only: any orientation.
+    let mut rng = Rng::new(3);
+    let q_true = random_q(&model, &mut rng);
+    let mut target = *forward_kinematics(&model, &mut data, &q_true).unwrap();
+    target.rotation = Rotation3::from_euler_angles(0.3, 0.2, 0.1);
+    let position_only = IkOptions { mask: [true, true, true, false, false, false], ..IkOptions::default() };
+    let report = solve(&model, &mut data, &target, &[0.0; 6], &mut q, &position_only).unwrap();
+    assert!(report.converged, "{report:?}");
+    let reached = forward_kinematics(&model, &mut data, &q).unwrap();
+    assert!((reached.translation.vector - target.translation.vector).norm() <= 1e-6);
+    // Not a rigid transform: an error naming the target.
+    let mut bad = target;
+    bad.rotation = Rotation3::from_matrix_unchecked(Matrix3::identity() * 2.0);
+    assert!(solve(&model, &mut data, &bad, &[0.0; 6], &mut q, &IkOptions::default()).unwrap_err().to_string().contains("target"));
+    let _ = Vector3::<f64>::zeros();
+}
