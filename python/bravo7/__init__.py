@@ -13,6 +13,7 @@ array([0.2468, 0.    , 0.7061])
 from ._bravo7 import (
     PRESETS,
     Bravo7Error,
+    IkResult,
     InputTypeError,
     ModelError,
     NonFiniteError,
@@ -25,6 +26,7 @@ from ._bravo7 import (
 __all__ = [
     "PRESETS",
     "Bravo7Error",
+    "IkResult",
     "InputTypeError",
     "ModelError",
     "NonFiniteError",

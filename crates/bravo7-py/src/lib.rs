@@ -20,6 +20,7 @@ fn _bravo7(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("ModelError", py.get_type::<errors::ModelError>())?;
     m.add("UrdfError", py.get_type::<errors::UrdfError>())?;
     m.add_class::<robot::Robot>()?;
+    m.add_class::<robot::IkResult>()?;
     m.add_function(wrap_pyfunction!(robot::_robot_from_bytes, m)?)?;
     m.add("PRESETS", bravo7_core::model::presets::PRESET_NAMES.to_vec())?;
     Ok(())

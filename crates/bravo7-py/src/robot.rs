@@ -6,6 +6,7 @@ use bravo7_core::jacobian::{tool_jacobian, JacobianFrame};
 use bravo7_core::kinematics::{all_frame_poses_flat, forward_kinematics, frame_count, write_homogeneous};
 use bravo7_core::model::dh::{DhConvention, DhRow, DhTable, RowKind};
 use bravo7_core::dynamics::{self, params::{Hydrodynamics, JointFriction, Medium, Payload}};
+use bravo7_core::ik;
 use bravo7_core::model::{presets, urdf, Inertia, JointLimits, Model};
 use nalgebra::Vector3;
 use bravo7_core::{Data, Frame};
@@ -814,6 +815,36 @@ impl Robot {
         self.update(|m| m.set_hydrodynamics(index, Some(h)))
     }
 
+    /// Inverse kinematics of the tool frame: ``q`` such that ``fk(q)`` reaches ``target`` (a 4 × 4 rigid
+    /// transform, world ← tool, m) on the masked task axes, from ``q0`` (default: mid-range of the
+    /// limits). ``mask`` and ``weights``: 6 values for ``[x, y, z, rx, ry, rz]`` in world axes.
+    /// Returns an ``IkResult`` (``q``, ``converged``, ``iterations``, ``restarts``, ``pos_err`` m,
+    /// ``rot_err`` rad); an unreachable target gives ``converged=False`` and the best ``q`` found.
+    /// The GIL is released while solving.
+    #[pyo3(signature = (target, q0=None, *, position_tolerance=1e-6, orientation_tolerance=1e-6, max_iterations=100, max_restarts=50, mask=None, weights=None, seed=0))]
+    #[allow(clippy::too_many_arguments)]
+    fn ik(&self, py: Python<'_>, target: &Bound<'_, PyAny>, q0: Option<&Bound<'_, PyAny>>, position_tolerance: f64, orientation_tolerance: f64, max_iterations: usize, max_restarts: usize, mask: Option<Vec<bool>>, weights: Option<&Bound<'_, PyAny>>, seed: u64) -> PyResult<IkResult> {
+        let model = self.model();
+        let n = self.dof;
+        let target = transform(target, "target")?;
+        let q0 = match q0 {
+            Some(q) => vector(q, "q0", n)?,
+            None => mid_range(&model),
+        };
+        let mask = match mask {
+            None => [true; 6],
+            Some(m) => m.try_into().map_err(|m: Vec<bool>| ShapeError::new_err(format!("mask: expected 6 values, got {}", m.len())))?,
+        };
+        let weights: [f64; 6] = match weights {
+            None => [1.0; 6],
+            Some(w) => vector(w, "weights", 6)?.try_into().expect("checked length"),
+        };
+        let options = ik::IkOptions { position_tolerance, orientation_tolerance, max_iterations, max_restarts, mask, weights, seed };
+        let mut q = vec![0.0; n];
+        let report = py.detach(|| self.with_model_data(|m, d| ik::solve(m, d, &target, &q0, &mut q, &options))).map_err(core)?;
+        Ok(IkResult { q, converged: report.converged, iterations: report.iterations, restarts: report.restarts, pos_err: report.position_error, rot_err: report.orientation_error })
+    }
+
     /// Sets every joint's armature (rotor inertia reflected to the joint), ``(dof,)`` kg·m².
     fn set_armature(&self, armature: &Bound<'_, PyAny>) -> PyResult<()> {
         let a = vector(armature, "armature", self.model().dof())?;
@@ -860,6 +891,45 @@ impl Robot {
         let bytes = bincode::serialize(&*self.model()).map_err(|e| ModelError::new_err(format!("cannot serialise the model: {e}")))?;
         let rebuild = py.import("bravo7._bravo7")?.getattr("_robot_from_bytes")?;
         Ok((rebuild, (PyBytes::new(py, &bytes), self.notes.clone())))
+    }
+}
+
+/// The mid-range of each joint's limits (0 where a limit is infinite).
+fn mid_range(model: &Model) -> Vec<f64> {
+    model.joints().iter().map(|j| if j.limits.lower.is_finite() && j.limits.upper.is_finite() { 0.5 * (j.limits.lower + j.limits.upper) } else { 0.0 }).collect()
+}
+
+/// The outcome of ``Robot.ik``.
+#[pyclass(module = "bravo7._bravo7", frozen)]
+pub struct IkResult {
+    q: Vec<f64>,
+    /// True when the masked errors are within the tolerances.
+    #[pyo3(get)]
+    converged: bool,
+    /// Iterations over all attempts.
+    #[pyo3(get)]
+    iterations: usize,
+    /// Restarts used.
+    #[pyo3(get)]
+    restarts: usize,
+    /// Masked position error, m.
+    #[pyo3(get)]
+    pos_err: f64,
+    /// Masked orientation error, rad.
+    #[pyo3(get)]
+    rot_err: f64,
+}
+
+#[pymethods]
+impl IkResult {
+    /// The solution (or the best configuration found), shape (dof,), rad or m.
+    #[getter]
+    fn q<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, &self.q)
+    }
+
+    fn __repr__(&self) -> String {
+        format!("IkResult(converged={}, iterations={}, restarts={}, pos_err={:.3e}, rot_err={:.3e}, q={:?})", if self.converged { "True" } else { "False" }, self.iterations, self.restarts, self.pos_err, self.rot_err, self.q)
     }
 }
 
