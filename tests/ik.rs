@@ -94,3 +94,53 @@ fn unreachable_targets_never_report_success_and_position_only_masks_work() {
     assert!(solve(&model, &mut data, &bad, &[0.0; 6], &mut q, &IkOptions::default()).unwrap_err().to_string().contains("target"));
     let _ = Vector3::<f64>::zeros();
 }
+
+#[test]
+fn batches_equal_loops_of_single_solves_on_any_number_of_threads() {
+    use bravo7::ik::{solve_batch, IkReport};
+    let model = bravo7::model::presets::bravo7_mk2().unwrap();
+    let n = model.dof();
+    let mut data = Data::new(&model);
+    let mut rng = Rng::new(44);
+    let targets: Vec<_> = (0..40).map(|_| *forward_kinematics(&model, &mut data, &random_q(&model, &mut rng)).unwrap()).collect();
+    let q0 = vec![1.0; n];
+    let options = IkOptions { seed: 7, ..IkOptions::default() };
+    let empty = IkReport { converged: false, iterations: 0, restarts: 0, position_error: 0.0, orientation_error: 0.0 };
+    let mut single = vec![0.0; 40 * n];
+    for (k, t) in targets.iter().enumerate() {
+        let opts = IkOptions { seed: 7 + k as u64, ..options };
+        solve(&model, &mut data, t, &q0, &mut single[k * n..(k + 1) * n], &opts).unwrap();
+    }
+    for threads in [1, 2, 3, 0] {
+        let (mut q, mut r) = (vec![0.0; 40 * n], vec![empty; 40]);
+        solve_batch(&model, &targets, &q0, false, &options, threads, &mut q, &mut r).unwrap();
+        assert_eq!(q, single, "threads = {threads}");
+        assert!(r.iter().filter(|x| x.converged).count() >= 39);
+    }
+    // Warm start: each target from the previous solution; along a smooth path every step converges.
+    let path: Vec<_> = (0..30).map(|k| {
+        let mut q = vec![0.0; n];
+        for (i, x) in q.iter_mut().enumerate() { *x = 1.0 + 0.01 * k as f64 * (i as f64 + 1.0) / n as f64; }
+        *forward_kinematics(&model, &mut data, &q).unwrap()
+    }).collect();
+    let (mut q, mut r) = (vec![0.0; 30 * n], vec![empty; 30]);
+    solve_batch(&model, &path, &q0, true, &options, 0, &mut q, &mut r).unwrap();
+    assert!(r.iter().all(|x| x.converged && x.restarts == 0), "{r:?}");
+}
+
+#[test]
+fn all_solutions_are_distinct_and_valid() {
+    use bravo7::ik::solve_all;
+    let model = bravo7::model::presets::thesis().unwrap();
+    let mut data = Data::new(&model);
+    let target = *forward_kinematics(&model, &mut data, &[0.3, 1.2, -0.4, 0.5, 1.0, -0.2]).unwrap();
+    let sols = solve_all(&model, &mut data, &target, &[0.0; 6], 200, 1e-3, &IkOptions::default()).unwrap();
+    assert!(sols.len() >= 2, "found {} solutions", sols.len());
+    for (i, s) in sols.iter().enumerate() {
+        let (dp, dr) = pose_errors(forward_kinematics(&model, &mut data, s).unwrap(), &target);
+        assert!(dp <= 1e-6 && dr <= 1e-6);
+        for other in &sols[..i] {
+            assert!(s.iter().zip(other).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max) > 1e-3);
+        }
+    }
+}

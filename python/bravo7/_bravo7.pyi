@@ -146,6 +146,35 @@ class Robot:
         weights: Optional[_ArrayLike] = None,
         seed: int = 0,
     ) -> IkResult: ...
+    def ik_batch(
+        self,
+        targets: _ArrayLike,
+        q0: Optional[_ArrayLike] = None,
+        *,
+        warm_start: bool = False,
+        threads: int = 0,
+        position_tolerance: float = 1e-6,
+        orientation_tolerance: float = 1e-6,
+        max_iterations: int = 100,
+        max_restarts: int = 50,
+        mask: Optional[Sequence[bool]] = None,
+        weights: Optional[_ArrayLike] = None,
+        seed: int = 0,
+    ) -> tuple[_F64, npt.NDArray[np.bool_], _F64, _F64]: ...
+    def ik_all(
+        self,
+        target: _ArrayLike,
+        q0: Optional[_ArrayLike] = None,
+        *,
+        attempts: int = 100,
+        min_distance: float = 1e-3,
+        position_tolerance: float = 1e-6,
+        orientation_tolerance: float = 1e-6,
+        max_iterations: int = 100,
+        mask: Optional[Sequence[bool]] = None,
+        weights: Optional[_ArrayLike] = None,
+        seed: int = 0,
+    ) -> _F64: ...
     def set_armature(self, armature: _ArrayLike) -> None: ...
     @property
     def armature(self) -> _F64: ...

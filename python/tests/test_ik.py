@@ -51,3 +51,33 @@ def test_masks_unreachable_and_bad_targets():
         robot.ik(np.eye(3))
     with pytest.raises(bravo7.ShapeError, match="mask: expected 6 values"):
         robot.ik(target, mask=[True])
+
+
+def test_batch_equals_single_solves_and_releases_no_false_success(robot):
+    qs = random_q(robot, np.random.default_rng(53), 30)
+    targets = robot.fk(qs)
+    q, ok, pos, rot = robot.ik_batch(targets, seed=5)
+    assert q.shape == (30, robot.dof) and ok.shape == pos.shape == rot.shape == (30,)
+    for k in range(30):
+        single = robot.ik(targets[k], seed=5 + k)
+        assert np.array_equal(single.q, q[k]) and single.converged == ok[k]
+    assert np.all(pos[ok] <= 1e-6) and np.all(rot[ok] <= 1e-6)
+    q1, *_ = robot.ik_batch(targets, seed=5, threads=1)
+    assert np.array_equal(q1, q)
+    with pytest.raises(bravo7.ShapeError, match=r"targets: expected shape \(N, 4, 4\)"):
+        robot.ik_batch(np.eye(4))
+    bad = targets.copy()
+    bad[3, :3, :3] *= 3
+    with pytest.raises(bravo7.Bravo7Error, match=r"targets\[3\]: expected a rigid transform"):
+        robot.ik_batch(bad)
+
+
+def test_ik_all_returns_distinct_valid_solutions():
+    robot = bravo7.Robot.thesis()
+    target = robot.fk([0.3, 1.2, -0.4, 0.5, 1.0, -0.2])
+    sols = robot.ik_all(target, attempts=200)
+    assert sols.ndim == 2 and sols.shape[0] >= 2
+    for i, s in enumerate(sols):
+        assert np.abs(robot.fk(s) - target).max() < 1e-5
+        for other in sols[:i]:
+            assert np.abs(s - other).max() > 1e-3

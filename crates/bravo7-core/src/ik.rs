@@ -254,3 +254,97 @@ fn solve_with(model: &Model, data: &mut Data, ik: &mut IkData, target: &Isometry
     }
     Ok(report)
 }
+
+/// Solves many targets. `targets` holds `N` poses; `q0` one guess (`dof`) for all or one per target
+/// (`N × dof`); `q_out` receives `N × dof`, `reports` `N` entries. Target `k` uses seed
+/// `options.seed + k`. With `warm_start`, each target starts from the previous target's solution
+/// (following a trajectory), so targets are solved in order on one thread; otherwise the targets
+/// are shared among `threads` threads (0: all cores), each with its own workspace. The results do
+/// not depend on the number of threads.
+#[allow(clippy::too_many_arguments)]
+pub fn solve_batch(model: &Model, targets: &[IsometryMatrix3<f64>], q0: &[f64], warm_start: bool, options: &IkOptions, threads: usize, q_out: &mut [f64], reports: &mut [IkReport]) -> Result<()> {
+    let n = model.dof();
+    let count = targets.len();
+    if q0.len() != n && q0.len() != count * n {
+        return Err(Error::SizeMismatch { what: "q0 (dof or N × dof)", expected: count * n, got: q0.len() });
+    }
+    crate::error::check_finite("q0", q0)?;
+    if q_out.len() != count * n {
+        return Err(Error::SizeMismatch { what: "q_out (N × dof)", expected: count * n, got: q_out.len() });
+    }
+    if reports.len() != count {
+        return Err(Error::SizeMismatch { what: "reports (N)", expected: count, got: reports.len() });
+    }
+    for t in targets {
+        validate(model, t, options)?;
+    }
+    let guess = |k: usize| if q0.len() == n { q0 } else { &q0[k * n..(k + 1) * n] };
+    let solve_range = |start: usize, qs: &mut [f64], rs: &mut [IkReport]| -> Result<()> {
+        let mut data = Data::new(model);
+        for (i, (q, r)) in qs.chunks_exact_mut(n).zip(rs.iter_mut()).enumerate() {
+            let k = start + i;
+            let opts = IkOptions { seed: options.seed.wrapping_add(k as u64), ..*options };
+            *r = solve(model, &mut data, &targets[k], guess(k), q, &opts)?;
+        }
+        Ok(())
+    };
+    if warm_start {
+        // Each target's guess is the previous solution: write the first guess into q_out[0] and chain.
+        let mut data = Data::new(model);
+        for k in 0..count {
+            let opts = IkOptions { seed: options.seed.wrapping_add(k as u64), ..*options };
+            let (done, rest) = q_out.split_at_mut(k * n);
+            let start: &[f64] = if k == 0 { guess(0) } else { &done[(k - 1) * n..] };
+            reports[k] = solve(model, &mut data, &targets[k], start, &mut rest[..n], &opts)?;
+        }
+        return Ok(());
+    }
+    let threads = if threads == 0 { std::thread::available_parallelism().map_or(1, |p| p.get()) } else { threads }.clamp(1, count.max(1));
+    let per = count.div_ceil(threads.max(1)).max(1);
+    std::thread::scope(|scope| {
+        let handles: Vec<_> = q_out
+            .chunks_mut(per * n)
+            .zip(reports.chunks_mut(per))
+            .enumerate()
+            .map(|(c, (qs, rs))| scope.spawn(move || solve_range(c * per, qs, rs)))
+            .collect();
+        handles.into_iter().try_for_each(|h| h.join().unwrap_or_else(|_| Err(invalid("ik batch", "a worker thread panicked"))))
+    })
+}
+
+/// Distinct solutions for one target: `attempts` solves from seeded random configurations within the
+/// limits (no restarts each), kept when converged and more than `min_distance` rad (or m) away from
+/// every solution kept so far (continuous joints compared modulo 2π). Sorted by distance from `q0`.
+pub fn solve_all(model: &Model, data: &mut Data, target: &IsometryMatrix3<f64>, q0: &[f64], attempts: usize, min_distance: f64, options: &IkOptions) -> Result<Vec<Vec<f64>>> {
+    let n = model.dof();
+    model.check_q("q0", q0)?;
+    validate(model, target, options)?;
+    let joints = model.joints();
+    let distance = |a: &[f64], b: &[f64]| -> f64 {
+        a.iter().zip(b).zip(joints).map(|((x, y), j)| {
+            let d = (x - y).abs();
+            if j.continuous { d.rem_euclid(2.0 * std::f64::consts::PI).min(2.0 * std::f64::consts::PI - d.rem_euclid(2.0 * std::f64::consts::PI)) } else { d }
+        }).fold(0.0, f64::max)
+    };
+    let mut rng = Rng::new(options.seed);
+    let mut found: Vec<Vec<f64>> = Vec::new();
+    let mut guess = vec![0.0; n];
+    let mut q = vec![0.0; n];
+    let single = IkOptions { max_restarts: 0, ..*options };
+    for k in 0..attempts {
+        if k == 0 {
+            guess.copy_from_slice(q0);
+        } else {
+            for (g, j) in guess.iter_mut().zip(joints) {
+                let lo = if j.limits.lower.is_finite() { j.limits.lower } else { -std::f64::consts::PI };
+                let hi = if j.limits.upper.is_finite() { j.limits.upper } else { std::f64::consts::PI };
+                *g = rng.uniform(lo, hi);
+            }
+        }
+        if solve(model, data, target, &guess, &mut q, &single)?.converged && found.iter().all(|s| distance(s, &q) > min_distance) {
+            found.push(q.clone());
+        }
+    }
+    found.sort_by(|a, b| distance(a, q0).total_cmp(&distance(b, q0)));
+    Ok(found)
+}

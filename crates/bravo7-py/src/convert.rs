@@ -124,6 +124,24 @@ pub fn transform(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<nalgebra::Isome
     ))
 }
 
+/// `(N, 4, 4)` rigid transforms.
+pub fn transforms(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<nalgebra::IsometryMatrix3<f64>>> {
+    let a = as_array(obj, what)?;
+    let shape = a.shape().to_vec();
+    if shape.len() != 3 || shape[1..] != [4, 4] {
+        return Err(ShapeError::new_err(format!("{what}: expected shape (N, 4, 4), got {}", fmt_shape(&shape))));
+    }
+    let r = a.readonly();
+    let flat = slice(&r);
+    let py = obj.py();
+    (0..shape[0])
+        .map(|k| {
+            let one = numpy::PyArray1::from_slice(py, &flat[16 * k..16 * (k + 1)]).reshape([4, 4])?;
+            transform(one.as_any(), &format!("{what}[{k}]"))
+        })
+        .collect()
+}
+
 pub fn finite(v: &[f64], what: &str) -> PyResult<()> {
     match v.iter().position(|x| !x.is_finite()) {
         None => Ok(()),

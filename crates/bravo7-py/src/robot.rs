@@ -831,18 +831,68 @@ impl Robot {
             Some(q) => vector(q, "q0", n)?,
             None => mid_range(&model),
         };
-        let mask = match mask {
-            None => [true; 6],
-            Some(m) => m.try_into().map_err(|m: Vec<bool>| ShapeError::new_err(format!("mask: expected 6 values, got {}", m.len())))?,
-        };
-        let weights: [f64; 6] = match weights {
-            None => [1.0; 6],
-            Some(w) => vector(w, "weights", 6)?.try_into().expect("checked length"),
-        };
-        let options = ik::IkOptions { position_tolerance, orientation_tolerance, max_iterations, max_restarts, mask, weights, seed };
+        let options = ik_options(position_tolerance, orientation_tolerance, max_iterations, max_restarts, mask, weights, seed)?;
         let mut q = vec![0.0; n];
         let report = py.detach(|| self.with_model_data(|m, d| ik::solve(m, d, &target, &q0, &mut q, &options))).map_err(core)?;
         Ok(IkResult { q, converged: report.converged, iterations: report.iterations, restarts: report.restarts, pos_err: report.position_error, rot_err: report.orientation_error })
+    }
+
+    /// IK for ``targets`` of shape ``(N, 4, 4)``: returns ``(q, converged, pos_err, rot_err)`` with shapes
+    /// ``(N, dof)``, ``(N,)``, ``(N,)``, ``(N,)``. ``q0``: ``(dof,)`` for all or ``(N, dof)``; default
+    /// mid-range. ``warm_start=True`` starts each target from the previous solution (a trajectory, solved
+    /// in order); otherwise the targets are spread over ``threads`` threads (0: all cores). Target k uses
+    /// seed ``seed + k``, so results do not depend on the number of threads. The GIL is released.
+    #[pyo3(signature = (targets, q0=None, *, warm_start=false, threads=0, position_tolerance=1e-6, orientation_tolerance=1e-6, max_iterations=100, max_restarts=50, mask=None, weights=None, seed=0))]
+    #[allow(clippy::too_many_arguments)]
+    fn ik_batch<'py>(&self, py: Python<'py>, targets: &Bound<'py, PyAny>, q0: Option<&Bound<'py, PyAny>>, warm_start: bool, threads: usize, position_tolerance: f64, orientation_tolerance: f64, max_iterations: usize, max_restarts: usize, mask: Option<Vec<bool>>, weights: Option<&Bound<'py, PyAny>>, seed: u64) -> PyResult<IkBatch<'py>> {
+        let model = self.model();
+        let n = self.dof;
+        let targets = crate::convert::transforms(targets, "targets")?;
+        let count = targets.len();
+        let q0 = match q0 {
+            None => mid_range(&model),
+            Some(q) => {
+                let a = as_array(q, "q0")?;
+                match batch_shape(a.shape(), &[n], "q0")? {
+                    Batch::Single => vector(q, "q0", n)?,
+                    Batch::Many(m) if m == count => {
+                        let r = a.readonly();
+                        slice(&r).to_vec()
+                    }
+                    Batch::Many(m) => return Err(ShapeError::new_err(format!("q0: expected ({n},) or ({count}, {n}), got ({m}, {n})"))),
+                }
+            }
+        };
+        let options = ik_options(position_tolerance, orientation_tolerance, max_iterations, max_restarts, mask, weights, seed)?;
+        let mut q = vec![0.0; count * n];
+        let empty = ik::IkReport { converged: false, iterations: 0, restarts: 0, position_error: 0.0, orientation_error: 0.0 };
+        let mut reports = vec![empty; count];
+        py.detach(|| ik::solve_batch(&model, &targets, &q0, warm_start, &options, threads, &mut q, &mut reports)).map_err(core)?;
+        let q = PyArray1::from_vec(py, q).reshape([count, n])?;
+        let converged = PyArray1::from_vec(py, reports.iter().map(|r| r.converged).collect::<Vec<bool>>());
+        let pos = PyArray1::from_vec(py, reports.iter().map(|r| r.position_error).collect::<Vec<f64>>());
+        let rot = PyArray1::from_vec(py, reports.iter().map(|r| r.orientation_error).collect::<Vec<f64>>());
+        Ok((q.into_any(), converged, pos, rot))
+    }
+
+    /// The distinct solutions for one ``target`` (elbow up/down, wrist flips, ...): ``attempts`` solves
+    /// from seeded random configurations (the first from ``q0``), kept when converged and more than
+    /// ``min_distance`` (rad, largest joint difference) from the others; shape ``(M, dof)``, nearest to
+    /// ``q0`` first.
+    #[pyo3(signature = (target, q0=None, *, attempts=100, min_distance=1e-3, position_tolerance=1e-6, orientation_tolerance=1e-6, max_iterations=100, mask=None, weights=None, seed=0))]
+    #[allow(clippy::too_many_arguments)]
+    fn ik_all<'py>(&self, py: Python<'py>, target: &Bound<'py, PyAny>, q0: Option<&Bound<'py, PyAny>>, attempts: usize, min_distance: f64, position_tolerance: f64, orientation_tolerance: f64, max_iterations: usize, mask: Option<Vec<bool>>, weights: Option<&Bound<'py, PyAny>>, seed: u64) -> PyResult<Bound<'py, PyAny>> {
+        let model = self.model();
+        let n = self.dof;
+        let target = transform(target, "target")?;
+        let q0 = match q0 {
+            Some(q) => vector(q, "q0", n)?,
+            None => mid_range(&model),
+        };
+        let options = ik_options(position_tolerance, orientation_tolerance, max_iterations, 0, mask, weights, seed)?;
+        let sols = py.detach(|| self.with_model_data(|m, d| ik::solve_all(m, d, &target, &q0, attempts, min_distance, &options))).map_err(core)?;
+        let flat: Vec<f64> = sols.iter().flatten().copied().collect();
+        Ok(PyArray1::from_vec(py, flat).reshape([sols.len(), n])?.into_any())
     }
 
     /// Sets every joint's armature (rotor inertia reflected to the joint), ``(dof,)`` kg·m².
@@ -892,6 +942,22 @@ impl Robot {
         let rebuild = py.import("bravo7._bravo7")?.getattr("_robot_from_bytes")?;
         Ok((rebuild, (PyBytes::new(py, &bytes), self.notes.clone())))
     }
+}
+
+/// What `ik_batch` returns: solutions, flags, position and orientation errors.
+type IkBatch<'py> = (Bound<'py, PyAny>, Bound<'py, PyArray1<bool>>, Array1<'py>, Array1<'py>);
+
+/// Solver options from the Python keywords.
+fn ik_options(position_tolerance: f64, orientation_tolerance: f64, max_iterations: usize, max_restarts: usize, mask: Option<Vec<bool>>, weights: Option<&Bound<'_, PyAny>>, seed: u64) -> PyResult<ik::IkOptions> {
+    let mask = match mask {
+        None => [true; 6],
+        Some(m) => m.try_into().map_err(|m: Vec<bool>| ShapeError::new_err(format!("mask: expected 6 values, got {}", m.len())))?,
+    };
+    let weights: [f64; 6] = match weights {
+        None => [1.0; 6],
+        Some(w) => vector(w, "weights", 6)?.try_into().expect("checked length"),
+    };
+    Ok(ik::IkOptions { position_tolerance, orientation_tolerance, max_iterations, max_restarts, mask, weights, seed })
 }
 
 /// The mid-range of each joint's limits (0 where a limit is infinite).
