@@ -160,7 +160,11 @@ fn solve_with(model: &Model, data: &mut Data, ik: &mut IkData, target: &Isometry
         let tool = *forward_kinematics(model, data, &ik.q)?;
         let (mut e, mut pos, mut rot) = task_error(&tool, target, o);
         let mut cost = 0.5 * e.norm_squared();
-        let mut lambda = 1e-3;
+        // Initial damping ~ a tenth of the largest J Jᵀ entries of a 0.9 m arm (~1 m²), measured best on the benchmark
+        // (1e-3: 28 µs median; 0.1: 7.4 µs; success unchanged).
+        let mut lambda = 0.1;
+        // The Jacobian is recomputed only after an accepted step: a rejected step retries the same q.
+        let mut stale = true;
         for _ in 0..o.max_iterations {
             if cost < best_cost {
                 best_cost = cost;
@@ -173,14 +177,18 @@ fn solve_with(model: &Model, data: &mut Data, ik: &mut IkData, target: &Isometry
                 return Ok(report);
             }
             report.iterations += 1;
-            tool_jacobian(model, data, &ik.q, JacobianFrame::World)?;
-            let jm = &mut data.jacobian; // scaled in place: the Jacobian is recomputed each iteration
-            for k in 0..6 {
-                let s = if o.mask[k] { o.weights[k].sqrt() } else { 0.0 };
-                for c in 0..n {
-                    jm[(k, c)] *= s;
+            if stale {
+                tool_jacobian(model, data, &ik.q, JacobianFrame::World)?;
+                let jm = &mut data.jacobian; // masked and weighted in place
+                for k in 0..6 {
+                    let s = if o.mask[k] { o.weights[k].sqrt() } else { 0.0 };
+                    for c in 0..n {
+                        jm[(k, c)] *= s;
+                    }
                 }
+                stale = false;
             }
+            let jm = &data.jacobian;
             // A damped step with the joint limits as an active set.
             ik.free.iter_mut().for_each(|f| *f = true);
             let mut residual = e;
@@ -234,6 +242,7 @@ fn solve_with(model: &Model, data: &mut Data, ik: &mut IkData, target: &Isometry
                 std::mem::swap(&mut ik.q, &mut ik.q_try);
                 (e, pos, rot, cost) = (e_try, pos_try, rot_try, cost_try);
                 lambda = (lambda * 0.5).max(1e-12);
+                stale = true;
             } else {
                 lambda *= 4.0;
                 if lambda > 1e6 {
