@@ -16,14 +16,11 @@ fn ik(c: &mut Criterion) {
     let n = model.dof();
     let mut data = Data::new(&model);
     let mut rng = Rng::new(2024);
-    let mid: Vec<f64> = model.joints().iter().map(|j| if j.limits.lower.is_finite() && j.limits.upper.is_finite() { 0.5 * (j.limits.lower + j.limits.upper) } else { 0.0 }).collect();
+    let mid = model.mid_range();
     let targets: Vec<_> = (0..1000)
         .map(|_| {
-            let q: Vec<f64> = model.joints().iter().map(|j| {
-                let lo = if j.limits.lower.is_finite() { j.limits.lower } else { -std::f64::consts::PI };
-                let hi = if j.limits.upper.is_finite() { j.limits.upper } else { std::f64::consts::PI };
-                rng.uniform(lo, hi)
-            }).collect();
+            let mut q = vec![0.0; n];
+            model.random_configuration(&mut rng, &mut q);
             *forward_kinematics(&model, &mut data, &q).unwrap()
         })
         .collect();

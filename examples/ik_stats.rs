@@ -21,18 +21,14 @@ fn main() {
     let model = presets::bravo7().unwrap();
     let mut data = Data::new(&model);
     let mut rng = Rng::new(seed);
-    let bounds: Vec<(f64, f64)> = model.joints().iter().map(|j| {
-        let lo = if j.limits.lower.is_finite() { j.limits.lower } else { -std::f64::consts::PI };
-        let hi = if j.limits.upper.is_finite() { j.limits.upper } else { std::f64::consts::PI };
-        (lo, hi)
-    }).collect();
-    let mid: Vec<f64> = model.joints().iter().map(|j| if j.limits.lower.is_finite() && j.limits.upper.is_finite() { 0.5 * (j.limits.lower + j.limits.upper) } else { 0.0 }).collect();
+    let mid = model.mid_range();
+    let mut q_true = vec![0.0; model.dof()];
     let options = IkOptions::default();
     let mut q = vec![0.0; model.dof()];
     let (mut ok, mut false_success) = (0usize, 0usize);
     let mut times = Vec::with_capacity(count);
     for k in 0..count {
-        let q_true: Vec<f64> = bounds.iter().map(|(lo, hi)| rng.uniform(*lo, *hi)).collect();
+        model.random_configuration(&mut rng, &mut q_true);
         let target = *forward_kinematics(&model, &mut data, &q_true).unwrap();
         let opts = IkOptions { seed: k as u64, ..options };
         let start = Instant::now();

@@ -9,7 +9,7 @@ use bravo7::ik::{solve, IkOptions};
 use bravo7::kinematics::forward_kinematics;
 use bravo7::random::Rng;
 use bravo7::Data;
-use nalgebra::{IsometryMatrix3, Matrix3, Rotation3, Translation3, UnitQuaternion, Vector3};
+use nalgebra::{IsometryMatrix3, Matrix3, Rotation3, Translation3, UnitQuaternion};
 use support::random_q;
 
 fn pose_errors(a: &IsometryMatrix3<f64>, b: &IsometryMatrix3<f64>) -> (f64, f64) {
@@ -44,10 +44,7 @@ fn round_trips_converge_within_limits_and_tolerance() {
     for model in support::presets() {
         let n = model.dof();
         let mut data = Data::new(&model);
-        let mid: Vec<f64> = model.joints().iter().map(|j| {
-            let (lo, hi) = (j.limits.lower, j.limits.upper);
-            if lo.is_finite() && hi.is_finite() { 0.5 * (lo + hi) } else { 0.0 }
-        }).collect();
+        let mid = model.mid_range();
         let (mut ok, total) = (0, 500);
         let mut q = vec![0.0; n];
         for k in 0..total {
@@ -92,7 +89,6 @@ fn unreachable_targets_never_report_success_and_position_only_masks_work() {
     let mut bad = target;
     bad.rotation = Rotation3::from_matrix_unchecked(Matrix3::identity() * 2.0);
     assert!(solve(&model, &mut data, &bad, &[0.0; 6], &mut q, &IkOptions::default()).unwrap_err().to_string().contains("target"));
-    let _ = Vector3::<f64>::zeros();
 }
 
 #[test]

@@ -163,7 +163,6 @@ fn mk2_urdf_matches_bravo7_mk2_with_the_identity_encoder_map() {
     let enc = model.encoder().unwrap();
     assert_eq!(enc.sign, vec![1.0; 6]);
     assert_eq!(enc.offset, vec![0.0; 6]);
-    let _ = PI;
 }
 
 #[test]

@@ -91,15 +91,9 @@ pub fn max_abs_diff(a: &M4, b: &M4) -> f64 {
 
 /// A random configuration: uniform within finite limits, within ±π where a limit is infinite.
 pub fn random_q(model: &Model, rng: &mut Rng) -> Vec<f64> {
-    model
-        .joints()
-        .iter()
-        .map(|j| {
-            let lo = if j.limits.lower.is_finite() { j.limits.lower } else { -std::f64::consts::PI };
-            let hi = if j.limits.upper.is_finite() { j.limits.upper } else { std::f64::consts::PI };
-            rng.uniform(lo, hi)
-        })
-        .collect()
+    let mut q = vec![0.0; model.dof()];
+    model.random_configuration(rng, &mut q);
+    q
 }
 
 pub fn presets() -> Vec<Model> {

@@ -107,7 +107,7 @@ fn task_error(tool: &IsometryMatrix3<f64>, target: &IsometryMatrix3<f64>, o: &Ik
     (e, pos.sqrt(), rot.sqrt())
 }
 
-fn validate(model: &Model, target: &IsometryMatrix3<f64>, o: &IkOptions) -> Result<()> {
+fn validate(target: &IsometryMatrix3<f64>, o: &IkOptions) -> Result<()> {
     let r = target.rotation.matrix();
     let finite = r.iter().chain(target.translation.vector.iter()).all(|v| v.is_finite());
     let err = (r.transpose() * r - nalgebra::Matrix3::identity()).amax();
@@ -117,7 +117,6 @@ fn validate(model: &Model, target: &IsometryMatrix3<f64>, o: &IkOptions) -> Resu
     if !(o.position_tolerance > 0.0 && o.orientation_tolerance > 0.0) || o.weights.iter().any(|w| !(w.is_finite() && *w > 0.0)) {
         return Err(invalid("ik options", format!("tolerances and weights must be > 0, got {o:?}")));
     }
-    let _ = model;
     Ok(())
 }
 
@@ -129,7 +128,7 @@ pub fn solve(model: &Model, data: &mut Data, target: &IsometryMatrix3<f64>, q0: 
     if q_out.len() != n {
         return Err(Error::SizeMismatch { what: "q_out", expected: n, got: q_out.len() });
     }
-    validate(model, target, options)?;
+    validate(target, options)?;
     let mut ik = std::mem::replace(&mut data.ik, IkData::new(0));
     let result = solve_with(model, data, &mut ik, target, q0, options);
     q_out.copy_from_slice(&ik.best);
@@ -151,11 +150,7 @@ fn solve_with(model: &Model, data: &mut Data, ik: &mut IkData, target: &Isometry
     for attempt in 0..=o.max_restarts {
         if attempt > 0 {
             report.restarts = attempt;
-            for (qi, j) in ik.q.iter_mut().zip(joints) {
-                let lo = if j.limits.lower.is_finite() { j.limits.lower } else { -std::f64::consts::PI };
-                let hi = if j.limits.upper.is_finite() { j.limits.upper } else { std::f64::consts::PI };
-                *qi = rng.uniform(lo, hi);
-            }
+            model.random_configuration(&mut rng, &mut ik.q);
         }
         let tool = *forward_kinematics(model, data, &ik.q)?;
         let (mut e, mut pos, mut rot) = task_error(&tool, target, o);
@@ -165,7 +160,8 @@ fn solve_with(model: &Model, data: &mut Data, ik: &mut IkData, target: &Isometry
         let mut lambda = 0.1;
         // The Jacobian is recomputed only after an accepted step: a rejected step retries the same q.
         let mut stale = true;
-        for _ in 0..o.max_iterations {
+        // One pass more than the iterations, so that the last step taken is recorded too.
+        for iteration in 0..=o.max_iterations {
             if cost < best_cost {
                 best_cost = cost;
                 ik.best.copy_from_slice(&ik.q);
@@ -175,6 +171,9 @@ fn solve_with(model: &Model, data: &mut Data, ik: &mut IkData, target: &Isometry
             if pos <= o.position_tolerance && rot <= o.orientation_tolerance {
                 report.converged = true;
                 return Ok(report);
+            }
+            if iteration == o.max_iterations {
+                break;
             }
             report.iterations += 1;
             if stale {
@@ -250,16 +249,6 @@ fn solve_with(model: &Model, data: &mut Data, ik: &mut IkData, target: &Isometry
                 }
             }
         }
-        if cost < best_cost {
-            best_cost = cost;
-            ik.best.copy_from_slice(&ik.q);
-            report.position_error = pos;
-            report.orientation_error = rot;
-            if pos <= o.position_tolerance && rot <= o.orientation_tolerance {
-                report.converged = true;
-                return Ok(report);
-            }
-        }
     }
     Ok(report)
 }
@@ -285,7 +274,7 @@ pub fn solve_batch(model: &Model, targets: &[IsometryMatrix3<f64>], q0: &[f64], 
         return Err(Error::SizeMismatch { what: "reports (N)", expected: count, got: reports.len() });
     }
     for t in targets {
-        validate(model, t, options)?;
+        validate(t, options)?;
     }
     let guess = |k: usize| if q0.len() == n { q0 } else { &q0[k * n..(k + 1) * n] };
     let solve_range = |start: usize, qs: &mut [f64], rs: &mut [IkReport]| -> Result<()> {
@@ -327,7 +316,7 @@ pub fn solve_batch(model: &Model, targets: &[IsometryMatrix3<f64>], q0: &[f64], 
 pub fn solve_all(model: &Model, data: &mut Data, target: &IsometryMatrix3<f64>, q0: &[f64], attempts: usize, min_distance: f64, options: &IkOptions) -> Result<Vec<Vec<f64>>> {
     let n = model.dof();
     model.check_q("q0", q0)?;
-    validate(model, target, options)?;
+    validate(target, options)?;
     let joints = model.joints();
     let distance = |a: &[f64], b: &[f64]| -> f64 {
         a.iter().zip(b).zip(joints).map(|((x, y), j)| {
@@ -344,11 +333,7 @@ pub fn solve_all(model: &Model, data: &mut Data, target: &IsometryMatrix3<f64>, 
         if k == 0 {
             guess.copy_from_slice(q0);
         } else {
-            for (g, j) in guess.iter_mut().zip(joints) {
-                let lo = if j.limits.lower.is_finite() { j.limits.lower } else { -std::f64::consts::PI };
-                let hi = if j.limits.upper.is_finite() { j.limits.upper } else { std::f64::consts::PI };
-                *g = rng.uniform(lo, hi);
-            }
+            model.random_configuration(&mut rng, &mut guess);
         }
         if solve(model, data, target, &guess, &mut q, &single)?.converged && found.iter().all(|s| distance(s, &q) > min_distance) {
             found.push(q.clone());

@@ -538,8 +538,8 @@ impl Robot {
     /// ``q = sign · reading + offset`` (see ``encoder_map``).
     fn encoder_to_q<'py>(&self, py: Python<'py>, reading: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let model = self.model();
-        let map = model.encoder().ok_or_else(|| ModelError::new_err(format!("model {:?} has no encoder map", model.name())))?;
-        let r = vector(reading, "reading", self.model().dof())?;
+        let map = encoder_map(&model)?;
+        let r = vector(reading, "reading", self.dof)?;
         let mut q = vec![0.0; r.len()];
         map.to_model(&r, &mut q).map_err(core)?;
         Ok(PyArray1::from_vec(py, q))
@@ -548,8 +548,8 @@ impl Robot {
     /// The arm's own readings for model variables ``q`` (inverse of ``encoder_to_q``).
     fn q_to_encoder<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let model = self.model();
-        let map = model.encoder().ok_or_else(|| ModelError::new_err(format!("model {:?} has no encoder map", model.name())))?;
-        let q = vector(q, "q", self.model().dof())?;
+        let map = encoder_map(&model)?;
+        let q = vector(q, "q", self.dof)?;
         let mut r = vec![0.0; q.len()];
         map.to_reading(&q, &mut r).map_err(core)?;
         Ok(PyArray1::from_vec(py, r))
@@ -829,7 +829,7 @@ impl Robot {
         let target = transform(target, "target")?;
         let q0 = match q0 {
             Some(q) => vector(q, "q0", n)?,
-            None => mid_range(&model),
+            None => model.mid_range(),
         };
         let options = ik_options(position_tolerance, orientation_tolerance, max_iterations, max_restarts, mask, weights, seed)?;
         let mut q = vec![0.0; n];
@@ -850,7 +850,7 @@ impl Robot {
         let targets = crate::convert::transforms(targets, "targets")?;
         let count = targets.len();
         let q0 = match q0 {
-            None => mid_range(&model),
+            None => model.mid_range(),
             Some(q) => {
                 let a = as_array(q, "q0")?;
                 match batch_shape(a.shape(), &[n], "q0")? {
@@ -887,7 +887,7 @@ impl Robot {
         let target = transform(target, "target")?;
         let q0 = match q0 {
             Some(q) => vector(q, "q0", n)?,
-            None => mid_range(&model),
+            None => model.mid_range(),
         };
         let options = ik_options(position_tolerance, orientation_tolerance, max_iterations, 0, mask, weights, seed)?;
         let sols = py.detach(|| self.with_model_data(|m, d| ik::solve_all(m, d, &target, &q0, attempts, min_distance, &options))).map_err(core)?;
@@ -944,6 +944,11 @@ impl Robot {
     }
 }
 
+/// The model's encoder map, or an error naming the model.
+fn encoder_map(model: &Model) -> PyResult<&bravo7_core::model::EncoderMap> {
+    model.encoder().ok_or_else(|| ModelError::new_err(format!("model {:?} has no encoder map", model.name())))
+}
+
 /// What `ik_batch` returns: solutions, flags, position and orientation errors.
 type IkBatch<'py> = (Bound<'py, PyAny>, Bound<'py, PyArray1<bool>>, Array1<'py>, Array1<'py>);
 
@@ -958,11 +963,6 @@ fn ik_options(position_tolerance: f64, orientation_tolerance: f64, max_iteration
         Some(w) => vector(w, "weights", 6)?.try_into().expect("checked length"),
     };
     Ok(ik::IkOptions { position_tolerance, orientation_tolerance, max_iterations, max_restarts, mask, weights, seed })
-}
-
-/// The mid-range of each joint's limits (0 where a limit is infinite).
-fn mid_range(model: &Model) -> Vec<f64> {
-    model.joints().iter().map(|j| if j.limits.lower.is_finite() && j.limits.upper.is_finite() { 0.5 * (j.limits.lower + j.limits.upper) } else { 0.0 }).collect()
 }
 
 /// The outcome of ``Robot.ik``.

@@ -58,6 +58,23 @@ impl JointLimits {
     /// No limits at all.
     pub const NONE: JointLimits =
         JointLimits { lower: f64::NEG_INFINITY, upper: f64::INFINITY, velocity: f64::INFINITY, effort: f64::INFINITY };
+
+    /// The interval random configurations are drawn from: the position limits, with −π / +π where a
+    /// limit is infinite.
+    pub fn sampling_range(&self) -> (f64, f64) {
+        let lo = if self.lower.is_finite() { self.lower } else { -std::f64::consts::PI };
+        let hi = if self.upper.is_finite() { self.upper } else { std::f64::consts::PI };
+        (lo, hi)
+    }
+
+    /// The middle of the position limits, or 0 where a limit is infinite.
+    pub fn mid(&self) -> f64 {
+        if self.lower.is_finite() && self.upper.is_finite() {
+            0.5 * (self.lower + self.upper)
+        } else {
+            0.0
+        }
+    }
 }
 
 /// A joint of the model.
@@ -186,6 +203,20 @@ impl Model {
     pub fn bodies(&self) -> &[Body] {
         &self.bodies
     }
+    /// Writes a configuration drawn uniformly from each joint's [`JointLimits::sampling_range`] into
+    /// `q` (`dof` values), one draw per joint in order. No allocation.
+    pub fn random_configuration(&self, rng: &mut crate::random::Rng, q: &mut [f64]) {
+        for (qi, j) in q.iter_mut().zip(&self.joints) {
+            let (lo, hi) = j.limits.sampling_range();
+            *qi = rng.uniform(lo, hi);
+        }
+    }
+
+    /// The middle of every joint's limits ([`JointLimits::mid`]), rad or m (allocates).
+    pub fn mid_range(&self) -> Vec<f64> {
+        self.joints.iter().map(|j| j.limits.mid()).collect()
+    }
+
     /// Sum of the body masses, kg.
     pub fn total_mass(&self) -> f64 {
         self.bodies.iter().fold(0.0, |total, b| total + b.inertia.mass)
