@@ -2,7 +2,8 @@
 the same 10,000 seeded random reachable targets of the `bravo7` model (FK of random configurations
 within the joint limits), initial guess at mid-range, tolerances 1e-6 m and 1e-6 rad, success
 checked the same way for all (the returned q's FK against the target). Prints success rates, false
-successes, median and p99 time per solve.
+successes, median and p99 time per solve, and the batch call's speed-up from one thread to every
+core (the pinning below is lifted for that part).
 
     taskset -c 1 python bench/ik_benchmark.py [COUNT]      (needs: pip install roboticstoolbox-python)
 """
@@ -10,6 +11,7 @@ successes, median and p99 time per solve.
 from __future__ import annotations
 
 import json
+import os
 import pathlib
 import subprocess
 import sys
@@ -65,11 +67,19 @@ def main():
             ok += 1
             false_ok += dp > 1.01 * POS_TOL or dr > 1.01 * ROT_TOL
     summarize("bravo7 Python robot.ik", times, ok, false_ok)
-    start = time.perf_counter()
-    q, conv, _, _ = robot.ik_batch(targets, mid, threads=0)
-    wall = time.perf_counter() - start
-    print(f"  {'bravo7 Python ik_batch (all cores)':<34} success {100 * conv.mean():6.2f} %  "
-          f"{1e6 * wall / COUNT:8.1f} µs per target (wall clock)")
+    # Batches: one thread, then every core of the machine (the pinning to one core is lifted here).
+    pinned = os.sched_getaffinity(0)
+    os.sched_setaffinity(0, range(os.cpu_count() or 1))
+    walls = {}
+    for threads in (1, 0):
+        start = time.perf_counter()
+        q, conv, _, _ = robot.ik_batch(targets, mid, threads=threads)
+        walls[threads] = time.perf_counter() - start
+        label = "1 thread" if threads == 1 else f"{len(os.sched_getaffinity(0))} threads"
+        print(f"  {'bravo7 Python ik_batch, ' + label:<34} success {100 * conv.mean():6.2f} %  "
+              f"{1e6 * walls[threads] / COUNT:8.1f} µs per target (wall clock)")
+    print(f"  batch speed-up on {len(os.sched_getaffinity(0))} cores: {walls[1] / walls[0]:.2f}x")
+    os.sched_setaffinity(0, pinned)
 
     try:
         import roboticstoolbox as rtb

@@ -45,7 +45,7 @@ fn round_trips_converge_within_limits_and_tolerance() {
         let n = model.dof();
         let mut data = Data::new(&model);
         let mid = model.mid_range();
-        let (mut ok, total) = (0, 500);
+        let (mut ok, total) = (0, 2000);
         let mut q = vec![0.0; n];
         for k in 0..total {
             let q_true = random_q(&model, &mut rng);
@@ -75,6 +75,21 @@ fn unreachable_targets_never_report_success_and_position_only_masks_work() {
     let options = IkOptions { max_restarts: 5, ..IkOptions::default() };
     let report = solve(&model, &mut data, &far, &[0.0; 6], &mut q, &options).unwrap();
     assert!(!report.converged && report.position_error > 0.3, "{report:?}");
+    // An orientation that cannot be met: near full reach (≥ 0.85 m from the base) the tool's approach
+    // axis x points outwards (x · p̂ ≥ 0.66 over 400 000 sampled configurations of this model), so the
+    // same point with the approach axis reversed (x · p̂ ≤ −0.66) is out of reach.
+    let mut far_rng = Rng::new(17);
+    let stretched = loop {
+        let q_try = random_q(&model, &mut far_rng);
+        let pose = *forward_kinematics(&model, &mut data, &q_try).unwrap();
+        if pose.translation.vector.norm() >= 0.85 {
+            break pose;
+        }
+    };
+    let mut flipped = stretched;
+    flipped.rotation = stretched.rotation * Rotation3::from_axis_angle(&nalgebra::Vector3::z_axis(), std::f64::consts::PI);
+    let report = solve(&model, &mut data, &flipped, &model.mid_range(), &mut q, &IkOptions::default()).unwrap();
+    assert!(!report.converged && report.position_error.max(report.orientation_error) > 0.05, "{report:?}");
     // Position only: any orientation.
     let mut rng = Rng::new(3);
     let q_true = random_q(&model, &mut rng);
@@ -139,4 +154,49 @@ fn all_solutions_are_distinct_and_valid() {
             assert!(s.iter().zip(other).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max) > 1e-3);
         }
     }
+}
+
+/// When the attempt from the guess fails, the solver compares `candidates` converged restarts and
+/// returns the nearest to the guess: with the same seed, more candidates never give a farther answer,
+/// and on some targets a nearer one.
+#[test]
+fn more_candidates_never_return_a_farther_solution() {
+    let model = bravo7::model::presets::bravo7().unwrap();
+    let mut data = Data::new(&model);
+    let mut rng = Rng::new(5);
+    let guess = model.mid_range();
+    let distance = |q: &[f64]| -> f64 {
+        q.iter().zip(&guess).zip(model.joints()).map(|((a, b), j)| {
+            let d = (a - b).abs();
+            let d = if j.continuous { d.rem_euclid(std::f64::consts::TAU).min(std::f64::consts::TAU - d.rem_euclid(std::f64::consts::TAU)) } else { d };
+            d * d
+        }).sum::<f64>().sqrt()
+    };
+    let (mut q1, mut q6) = ([0.0; 6], [0.0; 6]);
+    let (mut restarted, mut nearer) = (0, 0);
+    for k in 0..300 {
+        let target = *forward_kinematics(&model, &mut data, &random_q(&model, &mut rng)).unwrap();
+        // Few iterations per attempt, so that many solves need restarts.
+        let base = IkOptions { max_iterations: 12, seed: k, ..IkOptions::default() };
+        let first = solve(&model, &mut data, &target, &guess, &mut q1, &IkOptions { candidates: 1, ..base }).unwrap();
+        let compared = solve(&model, &mut data, &target, &guess, &mut q6, &IkOptions { candidates: 6, ..base }).unwrap();
+        assert_eq!(first.converged, compared.converged);
+        if !first.converged {
+            continue;
+        }
+        let reached = *forward_kinematics(&model, &mut data, &q6).unwrap();
+        let (dp, dr) = pose_errors(&reached, &target);
+        assert!(dp <= 1.01e-6 && dr <= 1.01e-6 && compared.position_error <= 1e-6 && compared.orientation_error <= 1e-6);
+        if first.restarts > 0 {
+            restarted += 1;
+            assert!(compared.restarts >= first.restarts);
+            assert!(distance(&q6) <= distance(&q1) + 1e-12, "{k}: {} > {}", distance(&q6), distance(&q1));
+            if distance(&q6) < distance(&q1) - 1e-6 {
+                nearer += 1;
+            }
+        } else {
+            assert_eq!(q1, q6, "the attempt from the guess is returned as is");
+        }
+    }
+    assert!(restarted >= 30 && nearer >= 5, "restarted {restarted}, nearer {nearer}");
 }

@@ -18,17 +18,26 @@ def test_appendix_g_from_zero():
     assert "IkResult(converged=True" in repr(result)
 
 
+def rotation_angle(r):
+    return np.arccos(np.clip((np.trace(r, axis1=-2, axis2=-1) - 1) / 2, -1, 1))
+
+
 def test_round_trips(robot):
-    qs = random_q(robot, np.random.default_rng(51), 100)
-    converged = 0
-    for k, q in enumerate(qs):
-        target = robot.fk(q)
-        result = robot.ik(target, seed=k)
-        assert np.all(result.q >= robot.lower) and np.all(result.q <= robot.upper)
-        if result.converged:
-            converged += 1
-            assert np.abs(robot.fk(result.q)[:3, 3] - target[:3, 3]).max() <= 1.01e-6
-    assert converged >= 98
+    """1000 FK → IK → FK round trips per preset (in a batch), checked by the FK of the answers."""
+    qs = random_q(robot, np.random.default_rng(51), 1000)
+    targets = robot.fk(qs)
+    q, ok, pos, rot = robot.ik_batch(targets)
+    assert np.all(q >= robot.lower) and np.all(q <= robot.upper)
+    reached = robot.fk(q)
+    dp = np.linalg.norm(reached[:, :3, 3] - targets[:, :3, 3], axis=1)
+    dr = rotation_angle(reached[:, :3, :3] @ np.swapaxes(targets[:, :3, :3], 1, 2))
+    assert np.all(dp[ok] <= 1.01e-6) and np.all(dr[ok] <= 1.01e-6)
+    assert np.allclose(pos[ok], dp[ok], atol=1e-9)
+    assert ok.sum() >= 990
+    # Singles agree, with the result object.
+    for k in range(20):
+        result = robot.ik(targets[k], seed=k)
+        assert np.array_equal(result.q, q[k]) and result.converged == ok[k]
 
 
 def test_masks_unreachable_and_bad_targets():
@@ -51,6 +60,8 @@ def test_masks_unreachable_and_bad_targets():
         robot.ik(np.eye(3))
     with pytest.raises(bravo7.ShapeError, match="mask: expected 6 values"):
         robot.ik(target, mask=[True])
+    with pytest.raises(bravo7.Bravo7Error, match="candidates must be > 0"):
+        robot.ik(target, candidates=0)
 
 
 def test_batch_equals_single_solves_and_releases_no_false_success(robot):

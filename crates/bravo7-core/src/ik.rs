@@ -35,6 +35,12 @@ pub struct IkOptions {
     pub max_iterations: usize,
     /// Restarts after the first attempt (default 50).
     pub max_restarts: usize,
+    /// When the attempt from the initial guess fails, restarts go on until this many converged
+    /// solutions are found (or the restarts run out), and the one nearest the initial guess is
+    /// returned (default 2; 1 returns the first found and is faster: p99 521 µs against 847 µs on
+    /// the benchmark). The attempt from the guess itself, when it converges, is returned at once:
+    /// it is the solution the guess leads to.
+    pub candidates: usize,
     /// Which task axes count, `[x, y, z, rx, ry, rz]` in world axes (default all).
     pub mask: [bool; 6],
     /// Weights of the task axes (default 1).
@@ -50,6 +56,7 @@ impl Default for IkOptions {
             orientation_tolerance: 1e-6,
             max_iterations: 100,
             max_restarts: 50,
+            candidates: 2,
             mask: [true; 6],
             weights: [1.0; 6],
             seed: 0,
@@ -78,13 +85,14 @@ pub(crate) struct IkData {
     q: Vec<f64>,
     q_try: Vec<f64>,
     best: Vec<f64>,
+    nearest: Vec<f64>,
     dq: Vec<f64>,
     free: Vec<bool>,
 }
 
 impl IkData {
     pub(crate) fn new(n: usize) -> Self {
-        IkData { q: vec![0.0; n], q_try: vec![0.0; n], best: vec![0.0; n], dq: vec![0.0; n], free: vec![true; n] }
+        IkData { q: vec![0.0; n], q_try: vec![0.0; n], best: vec![0.0; n], nearest: vec![0.0; n], dq: vec![0.0; n], free: vec![true; n] }
     }
 }
 
@@ -114,8 +122,8 @@ fn validate(target: &IsometryMatrix3<f64>, o: &IkOptions) -> Result<()> {
     if !finite || err > 1e-9 || r.determinant() < 0.0 {
         return Err(invalid("target", format!("must be a rigid transform (finite, orthonormal rotation), |RᵀR − I| = {err:e}")));
     }
-    if !(o.position_tolerance > 0.0 && o.orientation_tolerance > 0.0) || o.weights.iter().any(|w| !(w.is_finite() && *w > 0.0)) {
-        return Err(invalid("ik options", format!("tolerances and weights must be > 0, got {o:?}")));
+    if !(o.position_tolerance > 0.0 && o.orientation_tolerance > 0.0) || o.candidates == 0 || o.weights.iter().any(|w| !(w.is_finite() && *w > 0.0)) {
+        return Err(invalid("ik options", format!("tolerances, weights and candidates must be > 0, got {o:?}")));
     }
     Ok(())
 }
@@ -131,7 +139,9 @@ pub fn solve(model: &Model, data: &mut Data, target: &IsometryMatrix3<f64>, q0: 
     validate(target, options)?;
     let mut ik = std::mem::replace(&mut data.ik, IkData::new(0));
     let result = solve_with(model, data, &mut ik, target, q0, options);
-    q_out.copy_from_slice(&ik.best);
+    if let Ok(report) = &result {
+        q_out.copy_from_slice(if report.converged { &ik.nearest } else { &ik.best });
+    }
     data.ik = ik;
     result
 }
@@ -146,6 +156,8 @@ fn solve_with(model: &Model, data: &mut Data, ik: &mut IkData, target: &Isometry
         *qi = qi.clamp(j.limits.lower, j.limits.upper);
     }
     let mut best_cost = f64::INFINITY;
+    // Converged restarts so far, and the nearest to q0 among them with its residuals.
+    let (mut found, mut nearest_distance, mut nearest_errors) = (0, f64::INFINITY, (0.0, 0.0));
     let mut report = IkReport { converged: false, iterations: 0, restarts: 0, position_error: f64::INFINITY, orientation_error: f64::INFINITY };
     for attempt in 0..=o.max_restarts {
         if attempt > 0 {
@@ -170,7 +182,20 @@ fn solve_with(model: &Model, data: &mut Data, ik: &mut IkData, target: &Isometry
             }
             if pos <= o.position_tolerance && rot <= o.orientation_tolerance {
                 report.converged = true;
-                return Ok(report);
+                if attempt == 0 {
+                    ik.nearest.copy_from_slice(&ik.q);
+                    report.position_error = pos;
+                    report.orientation_error = rot;
+                    return Ok(report);
+                }
+                found += 1;
+                let distance = joint_distance(model, &ik.q, q0);
+                if distance < nearest_distance {
+                    nearest_distance = distance;
+                    nearest_errors = (pos, rot);
+                    ik.nearest.copy_from_slice(&ik.q);
+                }
+                break;
             }
             if iteration == o.max_iterations {
                 break;
@@ -249,8 +274,31 @@ fn solve_with(model: &Model, data: &mut Data, ik: &mut IkData, target: &Isometry
                 }
             }
         }
+        if found >= o.candidates {
+            break;
+        }
+    }
+    if found > 0 {
+        (report.position_error, report.orientation_error) = nearest_errors;
     }
     Ok(report)
+}
+
+/// Difference of joint values `a` and `b` of joint `joint`, rad or m; continuous joints modulo 2π.
+fn joint_difference(joint: &crate::model::Joint, a: f64, b: f64) -> f64 {
+    use std::f64::consts::TAU;
+    let d = (a - b).abs();
+    if joint.continuous {
+        let d = d.rem_euclid(TAU);
+        d.min(TAU - d)
+    } else {
+        d
+    }
+}
+
+/// Euclidean distance between configurations, continuous joints compared modulo 2π.
+fn joint_distance(model: &Model, a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).zip(model.joints()).map(|((x, y), j)| joint_difference(j, *x, *y).powi(2)).sum::<f64>().sqrt()
 }
 
 /// Solves many targets. `targets` holds `N` poses; `q0` one guess (`dof`) for all or one per target
@@ -318,12 +366,7 @@ pub fn solve_all(model: &Model, data: &mut Data, target: &IsometryMatrix3<f64>, 
     model.check_q("q0", q0)?;
     validate(target, options)?;
     let joints = model.joints();
-    let distance = |a: &[f64], b: &[f64]| -> f64 {
-        a.iter().zip(b).zip(joints).map(|((x, y), j)| {
-            let d = (x - y).abs();
-            if j.continuous { d.rem_euclid(2.0 * std::f64::consts::PI).min(2.0 * std::f64::consts::PI - d.rem_euclid(2.0 * std::f64::consts::PI)) } else { d }
-        }).fold(0.0, f64::max)
-    };
+    let distance = |a: &[f64], b: &[f64]| -> f64 { a.iter().zip(b).zip(joints).map(|((x, y), j)| joint_difference(j, *x, *y)).fold(0.0, f64::max) };
     let mut rng = Rng::new(options.seed);
     let mut found: Vec<Vec<f64>> = Vec::new();
     let mut guess = vec![0.0; n];

@@ -820,10 +820,11 @@ impl Robot {
     /// limits). ``mask`` and ``weights``: 6 values for ``[x, y, z, rx, ry, rz]`` in world axes.
     /// Returns an ``IkResult`` (``q``, ``converged``, ``iterations``, ``restarts``, ``pos_err`` m,
     /// ``rot_err`` rad); an unreachable target gives ``converged=False`` and the best ``q`` found.
-    /// The GIL is released while solving.
-    #[pyo3(signature = (target, q0=None, *, position_tolerance=1e-6, orientation_tolerance=1e-6, max_iterations=100, max_restarts=50, mask=None, weights=None, seed=0))]
+    /// When the attempt from ``q0`` fails, restarts continue until ``candidates`` solutions are found
+    /// and the one nearest ``q0`` is returned. The GIL is released while solving.
+    #[pyo3(signature = (target, q0=None, *, position_tolerance=1e-6, orientation_tolerance=1e-6, max_iterations=100, max_restarts=50, candidates=2, mask=None, weights=None, seed=0))]
     #[allow(clippy::too_many_arguments)]
-    fn ik(&self, py: Python<'_>, target: &Bound<'_, PyAny>, q0: Option<&Bound<'_, PyAny>>, position_tolerance: f64, orientation_tolerance: f64, max_iterations: usize, max_restarts: usize, mask: Option<Vec<bool>>, weights: Option<&Bound<'_, PyAny>>, seed: u64) -> PyResult<IkResult> {
+    fn ik(&self, py: Python<'_>, target: &Bound<'_, PyAny>, q0: Option<&Bound<'_, PyAny>>, position_tolerance: f64, orientation_tolerance: f64, max_iterations: usize, max_restarts: usize, candidates: usize, mask: Option<Vec<bool>>, weights: Option<&Bound<'_, PyAny>>, seed: u64) -> PyResult<IkResult> {
         let model = self.model();
         let n = self.dof;
         let target = transform(target, "target")?;
@@ -831,7 +832,7 @@ impl Robot {
             Some(q) => vector(q, "q0", n)?,
             None => model.mid_range(),
         };
-        let options = ik_options(position_tolerance, orientation_tolerance, max_iterations, max_restarts, mask, weights, seed)?;
+        let options = ik::IkOptions { candidates, ..ik_options(position_tolerance, orientation_tolerance, max_iterations, max_restarts, mask, weights, seed)? };
         let mut q = vec![0.0; n];
         let report = py.detach(|| self.with_model_data(|m, d| ik::solve(m, d, &target, &q0, &mut q, &options))).map_err(core)?;
         Ok(IkResult { q, converged: report.converged, iterations: report.iterations, restarts: report.restarts, pos_err: report.position_error, rot_err: report.orientation_error })
@@ -842,9 +843,9 @@ impl Robot {
     /// mid-range. ``warm_start=True`` starts each target from the previous solution (a trajectory, solved
     /// in order); otherwise the targets are spread over ``threads`` threads (0: all cores). Target k uses
     /// seed ``seed + k``, so results do not depend on the number of threads. The GIL is released.
-    #[pyo3(signature = (targets, q0=None, *, warm_start=false, threads=0, position_tolerance=1e-6, orientation_tolerance=1e-6, max_iterations=100, max_restarts=50, mask=None, weights=None, seed=0))]
+    #[pyo3(signature = (targets, q0=None, *, warm_start=false, threads=0, position_tolerance=1e-6, orientation_tolerance=1e-6, max_iterations=100, max_restarts=50, candidates=2, mask=None, weights=None, seed=0))]
     #[allow(clippy::too_many_arguments)]
-    fn ik_batch<'py>(&self, py: Python<'py>, targets: &Bound<'py, PyAny>, q0: Option<&Bound<'py, PyAny>>, warm_start: bool, threads: usize, position_tolerance: f64, orientation_tolerance: f64, max_iterations: usize, max_restarts: usize, mask: Option<Vec<bool>>, weights: Option<&Bound<'py, PyAny>>, seed: u64) -> PyResult<IkBatch<'py>> {
+    fn ik_batch<'py>(&self, py: Python<'py>, targets: &Bound<'py, PyAny>, q0: Option<&Bound<'py, PyAny>>, warm_start: bool, threads: usize, position_tolerance: f64, orientation_tolerance: f64, max_iterations: usize, max_restarts: usize, candidates: usize, mask: Option<Vec<bool>>, weights: Option<&Bound<'py, PyAny>>, seed: u64) -> PyResult<IkBatch<'py>> {
         let model = self.model();
         let n = self.dof;
         let targets = crate::convert::transforms(targets, "targets")?;
@@ -863,7 +864,7 @@ impl Robot {
                 }
             }
         };
-        let options = ik_options(position_tolerance, orientation_tolerance, max_iterations, max_restarts, mask, weights, seed)?;
+        let options = ik::IkOptions { candidates, ..ik_options(position_tolerance, orientation_tolerance, max_iterations, max_restarts, mask, weights, seed)? };
         let mut q = vec![0.0; count * n];
         let empty = ik::IkReport { converged: false, iterations: 0, restarts: 0, position_error: 0.0, orientation_error: 0.0 };
         let mut reports = vec![empty; count];
@@ -962,7 +963,7 @@ fn ik_options(position_tolerance: f64, orientation_tolerance: f64, max_iteration
         None => [1.0; 6],
         Some(w) => vector(w, "weights", 6)?.try_into().expect("checked length"),
     };
-    Ok(ik::IkOptions { position_tolerance, orientation_tolerance, max_iterations, max_restarts, mask, weights, seed })
+    Ok(ik::IkOptions { position_tolerance, orientation_tolerance, max_iterations, max_restarts, mask, weights, seed, ..Default::default() })
 }
 
 /// The outcome of ``Robot.ik``.
