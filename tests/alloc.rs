@@ -139,3 +139,41 @@ fn kinematics_calls_never_allocate() {
         assert_eq!(used, 0, "{}: {used} heap allocations in hot calls", model.name());
     }
 }
+
+#[test]
+fn simulation_steps_never_allocate_with_any_integrator_or_law() {
+    use bravo7::dynamics::params::Medium;
+    use bravo7::sim::*;
+    for base in support::presets() {
+        let mut wet = base.clone();
+        wet.set_medium(Medium::fresh_water()).unwrap();
+        for model in [base.clone(), wet] {
+            let n = model.dof();
+            let q0 = model.mid_range();
+            let goal: Vec<f64> = q0.iter().map(|q| q + 0.2).collect();
+            let quintic = Reference::Quintic(Quintic::new(q0.clone(), goal, 0.5).unwrap());
+            let gains = (vec![50.0; n], vec![5.0; n]);
+            let laws = [
+                ControlLaw::Constant { torque: vec![0.1; n] },
+                ControlLaw::PdGravity { kp: gains.0.clone(), kd: gains.1.clone() },
+                ControlLaw::ComputedTorque { kp: gains.0.clone(), kd: gains.1.clone() },
+                ControlLaw::Impedance { stiffness: gains.0.clone(), damping: gains.1.clone() },
+            ];
+            for integrator in [Integrator::Rk4, Integrator::SemiImplicitEuler, Integrator::DormandPrince { rtol: 1e-6, atol: 1e-8 }] {
+                for law in &laws {
+                    let mut controller = JointController::new(&model, law.clone(), quintic.clone()).unwrap();
+                    // 0.1 ms: the mk2 joints' viscous friction (20.6 N·m·s/rad on light links, no armature) is stiff.
+                    let options = SimOptions { integrator, dt: 1e-4, ..SimOptions::default() };
+                    let mut sim = Simulator::new(&model, &q0, &vec![0.0; n], options).unwrap();
+                    sim.step(&mut controller).unwrap();
+                    let used = allocations_during(|| {
+                        for _ in 0..50 {
+                            sim.step(&mut controller).unwrap();
+                        }
+                    });
+                    assert_eq!(used, 0, "{} {integrator:?} {law:?}: {used} allocations", model.name());
+                }
+            }
+        }
+    }
+}

@@ -62,11 +62,11 @@ fn urdf_written_from_the_thesis_dh_reproduces_its_fk_and_bodies() {
         let tu = *forward_kinematics(&urdf_model, &mut du, &q).unwrap();
         let td = *forward_kinematics(&dh_model, &mut dd, &q).unwrap();
         worst = worst.max(max_abs_diff(&from_iso(&tu), &from_iso(&td)));
-        for i in 0..6 {
+        for (i, qi) in q.iter().enumerate() {
             // URDF link i+1 is DH frame i turned by joint i+1: DH{i} · Rz(q_{i+1}).
             let lu = du.frame_pose(&urdf_model, Frame::Link(i));
             let dh_before = if i == 0 { dd.frame_pose(&dh_model, Frame::Base) } else { dd.frame_pose(&dh_model, Frame::Link(i - 1)) };
-            worst = worst.max(max_abs_diff(&from_iso(&lu), &from_iso(&(dh_before * rot_z(q[i])))));
+            worst = worst.max(max_abs_diff(&from_iso(&lu), &from_iso(&(dh_before * rot_z(*qi)))));
         }
     }
     assert!(worst < 1e-12, "max |FK_urdf - FK_dh| = {worst:e}");

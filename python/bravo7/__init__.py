@@ -1,6 +1,7 @@
-"""bravo7: kinematics (and, issue by issue, dynamics) of the Reach Bravo 7 underwater manipulator.
+"""bravo7: kinematics, dynamics, inverse kinematics and simulation of the Reach Bravo 7 underwater
+manipulator.
 
-A pure-Rust core driven from Python. Conventions: SI units (m, rad, kg, s); poses are 4 x 4
+A pure-Rust core driven from Python. Conventions: SI units (m, rad, kg, s, N·m); poses are 4 x 4
 homogeneous ``world <- frame`` matrices; Jacobian rows are [linear; angular]; a batch of N
 configurations is an (N, dof) array and gives (N, ...) results.
 
@@ -8,17 +9,30 @@ configurations is an (N, dof) array and gives (N, ...) results.
 >>> robot = bravo7.Robot.thesis()
 >>> robot.fk([0, np.pi / 2, 0, 0, np.pi / 2, 0])[:3, 3].round(4)
 array([0.2468, 0.    , 0.7061])
+
+The scenarios (the thesis's simulations and the studies after them) are in ``bravo7.scenarios``
+and behind the ``bravo7 scenarios --out DIR`` command.
 """
 
 from ._bravo7 import (
     PRESETS,
     Bravo7Error,
+    BuiltinController,
+    ComputedTorque,
+    ConstantTorque,
+    DivergenceError,
     IkResult,
     InputTypeError,
+    JointImpedance,
     ModelError,
     NonFiniteError,
+    PDGravity,
+    Quintic,
     Robot,
+    SampledPath,
     ShapeError,
+    Simulation,
+    TrajectoryError,
     UrdfError,
     __version__,
 )
@@ -26,12 +40,22 @@ from ._bravo7 import (
 __all__ = [
     "PRESETS",
     "Bravo7Error",
+    "BuiltinController",
+    "ComputedTorque",
+    "ConstantTorque",
+    "DivergenceError",
     "IkResult",
     "InputTypeError",
+    "JointImpedance",
     "ModelError",
     "NonFiniteError",
+    "PDGravity",
+    "Quintic",
     "Robot",
+    "SampledPath",
     "ShapeError",
+    "Simulation",
+    "TrajectoryError",
     "UrdfError",
     "__version__",
 ]

@@ -38,6 +38,25 @@ pub enum Error {
     /// A URDF document could not be read or does not describe a usable chain.
     #[error("URDF: {0}")]
     Urdf(String),
+    /// An argument other than a model is out of its range (a step size, a gain, a duration, ...).
+    #[error("{what}: {reason}")]
+    InvalidArgument {
+        /// Name of the argument.
+        what: String,
+        /// What was expected and what was received.
+        reason: String,
+    },
+    /// A simulation diverged: its state became non-finite or implausibly fast.
+    #[error("simulation diverged at t = {time} s: {reason}")]
+    Diverged {
+        /// Simulated time of the step where it was detected, s.
+        time: f64,
+        /// What was detected.
+        reason: String,
+    },
+    /// A trajectory cannot be followed: it leaves the workspace or the limits, or crosses a singularity.
+    #[error("trajectory: {0}")]
+    Trajectory(String),
 }
 
 /// Result alias of the core.
@@ -64,4 +83,9 @@ pub(crate) fn check_finite(what: &'static str, values: &[f64]) -> Result<()> {
 /// Shorthand for an [`Error::InvalidModel`].
 pub(crate) fn invalid(what: impl Into<String>, reason: impl Into<String>) -> Error {
     Error::InvalidModel { what: what.into(), reason: reason.into() }
+}
+
+/// Shorthand for an [`Error::InvalidArgument`].
+pub(crate) fn bad_argument(what: impl Into<String>, reason: impl Into<String>) -> Error {
+    Error::InvalidArgument { what: what.into(), reason: reason.into() }
 }

@@ -43,6 +43,7 @@ pub mod kinematics;
 pub mod math;
 pub mod model;
 pub mod random;
+pub mod sim;
 pub mod spatial;
 
 pub use data::Data;

@@ -13,6 +13,8 @@ create_exception!(bravo7, NonFiniteError, Bravo7Error, "An array argument contai
 create_exception!(bravo7, InputTypeError, Bravo7Error, "An argument is not a real number or array of real numbers.");
 create_exception!(bravo7, ModelError, Bravo7Error, "A model description is invalid.");
 create_exception!(bravo7, UrdfError, ModelError, "A URDF document cannot be read or does not describe a usable chain.");
+create_exception!(bravo7, DivergenceError, Bravo7Error, "A simulation diverged (non-finite or implausibly fast state); the message gives the time.");
+create_exception!(bravo7, TrajectoryError, Bravo7Error, "A trajectory cannot be followed: it leaves the workspace or the limits, or crosses a singularity.");
 
 /// Maps a core error to the matching Python exception. `row` is the configuration's index in a
 /// batch call, so that errors report the element as `[row, column]`.
@@ -27,6 +29,9 @@ pub fn to_py(e: Error, row: Option<usize>) -> PyErr {
             NonFiniteError::new_err(format!("{what}: element {at} is {value}, expected a finite number"))
         }
         Error::Urdf(_) => UrdfError::new_err(e.to_string()),
+        Error::Diverged { .. } => DivergenceError::new_err(e.to_string()),
+        Error::Trajectory(_) => TrajectoryError::new_err(e.to_string()),
+        Error::InvalidArgument { .. } => Bravo7Error::new_err(e.to_string()),
         _ => ModelError::new_err(e.to_string()),
     }
 }

@@ -1,11 +1,12 @@
 //! `bravo7._bravo7`: the Python binding of bravo7-core.
 //!
 //! Thin by design: argument conversion and checks (`convert`), GIL release around batch work, error
-//! mapping (`errors`), and the `Robot` class (`robot`). Every algorithm lives in bravo7-core.
+//! mapping (`errors`), the `Robot` class (`robot`) and the simulation classes (`sim`). Every algorithm lives in bravo7-core.
 
 mod convert;
 mod errors;
 mod robot;
+mod sim;
 
 use pyo3::prelude::*;
 
@@ -19,8 +20,18 @@ fn _bravo7(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("InputTypeError", py.get_type::<errors::InputTypeError>())?;
     m.add("ModelError", py.get_type::<errors::ModelError>())?;
     m.add("UrdfError", py.get_type::<errors::UrdfError>())?;
+    m.add("DivergenceError", py.get_type::<errors::DivergenceError>())?;
+    m.add("TrajectoryError", py.get_type::<errors::TrajectoryError>())?;
     m.add_class::<robot::Robot>()?;
     m.add_class::<robot::IkResult>()?;
+    m.add_class::<sim::Quintic>()?;
+    m.add_class::<sim::SampledPath>()?;
+    m.add_class::<sim::BuiltinController>()?;
+    m.add_class::<sim::ConstantTorque>()?;
+    m.add_class::<sim::PDGravity>()?;
+    m.add_class::<sim::ComputedTorque>()?;
+    m.add_class::<sim::JointImpedance>()?;
+    m.add_class::<sim::Simulation>()?;
     m.add_function(wrap_pyfunction!(robot::_robot_from_bytes, m)?)?;
     m.add("PRESETS", bravo7_core::model::presets::PRESET_NAMES.to_vec())?;
     Ok(())

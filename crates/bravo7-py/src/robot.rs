@@ -56,6 +56,11 @@ impl Robot {
         Robot { dof: model.dof(), model: RwLock::new(model), slot, notes }
     }
 
+    /// The current model (for the other classes of the binding).
+    pub(crate) fn current_model(&self) -> Arc<Model> {
+        self.model()
+    }
+
     /// The current model.
     fn model(&self) -> Arc<Model> {
         self.model.read().unwrap_or_else(|e| e.into_inner()).clone()
@@ -894,6 +899,51 @@ impl Robot {
         let sols = py.detach(|| self.with_model_data(|m, d| ik::solve_all(m, d, &target, &q0, attempts, min_distance, &options))).map_err(core)?;
         let flat: Vec<f64> = sols.iter().flatten().copied().collect();
         Ok(PyArray1::from_vec(py, flat).reshape([sols.len(), n])?.into_any())
+    }
+
+    /// Simulates from ``q0``, ``qd0`` (``(dof,)`` rad, rad/s) for ``t_end`` seconds and returns a
+    /// ``Simulation`` sampled every ``dt`` (s): ``t``, ``q``, ``qd``, ``tau`` (and ``energy`` in J
+    /// with ``energy=True``); it unpacks as ``t, q, qd, tau``.
+    ///
+    /// ``controller``: ``None`` (zero torque), a built-in controller (``ConstantTorque``,
+    /// ``PDGravity``, ``ComputedTorque``, ``JointImpedance``: the loop runs in Rust with the GIL
+    /// released), or a callable ``f(t, q, qd) -> tau`` (called once per period with the GIL held:
+    /// about a microsecond of Python per call on top). The torque is held over each period of ``dt``.
+    /// ``integrator``: ``"rk4"``, ``"semi_implicit_euler"`` or ``"dormand_prince"`` (adaptive, with
+    /// ``rtol`` and ``atol``). ``joint_limits``: ``"hard_stop"`` (inelastic end stops; ``q0`` must be
+    /// within the limits) or ``"ignore"``. ``saturate`` clips torques to the effort limits (counted in
+    /// ``saturated_periods``). A non-finite state or a joint faster than ``max_speed`` raises
+    /// ``DivergenceError`` with the time.
+    #[pyo3(signature = (q0, qd0, t_end, *, dt=1e-3, controller=None, integrator="rk4", rtol=1e-8, atol=1e-10, joint_limits="hard_stop", saturate=true, max_speed=1e3, energy=false))]
+    #[allow(clippy::too_many_arguments)]
+    fn simulate(&self, py: Python<'_>, q0: &Bound<'_, PyAny>, qd0: &Bound<'_, PyAny>, t_end: f64, dt: f64, controller: Option<&Bound<'_, PyAny>>, integrator: &str, rtol: f64, atol: f64, joint_limits: &str, saturate: bool, max_speed: f64, energy: bool) -> PyResult<crate::sim::Simulation> {
+        let model = self.model();
+        let n = self.dof;
+        let (q0, qd0) = (vector(q0, "q0", n)?, vector(qd0, "qd0", n)?);
+        let options = crate::sim::options(dt, integrator, rtol, atol, joint_limits, saturate, max_speed, energy)?;
+        let result = crate::sim::run(py, &model, &q0, &qd0, t_end, controller, &options)?;
+        Ok(crate::sim::Simulation { result, dof: n })
+    }
+
+    /// A straight line of the tool from its pose at ``q_start`` to ``goal`` (4 × 4, world ← tool) in
+    /// ``duration`` seconds, orientation turning about one fixed axis, both with a quintic time
+    /// scaling (at rest at both ends), solved by IK warm-started sample to sample every ``dt``.
+    /// Returns a ``SampledPath``; raises ``TrajectoryError`` naming the sample where the line leaves
+    /// the workspace or the limits, passes a singularity (smallest singular value of the Jacobian
+    /// below ``min_singular_value``) or needs a joint beyond its velocity limit.
+    #[pyo3(signature = (q_start, goal, duration, *, dt=1e-3, min_singular_value=1e-3, position_tolerance=1e-6, orientation_tolerance=1e-6))]
+    #[allow(clippy::too_many_arguments)]
+    fn cartesian_line(&self, py: Python<'_>, q_start: &Bound<'_, PyAny>, goal: &Bound<'_, PyAny>, duration: f64, dt: f64, min_singular_value: f64, position_tolerance: f64, orientation_tolerance: f64) -> PyResult<crate::sim::SampledPath> {
+        let model = self.model();
+        let q_start = vector(q_start, "q_start", self.dof)?;
+        let goal = transform(goal, "goal")?;
+        let ik = ik::IkOptions { position_tolerance, orientation_tolerance, ..Default::default() };
+        let options = bravo7_core::sim::LineOptions { dt, min_singular_value, ik };
+        let inner = py.detach(|| {
+            let mut data = Data::new(&model);
+            bravo7_core::sim::cartesian_line(&model, &mut data, &q_start, &goal, duration, &options)
+        }).map_err(core)?;
+        Ok(crate::sim::SampledPath { inner })
     }
 
     /// Sets every joint's armature (rotor inertia reflected to the joint), ``(dof,)`` kg·m².

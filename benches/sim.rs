@@ -1,0 +1,47 @@
+//! criterion benchmark of the simulation loop: one simulated second at 1 kHz (1000 control periods)
+//! of the `bravo7` model under PD + gravity compensation and under computed torque, with RK4 and
+//! semi-implicit Euler, in air and in fresh water. Time per simulated second = 1 / (real-time
+//! factor). Run: `taskset -c 1 cargo bench --bench sim`.
+
+use std::hint::black_box;
+
+use bravo7::dynamics::params::Medium;
+use bravo7::model::presets;
+use bravo7::sim::{ControlLaw, Integrator, JointController, Quintic, Reference, SimOptions, Simulator};
+use criterion::{criterion_group, criterion_main, Criterion};
+
+fn sim(c: &mut Criterion) {
+    for (medium_name, medium) in [("air", Medium::air()), ("fresh water", Medium::fresh_water())] {
+        let mut model = presets::bravo7().unwrap();
+        model.set_medium(medium).unwrap();
+        let n = model.dof();
+        let q0 = model.mid_range();
+        let goal: Vec<f64> = q0.iter().map(|q| q + 0.3).collect();
+        let reference = Reference::Quintic(Quintic::time_scaled(&model, q0.clone(), goal, 0.8).unwrap());
+        let mut group = c.benchmark_group(format!("sim/bravo7 {medium_name}"));
+        group.sample_size(20);
+        let laws = [
+            ("PD+gravity", ControlLaw::PdGravity { kp: vec![200.0, 200.0, 100.0, 20.0, 20.0, 2.0], kd: vec![30.0, 30.0, 15.0, 2.0, 2.0, 0.1] }),
+            ("computed torque", ControlLaw::ComputedTorque { kp: vec![400.0; 6], kd: vec![40.0; 6] }),
+        ];
+        for (law_name, law) in laws {
+            for (integrator_name, integrator) in [("RK4", Integrator::Rk4), ("semi-implicit Euler", Integrator::SemiImplicitEuler)] {
+                let options = SimOptions { integrator, dt: 1e-3, ..SimOptions::default() };
+                group.bench_function(format!("{law_name}, {integrator_name}, 1 s at 1 kHz"), |b| {
+                    b.iter(|| {
+                        let mut controller = JointController::new(&model, law.clone(), reference.clone()).unwrap();
+                        let mut sim = Simulator::new(&model, &q0, &vec![0.0; n], options).unwrap();
+                        for _ in 0..1000 {
+                            sim.step(&mut controller).unwrap();
+                        }
+                        black_box(sim.q()[0])
+                    })
+                });
+            }
+        }
+        group.finish();
+    }
+}
+
+criterion_group!(benches, sim);
+criterion_main!(benches);

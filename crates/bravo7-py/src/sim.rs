@@ -1,0 +1,423 @@
+//! Simulation classes: references (`Quintic`, `SampledPath`), the built-in controllers, and the
+//! result of `Robot.simulate`. The loop itself runs in bravo7-core.
+
+use bravo7_core::data::Data;
+use bravo7_core::model::Model;
+use bravo7_core::sim::{self, ControlLaw, Controller, Integrator, JointController, LimitMode, Reference, SimOptions};
+use numpy::{PyArray1, PyArrayMethods};
+use pyo3::prelude::*;
+use pyo3::PyClassInitializer;
+use pyo3::types::PyTuple;
+
+use crate::convert::{any_vector, as_array, finite, vector};
+use crate::errors::{core, Bravo7Error};
+
+type Array<'py> = Bound<'py, PyAny>;
+
+/// `(rows, cols)` float64 array from a flat row-major vector.
+fn matrix<'py>(py: Python<'py>, flat: &[f64], cols: usize) -> PyResult<Array<'py>> {
+    let rows = flat.len().checked_div(cols).unwrap_or(0);
+    Ok(PyArray1::from_slice(py, flat).reshape([rows, cols])?.into_any())
+}
+
+/// A quintic point-to-point motion in joint space: from ``start`` at t = 0 to ``goal`` at
+/// ``t = duration`` (s), at rest at both ends, held at ``goal`` afterwards.
+#[pyclass(module = "bravo7._bravo7", frozen)]
+#[derive(Clone)]
+pub struct Quintic {
+    pub(crate) inner: sim::Quintic,
+}
+
+#[pymethods]
+impl Quintic {
+    #[new]
+    fn new(start: &Bound<'_, PyAny>, goal: &Bound<'_, PyAny>, duration: f64) -> PyResult<Self> {
+        let start = any_vector(start, "start")?;
+        finite(&start, "start")?;
+        let goal = vector(goal, "goal", start.len())?;
+        Ok(Quintic { inner: sim::Quintic::new(start, goal, duration).map_err(core)? })
+    }
+
+    /// The shortest quintic from ``start`` to ``goal`` whose peak joint speeds stay within
+    /// ``speed_fraction`` of ``robot``'s velocity limits.
+    #[staticmethod]
+    #[pyo3(signature = (robot, start, goal, speed_fraction=0.5))]
+    fn time_scaled(robot: &crate::robot::Robot, start: &Bound<'_, PyAny>, goal: &Bound<'_, PyAny>, speed_fraction: f64) -> PyResult<Self> {
+        let model = robot.current_model();
+        let n = model.dof();
+        let (start, goal) = (vector(start, "start", n)?, vector(goal, "goal", n)?);
+        Ok(Quintic { inner: sim::Quintic::time_scaled(&model, start, goal, speed_fraction).map_err(core)? })
+    }
+
+    /// Duration, s.
+    #[getter]
+    fn duration(&self) -> f64 {
+        self.inner.duration
+    }
+
+    /// Start configuration, ``(dof,)``.
+    #[getter]
+    fn start<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, &self.inner.start)
+    }
+
+    /// Goal configuration, ``(dof,)``.
+    #[getter]
+    fn goal<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, &self.inner.goal)
+    }
+
+    /// ``(q, qd, qdd)`` at time ``t`` (s), each ``(dof,)``.
+    fn sample<'py>(&self, py: Python<'py>, t: f64) -> PyResult<Bound<'py, PyTuple>> {
+        sample(py, &Reference::Quintic(self.inner.clone()), t)
+    }
+
+    fn __repr__(&self) -> String {
+        format!("Quintic(duration={:.4}, start={:?}, goal={:?})", self.inner.duration, self.inner.start, self.inner.goal)
+    }
+}
+
+/// A joint path sampled every ``dt`` seconds (from ``Robot.cartesian_line``): positions ``q``, and
+/// velocities ``qd`` and accelerations ``qdd`` by central differences; linear in between samples.
+#[pyclass(module = "bravo7._bravo7", frozen)]
+#[derive(Clone)]
+pub struct SampledPath {
+    pub(crate) inner: sim::SampledPath,
+}
+
+#[pymethods]
+impl SampledPath {
+    /// A path from positions ``q`` of shape ``(samples, dof)`` every ``dt`` seconds.
+    #[new]
+    fn new(q: &Bound<'_, PyAny>, dt: f64) -> PyResult<Self> {
+        let a = as_array(q, "q")?;
+        let shape = numpy::PyUntypedArrayMethods::shape(&a).to_vec();
+        if shape.len() != 2 {
+            return Err(crate::errors::ShapeError::new_err(format!("q: expected shape (samples, dof), got {}", crate::convert::fmt_shape(&shape))));
+        }
+        let r = a.readonly();
+        let flat = crate::convert::slice(&r).to_vec();
+        Ok(SampledPath { inner: sim::SampledPath::from_positions(shape[1], dt, flat).map_err(core)? })
+    }
+
+    /// Sample spacing, s.
+    #[getter]
+    fn dt(&self) -> f64 {
+        self.inner.dt
+    }
+
+    /// Duration, s.
+    #[getter]
+    fn duration(&self) -> f64 {
+        Reference::Sampled(self.inner.clone()).duration()
+    }
+
+    /// Sample times, ``(samples,)`` s.
+    #[getter]
+    fn t<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_vec(py, (0..self.inner.samples()).map(|k| k as f64 * self.inner.dt).collect())
+    }
+
+    /// Positions, ``(samples, dof)``.
+    #[getter]
+    fn q<'py>(&self, py: Python<'py>) -> PyResult<Array<'py>> {
+        matrix(py, &self.inner.q, self.inner.dof())
+    }
+
+    /// Velocities, ``(samples, dof)``.
+    #[getter]
+    fn qd<'py>(&self, py: Python<'py>) -> PyResult<Array<'py>> {
+        matrix(py, &self.inner.v, self.inner.dof())
+    }
+
+    /// Accelerations, ``(samples, dof)``.
+    #[getter]
+    fn qdd<'py>(&self, py: Python<'py>) -> PyResult<Array<'py>> {
+        matrix(py, &self.inner.a, self.inner.dof())
+    }
+
+    /// ``(q, qd, qdd)`` at time ``t`` (s), each ``(dof,)``.
+    fn sample<'py>(&self, py: Python<'py>, t: f64) -> PyResult<Bound<'py, PyTuple>> {
+        sample(py, &Reference::Sampled(self.inner.clone()), t)
+    }
+
+    fn __len__(&self) -> usize {
+        self.inner.samples()
+    }
+
+    fn __repr__(&self) -> String {
+        format!("SampledPath(samples={}, dt={}, dof={})", self.inner.samples(), self.inner.dt, self.inner.dof())
+    }
+}
+
+fn sample<'py>(py: Python<'py>, r: &Reference, t: f64) -> PyResult<Bound<'py, PyTuple>> {
+    let n = r.dof();
+    let (mut q, mut v, mut a) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    r.sample(t, &mut q, &mut v, &mut a);
+    PyTuple::new(py, [PyArray1::from_vec(py, q), PyArray1::from_vec(py, v), PyArray1::from_vec(py, a)])
+}
+
+/// A reference from Python: a ``Quintic``, a ``SampledPath`` or a configuration to hold.
+fn reference(obj: &Bound<'_, PyAny>) -> PyResult<Reference> {
+    if let Ok(q) = obj.cast::<Quintic>() {
+        return Ok(Reference::Quintic(q.get().inner.clone()));
+    }
+    if let Ok(p) = obj.cast::<SampledPath>() {
+        return Ok(Reference::Sampled(p.get().inner.clone()));
+    }
+    let q = any_vector(obj, "reference").map_err(|_| {
+        Bravo7Error::new_err(format!("reference: expected a Quintic, a SampledPath or a configuration (dof,), got {}", obj.get_type().name().map(|n| n.to_string()).unwrap_or_default()))
+    })?;
+    finite(&q, "reference")?;
+    Ok(Reference::Hold(q))
+}
+
+/// Gains: one value for every joint, or one per joint.
+fn gains(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<f64>> {
+    let v = match obj.extract::<f64>() {
+        Ok(x) => vec![x],
+        Err(_) => any_vector(obj, what)?,
+    };
+    finite(&v, what)?;
+    Ok(v)
+}
+
+/// What a built-in controller holds until a simulation gives it a model.
+#[derive(Clone)]
+enum Law {
+    Constant(Vec<f64>),
+    Pd(Vec<f64>, Vec<f64>, Reference),
+    Computed(Vec<f64>, Vec<f64>, Reference),
+    Impedance(Vec<f64>, Vec<f64>, Reference),
+}
+
+/// A built-in controller (``ConstantTorque``, ``PDGravity``, ``ComputedTorque``, ``JointImpedance``);
+/// its law runs in Rust inside ``Robot.simulate``.
+#[pyclass(module = "bravo7._bravo7", frozen, subclass)]
+pub struct BuiltinController {
+    law: Law,
+}
+
+impl BuiltinController {
+    /// The core controller for `model` (gains broadcast from one value; sizes checked by name).
+    pub(crate) fn build(&self, model: &Model) -> PyResult<JointController> {
+        let n = model.dof();
+        let widen = |g: &Vec<f64>| if g.len() == 1 { vec![g[0]; n] } else { g.clone() };
+        let (law, reference) = match &self.law {
+            Law::Constant(t) => return JointController::constant(model, widen(t)).map_err(core),
+            Law::Pd(kp, kd, r) => (ControlLaw::PdGravity { kp: widen(kp), kd: widen(kd) }, r.clone()),
+            Law::Computed(kp, kd, r) => (ControlLaw::ComputedTorque { kp: widen(kp), kd: widen(kd) }, r.clone()),
+            Law::Impedance(k, d, r) => (ControlLaw::Impedance { stiffness: widen(k), damping: widen(d) }, r.clone()),
+        };
+        JointController::new(model, law, reference).map_err(core)
+    }
+}
+
+#[pymethods]
+impl BuiltinController {
+    fn __repr__(&self) -> String {
+        match &self.law {
+            Law::Constant(t) => format!("ConstantTorque(torque={t:?})"),
+            Law::Pd(kp, kd, _) => format!("PDGravity(kp={kp:?}, kd={kd:?})"),
+            Law::Computed(kp, kd, _) => format!("ComputedTorque(kp={kp:?}, kd={kd:?})"),
+            Law::Impedance(k, d, _) => format!("JointImpedance(stiffness={k:?}, damping={d:?})"),
+        }
+    }
+}
+
+/// Open loop: ``τ = torque`` (N·m, one value or ``(dof,)``).
+#[pyclass(module = "bravo7._bravo7", frozen, extends = BuiltinController)]
+pub struct ConstantTorque;
+
+#[pymethods]
+impl ConstantTorque {
+    #[new]
+    fn new(torque: &Bound<'_, PyAny>) -> PyResult<PyClassInitializer<Self>> {
+        Ok(PyClassInitializer::from(BuiltinController { law: Law::Constant(gains(torque, "torque")?) }).add_subclass(ConstantTorque))
+    }
+}
+
+/// PD with gravity (and, in a fluid, buoyancy) compensation: ``τ = g(q) + kp e + kd ė`` with
+/// ``e = q_r − q``; ``kp`` N·m/rad, ``kd`` N·m·s/rad (one value or ``(dof,)``).
+#[pyclass(module = "bravo7._bravo7", frozen, extends = BuiltinController)]
+pub struct PDGravity;
+
+#[pymethods]
+impl PDGravity {
+    #[new]
+    fn new(kp: &Bound<'_, PyAny>, kd: &Bound<'_, PyAny>, reference: &Bound<'_, PyAny>) -> PyResult<PyClassInitializer<Self>> {
+        Ok(PyClassInitializer::from(BuiltinController { law: Law::Pd(gains(kp, "kp")?, gains(kd, "kd")?, self::reference(reference)?) }).add_subclass(PDGravity))
+    }
+}
+
+/// Computed torque: ``τ = M(q)(q̈_r + kp e + kd ė) + h(q, q̇)``; ``kp`` 1/s², ``kd`` 1/s.
+#[pyclass(module = "bravo7._bravo7", frozen, extends = BuiltinController)]
+pub struct ComputedTorque;
+
+#[pymethods]
+impl ComputedTorque {
+    #[new]
+    fn new(kp: &Bound<'_, PyAny>, kd: &Bound<'_, PyAny>, reference: &Bound<'_, PyAny>) -> PyResult<PyClassInitializer<Self>> {
+        Ok(PyClassInitializer::from(BuiltinController { law: Law::Computed(gains(kp, "kp")?, gains(kd, "kd")?, self::reference(reference)?) }).add_subclass(ComputedTorque))
+    }
+}
+
+/// Joint-space impedance keeping the arm's own inertia: ``τ = M(q) q̈_r + h(q, q̇) + K e + D ė``;
+/// ``stiffness`` N·m/rad, ``damping`` N·m·s/rad.
+#[pyclass(module = "bravo7._bravo7", frozen, extends = BuiltinController)]
+pub struct JointImpedance;
+
+#[pymethods]
+impl JointImpedance {
+    #[new]
+    fn new(stiffness: &Bound<'_, PyAny>, damping: &Bound<'_, PyAny>, reference: &Bound<'_, PyAny>) -> PyResult<PyClassInitializer<Self>> {
+        Ok(PyClassInitializer::from(BuiltinController { law: Law::Impedance(gains(stiffness, "stiffness")?, gains(damping, "damping")?, self::reference(reference)?) }).add_subclass(JointImpedance))
+    }
+}
+
+/// A Python callable `f(t, q, qd) -> tau` as a controller. It runs with the GIL held; a Python
+/// error is kept and raised after the run stops.
+struct CallableController<'py> {
+    f: Bound<'py, PyAny>,
+    error: Option<PyErr>,
+}
+
+impl Controller for CallableController<'_> {
+    fn torque(&mut self, model: &Model, _data: &mut Data, t: f64, q: &[f64], v: &[f64], tau: &mut [f64]) -> bravo7_core::Result<()> {
+        let py = self.f.py();
+        let result = self
+            .f
+            .call1((t, PyArray1::from_slice(py, q), PyArray1::from_slice(py, v)))
+            .and_then(|out| vector(&out, "controller's return value", model.dof()));
+        match result {
+            Ok(x) => {
+                tau.copy_from_slice(&x);
+                Ok(())
+            }
+            Err(e) => {
+                self.error = Some(e);
+                Err(bravo7_core::Error::InvalidArgument { what: "controller".into(), reason: "the Python callable raised".into() })
+            }
+        }
+    }
+}
+
+/// The settings of `Robot.simulate` from its keywords.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn options(dt: f64, integrator: &str, rtol: f64, atol: f64, joint_limits: &str, saturate: bool, max_speed: f64, energy: bool) -> PyResult<SimOptions> {
+    let integrator = match integrator {
+        "rk4" => Integrator::Rk4,
+        "euler" | "semi_implicit_euler" => Integrator::SemiImplicitEuler,
+        "dopri5" | "dormand_prince" => Integrator::DormandPrince { rtol, atol },
+        other => return Err(Bravo7Error::new_err(format!("integrator: expected 'rk4', 'semi_implicit_euler' or 'dormand_prince', got {other:?}"))),
+    };
+    let limits = match joint_limits {
+        "hard_stop" => LimitMode::HardStop,
+        "ignore" => LimitMode::Ignore,
+        other => return Err(Bravo7Error::new_err(format!("joint_limits: expected 'hard_stop' or 'ignore', got {other:?}"))),
+    };
+    Ok(SimOptions { dt, integrator, limits, saturate, max_speed, record_energy: energy })
+}
+
+/// Runs a simulation of `model`: built-in controllers with the GIL released, callables with it held.
+pub(crate) fn run(py: Python<'_>, model: &Model, q0: &[f64], v0: &[f64], t_end: f64, controller: Option<&Bound<'_, PyAny>>, options: &SimOptions) -> PyResult<sim::SimResult> {
+    match controller {
+        None => {
+            let mut zero = JointController::constant(model, vec![0.0; model.dof()]).map_err(core)?;
+            py.detach(|| sim::simulate(model, q0, v0, t_end, &mut zero, options)).map_err(core)
+        }
+        Some(c) => {
+            if let Ok(b) = c.cast::<BuiltinController>() {
+                let mut controller = b.get().build(model)?;
+                return py.detach(|| sim::simulate(model, q0, v0, t_end, &mut controller, options)).map_err(core);
+            }
+            if !c.is_callable() {
+                return Err(Bravo7Error::new_err(format!(
+                    "controller: expected a built-in controller (ConstantTorque, PDGravity, ComputedTorque, JointImpedance) or a callable f(t, q, qd) -> tau, got {}",
+                    c.get_type().name().map(|n| n.to_string()).unwrap_or_default()
+                )));
+            }
+            let mut callable = CallableController { f: c.clone(), error: None };
+            let result = sim::simulate(model, q0, v0, t_end, &mut callable, options);
+            match (result, callable.error) {
+                (_, Some(e)) => Err(e),
+                (r, None) => r.map_err(core),
+            }
+        }
+    }
+}
+
+/// What ``Robot.simulate`` returns: samples at ``t = 0, dt, …, t_end``. Unpacks as
+/// ``t, q, qd, tau = robot.simulate(...)``.
+#[pyclass(module = "bravo7._bravo7", frozen)]
+pub struct Simulation {
+    pub(crate) result: sim::SimResult,
+    pub(crate) dof: usize,
+}
+
+#[pymethods]
+impl Simulation {
+    /// Times, ``(samples,)`` s.
+    #[getter]
+    fn t<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, &self.result.t)
+    }
+
+    /// Positions, ``(samples, dof)``.
+    #[getter]
+    fn q<'py>(&self, py: Python<'py>) -> PyResult<Array<'py>> {
+        matrix(py, &self.result.q, self.dof)
+    }
+
+    /// Velocities, ``(samples, dof)``.
+    #[getter]
+    fn qd<'py>(&self, py: Python<'py>) -> PyResult<Array<'py>> {
+        matrix(py, &self.result.v, self.dof)
+    }
+
+    /// Torques applied from each sample to the next (after saturation), ``(samples, dof)``.
+    #[getter]
+    fn tau<'py>(&self, py: Python<'py>) -> PyResult<Array<'py>> {
+        matrix(py, &self.result.tau, self.dof)
+    }
+
+    /// Total energy per sample, ``(samples,)`` J (empty unless ``energy=True``).
+    #[getter]
+    fn energy<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, &self.result.energy)
+    }
+
+    /// Control periods in which a torque was clipped to its effort limit.
+    #[getter]
+    fn saturated_periods(&self) -> usize {
+        self.result.saturated_periods
+    }
+
+    /// Hard-stop events (a joint put back on a limit).
+    #[getter]
+    fn limit_stops(&self) -> usize {
+        self.result.limit_stops
+    }
+
+    /// Forward-dynamics evaluations.
+    #[getter]
+    fn evaluations(&self) -> usize {
+        self.result.evaluations
+    }
+
+    fn __iter__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let items = [self.t(py).into_any(), self.q(py)?, self.qd(py)?, self.tau(py)?];
+        Ok(PyTuple::new(py, items)?.into_any().try_iter()?.into_any())
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Simulation(samples={}, t_end={}, saturated_periods={}, limit_stops={}, evaluations={})",
+            self.result.t.len(),
+            self.result.t.last().copied().unwrap_or(0.0),
+            self.result.saturated_periods,
+            self.result.limit_stops,
+            self.result.evaluations
+        )
+    }
+}
