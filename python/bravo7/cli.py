@@ -1,7 +1,12 @@
 """The ``bravo7`` command.
 
 ``bravo7 info [--model NAME]`` prints a model's tables and its forward kinematics at the thesis's
-configuration q_d = [0, pi/2, 0, 0, pi/2, 0]. Later subcommands run the scenarios.
+configuration q_d = [0, pi/2, 0, 0, pi/2, 0].
+
+``bravo7 scenarios --out DIR`` runs the five scenarios of ``bravo7.scenarios`` (with a progress bar)
+and writes per scenario a CSV, PNG plots and a GIF, and one ``summary.md``; ``bravo7 thesis-open-loop``,
+``closed-loop``, ``energy``, ``smolt-tank`` and ``workspace`` run one each. Options: ``--model``,
+``--medium``, ``--integrator``, ``--dt``, ``--quick`` (a shortened run).
 """
 
 from __future__ import annotations
@@ -80,9 +85,37 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     sub = parser.add_subparsers(dest="command", required=True)
     p_info = sub.add_parser("info", help="print a model's tables and its FK at the thesis's pose q_d")
     p_info.add_argument("--model", default="bravo7", choices=PRESETS, help="preset to show (default: bravo7)")
+    from . import scenarios  # matplotlib is imported only when a scenario draws
+
+    helps = {
+        "scenarios": "run all five scenarios and write summary.md",
+        "thesis-open-loop": "1: the thesis's simulations 1-3 under constant torque, four model variants",
+        "closed-loop": "2: the same initial states under PD + gravity compensation and computed torque",
+        "energy": "3: energy drift of free motion per integrator and step; energy loss to drag",
+        "smolt-tank": "4: a straight-line pick-up of a dead smolt from the tank floor, computed torque",
+        "workspace": "5: a million configurations: reach and manipulability, FK throughput",
+    }
+    for name, text in helps.items():
+        p = sub.add_parser(name, help=text, description=text)
+        p.add_argument("--out", required=True, help="output folder (created)")
+        p.add_argument("--model", default="bravo7", choices=[m for m in PRESETS if m != "thesis"],
+                       help="the physical model (default: bravo7); scenario 1 runs the thesis's model too")
+        p.add_argument("--medium", default="fresh_water", choices=["air", "fresh_water", "sea_water"],
+                       help="medium of the closed-loop runs and the wet variant of scenario 1 (default: fresh_water)")
+        p.add_argument("--integrator", default="rk4", choices=["rk4", "semi_implicit_euler", "dormand_prince"],
+                       help="integrator of the simulations (default: rk4; scenario 3 compares all)")
+        p.add_argument("--dt", type=float, default=1e-3, help="control period and output step, s (default: 0.001)")
+        p.add_argument("--quick", action="store_true", help="a shortened run (for tests)")
     args = parser.parse_args(argv)
     if args.command == "info":
         info(Robot.preset(args.model))
+        return 0
+    if not (args.dt > 0 and math.isfinite(args.dt)):
+        parser.error(f"--dt: expected a finite step > 0 s, got {args.dt}")
+    settings = scenarios.Settings(model=args.model, medium=args.medium, integrator=args.integrator, dt=args.dt, quick=args.quick)
+    only = None if args.command == "scenarios" else [args.command]
+    scenarios.run_all(args.out, settings, only=only)
+    print(f"wrote {args.out}/summary.md")
     return 0
 
 

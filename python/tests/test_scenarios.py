@@ -1,0 +1,96 @@
+"""`bravo7 scenarios --out DIR`: every promised file, on a shortened run; the scenario numbers that
+can be checked independently."""
+
+import pathlib
+import re
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+pytest.importorskip("matplotlib")
+from PIL import Image  # noqa: E402  (matplotlib depends on Pillow)
+
+import bravo7  # noqa: E402
+from bravo7 import scenarios  # noqa: E402
+from bravo7.cli import main  # noqa: E402
+
+FOLDERS = ["1_thesis_open_loop", "2_closed_loop", "3_energy", "4_smolt_tank", "5_workspace"]
+
+
+@pytest.fixture(scope="module")
+def quick_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("scenarios")
+    assert main(["scenarios", "--out", str(out), "--quick"]) == 0
+    return out
+
+
+def test_every_promised_file_is_written(quick_run):
+    summary = (quick_run / "summary.md").read_text()
+    for folder in FOLDERS:
+        d = quick_run / folder
+        csvs, pngs, gifs = list(d.glob("*.csv")), list(d.glob("*.png")), list(d.glob("*.gif"))
+        assert csvs and pngs and gifs, folder
+        for png in pngs:
+            with Image.open(png) as img:
+                assert img.format == "PNG" and png.stat().st_size > 10_000
+        for gif in gifs:
+            with Image.open(gif) as img:
+                assert img.format == "GIF" and img.n_frames > 5
+        for csv in csvs:
+            data = np.loadtxt(csv, delimiter=",", ndmin=2, **_skip_header(csv))
+            assert data.shape[0] > 10 and np.isfinite(data[:, :-1]).all()
+        for f in csvs + pngs + gifs:
+            assert f"{folder}/{f.name}" in summary, f"{f} not linked in summary.md"
+    # Every link in the summary resolves.
+    for link in re.findall(r"\]\(([^)]+)\)", summary):
+        assert (quick_run / link).is_file(), link
+
+
+def _skip_header(csv):
+    """np.loadtxt arguments: skip the comment lines and the column-name line."""
+    with open(csv) as f:
+        lines = 0
+        for line in f:
+            lines += 1
+            if not line.startswith("#"):
+                break
+    return {"skiprows": lines}
+
+
+def test_summary_reports_the_thesis_torque_and_closed_loop_settling(quick_run):
+    summary = (quick_run / "summary.md").read_text()
+    assert "-6132.9, -6026.4, -45.8, 1271.9" in summary  # eq. 7.14 reproduced from the thesis's model
+    assert "| sim1 | thesis model, thesis conventions | never" in summary
+    rows = [line for line in summary.splitlines() if line.startswith("| computed torque | sim")]
+    assert len(rows) == 3
+
+
+def test_one_scenario_as_a_subcommand_and_the_console_script(tmp_path):
+    out = tmp_path / "tank"
+    done = subprocess.run([sys.executable, "-m", "bravo7.cli", "smolt-tank", "--out", str(out), "--quick"], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    assert (out / "4_smolt_tank" / "tracking.png").is_file() and (out / "summary.md").is_file()
+    assert "5/5" not in done.stderr and "1/1" in done.stderr  # the progress bar counts one scenario
+    bad = subprocess.run([sys.executable, "-m", "bravo7.cli", "energy", "--out", str(out), "--dt", "-1"], capture_output=True, text=True)
+    assert bad.returncode == 2 and "--dt: expected a finite step > 0 s, got -1.0" in bad.stderr
+
+
+def test_smolt_tank_tracks_its_line_and_respects_the_limits(tmp_path):
+    report = scenarios.smolt_tank(tmp_path, scenarios.Settings(quick=True))
+    text = "\n".join(report.lines)
+    deviation = float(re.search(r"largest jaw-tip deviation from the line \| ([\d.]+) mm", text).group(1))
+    torque = float(re.search(r"peak torque / effort limit \(joint\) \| ([\d.]+)", text).group(1))
+    speed = float(re.search(r"peak speed / velocity limit \(joint\) \| ([\d.]+)", text).group(1))
+    assert deviation < 0.1 and torque < 1.0 and speed < 1.0
+
+
+def test_thesis_variables_map_to_the_same_physical_pose():
+    thesis, physical, mk2 = bravo7.Robot.thesis(), bravo7.Robot.bravo7(), bravo7.Robot.bravo7_mk2()
+    for q in np.random.default_rng(3).uniform(-1, 1, (20, 6)) + scenarios.Q_D:
+        qb = scenarios.thesis_to_model(physical, q)
+        # Every DH frame of the 2020 table sits where the thesis's Table 6.2 puts it.
+        assert np.abs(thesis.fk_all(q)[:7] - physical.fk_all(qb)[:7]).max() < 1e-12
+        assert np.allclose(scenarios.model_to_thesis(physical, qb), q)
+        assert np.allclose(scenarios.model_to_thesis(mk2, scenarios.thesis_to_model(mk2, q)), q)
