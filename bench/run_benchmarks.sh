@@ -10,5 +10,7 @@ mkdir -p "$out"
 "$venv/bin/python" -m pip install --quiet cmeel-eigen
 [ -x "$out/bench_pin" ] || PYTHON="$venv/bin/python" bash ../shared/peers/build.sh "$out/bench_pin"
 taskset -c 1 "$out/bench_pin" 1000000 5 1000 | tee "$out/pinocchio_cpp.txt"
-taskset -c 1 cargo bench --bench kinematics --bench dynamics -- --warm-up-time 1 --measurement-time 5 | tee "$out/criterion.txt"
+taskset -c 1 cargo bench --bench kinematics --bench dynamics --bench ik --bench sim -- --warm-up-time 1 --measurement-time 5 | tee "$out/criterion.txt"
 OMP_NUM_THREADS=1 taskset -c 1 "$venv/bin/python" bench/compare_pinocchio.py --cpp "$out/pinocchio_cpp.txt" | tee "$out/compare.txt"
+OMP_NUM_THREADS=1 taskset -c 1 "$venv/bin/python" bench/sim_benchmark.py | tee "$out/sim_python.txt"
+echo "(IK against the Robotics Toolbox: pip install roboticstoolbox-python, then taskset -c 1 $venv/bin/python bench/ik_benchmark.py)"

@@ -634,12 +634,18 @@ def workspace(out_dir: pathlib.Path, settings: Settings) -> Report:
     lo = np.where(np.isfinite(robot.lower), robot.lower, -np.pi)
     hi = np.where(np.isfinite(robot.upper), robot.upper, np.pi)
     q = rng.uniform(lo, hi, (count, robot.dof))
-    start = time.perf_counter()
-    tip = robot.fk(q)[:, :3, 3]
-    fk_time = time.perf_counter() - start
-    start = time.perf_counter()
-    jac = robot.jacobian(q)
-    jac_time = time.perf_counter() - start
+    # Timed twice: the first call also pays the page faults of its fresh output (128 MB for 1M poses).
+    fk_times, jac_times = [], []
+    for _ in range(2):
+        start = time.perf_counter()
+        poses = robot.fk(q)
+        fk_times.append(time.perf_counter() - start)
+        start = time.perf_counter()
+        jac = robot.jacobian(q)
+        jac_times.append(time.perf_counter() - start)
+        tip = poses[:, :3, 3].copy()
+        del poses
+    fk_time, jac_time = fk_times[1], jac_times[1]
     # Yoshikawa's manipulability sqrt(det(J Jᵀ)) = |det J| for the square 6 × 6 Jacobian (m, rad).
     w = np.abs(np.linalg.det(jac))
     reach = np.linalg.norm(tip, axis=1)
@@ -649,8 +655,10 @@ def workspace(out_dir: pathlib.Path, settings: Settings) -> Report:
         "",
         "| quantity | value |",
         "|---|---|",
-        f"| batch FK | {count / fk_time / 1e6:.2f} M configurations/s ({1e9 * fk_time / count:.0f} ns each, this machine's cores) |",
-        f"| batch Jacobians | {count / jac_time / 1e6:.2f} M configurations/s ({1e9 * jac_time / count:.0f} ns each) |",
+        f"| batch FK, one call (`robot.fk`) | {count / fk_time / 1e6:.2f} M configurations/s ({1e9 * fk_time / count:.0f} ns each; "
+        f"first call {1e9 * fk_times[0] / count:.0f} ns with its output's page faults) |",
+        f"| batch Jacobians (`robot.jacobian`) | {count / jac_time / 1e6:.2f} M configurations/s ({1e9 * jac_time / count:.0f} ns each; "
+        f"first call {1e9 * jac_times[0] / count:.0f} ns; {288 * count / 1e6:.0f} MB of output: memory-bound at this size) |",
         f"| farthest jaw tip from the base origin | {reach.max():.3f} m |",
         f"| jaw-tip height range | {tip[:, 2].min():.3f} to {tip[:, 2].max():.3f} m |",
         f"| manipulability |det J|: median, 99th percentile | {np.median(w):.2e}, {np.percentile(w, 99):.2e} |",
