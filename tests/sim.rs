@@ -262,6 +262,22 @@ fn cartesian_line_stays_on_its_line_at_every_sample() {
         assert!((pose.translation.vector - on_line).norm() <= 1e-6, "sample {k}");
         assert!(UnitQuaternion::from_rotation_matrix(&pose.rotation).angle_to(&expected_rotation) <= 1e-6, "sample {k}");
     }
+    // The joint velocities and accelerations (from the line's exact derivatives through J) agree
+    // with differences of the positions taken over 50 ms (long enough to average out IK's 1e-6
+    // jitter; short enough for the truncation error to stay below 1e-3).
+    let (h, n) = (50, 6);
+    let (mut worst_v, mut worst_a, mut peak_a): (f64, f64, f64) = (0.0, 0.0, 0.0);
+    for k in (h..path.samples() - h).step_by(97) {
+        for i in 0..n {
+            let q = |j: usize| path.q[j * n + i];
+            let fd_v = (q(k + h) - q(k - h)) / (2.0 * h as f64 * path.dt);
+            let fd_a = (q(k + h) - 2.0 * q(k) + q(k - h)) / (h as f64 * path.dt).powi(2);
+            worst_v = worst_v.max((fd_v - path.v[k * n + i]).abs());
+            worst_a = worst_a.max((fd_a - path.a[k * n + i]).abs());
+            peak_a = peak_a.max(path.a[k * n + i].abs());
+        }
+    }
+    assert!(worst_v < 2e-3 && worst_a < 0.05 && peak_a > 0.05, "v {worst_v}, a {worst_a} (peak {peak_a})");
     // A goal out of reach: an error naming the sample, before the end of the line (the arm
     // stretches towards the edge of the workspace, a singularity, so joint speeds or IK give out).
     let far = IsometryMatrix3::from_parts(Translation3::new(1.2, 0.0, 0.3), start.rotation);

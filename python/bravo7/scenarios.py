@@ -139,19 +139,19 @@ def model_to_thesis(robot: Robot, q: np.ndarray) -> np.ndarray:
 
 
 def write_csv(path: pathlib.Path, runs: Sequence[tuple[str, Simulation]], dof: int = 6, every: float = 0.01) -> None:
-    """One CSV for a scenario: a ``run`` column (labels in the header), t, q, qd, tau, energy, one
-    row per ``every`` seconds (the simulations' own step is finer; the full series is in memory)."""
-    header = [f"run {k}: {label}" for k, (label, _) in enumerate(runs)]
-    header.append(f"one row per {every:g} s of each run")
+    """One CSV for a scenario: a ``run`` column (labels in the header), t, q, qd, tau, energy; about
+    one row per ``every`` seconds (every k-th sample, k stated per run in the header)."""
+    header = []
     columns = ["run", "t"] + [f"q{i + 1}" for i in range(dof)] + [f"qd{i + 1}" for i in range(dof)]
     columns += [f"tau{i + 1}" for i in range(dof)] + ["energy"]
     blocks = []
     for k, (_, sim) in enumerate(runs):
         energy = sim.energy if len(sim.energy) == len(sim.t) else np.full(len(sim.t), np.nan)
         step = sim.t[1] - sim.t[0] if len(sim.t) > 1 else every
-        rows = slice(None, None, max(1, int(round(every / step))))
+        stride = max(1, int(np.floor(every / step + 1e-9)))
+        header.append(f"run {k}: {runs[k][0]} (every {stride}th sample: one row per {stride * step:g} s)")
         block = np.column_stack([np.full(len(sim.t), k), sim.t, sim.q, sim.qd, sim.tau, energy])
-        blocks.append(block[rows])
+        blocks.append(block[::stride])
     data = np.vstack(blocks) if blocks else np.zeros((0, len(columns)))
     with open(path, "w") as f:
         for line in header:
@@ -324,17 +324,30 @@ def thesis_open_loop(out_dir: pathlib.Path, settings: Settings) -> Report:
 # 2. Closed loop
 
 
-def _metrics(sim: Simulation, q_goal: np.ndarray, effort: np.ndarray, tail: float) -> dict[str, float]:
-    e = sim.q - q_goal
+def _joint_error(robot: Robot, q: np.ndarray, q_goal: np.ndarray) -> np.ndarray:
+    """``q − q_goal``, wrapped to [−π, π) on continuous joints (as the controllers wrap theirs)."""
+    e = np.asarray(q, float) - q_goal
+    continuous = np.array(robot.continuous, bool)
+    e[..., continuous] = _wrap(e[..., continuous])
+    return e
+
+
+def _metrics(robot: Robot, sim: Simulation, q_goal: np.ndarray, tail: float) -> dict[str, Any]:
+    e = _joint_error(robot, sim.q, q_goal)
     e0 = np.abs(e[0])
     band = max(0.02 * e0.max(), 1e-3)
     outside = np.nonzero(np.abs(e).max(axis=1) > band)[0]
-    settling = 0.0 if len(outside) == 0 else float(sim.t[min(outside[-1] + 1, len(sim.t) - 1)])
+    if len(outside) == 0:
+        settling: Any = 0.0
+    elif outside[-1] == len(sim.t) - 1:
+        settling = None  # still outside the band at the end
+    else:
+        settling = float(sim.t[outside[-1] + 1])
     overshoot = 0.0
     for i in np.nonzero(e0 > 1e-6)[0]:
         overshoot = max(overshoot, float((-e[:, i] * np.sign(e[0, i])).max() / e0[i] * 100))
     last = sim.t >= sim.t[-1] - tail
-    ratio = np.abs(sim.tau) / effort
+    ratio = np.abs(sim.tau) / robot.effort_limit
     return dict(
         settling=settling,
         overshoot=max(overshoot, 0.0),
@@ -362,9 +375,11 @@ def closed_loop(out_dir: pathlib.Path, settings: Settings) -> Report:
         f"{settings.integrator} at {1 / settings.dt:g} Hz, torques saturated at the effort limits "
         f"{_list(robot.effort_limit)} N·m; joint limits ignored (simulation 2 starts beyond joint 2's range). "
         f"PD gains kp = {_list(PD_KP)} N·m/rad, kd = {_list(PD_KD)} N·m·s/rad; computed torque kp = {CT_KP:g} /s², "
-        f"kd = {CT_KD:g} /s. Settling: the last time the largest joint error leaves max(2 % of the initial, 1 mrad).",
+        f"kd = {CT_KD:g} /s. Settling: the last time the largest joint error leaves max(2 % of the initial, 1 mrad). "
+        "Torques are the applied ones, after saturation: a ratio of 1.00 means the command was clipped "
+        "(the saturated periods say how often).",
         "",
-        "| law | start | settling time (s) | overshoot (%) | steady-state error (rad) | peak torque / limit (joint) | saturated periods |",
+        "| law | start | settling time (s) | overshoot (%) | steady-state error (rad) | peak applied torque / limit (joint) | saturated periods |",
         "|---|---|---|---|---|---|---|",
     ]
     runs = []
@@ -378,12 +393,13 @@ def closed_loop(out_dir: pathlib.Path, settings: Settings) -> Report:
                 lines.append(f"| {law_name} | {sim_name} | diverged: {diverged} | | | | |")
                 continue
             runs.append((f"{law_name}, {sim_name}", sim))
-            m = _metrics(sim, q_goal, robot.effort_limit, tail=min(0.5, horizon / 4))
+            m = _metrics(robot, sim, q_goal, tail=min(0.5, horizon / 4))
+            settled = "not settled" if m["settling"] is None else f"{m['settling']:.2f}"
             lines.append(
-                f"| {law_name} | {sim_name} | {m['settling']:.2f} | {m['overshoot']:.1f} | {m['steady']:.2e} | "
+                f"| {law_name} | {sim_name} | {settled} | {m['overshoot']:.1f} | {m['steady']:.2e} | "
                 f"{m['peak']:.2f} ({m['peak_joint']}) | {m['saturated']} |"
             )
-            err = np.abs(sim.q - q_goal).max(axis=1)
+            err = np.abs(_joint_error(robot, sim.q, q_goal)).max(axis=1)
             axes[row, 0].semilogy(sim.t, np.maximum(err, 1e-16), label=sim_name)
             axes[row, 1].plot(sim.t, (np.abs(sim.tau) / robot.effort_limit).max(axis=1), label=sim_name)
             if law_name == "computed torque" and sim_name == "sim3":
@@ -478,10 +494,12 @@ def energy(out_dir: pathlib.Path, settings: Settings) -> Report:
     else:
         runs.append(("rk4 1 ms, with drag", sim))
         rises = np.diff(sim.energy)
+        monotone = rises.max() <= 1e-9 * max(1.0, np.abs(sim.energy).max())
+        verdict = "energy only decreases" if monotone else "energy ROSE: the drag model or the integration is wrong"
         lines.append(
             f"With drag ({wet.medium['density']:g} kg/m³, still water, RK4 at 1 kHz): energy fell from "
-            f"{sim.energy[0]:.4f} J to {sim.energy[-1]:.4f} J; the largest rise between samples is "
-            f"{rises.max():.2e} J (rounding: energy only decreases)."
+            f"{sim.energy[0]:.4f} J to {sim.energy[-1]:.4f} J; the largest change between samples is "
+            f"{rises.max():+.2e} J: {verdict}."
         )
         ax_drag.plot(sim.t, sim.energy - sim.energy[0])
     rk4_orders = orders.get("rk4", [])
@@ -564,18 +582,23 @@ def smolt_tank(out_dir: pathlib.Path, settings: Settings) -> Report:
     t = np.concatenate([first.t, first.t[-1] + second.t[1:]])
     q = np.vstack([first.q, second.q[1:]])
     qd = np.vstack([first.qd, second.qd[1:]])
-    tau = np.vstack([first.tau, second.tau[1:]])
+    # tau row k acts from sample k to k+1: the first run's last row (its final command) never acted.
+    tau = np.vstack([first.tau[:-1], second.tau])
     q_ref = np.vstack([np.array([down.sample(s)[0] for s in first.t]), np.array([up.sample(s)[0] for s in second.t[1:]])])
     tip = robot.fk(q)[:, :3, 3]
     tip_ref = robot.fk(q_ref)[:, :3, 3]
-    tip_error = np.linalg.norm(tip - tip_ref, axis=1)
-    joint_error = np.abs(q - q_ref).max(axis=1)
+    tip_error = np.linalg.norm(tip - tip_ref, axis=1)  # against where the reference is at that instant
+    axis = (floor[:3, 3] - stowed[:3, 3]) / TANK_DEPTH
+    offset = tip - stowed[:3, 3]
+    off_line = np.linalg.norm(offset - np.outer(offset @ axis, axis), axis=1)  # distance to the line itself
+    joint_error = np.abs(_joint_error(robot, q, q_ref)).max(axis=1)
     torque_ratio = np.abs(tau) / robot.effort_limit
     speed_ratio = np.abs(qd) / robot.velocity_limit
     lines += [
         "| quantity | value |",
         "|---|---|",
-        f"| largest jaw-tip deviation from the line | {1000 * tip_error.max():.4f} mm |",
+        f"| largest jaw-tip distance from the line | {1000 * off_line.max():.4f} mm |",
+        f"| largest jaw-tip tracking error (to the reference point at the same instant) | {1000 * tip_error.max():.4f} mm |",
         f"| largest joint tracking error | {joint_error.max():.2e} rad |",
         f"| final jaw-tip error at the stowed pose | {1000 * np.linalg.norm(tip[-1] - stowed[:3, 3]):.4f} mm |",
         f"| peak torque / effort limit (joint) | {torque_ratio.max():.2f} ({np.unravel_index(torque_ratio.argmax(), torque_ratio.shape)[1] + 1}) |",
@@ -590,8 +613,9 @@ def smolt_tank(out_dir: pathlib.Path, settings: Settings) -> Report:
         + ".",
     ]
     fig, axes = plt.subplots(2, 2, figsize=(11, 7))
-    axes[0, 0].plot(t, 1000 * tip_error, label="|tip − line|")
-    axes[0, 0].set_title("jaw-tip deviation from the line (mm)", fontsize=9)
+    axes[0, 0].plot(t, 1000 * tip_error, label="to the reference point")
+    axes[0, 0].plot(t, 1000 * off_line, label="to the line")
+    axes[0, 0].set_title("jaw-tip error (mm)", fontsize=9)
     for i in range(6):
         axes[0, 1].plot(t, torque_ratio[:, i], label=f"joint {i + 1}")
         axes[1, 0].plot(t, speed_ratio[:, i], label=f"joint {i + 1}")

@@ -80,7 +80,7 @@ def test_one_scenario_as_a_subcommand_and_the_console_script(tmp_path):
 def test_smolt_tank_tracks_its_line_and_respects_the_limits(tmp_path):
     report = scenarios.smolt_tank(tmp_path, scenarios.Settings(quick=True))
     text = "\n".join(report.lines)
-    deviation = float(re.search(r"largest jaw-tip deviation from the line \| ([\d.]+) mm", text).group(1))
+    deviation = float(re.search(r"largest jaw-tip distance from the line \| ([\d.]+) mm", text).group(1))
     torque = float(re.search(r"peak torque / effort limit \(joint\) \| ([\d.]+)", text).group(1))
     speed = float(re.search(r"peak speed / velocity limit \(joint\) \| ([\d.]+)", text).group(1))
     assert deviation < 0.1 and torque < 1.0 and speed < 1.0

@@ -161,6 +161,10 @@ def test_errors_name_what_went_wrong():
         robot.simulate(q, np.zeros(6), 1.0, controller=bravo7.ConstantTorque([0, 0, 0, 0, 0, 50.0]), saturate=False, max_speed=100)
     with pytest.raises(ZeroDivisionError):
         robot.simulate(q, np.zeros(6), 1.0, controller=lambda t, q, v: 1 / 0)
+    with pytest.raises(bravo7.DivergenceError, match="at t = 0.5 s: the controller's torque for joint 1 is NaN"):
+        robot.simulate(q, np.zeros(6), 1.0, controller=lambda t, q, v: np.full(6, np.nan if t >= 0.5 else 0.0))
+    with pytest.raises(bravo7.Bravo7Error, match="t_end: t_end / dt = 1e[+]?13 samples"):
+        robot.simulate(q, np.zeros(6), 1e7, dt=1e-6)
     with pytest.raises(bravo7.ShapeError, match="controller's return value: expected shape \\(6,\\)"):
         robot.simulate(q, np.zeros(6), 1.0, controller=lambda t, q, v: np.zeros(3))
     with pytest.raises(bravo7.ShapeError, match="kp: expected 6 values, got 2"):

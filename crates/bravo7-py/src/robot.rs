@@ -907,8 +907,9 @@ impl Robot {
     ///
     /// ``controller``: ``None`` (zero torque), a built-in controller (``ConstantTorque``,
     /// ``PDGravity``, ``ComputedTorque``, ``JointImpedance``: the loop runs in Rust with the GIL
-    /// released), or a callable ``f(t, q, qd) -> tau`` (called once per period with the GIL held:
-    /// about a microsecond of Python per call on top). The torque is held over each period of ``dt``.
+    /// released), or a callable ``f(t, q, qd) -> tau`` (called once per period, and once more at the
+    /// final state for the last row of ``tau``, with the GIL held: about 2 µs per call on top). The
+    /// torque is held over each period of ``dt``; the last sample is at ``round(t_end / dt) · dt``.
     /// ``integrator``: ``"rk4"``, ``"semi_implicit_euler"`` or ``"dormand_prince"`` (adaptive, with
     /// ``rtol`` and ``atol``). ``joint_limits``: ``"hard_stop"`` (inelastic end stops; ``q0`` must be
     /// within the limits) or ``"ignore"``. ``saturate`` clips torques to the effort limits (counted in

@@ -77,8 +77,9 @@ impl Quintic {
     }
 }
 
-/// A joint path sampled every ``dt`` seconds (from ``Robot.cartesian_line``): positions ``q``, and
-/// velocities ``qd`` and accelerations ``qdd`` by central differences; linear in between samples.
+/// A joint path sampled every ``dt`` seconds: positions ``q``, velocities ``qd`` and accelerations
+/// ``qdd``, linear in between samples. ``Robot.cartesian_line`` gives exact derivatives (through the
+/// Jacobian); ``SampledPath(q, dt)`` from positions alone takes them by central differences.
 #[pyclass(module = "bravo7._bravo7", frozen)]
 #[derive(Clone)]
 pub struct SampledPath {
@@ -275,8 +276,9 @@ impl JointImpedance {
     }
 }
 
-/// A Python callable `f(t, q, qd) -> tau` as a controller. It runs with the GIL held; a Python
-/// error is kept and raised after the run stops.
+/// A Python callable `f(t, q, qd) -> tau` as a controller, called once per control period and once
+/// more at the final state (for the last row of `tau`). It runs with the GIL held; a Python error is
+/// kept and raised after the run stops.
 struct CallableController<'py> {
     f: Bound<'py, PyAny>,
     error: Option<PyErr>,
@@ -285,10 +287,21 @@ struct CallableController<'py> {
 impl Controller for CallableController<'_> {
     fn torque(&mut self, model: &Model, _data: &mut Data, t: f64, q: &[f64], v: &[f64], tau: &mut [f64]) -> bravo7_core::Result<()> {
         let py = self.f.py();
-        let result = self
-            .f
-            .call1((t, PyArray1::from_slice(py, q), PyArray1::from_slice(py, v)))
-            .and_then(|out| vector(&out, "controller's return value", model.dof()));
+        // Shape and type are checked here; a NaN or infinity is left to the simulator, which
+        // reports it as a divergence at this time (as for the built-in laws).
+        let result = self.f.call1((t, PyArray1::from_slice(py, q), PyArray1::from_slice(py, v))).and_then(|out| {
+            let a = as_array(&out, "controller's return value")?;
+            let shape = numpy::PyUntypedArrayMethods::shape(&a).to_vec();
+            if shape != [model.dof()] {
+                return Err(crate::errors::ShapeError::new_err(format!(
+                    "controller's return value: expected shape ({},), got {}",
+                    model.dof(),
+                    crate::convert::fmt_shape(&shape)
+                )));
+            }
+            let r = a.readonly();
+            Ok(crate::convert::slice(&r).to_vec())
+        });
         match result {
             Ok(x) => {
                 tau.copy_from_slice(&x);

@@ -2,7 +2,7 @@
 //!
 //! The built-in laws know the plant's model exactly (the model passed to the simulation, with its
 //! medium, payload and friction): they show what each law does with perfect model knowledge.
-//! Errors `e = q_r − q` of continuous joints are wrapped to (−π, π].
+//! Errors `e = q_r − q` of continuous joints are wrapped to [−π, π).
 
 use crate::data::Data;
 use crate::dynamics::{gravity_torque, rnea};
@@ -42,7 +42,8 @@ pub enum ControlLaw {
         kd: Vec<f64>,
     },
     /// `τ = M(q) q̈_r + h(q, q̇) + K e + D ė`: joint-space impedance that keeps the arm's own inertia
-    /// (no force sensing needed); the error obeys `M ë + D ė + K e = τ_ext`.
+    /// (no force sensing needed); the error obeys `M ë + D ė + K e = −τ_ext` (an external joint
+    /// torque pushes `q` away from `q_r` against the stiffness).
     Impedance {
         /// Stiffness, N·m/rad.
         stiffness: Vec<f64>,
@@ -100,7 +101,7 @@ impl JointController {
     }
 }
 
-/// `q_r − q`, wrapped to (−π, π] for continuous joints.
+/// `q_r − q`, wrapped to [−π, π) for continuous joints.
 fn position_error(model: &Model, q_r: f64, q: f64, joint: usize) -> f64 {
     let e = q_r - q;
     if model.joints()[joint].continuous {

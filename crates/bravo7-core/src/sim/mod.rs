@@ -5,9 +5,14 @@
 //! The controller is evaluated at the start of each period of `dt` seconds and its torque held
 //! over the period (a zero-order hold, as a digital controller at `1/dt` Hz). The integrator then
 //! advances the state across the period: one step of fixed-step RK4, one step of semi-implicit
-//! (symplectic) Euler (`v += dt q̈(q, v); q += dt v`), or as many adaptive Dormand–Prince 5(4) steps as
-//! its tolerances need (the step size carries over from period to period). Output is recorded at
-//! every period boundary, so all integrators give samples at `t = 0, dt, 2 dt, …`.
+//! Euler (`v += dt q̈(q, v); q += dt v`), or as many adaptive Dormand–Prince 5(4) steps as its
+//! tolerances need (the step size carries over from period to period). Output is recorded at every
+//! period boundary, so all integrators give samples at `t = 0, dt, 2 dt, …`.
+//!
+//! Semi-implicit Euler is symplectic for a constant mass matrix and conservative forces only. In
+//! `(q, q̇)` with a configuration-dependent `M(q)` and velocity-dependent forces it is explicit Euler
+//! on those forces: its energy error is bounded for small motions about a stable posture (tested),
+//! but fast motion of the light wrist can make it diverge where RK4 does not.
 //!
 //! # Actuators and limits
 //! With `saturate`, commanded torques are clipped to the joints' effort limits before they are
@@ -38,7 +43,8 @@ pub use trajectory::{cartesian_line, LineOptions, Quintic, Reference, SampledPat
 pub enum Integrator {
     /// Classic fourth-order Runge–Kutta, one step per period.
     Rk4,
-    /// Semi-implicit (symplectic) Euler, one step per period: first order, bounded energy error.
+    /// Semi-implicit Euler, one step per period: first order, cheap (one evaluation); see the
+    /// module docs for when its energy error stays bounded.
     SemiImplicitEuler,
     /// Adaptive Dormand–Prince 5(4) with the error per component bounded by `atol + rtol · |y|`.
     DormandPrince {
@@ -81,7 +87,7 @@ impl Default for SimOptions {
     }
 }
 
-/// A recorded run: samples at `t = 0, dt, …, t_end`.
+/// A recorded run: samples at `t = k dt` for `k = 0 ..= round(t_end / dt)`.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct SimResult {
     /// Times, s (samples).
@@ -319,6 +325,7 @@ impl<'m> Simulator<'m> {
         let mut fresh = true; // k_1 must be evaluated (first step of the period; FSAL after that)
         let mut substeps = 0;
         while period - done > 1e-12 * period {
+            let remaining = period - done;
             substeps += 1;
             if substeps > MAX_SUBSTEPS {
                 return Err(Error::Diverged {
@@ -326,11 +333,12 @@ impl<'m> Simulator<'m> {
                     reason: format!("the adaptive integrator needed more than {MAX_SUBSTEPS} steps in one period (step {:.3e} s): the dynamics are too stiff or too violent for rtol = {rtol:e}, atol = {atol:e}", self.h),
                 });
             }
-            let h = self.h.min(period - done);
-            if h < 1e-12 {
+            // A step that would leave a sliver of the period is stretched to finish it (by < 1 %).
+            let h = if self.h >= 0.99 * remaining { remaining } else { self.h };
+            if self.h < 1e-12 {
                 return Err(Error::Diverged {
                     time: start + done,
-                    reason: format!("the adaptive step fell to {h:.3e} s (the dynamics are too stiff or too violent for rtol = {rtol:e}, atol = {atol:e})"),
+                    reason: format!("the adaptive step fell to {:.3e} s (the dynamics are too stiff or too violent for rtol = {rtol:e}, atol = {atol:e})", self.h),
                 });
             }
             if fresh {
@@ -444,16 +452,21 @@ pub fn simulate(model: &Model, q0: &[f64], v0: &[f64], t_end: f64, controller: &
     }
     let mut sim = Simulator::new(model, q0, v0, *options)?;
     let n = model.dof();
-    let steps = (t_end / options.dt).round() as usize;
+    let steps_f = (t_end / options.dt).round();
+    // The output is 3 × dof + 2 doubles per sample: refuse what cannot be held rather than abort.
+    let too_long = || bad_argument("t_end", format!("t_end / dt = {steps_f:e} samples of {n} joints is more output than can be held; simulate in pieces with Simulator::step"));
+    if steps_f > 1e10 {
+        return Err(too_long());
+    }
+    let steps = steps_f as usize;
     let samples = steps + 1;
-    let mut out = SimResult {
-        t: Vec::with_capacity(samples),
-        q: Vec::with_capacity(samples * n),
-        v: Vec::with_capacity(samples * n),
-        tau: Vec::with_capacity(samples * n),
-        energy: Vec::with_capacity(if options.record_energy { samples } else { 0 }),
-        ..SimResult::default()
-    };
+    let mut out = SimResult::default();
+    let energy_samples = if options.record_energy { samples } else { 0 };
+    out.t.try_reserve_exact(samples).map_err(|_| too_long())?;
+    for series in [&mut out.q, &mut out.v, &mut out.tau] {
+        series.try_reserve_exact(samples * n).map_err(|_| too_long())?;
+    }
+    out.energy.try_reserve_exact(energy_samples).map_err(|_| too_long())?;
     for k in 0..samples {
         if k < steps {
             sim.step(controller)?;

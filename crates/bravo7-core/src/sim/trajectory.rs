@@ -1,10 +1,11 @@
 //! Joint-space references for the controllers: a held configuration, quintic point-to-point
 //! motions, and sampled paths (straight Cartesian lines solved by IK sample to sample).
 
-use nalgebra::{IsometryMatrix3, Matrix6, Rotation3, SymmetricEigen, UnitQuaternion};
+use nalgebra::{IsometryMatrix3, Matrix6, Rotation3, SymmetricEigen, UnitQuaternion, Vector6};
 use serde::{Deserialize, Serialize};
 
 use crate::data::Data;
+use crate::dynamics::tool_acceleration_bias;
 use crate::error::{bad_argument, check_vector, Error, Result};
 use crate::ik::{self, IkOptions};
 use crate::jacobian::{tool_jacobian, JacobianFrame};
@@ -82,9 +83,8 @@ impl Quintic {
     }
 }
 
-/// A joint path sampled every `dt` from t = 0: positions, and velocities and accelerations by
-/// central differences (one-sided at the ends). Between samples it is interpolated linearly; after
-/// the last sample it holds the last position at rest.
+/// A joint path sampled every `dt` from t = 0: positions, velocities and accelerations. Between
+/// samples it is interpolated linearly; after the last sample it holds the last position at rest.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SampledPath {
     /// Sample spacing, s.
@@ -99,26 +99,43 @@ pub struct SampledPath {
 }
 
 impl SampledPath {
-    /// A path from positions (`samples × dof`, row-major) every `dt` seconds.
-    pub fn from_positions(dof: usize, dt: f64, q: Vec<f64>) -> Result<Self> {
+    /// A path from positions, velocities and accelerations (each `samples × dof`, row-major, at
+    /// least 2 samples) every `dt` seconds.
+    pub fn new(dof: usize, dt: f64, q: Vec<f64>, v: Vec<f64>, a: Vec<f64>) -> Result<Self> {
         if !(dt > 0.0 && dt.is_finite()) {
             return Err(bad_argument("dt", format!("expected a finite step > 0 s, got {dt}")));
         }
         if dof == 0 || q.len() % dof != 0 || q.len() < 2 * dof {
             return Err(bad_argument("q", format!("expected at least 2 samples of {dof} values, got {} values", q.len())));
         }
-        crate::error::check_finite("q", &q)?;
-        let m = q.len() / dof;
-        let mut v = vec![0.0; q.len()];
-        let mut a = vec![0.0; q.len()];
-        for k in 0..m {
-            let (lo, hi) = (k.saturating_sub(1), (k + 1).min(m - 1));
-            for i in 0..dof {
-                v[k * dof + i] = (q[hi * dof + i] - q[lo * dof + i]) / ((hi - lo) as f64 * dt);
-                a[k * dof + i] = if k == 0 || k == m - 1 { 0.0 } else { (q[hi * dof + i] - 2.0 * q[k * dof + i] + q[lo * dof + i]) / (dt * dt) };
+        for (what, x) in [("q", &q), ("v", &v), ("a", &a)] {
+            if x.len() != q.len() {
+                return Err(bad_argument(what, format!("expected {} values (as q), got {}", q.len(), x.len())));
             }
+            crate::error::check_finite(what, x)?;
         }
         Ok(SampledPath { dt, q, v, a, dof })
+    }
+
+    /// A path from positions alone (`samples × dof`, row-major): velocities by central differences
+    /// (one-sided at the ends), accelerations by second differences (those of the neighbouring
+    /// interior sample at the ends; zero with only 2 samples). Differences amplify noise in the
+    /// positions by 1/dt²: prefer [`SampledPath::new`] with exact derivatives where known.
+    pub fn from_positions(dof: usize, dt: f64, q: Vec<f64>) -> Result<Self> {
+        let checked = SampledPath::new(dof, dt, q.clone(), vec![0.0; q.len()], vec![0.0; q.len()])?;
+        let m = checked.samples();
+        let (mut v, mut a) = (checked.v, checked.a);
+        for k in 0..m {
+            let (lo, hi) = (k.saturating_sub(1), (k + 1).min(m - 1));
+            let mid = k.clamp(1, (m - 2).max(1)); // the interior sample whose second difference is used
+            for i in 0..dof {
+                v[k * dof + i] = (q[hi * dof + i] - q[lo * dof + i]) / ((hi - lo) as f64 * dt);
+                if m >= 3 {
+                    a[k * dof + i] = (q[(mid + 1) * dof + i] - 2.0 * q[mid * dof + i] + q[(mid - 1) * dof + i]) / (dt * dt);
+                }
+            }
+        }
+        SampledPath::new(dof, dt, q, v, a)
     }
 
     /// Number of samples.
@@ -217,7 +234,9 @@ impl Default for LineOptions {
 /// A straight line of the tool from its pose at `q_start` to `goal` (world ← tool) in `duration`
 /// seconds: the origin moves on the segment and the orientation turns about one fixed axis
 /// (`R(s) = R₀ exp(s log(R₀ᵀ R₁))`, the SO(3) geodesic), both with the quintic time scaling, so the
-/// tool starts and stops at rest. Each sample is solved by IK warm-started from the previous one.
+/// tool starts and stops at rest. Each sample is solved by IK warm-started from the previous one;
+/// its joint velocity and acceleration come from the line's exact tool velocity and acceleration
+/// through the Jacobian (`q̇ = J⁺ ẋ`, `q̈ = J⁺ (ẍ − J̇ q̇)`).
 ///
 /// Errors name the sample and time where the path cannot be followed: IK does not converge (the line
 /// leaves the workspace or the joint limits), the Jacobian's smallest singular value falls below
@@ -239,7 +258,26 @@ pub fn cartesian_line(model: &Model, data: &mut Data, q_start: &[f64], goal: &Is
     let dt = duration / steps as f64;
     let ik_options = IkOptions { max_restarts: 0, ..options.ik };
     let mut q = Vec::with_capacity((steps + 1) * n);
+    let (mut v, mut a) = (Vec::with_capacity((steps + 1) * n), Vec::with_capacity((steps + 1) * n));
     q.extend_from_slice(q_start);
+    // The tool's velocity and acceleration along the line are known exactly: ẋ = ṡ [Δp; R₀ turn]
+    // (the axis is fixed, so ẍ = s̈ [Δp; R₀ turn]); the joints' follow from q̇ = J⁺ ẋ and
+    // q̈ = J⁺ (ẍ − J̇ q̇), not from differences of IK solutions (whose 1e-6 jitter over dt² is noise).
+    let delta_p = goal.translation.vector - start.translation.vector;
+    let delta_w = start.rotation * turn;
+    let direction = Vector6::new(delta_p.x, delta_p.y, delta_p.z, delta_w.x, delta_w.y, delta_w.z);
+    let derivatives = |q_k: &[f64], t: f64, data: &mut Data, v: &mut Vec<f64>, a: &mut Vec<f64>| -> Result<()> {
+        let (_, ds, dds) = quintic_scaling(t / duration);
+        let (s_dot, s_ddot) = (ds / duration, dds / (duration * duration));
+        let svd = tool_jacobian(model, data, q_k, JacobianFrame::World)?.clone().svd(true, true);
+        let qd = svd.solve(&(direction * s_dot), 1e-12).map_err(|e| Error::Trajectory(format!("t = {t:.4} s: {e}")))?;
+        let bias = tool_acceleration_bias(model, data, q_k, qd.as_slice())?;
+        let qdd = svd.solve(&(direction * s_ddot - bias), 1e-12).map_err(|e| Error::Trajectory(format!("t = {t:.4} s: {e}")))?;
+        v.extend(qd.iter());
+        a.extend(qdd.iter());
+        Ok(())
+    };
+    derivatives(q_start, 0.0, data, &mut v, &mut a)?;
     let mut sol = vec![0.0; n];
     for k in 1..=steps {
         let t = k as f64 * dt;
@@ -281,7 +319,8 @@ pub fn cartesian_line(model: &Model, data: &mut Data, q_start: &[f64], goal: &Is
                 )));
             }
         }
+        derivatives(&sol, t, data, &mut v, &mut a)?;
         q.extend_from_slice(&sol);
     }
-    SampledPath::from_positions(n, dt, q)
+    SampledPath::new(n, dt, q, v, a)
 }
