@@ -1,7 +1,8 @@
 //! criterion benchmark of the simulation loop: one simulated second at 1 kHz (1000 control periods)
 //! of the `bravo7` model under PD + gravity compensation and under computed torque, with RK4 and
-//! semi-implicit Euler, in air and in fresh water. Time per simulated second = 1 / (real-time
-//! factor). Run: `taskset -c 1 cargo bench --bench sim`.
+//! semi-implicit Euler, in air and in fresh water; and `bravo7_mk2` with its stiff friction under
+//! the friction-implicit Euler. Time per simulated second = 1 / (real-time factor).
+//! Run: `taskset -c 1 cargo bench --bench sim`.
 
 use std::hint::black_box;
 
@@ -43,5 +44,31 @@ fn sim(c: &mut Criterion) {
     }
 }
 
-criterion_group!(benches, sim);
+/// `bravo7_mk2` in fresh water with its stiff actuator friction: the friction-implicit Euler at 1 kHz
+/// (the explicit integrators diverge there).
+fn sim_stiff(c: &mut Criterion) {
+    let mut model = presets::bravo7_mk2().unwrap();
+    model.set_medium(Medium::fresh_water()).unwrap();
+    let n = model.dof();
+    let q0 = model.mid_range();
+    let goal: Vec<f64> = q0.iter().map(|q| q + 0.3).collect();
+    let reference = Reference::Quintic(Quintic::time_scaled(&model, q0.clone(), goal, 0.8).unwrap());
+    let law = ControlLaw::ComputedTorque { kp: vec![100.0; 6], kd: vec![20.0; 6] };
+    let options = SimOptions { integrator: Integrator::ImplicitEuler, dt: 1e-3, ..SimOptions::default() };
+    let mut group = c.benchmark_group("sim/bravo7_mk2 fresh water, friction");
+    group.sample_size(20);
+    group.bench_function("computed torque, implicit Euler, 1 s at 1 kHz", |b| {
+        b.iter(|| {
+            let mut controller = JointController::new(&model, law.clone(), reference.clone()).unwrap();
+            let mut sim = Simulator::new(&model, &q0, &vec![0.0; n], options).unwrap();
+            for _ in 0..1000 {
+                sim.step(&mut controller).unwrap();
+            }
+            black_box(sim.q()[0])
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(benches, sim, sim_stiff);
 criterion_main!(benches);

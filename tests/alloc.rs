@@ -159,7 +159,7 @@ fn simulation_steps_never_allocate_with_any_integrator_or_law() {
                 ControlLaw::ComputedTorque { kp: gains.0.clone(), kd: gains.1.clone() },
                 ControlLaw::Impedance { stiffness: gains.0.clone(), damping: gains.1.clone() },
             ];
-            for integrator in [Integrator::Rk4, Integrator::SemiImplicitEuler, Integrator::DormandPrince { rtol: 1e-6, atol: 1e-8 }] {
+            for integrator in [Integrator::Rk4, Integrator::SemiImplicitEuler, Integrator::ImplicitEuler, Integrator::DormandPrince { rtol: 1e-6, atol: 1e-8 }] {
                 for law in &laws {
                     let mut controller = JointController::new(&model, law.clone(), quintic.clone()).unwrap();
                     // 0.1 ms: the mk2 joints' viscous friction (20.6 N·m·s/rad on light links, no armature) is stiff.

@@ -336,3 +336,33 @@ fn divergence_is_detected_and_reported_with_its_time() {
     let bad = SimOptions { dt: 0.0, ..SimOptions::default() };
     assert!(simulate(&model, &q0, &[0.0; 6], 1.0, &mut Broken, &bad).unwrap_err().to_string().starts_with("dt:"));
 }
+
+/// `bravo7_mk2`'s actuator friction (smooth Coulomb 9.48 N·m over 0.01 rad/s, 20.6 N·m·s/rad) is
+/// stiff: explicit RK4 at 1 kHz diverges; the friction-implicit Euler is stable at 1 kHz and
+/// converges to an adaptive reference as dt shrinks (measured errors 3.9e-2, 4.1e-3, 7.4e-5 rad at
+/// 2, 1 and 0.5 ms: faster than first order here, the coarse steps smearing the stick-slip).
+#[test]
+fn implicit_euler_is_stable_under_stiff_friction_and_converges() {
+    let mut model = bravo7::model::presets::bravo7_mk2().unwrap();
+    model.set_medium(Medium::fresh_water()).unwrap();
+    let q0 = model.mid_range();
+    let v0 = [0.3, -0.2, 0.2, 0.4, -0.3, 0.5];
+    let t_end = 0.5;
+    let mut zero = JointController::constant(&model, vec![0.0; 6]).unwrap();
+    let base = SimOptions { limits: LimitMode::Ignore, saturate: false, ..SimOptions::default() };
+    let rk4 = simulate(&model, &q0, &v0, t_end, &mut zero, &base);
+    assert!(matches!(rk4, Err(Error::Diverged { .. })), "RK4 at 1 kHz was expected to diverge here");
+    let reference = simulate(&model, &q0, &v0, t_end, &mut zero, &SimOptions { integrator: Integrator::DormandPrince { rtol: 1e-10, atol: 1e-12 }, ..base }).unwrap();
+    let end = |r: &SimResult| r.q[r.q.len() - 6..].to_vec();
+    let errors: Vec<f64> = [2e-3, 1e-3, 5e-4]
+        .iter()
+        .map(|dt| {
+            let r = simulate(&model, &q0, &v0, t_end, &mut zero, &SimOptions { dt: *dt, integrator: Integrator::ImplicitEuler, ..base }).unwrap();
+            max_abs_diff(&end(&r), &end(&reference))
+        })
+        .collect();
+    for w in errors.windows(2) {
+        assert!(w[0] / w[1] > 1.6, "converging: {errors:?}");
+    }
+    assert!(errors[1] < 1e-2 && errors[2] < 1e-3, "{errors:?}");
+}

@@ -102,8 +102,9 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
                        help="the physical model (default: bravo7); scenario 1 runs the thesis's model too")
         p.add_argument("--medium", default="fresh_water", choices=["air", "fresh_water", "sea_water"],
                        help="medium of the closed-loop runs and the wet variant of scenario 1 (default: fresh_water)")
-        p.add_argument("--integrator", default="rk4", choices=["rk4", "semi_implicit_euler", "dormand_prince"],
-                       help="integrator of the simulations (default: rk4; scenario 3 compares all)")
+        p.add_argument("--integrator", default="rk4", choices=["rk4", "semi_implicit_euler", "implicit_euler", "dormand_prince"],
+                       help="integrator of the simulations (default: rk4; implicit_euler for bravo7_mk2's stiff "
+                            "friction; scenario 3 compares all)")
         p.add_argument("--dt", type=float, default=1e-3, help="control period and output step, s (default: 0.001)")
         p.add_argument("--quick", action="store_true", help="a shortened run (for tests)")
     args = parser.parse_args(argv)

@@ -134,7 +134,9 @@ def model_to_thesis(robot: Robot, q: np.ndarray) -> np.ndarray:
     if robot.name == "thesis":
         return q
     if robot.name != "bravo7":
-        q = physical.encoder_to_q(robot.q_to_encoder(q))
+        # q = sign · reading + offset for each model (vectorised over rows).
+        (sign_r, offset_r), (sign_b, offset_b) = robot.encoder_map, physical.encoder_map
+        q = sign_b * ((q - offset_r) / sign_r) + offset_b
     return q + physical.dh_table["theta"][: physical.dof]
 
 
@@ -190,6 +192,12 @@ def animate(robot: Robot, q: np.ndarray, path: pathlib.Path, title: str, frames:
 
     FuncAnimation(fig, draw, frames=frames, blit=False).save(path, writer=PillowWriter(fps=12))
     plt.close(fig)
+
+
+def _legend(ax, **kwargs) -> None:
+    """A legend, when the axes have labelled lines (a run that diverged draws none)."""
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(**kwargs)
 
 
 def plot_joints(axes, t: np.ndarray, q: np.ndarray, title: str) -> None:
@@ -294,7 +302,7 @@ def thesis_open_loop(out_dir: pathlib.Path, settings: Settings) -> Report:
             plot_joints(ax, sim.t, q_plot, label + (" (limits ignored)" if note else ""))
             if sim_name == "sim3" and label.endswith(settings.medium):
                 gif_source = (robot, sim)
-        axes[0, 0].legend(fontsize=7, ncol=3)
+        _legend(axes[0, 0], fontsize=7, ncol=3)
         fig.suptitle(f"Simulation {sim_name[-1]} (thesis section 7.3): joint angles under constant torque")
         fig.tight_layout()
         figure = out / f"{sim_name}_joint_angles.png"
@@ -408,7 +416,7 @@ def closed_loop(out_dir: pathlib.Path, settings: Settings) -> Report:
         axes[row, 1].set_title(f"{law_name}: largest |τ| / effort limit", fontsize=9)
         for ax in axes[row]:
             ax.grid(alpha=0.3)
-            ax.legend(fontsize=7)
+            _legend(ax, fontsize=7)
             ax.set_xlabel("t (s)")
         axes[row, 1].axhline(1.0, color="k", lw=0.8, ls="--")
     fig.tight_layout()
@@ -520,7 +528,7 @@ def energy(out_dir: pathlib.Path, settings: Settings) -> Report:
     for ax in (ax_free, ax_drag):
         ax.grid(alpha=0.3)
         ax.set_xlabel("t (s)")
-    ax_free.legend(fontsize=6)
+    _legend(ax_free, fontsize=6)
     fig.tight_layout()
     figure = out / "energy.png"
     fig.savefig(figure, dpi=90)
@@ -627,7 +635,7 @@ def smolt_tank(out_dir: pathlib.Path, settings: Settings) -> Report:
     axes[1, 1].set_aspect("equal", adjustable="datalim")
     for ax in axes.ravel():
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=7)
+        _legend(ax, fontsize=7)
     for ax in axes.ravel()[:3]:
         ax.set_xlabel("t (s)")
         ax.axvline(first.t[-1], color="k", lw=0.6, ls=":")
@@ -745,6 +753,15 @@ def write_summary(out_dir: pathlib.Path, settings: Settings, reports: Sequence[R
         f"dt = {settings.dt:g} s{' (quick run)' if settings.quick else ''}; {seconds:.1f} s in all.",
         "",
     ]
+    if any("diverged" in line for r in reports for line in r.lines) and settings.integrator != "implicit_euler":
+        friction = Robot.preset(settings.model).friction
+        if friction["enabled"] and (np.any(friction["coulomb"] > 0) or np.any(friction["viscous"] > 0)):
+            text += [
+                f"Note: `{settings.model}` has actuator friction (smooth Coulomb and viscous) that is stiff for "
+                f"explicit integrators at this step; runs that diverge below are that. Rerun with "
+                f"`--integrator implicit_euler` (implicit in the friction).",
+                "",
+            ]
     for r in reports:
         text += [f"## {r.title}", "", *r.lines, ""]
         for f in r.files:

@@ -910,8 +910,9 @@ impl Robot {
     /// released), or a callable ``f(t, q, qd) -> tau`` (called once per period, and once more at the
     /// final state for the last row of ``tau``, with the GIL held: about 2 µs per call on top). The
     /// torque is held over each period of ``dt``; the last sample is at ``round(t_end / dt) · dt``.
-    /// ``integrator``: ``"rk4"``, ``"semi_implicit_euler"`` or ``"dormand_prince"`` (adaptive, with
-    /// ``rtol`` and ``atol``). ``joint_limits``: ``"hard_stop"`` (inelastic end stops; ``q0`` must be
+    /// ``integrator``: ``"rk4"``, ``"semi_implicit_euler"``, ``"implicit_euler"`` (implicit in the
+    /// joint friction: for ``bravo7_mk2``'s stiff actuator friction) or ``"dormand_prince"``
+    /// (adaptive, with ``rtol`` and ``atol``). ``joint_limits``: ``"hard_stop"`` (inelastic end stops; ``q0`` must be
     /// within the limits) or ``"ignore"``. ``saturate`` clips torques to the effort limits (counted in
     /// ``saturated_periods``). A non-finite state or a joint faster than ``max_speed`` raises
     /// ``DivergenceError`` with the time.

@@ -320,9 +320,10 @@ impl Controller for CallableController<'_> {
 pub(crate) fn options(dt: f64, integrator: &str, rtol: f64, atol: f64, joint_limits: &str, saturate: bool, max_speed: f64, energy: bool) -> PyResult<SimOptions> {
     let integrator = match integrator {
         "rk4" => Integrator::Rk4,
-        "euler" | "semi_implicit_euler" => Integrator::SemiImplicitEuler,
-        "dopri5" | "dormand_prince" => Integrator::DormandPrince { rtol, atol },
-        other => return Err(Bravo7Error::new_err(format!("integrator: expected 'rk4', 'semi_implicit_euler' or 'dormand_prince', got {other:?}"))),
+        "semi_implicit_euler" => Integrator::SemiImplicitEuler,
+        "implicit_euler" => Integrator::ImplicitEuler,
+        "dormand_prince" => Integrator::DormandPrince { rtol, atol },
+        other => return Err(Bravo7Error::new_err(format!("integrator: expected 'rk4', 'semi_implicit_euler', 'implicit_euler' or 'dormand_prince', got {other:?}"))),
     };
     let limits = match joint_limits {
         "hard_stop" => LimitMode::HardStop,

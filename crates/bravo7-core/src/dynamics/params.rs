@@ -126,6 +126,19 @@ impl JointFriction {
         let coulomb = if self.coulomb == 0.0 { 0.0 } else { self.coulomb * (qd / self.smoothing_velocity).tanh() };
         coulomb + self.viscous * qd
     }
+
+    /// `∂τ_f/∂q̇` at joint velocity `qd`: `B + (F_c / v_s) (1 − tanh²(q̇ / v_s))`, N·m·s/rad. The
+    /// smooth Coulomb term is steep near rest (`F_c / v_s`), which is what makes friction stiff.
+    #[inline]
+    pub fn damping(&self, qd: f64) -> f64 {
+        let coulomb = if self.coulomb == 0.0 {
+            0.0
+        } else {
+            let t = (qd / self.smoothing_velocity).tanh();
+            self.coulomb / self.smoothing_velocity * (1.0 - t * t)
+        };
+        coulomb + self.viscous
+    }
 }
 
 /// Hydrodynamic description of one body as a cylinder, in the body's link frame.

@@ -46,6 +46,11 @@ pub enum Integrator {
     /// Semi-implicit Euler, one step per period: first order, cheap (one evaluation); see the
     /// module docs for when its energy error stays bounded.
     SemiImplicitEuler,
+    /// Euler, linearly implicit in the joint friction (as MuJoCo's `implicitfast` treats joint
+    /// damping): `(M + dt D) Δq̇ = dt M q̈(q, q̇)` with `D = ∂τ_friction/∂q̇`, then `q += dt q̇`. One ABA
+    /// and one CRBA per period; stable for the stiff actuator friction of `bravo7_mk2` at 1 kHz,
+    /// where the explicit integrators diverge. First order.
+    ImplicitEuler,
     /// Adaptive Dormand–Prince 5(4) with the error per component bounded by `atol + rtol · |y|`.
     DormandPrince {
         /// Relative tolerance.
@@ -149,7 +154,7 @@ pub struct Simulator<'m> {
     /// State `[q; v]`.
     y: Vec<f64>,
     tau: Vec<f64>,
-    /// Stage derivatives `k_i = [v; q̈]`, 7 × 2n.
+    /// Stage derivatives `k_i = [v; q̈]`, 7 × 2n (the implicit step keeps its matrix here too).
     k: Vec<f64>,
     stage: Vec<f64>,
     y_new: Vec<f64>,
@@ -188,7 +193,7 @@ impl<'m> Simulator<'m> {
             periods: 0,
             y,
             tau: vec![0.0; n],
-            k: vec![0.0; 14 * n],
+            k: vec![0.0; (14 * n).max(2 * n + n * n + n)],
             stage: vec![0.0; 2 * n],
             y_new: vec![0.0; 2 * n],
             h: options.dt,
@@ -259,6 +264,7 @@ impl<'m> Simulator<'m> {
         match self.options.integrator {
             Integrator::Rk4 => self.rk4(dt)?,
             Integrator::SemiImplicitEuler => self.semi_implicit_euler(dt)?,
+            Integrator::ImplicitEuler => self.implicit_euler(dt)?,
             Integrator::DormandPrince { rtol, atol } => self.dormand_prince(dt, rtol, atol)?,
         }
         self.periods += 1;
@@ -313,6 +319,33 @@ impl<'m> Simulator<'m> {
         Self::derivative(self.model, &mut self.data, &self.y, &self.tau, k1, &mut self.evaluations)?;
         for i in 0..n {
             self.y[n + i] += h * k1[n + i];
+            self.y[i] += h * self.y[n + i];
+        }
+        Ok(())
+    }
+
+    fn implicit_euler(&mut self, h: f64) -> Result<()> {
+        let n = self.model.dof();
+        let (k1, rest) = self.k.split_at_mut(2 * n);
+        Self::derivative(self.model, &mut self.data, &self.y, &self.tau, k1, &mut self.evaluations)?;
+        let (q, v) = self.y.split_at(n);
+        let m = crate::dynamics::mass_matrix(self.model, &mut self.data, q)?;
+        // rest[..n²] ← M + h D (row-major), rest[n²..n² + n] ← h M q̈.
+        let (a, tail) = rest.split_at_mut(n * n);
+        let rhs = &mut tail[..n];
+        let joints = &self.model.dynamics().joints;
+        for r in 0..n {
+            let mut acc = 0.0;
+            for c in 0..n {
+                a[r * n + c] = m[(r, c)];
+                acc += m[(r, c)] * k1[n + c];
+            }
+            a[r * n + r] += h * joints[r].friction.damping(v[r]);
+            rhs[r] = h * acc;
+        }
+        cholesky_solve(a, rhs, n).ok_or_else(|| Error::Diverged { time: self.t, reason: "M + dt·D is not positive definite".into() })?;
+        for i in 0..n {
+            self.y[n + i] += rhs[i];
             self.y[i] += h * self.y[n + i];
         }
         Ok(())
@@ -427,6 +460,44 @@ impl<'m> Simulator<'m> {
     pub fn counters(&self) -> (usize, usize, usize) {
         (self.saturated_periods, self.limit_stops, self.evaluations)
     }
+}
+
+/// Solves `A x = b` in place for a symmetric positive definite `A` (`n × n`, row-major; overwritten
+/// by its Cholesky factor), `b` becoming `x`. `None` if `A` is not positive definite. No allocation.
+fn cholesky_solve(a: &mut [f64], b: &mut [f64], n: usize) -> Option<()> {
+    for j in 0..n {
+        let mut d = a[j * n + j];
+        for k in 0..j {
+            d -= a[j * n + k] * a[j * n + k];
+        }
+        if !(d > 0.0) {
+            return None;
+        }
+        let d = d.sqrt();
+        a[j * n + j] = d;
+        for i in j + 1..n {
+            let mut s = a[i * n + j];
+            for k in 0..j {
+                s -= a[i * n + k] * a[j * n + k];
+            }
+            a[i * n + j] = s / d;
+        }
+    }
+    for i in 0..n {
+        let mut s = b[i];
+        for k in 0..i {
+            s -= a[i * n + k] * b[k];
+        }
+        b[i] = s / a[i * n + i];
+    }
+    for i in (0..n).rev() {
+        let mut s = b[i];
+        for k in i + 1..n {
+            s -= a[k * n + i] * b[k];
+        }
+        b[i] = s / a[i * n + i];
+    }
+    Some(())
 }
 
 fn validate(o: &SimOptions) -> Result<()> {
