@@ -185,3 +185,40 @@ def test_errors_name_what_went_wrong():
         robot.cartesian_line(np.array([-2.8, 1.9, 1.4, 0.3, 1.4, 0.2]), far, 10.0)
     with pytest.raises(bravo7.Bravo7Error, match="reference: expected a Quintic"):
         bravo7.PDGravity(1.0, 1.0, "up")
+
+
+def test_computed_torque_and_impedance_equal_their_laws_written_as_callables():
+    robot = bravo7.Robot.bravo7()
+    robot.set_medium("fresh_water")
+    start = thesis_to_bravo7(robot, Q_D)
+    path = bravo7.Quintic.time_scaled(robot, start, start - 0.3, speed_fraction=0.6)
+    kp, kd = 100.0, 20.0
+    k, d = np.array([300.0, 300.0, 200.0, 50.0, 50.0, 5.0]), np.array([40.0, 40.0, 20.0, 2.0, 2.0, 0.2])
+
+    def computed(t, q, v):
+        q_r, v_r, a_r = path.sample(t)
+        return robot.rnea(q, v, a_r + kp * (q_r - q) + kd * (v_r - v))
+
+    def impedance(t, q, v):
+        q_r, v_r, a_r = path.sample(t)
+        return robot.rnea(q, v, a_r) + k * (q_r - q) + d * (v_r - v)
+
+    horizon = path.duration + 0.3
+    for built_in, law in ((bravo7.ComputedTorque(kp, kd, path), computed), (bravo7.JointImpedance(k, d, path), impedance)):
+        a = robot.simulate(start, np.zeros(6), horizon, controller=built_in)
+        b = robot.simulate(start, np.zeros(6), horizon, controller=law)
+        assert np.abs(a.q - b.q).max() < 1e-10 and np.abs(a.tau - b.tau).max() < 1e-8
+        assert np.abs(a.q[-1] - (start - 0.3)).max() < 1e-3
+
+
+def test_stiff_friction_needs_the_implicit_integrator():
+    robot = bravo7.Robot.bravo7_mk2()
+    q0 = np.array([0.5, 1.0, 1.5, 0.3, 1.2, 0.0])
+    v0 = np.array([0.3, -0.2, 0.2, 0.4, -0.3, 0.5])
+    with pytest.raises(bravo7.DivergenceError):
+        robot.simulate(q0, v0, 0.5, joint_limits="ignore", saturate=False)
+    implicit = robot.simulate(q0, v0, 0.5, integrator="implicit_euler", dt=5e-4, joint_limits="ignore", saturate=False)
+    reference = robot.simulate(q0, v0, 0.5, integrator="dormand_prince", rtol=1e-10, atol=1e-12, joint_limits="ignore", saturate=False)
+    assert np.abs(implicit.q[::2] - reference.q).max() < 1e-3
+    # Friction takes energy: the speeds die out.
+    assert np.abs(implicit.qd[-1]).max() < np.abs(v0).max()
