@@ -10,7 +10,7 @@
 //! because the clamped joints' share of the motion is lost). A step is kept only if it lowers the
 //! weighted error; then `λ` halves, otherwise it quadruples and the step is retried. When `λ` grows
 //! without progress, or an attempt runs out of iterations, the solver restarts from a seeded
-//! pseudo-random configuration within the limits. Continuous joints wrap to (−π, π].
+//! pseudo-random configuration within the limits. Continuous joints wrap to [−π, π).
 //!
 //! An unreachable target is not an error: the report says `converged = false` and the best
 //! configuration found is returned.

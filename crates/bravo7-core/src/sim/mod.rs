@@ -51,7 +51,8 @@ pub enum Integrator {
     /// and one CRBA per period; stable for the stiff actuator friction of `bravo7_mk2` at 1 kHz,
     /// where the explicit integrators diverge. First order.
     ImplicitEuler,
-    /// Adaptive Dormand–Prince 5(4) with the error per component bounded by `atol + rtol · |y|`.
+    /// Adaptive Dormand–Prince 5(4): a step is kept when the RMS over the state of
+    /// `error / (atol + rtol · max(|y|, |y_new|))` is at most 1 (Hairer's norm).
     DormandPrince {
         /// Relative tolerance.
         rtol: f64,
