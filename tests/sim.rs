@@ -202,9 +202,8 @@ fn computed_torque_tracks_a_quintic_in_water_with_payload() {
 
 #[test]
 fn impedance_obeys_its_stiffness_against_a_constant_disturbance() {
-    // A held reference with stiffness K: a payload the controller's model does not know shifts the
-    // equilibrium by K⁻¹ Δg. The plant has the payload, the controller's law uses the plant model, so
-    // compare with a controller that acts on the model without payload through a custom controller.
+    // A held reference with stiffness K: a payload the controller's model does not know (WithModel
+    // on the nominal model) shifts the equilibrium by K⁻¹ Δg.
     let plant = {
         let mut m = bravo7::model::presets::bravo7().unwrap();
         m.set_payload(Some(bravo7::dynamics::params::Payload::point_mass(0.5, Vector3::zeros()))).unwrap();
@@ -212,19 +211,9 @@ fn impedance_obeys_its_stiffness_against_a_constant_disturbance() {
     };
     let nominal = bravo7::model::presets::bravo7().unwrap();
     let q_r = thesis_to_bravo7(&[0.2, 1.0, 0.6, 0.3, 1.2, 0.1]);
-    struct Mismatched<'a> {
-        nominal: &'a Model,
-        data: Data,
-        inner: JointController,
-    }
-    impl Controller for Mismatched<'_> {
-        fn torque(&mut self, _: &Model, _: &mut Data, t: f64, q: &[f64], v: &[f64], tau: &mut [f64]) -> bravo7::Result<()> {
-            self.inner.torque(self.nominal, &mut self.data, t, q, v, tau)
-        }
-    }
     let stiffness = vec![300.0, 300.0, 200.0, 50.0, 50.0, 5.0];
     let law = ControlLaw::Impedance { stiffness: stiffness.clone(), damping: vec![40.0, 40.0, 20.0, 2.0, 2.0, 0.2] };
-    let mut c = Mismatched { nominal: &nominal, data: Data::new(&nominal), inner: JointController::new(&nominal, law, Reference::Hold(q_r.clone())).unwrap() };
+    let mut c = WithModel::new(nominal.clone(), JointController::new(&nominal, law, Reference::Hold(q_r.clone())).unwrap());
     let run = simulate(&plant, &q_r, &[0.0; 6], 10.0, &mut c, &SimOptions::default()).unwrap();
     let q_end = &run.q[run.q.len() - 6..];
     // At rest: K (q_r − q) = g_plant(q) − g_nominal(q).

@@ -620,6 +620,25 @@ def smolt_tank(out_dir: pathlib.Path, settings: Settings) -> Report:
         + str(np.round(carrying.gravity_torque(down.q[-1]), 3).tolist())
         + ".",
     ]
+    # The same way up with a controller that does not know about the smolt (its model has no payload).
+    unaware, diverged = _run(
+        carrying, first.q[-1], first.qd[-1], travel + hold, controller=ComputedTorque(CT_KP, CT_KD, up, model=robot), **settings.sim_options()
+    )
+    runs = [("down and grasp", first), ("up with the smolt", second)]
+    if unaware is None:
+        lines.append(f"With a controller unaware of the smolt the way up diverged: {diverged}")
+    else:
+        runs.append(("up with the smolt, controller unaware of it", unaware))
+        up_ref = np.array([up.sample(s)[0] for s in unaware.t])
+        tip_unaware = robot.fk(unaware.q)[:, :3, 3]
+        err_unaware = np.linalg.norm(tip_unaware - robot.fk(up_ref)[:, :3, 3], axis=1)
+        err_aware = tip_error[len(first.t) - 1 :]
+        lines.append(
+            f"With a controller whose model lacks the smolt (model mismatch, `ComputedTorque(..., model=robot_without_payload)`), "
+            f"the way up tracks to {1000 * err_unaware.max():.3f} mm (against {1000 * err_aware.max():.4f} mm when it knows), "
+            f"and ends {1000 * err_unaware[-1]:.3f} mm from the stowed pose: the {SMOLT_MASS * (1 - 1000 / SMOLT_DENSITY):.3f} kg "
+            "it does not compensate is held only by the feedback gains."
+        )
     fig, axes = plt.subplots(2, 2, figsize=(11, 7))
     axes[0, 0].plot(t, 1000 * tip_error, label="to the reference point")
     axes[0, 0].plot(t, 1000 * off_line, label="to the line")
@@ -645,7 +664,7 @@ def smolt_tank(out_dir: pathlib.Path, settings: Settings) -> Report:
     fig.savefig(figure, dpi=90)
     plt.close(fig)
     csv = out / "timeseries.csv"
-    write_csv(csv, [("down and grasp", first), ("up with the smolt", second)])
+    write_csv(csv, runs)
     gif = out / "pick_up.gif"
     animate(robot, q, gif, "smolt tank pick-up", 16 if settings.quick else 50, line=np.vstack([stowed[:3, 3], floor[:3, 3]]))
     return Report("4_smolt_tank", "4. The smolt tank", lines, [csv, figure, gif])

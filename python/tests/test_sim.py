@@ -222,3 +222,20 @@ def test_stiff_friction_needs_the_implicit_integrator():
     assert np.abs(implicit.q[::2] - reference.q).max() < 1e-3
     # Friction takes energy: the speeds die out.
     assert np.abs(implicit.qd[-1]).max() < np.abs(v0).max()
+
+
+def test_a_controller_on_its_own_model_meets_the_plant_it_does_not_know():
+    plant = bravo7.Robot.bravo7()
+    plant.set_payload(0.5)
+    nominal = bravo7.Robot.bravo7()  # the controller does not know the payload
+    q_r = thesis_to_bravo7(plant, [0.2, 1.0, 0.6, 0.3, 1.2, 0.1])
+    k = np.array([300.0, 300.0, 200.0, 50.0, 50.0, 5.0])
+    d = np.array([40.0, 40.0, 20.0, 2.0, 2.0, 0.2])
+    res = plant.simulate(q_r, np.zeros(6), 10.0, controller=bravo7.JointImpedance(k, d, q_r, model=nominal))
+    q_end = res.q[-1]
+    # At rest the stiffness carries what the controller's model misses: K (q_r − q) = Δg(q).
+    assert np.abs(k * (q_r - q_end) - (plant.gravity_torque(q_end) - nominal.gravity_torque(q_end))).max() < 1e-4
+    exact = plant.simulate(q_r, np.zeros(6), 10.0, controller=bravo7.JointImpedance(k, d, q_r))
+    assert np.abs(exact.q[-1] - q_r).max() < 1e-9 < np.abs(q_end - q_r).max()
+    with pytest.raises(bravo7.Bravo7Error, match="controller's model: expected 6 joints"):
+        plant.simulate(q_r, np.zeros(6), 0.1, controller=bravo7.PDGravity(1.0, 1.0, [0.0, 0.0], model=bravo7.Robot.from_dh(d=[0, 0], a=[0.5, 0.4], alpha=[0, 0])))

@@ -197,9 +197,20 @@ enum Law {
 #[pyclass(module = "bravo7._bravo7", frozen, subclass)]
 pub struct BuiltinController {
     law: Law,
+    /// The robot whose model the law computes with, when not the plant's own.
+    model: Option<Py<crate::robot::Robot>>,
 }
 
 impl BuiltinController {
+    fn with(law: Law, model: Option<Bound<'_, crate::robot::Robot>>) -> Self {
+        BuiltinController { law, model: model.map(Bound::unbind) }
+    }
+
+    /// The model the law computes with: its own robot's (read now), or `None` for the plant's.
+    pub(crate) fn own_model(&self, py: Python<'_>) -> Option<std::sync::Arc<Model>> {
+        self.model.as_ref().map(|r| r.bind(py).get().current_model())
+    }
+
     /// The core controller for `model` (gains broadcast from one value; sizes checked by name).
     pub(crate) fn build(&self, model: &Model) -> PyResult<JointController> {
         let n = model.dof();
@@ -234,20 +245,24 @@ pub struct ConstantTorque;
 impl ConstantTorque {
     #[new]
     fn new(torque: &Bound<'_, PyAny>) -> PyResult<PyClassInitializer<Self>> {
-        Ok(PyClassInitializer::from(BuiltinController { law: Law::Constant(gains(torque, "torque")?) }).add_subclass(ConstantTorque))
+        Ok(PyClassInitializer::from(BuiltinController::with(Law::Constant(gains(torque, "torque")?), None)).add_subclass(ConstantTorque))
     }
 }
 
 /// PD with gravity (and, in a fluid, buoyancy) compensation: ``τ = g(q) + kp e + kd ė`` with
-/// ``e = q_r − q``; ``kp`` N·m/rad, ``kd`` N·m·s/rad (one value or ``(dof,)``).
+/// ``e = q_r − q``; ``kp`` N·m/rad, ``kd`` N·m·s/rad (one value or ``(dof,)``). ``model``: a ``Robot``
+/// whose model the law computes with (read when the simulation starts) instead of the plant's own —
+/// model mismatch, e.g. a payload the controller does not know about. The same for every law below.
 #[pyclass(module = "bravo7._bravo7", frozen, extends = BuiltinController)]
 pub struct PDGravity;
 
 #[pymethods]
 impl PDGravity {
     #[new]
-    fn new(kp: &Bound<'_, PyAny>, kd: &Bound<'_, PyAny>, reference: &Bound<'_, PyAny>) -> PyResult<PyClassInitializer<Self>> {
-        Ok(PyClassInitializer::from(BuiltinController { law: Law::Pd(gains(kp, "kp")?, gains(kd, "kd")?, self::reference(reference)?) }).add_subclass(PDGravity))
+    #[pyo3(signature = (kp, kd, reference, *, model=None))]
+    fn new(kp: &Bound<'_, PyAny>, kd: &Bound<'_, PyAny>, reference: &Bound<'_, PyAny>, model: Option<Bound<'_, crate::robot::Robot>>) -> PyResult<PyClassInitializer<Self>> {
+        let law = Law::Pd(gains(kp, "kp")?, gains(kd, "kd")?, self::reference(reference)?);
+        Ok(PyClassInitializer::from(BuiltinController::with(law, model)).add_subclass(PDGravity))
     }
 }
 
@@ -258,8 +273,10 @@ pub struct ComputedTorque;
 #[pymethods]
 impl ComputedTorque {
     #[new]
-    fn new(kp: &Bound<'_, PyAny>, kd: &Bound<'_, PyAny>, reference: &Bound<'_, PyAny>) -> PyResult<PyClassInitializer<Self>> {
-        Ok(PyClassInitializer::from(BuiltinController { law: Law::Computed(gains(kp, "kp")?, gains(kd, "kd")?, self::reference(reference)?) }).add_subclass(ComputedTorque))
+    #[pyo3(signature = (kp, kd, reference, *, model=None))]
+    fn new(kp: &Bound<'_, PyAny>, kd: &Bound<'_, PyAny>, reference: &Bound<'_, PyAny>, model: Option<Bound<'_, crate::robot::Robot>>) -> PyResult<PyClassInitializer<Self>> {
+        let law = Law::Computed(gains(kp, "kp")?, gains(kd, "kd")?, self::reference(reference)?);
+        Ok(PyClassInitializer::from(BuiltinController::with(law, model)).add_subclass(ComputedTorque))
     }
 }
 
@@ -271,8 +288,10 @@ pub struct JointImpedance;
 #[pymethods]
 impl JointImpedance {
     #[new]
-    fn new(stiffness: &Bound<'_, PyAny>, damping: &Bound<'_, PyAny>, reference: &Bound<'_, PyAny>) -> PyResult<PyClassInitializer<Self>> {
-        Ok(PyClassInitializer::from(BuiltinController { law: Law::Impedance(gains(stiffness, "stiffness")?, gains(damping, "damping")?, self::reference(reference)?) }).add_subclass(JointImpedance))
+    #[pyo3(signature = (stiffness, damping, reference, *, model=None))]
+    fn new(stiffness: &Bound<'_, PyAny>, damping: &Bound<'_, PyAny>, reference: &Bound<'_, PyAny>, model: Option<Bound<'_, crate::robot::Robot>>) -> PyResult<PyClassInitializer<Self>> {
+        let law = Law::Impedance(gains(stiffness, "stiffness")?, gains(damping, "damping")?, self::reference(reference)?);
+        Ok(PyClassInitializer::from(BuiltinController::with(law, model)).add_subclass(JointImpedance))
     }
 }
 
@@ -342,8 +361,20 @@ pub(crate) fn run(py: Python<'_>, model: &Model, q0: &[f64], v0: &[f64], t_end: 
         }
         Some(c) => {
             if let Ok(b) = c.cast::<BuiltinController>() {
-                let mut controller = b.get().build(model)?;
-                return py.detach(|| sim::simulate(model, q0, v0, t_end, &mut controller, options)).map_err(core);
+                let b = b.get();
+                return match b.own_model(py) {
+                    None => {
+                        let mut controller = b.build(model)?;
+                        py.detach(|| sim::simulate(model, q0, v0, t_end, &mut controller, options)).map_err(core)
+                    }
+                    Some(own) => {
+                        if own.dof() != model.dof() {
+                            return Err(Bravo7Error::new_err(format!("controller's model: expected {} joints (the plant's), got {}", model.dof(), own.dof())));
+                        }
+                        let mut controller = sim::WithModel::new(Model::clone(&own), b.build(&own)?);
+                        py.detach(|| sim::simulate(model, q0, v0, t_end, &mut controller, options)).map_err(core)
+                    }
+                };
             }
             if !c.is_callable() {
                 return Err(Bravo7Error::new_err(format!(

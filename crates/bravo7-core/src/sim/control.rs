@@ -1,7 +1,9 @@
 //! Joint-torque controllers: the [`Controller`] trait and the built-in laws.
 //!
-//! The built-in laws know the plant's model exactly (the model passed to the simulation, with its
-//! medium, payload and friction): they show what each law does with perfect model knowledge.
+//! The built-in laws compute with the model they are given at each call: the plant's own (the model
+//! passed to the simulation, with its medium, payload and friction) — perfect model knowledge — or,
+//! wrapped in [`WithModel`], a model of their own (a payload the controller does not know about,
+//! air instead of water, no friction, ...).
 //! Errors `e = q_r − q` of continuous joints are wrapped to [−π, π).
 
 use crate::data::Data;
@@ -142,5 +144,36 @@ impl Controller for JointController {
             }
         }
         Ok(())
+    }
+}
+
+/// A controller that computes on its own model instead of the plant's: model mismatch, as in
+/// practice (a payload the controller does not know about, a nominal model without buoyancy, ...).
+#[derive(Debug, Clone)]
+pub struct WithModel<C> {
+    model: Model,
+    data: Data,
+    inner: C,
+}
+
+impl<C: Controller> WithModel<C> {
+    /// `inner` computing with `model` (same number of joints as the plant it will drive).
+    pub fn new(model: Model, inner: C) -> Self {
+        let data = Data::new(&model);
+        WithModel { model, data, inner }
+    }
+
+    /// The controller's model.
+    pub fn model(&self) -> &Model {
+        &self.model
+    }
+}
+
+impl<C: Controller> Controller for WithModel<C> {
+    fn torque(&mut self, plant: &Model, _data: &mut Data, t: f64, q: &[f64], v: &[f64], tau: &mut [f64]) -> Result<()> {
+        if plant.dof() != self.model.dof() {
+            return Err(bad_argument("controller model", format!("has {} joints, the plant {}", self.model.dof(), plant.dof())));
+        }
+        self.inner.torque(&self.model, &mut self.data, t, q, v, tau)
     }
 }

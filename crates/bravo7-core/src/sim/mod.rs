@@ -35,7 +35,7 @@ use crate::dynamics::{aba, energy};
 use crate::error::{bad_argument, Error, Result};
 use crate::model::Model;
 
-pub use control::{ControlLaw, Controller, JointController};
+pub use control::{ControlLaw, Controller, JointController, WithModel};
 pub use trajectory::{cartesian_line, LineOptions, Quintic, Reference, SampledPath};
 
 /// How the state is advanced over a control period.
