@@ -111,6 +111,20 @@ def _pyplot():
     return plt
 
 
+def _bravo7_offsets(physical: Robot) -> np.ndarray:
+    """The 2020 table's joint offsets θ (the rows the thesis's Table 6.2 has without them)."""
+    table = physical.dh_table
+    assert table is not None, "the bravo7 preset is built from a DH table"
+    return np.asarray(table["theta"][: physical.dof], float)
+
+
+def _encoder(robot: Robot) -> tuple[np.ndarray, np.ndarray]:
+    mapping = robot.encoder_map
+    if mapping is None:
+        raise ValueError(f"model {robot.name!r} has no encoder map to relate it to the thesis's variables")
+    return mapping
+
+
 def thesis_to_model(robot: Robot, q_thesis: np.ndarray) -> np.ndarray:
     """The thesis's joint variables as ``robot``'s: the same physical pose.
 
@@ -119,7 +133,7 @@ def thesis_to_model(robot: Robot, q_thesis: np.ndarray) -> np.ndarray:
     (``bravo7``'s encoder map, then ``robot``'s).
     """
     physical = Robot.bravo7()
-    q_bravo7 = np.asarray(q_thesis, float) - physical.dh_table["theta"][: physical.dof]
+    q_bravo7 = np.asarray(q_thesis, float) - _bravo7_offsets(physical)
     if robot.name == "bravo7":
         return q_bravo7
     if robot.name == "thesis":
@@ -135,9 +149,9 @@ def model_to_thesis(robot: Robot, q: np.ndarray) -> np.ndarray:
         return q
     if robot.name != "bravo7":
         # q = sign · reading + offset for each model (vectorised over rows).
-        (sign_r, offset_r), (sign_b, offset_b) = robot.encoder_map, physical.encoder_map
+        (sign_r, offset_r), (sign_b, offset_b) = _encoder(robot), _encoder(physical)
         q = sign_b * ((q - offset_r) / sign_r) + offset_b
-    return q + physical.dh_table["theta"][: physical.dof]
+    return q + _bravo7_offsets(physical)
 
 
 def write_csv(path: pathlib.Path, runs: Sequence[tuple[str, Simulation]], dof: int = 6, every: float = 0.01) -> None:
@@ -455,7 +469,7 @@ def energy(out_dir: pathlib.Path, settings: Settings) -> Report:
     q0 = thesis_to_model(robot, np.array([0.3, 1.2, 0.5, 0.4, 1.0, 0.2]))
     v0 = np.array([0.5, -0.3, 0.4, 0.8, -0.6, 1.0])
     horizon = settings.horizon(10.0)
-    cases = [("rk4", dt, None) for dt in (4e-3, 2e-3, 1e-3)]
+    cases: list[tuple[str, float, Optional[float]]] = [("rk4", dt, None) for dt in (4e-3, 2e-3, 1e-3)]
     cases += [("semi_implicit_euler", dt, None) for dt in (1e-3, 5e-4, 2.5e-4)]
     cases += [("dormand_prince", 1e-3, tol) for tol in (1e-6, 1e-9)]
     lines = [

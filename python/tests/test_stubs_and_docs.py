@@ -23,6 +23,17 @@ def test_stubs_match_the_module():
     assert done.returncode == 0, done.stdout + done.stderr
 
 
+def test_the_pure_python_modules_type_check_against_the_stubs():
+    pytest.importorskip("mypy")
+    package = ROOT / "python" / "bravo7"
+    done = subprocess.run(
+        [sys.executable, "-m", "mypy", "--ignore-missing-imports", "--no-incremental", str(package / "scenarios.py"), str(package / "cli.py")],
+        capture_output=True,
+        text=True,
+    )
+    assert done.returncode == 0, done.stdout + done.stderr
+
+
 def test_package_docstring_examples():
     failures, tried = doctest.testmod(bravo7, verbose=False)
     assert tried > 0 and failures == 0
