@@ -7,15 +7,24 @@
 use std::hint::black_box;
 
 use bravo7::dynamics::params::Medium;
-use bravo7::model::presets;
+use bravo7::model::{presets, Model};
 use bravo7::sim::{ControlLaw, Integrator, JointController, Quintic, Reference, SimOptions, Simulator};
 use criterion::{criterion_group, criterion_main, Criterion};
+
+/// 1000 control periods from rest at `q0` under `law` following `reference`.
+fn one_simulated_second(model: &Model, law: &ControlLaw, reference: &Reference, q0: &[f64], options: SimOptions) -> f64 {
+    let mut controller = JointController::new(model, law.clone(), reference.clone()).unwrap();
+    let mut sim = Simulator::new(model, q0, &vec![0.0; model.dof()], options).unwrap();
+    for _ in 0..1000 {
+        sim.step(&mut controller).unwrap();
+    }
+    black_box(sim.q()[0])
+}
 
 fn sim(c: &mut Criterion) {
     for (medium_name, medium) in [("air", Medium::air()), ("fresh water", Medium::fresh_water())] {
         let mut model = presets::bravo7().unwrap();
         model.set_medium(medium).unwrap();
-        let n = model.dof();
         let q0 = model.mid_range();
         let goal: Vec<f64> = q0.iter().map(|q| q + 0.3).collect();
         let reference = Reference::Quintic(Quintic::time_scaled(&model, q0.clone(), goal, 0.8).unwrap());
@@ -29,14 +38,7 @@ fn sim(c: &mut Criterion) {
             for (integrator_name, integrator) in [("RK4", Integrator::Rk4), ("semi-implicit Euler", Integrator::SemiImplicitEuler)] {
                 let options = SimOptions { integrator, dt: 1e-3, ..SimOptions::default() };
                 group.bench_function(format!("{law_name}, {integrator_name}, 1 s at 1 kHz"), |b| {
-                    b.iter(|| {
-                        let mut controller = JointController::new(&model, law.clone(), reference.clone()).unwrap();
-                        let mut sim = Simulator::new(&model, &q0, &vec![0.0; n], options).unwrap();
-                        for _ in 0..1000 {
-                            sim.step(&mut controller).unwrap();
-                        }
-                        black_box(sim.q()[0])
-                    })
+                    b.iter(|| one_simulated_second(&model, &law, &reference, &q0, options))
                 });
             }
         }
@@ -49,7 +51,6 @@ fn sim(c: &mut Criterion) {
 fn sim_stiff(c: &mut Criterion) {
     let mut model = presets::bravo7_mk2().unwrap();
     model.set_medium(Medium::fresh_water()).unwrap();
-    let n = model.dof();
     let q0 = model.mid_range();
     let goal: Vec<f64> = q0.iter().map(|q| q + 0.3).collect();
     let reference = Reference::Quintic(Quintic::time_scaled(&model, q0.clone(), goal, 0.8).unwrap());
@@ -57,16 +58,7 @@ fn sim_stiff(c: &mut Criterion) {
     let options = SimOptions { integrator: Integrator::ImplicitEuler, dt: 1e-3, ..SimOptions::default() };
     let mut group = c.benchmark_group("sim/bravo7_mk2 fresh water, friction");
     group.sample_size(20);
-    group.bench_function("computed torque, implicit Euler, 1 s at 1 kHz", |b| {
-        b.iter(|| {
-            let mut controller = JointController::new(&model, law.clone(), reference.clone()).unwrap();
-            let mut sim = Simulator::new(&model, &q0, &vec![0.0; n], options).unwrap();
-            for _ in 0..1000 {
-                sim.step(&mut controller).unwrap();
-            }
-            black_box(sim.q()[0])
-        })
-    });
+    group.bench_function("computed torque, implicit Euler, 1 s at 1 kHz", |b| b.iter(|| one_simulated_second(&model, &law, &reference, &q0, options)));
     group.finish();
 }
 

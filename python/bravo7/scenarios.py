@@ -208,6 +208,14 @@ def animate(robot: Robot, q: np.ndarray, path: pathlib.Path, title: str, frames:
     plt.close(fig)
 
 
+def _save(fig, path: pathlib.Path) -> pathlib.Path:
+    """Lays out, writes (PNG, 90 dpi) and closes ``fig``; returns ``path``."""
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    _pyplot().close(fig)
+    return path
+
+
 def _legend(ax, **kwargs) -> None:
     """A legend, when the axes have labelled lines (a run that diverged draws none)."""
     if ax.get_legend_handles_labels()[0]:
@@ -318,10 +326,7 @@ def thesis_open_loop(out_dir: pathlib.Path, settings: Settings) -> Report:
                 gif_source = (robot, sim)
         _legend(axes[0, 0], fontsize=7, ncol=3)
         fig.suptitle(f"Simulation {sim_name[-1]} (thesis section 7.3): joint angles under constant torque")
-        fig.tight_layout()
-        figure = out / f"{sim_name}_joint_angles.png"
-        fig.savefig(figure, dpi=90)
-        plt.close(fig)
+        figure = _save(fig, out / f"{sim_name}_joint_angles.png")
         figures.append(figure)
     csv = out / "timeseries.csv"
     write_csv(csv, runs)
@@ -433,10 +438,7 @@ def closed_loop(out_dir: pathlib.Path, settings: Settings) -> Report:
             _legend(ax, fontsize=7)
             ax.set_xlabel("t (s)")
         axes[row, 1].axhline(1.0, color="k", lw=0.8, ls="--")
-    fig.tight_layout()
-    figure = out / "errors_and_torques.png"
-    fig.savefig(figure, dpi=90)
-    plt.close(fig)
+    figure = _save(fig, out / "errors_and_torques.png")
     csv = out / "timeseries.csv"
     write_csv(csv, runs)
     files = [csv, figure]
@@ -543,10 +545,7 @@ def energy(out_dir: pathlib.Path, settings: Settings) -> Report:
         ax.grid(alpha=0.3)
         ax.set_xlabel("t (s)")
     _legend(ax_free, fontsize=6)
-    fig.tight_layout()
-    figure = out / "energy.png"
-    fig.savefig(figure, dpi=90)
-    plt.close(fig)
+    figure = _save(fig, out / "energy.png")
     csv = out / "timeseries.csv"
     write_csv(csv, runs)
     files = [csv, figure]
@@ -673,10 +672,7 @@ def smolt_tank(out_dir: pathlib.Path, settings: Settings) -> Report:
         ax.set_xlabel("t (s)")
         ax.axvline(first.t[-1], color="k", lw=0.6, ls=":")
     fig.suptitle("Smolt tank: down, grasp, up (computed torque, fresh water)")
-    fig.tight_layout()
-    figure = out / "tracking.png"
-    fig.savefig(figure, dpi=90)
-    plt.close(fig)
+    figure = _save(fig, out / "tracking.png")
     csv = out / "timeseries.csv"
     write_csv(csv, runs)
     gif = out / "pick_up.gif"
@@ -736,10 +732,7 @@ def workspace(out_dir: pathlib.Path, settings: Settings) -> Report:
         ax.set_title(name, fontsize=9)
         fig.colorbar(hb, ax=ax, label="mean |det J|")
     fig.suptitle(f"Reachable jaw-tip positions of {settings.model}, coloured by manipulability")
-    fig.tight_layout()
-    figure = out / "workspace.png"
-    fig.savefig(figure, dpi=90)
-    plt.close(fig)
+    figure = _save(fig, out / "workspace.png")
     csv = out / "samples.csv"
     keep = rng.choice(count, size=min(count, 10_000), replace=False)
     with open(csv, "w") as f:

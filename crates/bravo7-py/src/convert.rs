@@ -78,15 +78,21 @@ pub fn fmt_shape(shape: &[usize]) -> String {
 
 /// A 1-D float vector of exactly `len` finite values (names the argument otherwise).
 pub fn vector(obj: &Bound<'_, PyAny>, what: &str, len: usize) -> PyResult<Vec<f64>> {
+    let v = vector_of_len(obj, what, len)?;
+    finite(&v, what)?;
+    Ok(v)
+}
+
+/// A 1-D float vector of exactly `len` values, NaN and infinity allowed (for values whose
+/// non-finiteness is reported elsewhere, as a simulation's divergence).
+pub fn vector_of_len(obj: &Bound<'_, PyAny>, what: &str, len: usize) -> PyResult<Vec<f64>> {
     let a = as_array(obj, what)?;
     let shape = a.shape().to_vec();
     if shape != [len] {
         return Err(ShapeError::new_err(format!("{what}: expected shape ({len},), got {}", fmt_shape(&shape))));
     }
     let r = a.readonly();
-    let v = slice(&r).to_vec();
-    finite(&v, what)?;
-    Ok(v)
+    Ok(slice(&r).to_vec())
 }
 
 /// A 1-D float vector of any length.

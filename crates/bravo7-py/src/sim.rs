@@ -308,19 +308,10 @@ impl Controller for CallableController<'_> {
         let py = self.f.py();
         // Shape and type are checked here; a NaN or infinity is left to the simulator, which
         // reports it as a divergence at this time (as for the built-in laws).
-        let result = self.f.call1((t, PyArray1::from_slice(py, q), PyArray1::from_slice(py, v))).and_then(|out| {
-            let a = as_array(&out, "controller's return value")?;
-            let shape = numpy::PyUntypedArrayMethods::shape(&a).to_vec();
-            if shape != [model.dof()] {
-                return Err(crate::errors::ShapeError::new_err(format!(
-                    "controller's return value: expected shape ({},), got {}",
-                    model.dof(),
-                    crate::convert::fmt_shape(&shape)
-                )));
-            }
-            let r = a.readonly();
-            Ok(crate::convert::slice(&r).to_vec())
-        });
+        let result = self
+            .f
+            .call1((t, PyArray1::from_slice(py, q), PyArray1::from_slice(py, v)))
+            .and_then(|out| crate::convert::vector_of_len(&out, "controller's return value", model.dof()));
         match result {
             Ok(x) => {
                 tau.copy_from_slice(&x);
