@@ -125,6 +125,13 @@ def _encoder(robot: Robot) -> tuple[np.ndarray, np.ndarray]:
     return mapping
 
 
+def _remap(q: np.ndarray, source: Robot, target: Robot) -> np.ndarray:
+    """``source``'s variables (rows of ``q``) as ``target``'s, through the arm's joint readings:
+    each model has ``q = sign · reading + offset``."""
+    (sign_s, offset_s), (sign_t, offset_t) = _encoder(source), _encoder(target)
+    return sign_t * ((np.asarray(q, float) - offset_s) / sign_s) + offset_t
+
+
 def thesis_to_model(robot: Robot, q_thesis: np.ndarray) -> np.ndarray:
     """The thesis's joint variables as ``robot``'s: the same physical pose.
 
@@ -138,7 +145,7 @@ def thesis_to_model(robot: Robot, q_thesis: np.ndarray) -> np.ndarray:
         return q_bravo7
     if robot.name == "thesis":
         return np.asarray(q_thesis, float)
-    return robot.encoder_to_q(physical.q_to_encoder(q_bravo7))
+    return _remap(q_bravo7, physical, robot)
 
 
 def model_to_thesis(robot: Robot, q: np.ndarray) -> np.ndarray:
@@ -148,9 +155,7 @@ def model_to_thesis(robot: Robot, q: np.ndarray) -> np.ndarray:
     if robot.name == "thesis":
         return q
     if robot.name != "bravo7":
-        # q = sign · reading + offset for each model (vectorised over rows).
-        (sign_r, offset_r), (sign_b, offset_b) = _encoder(robot), _encoder(physical)
-        q = sign_b * ((q - offset_r) / sign_r) + offset_b
+        q = _remap(q, robot, physical)
     return q + _bravo7_offsets(physical)
 
 
@@ -206,6 +211,13 @@ def animate(robot: Robot, q: np.ndarray, path: pathlib.Path, title: str, frames:
 
     FuncAnimation(fig, draw, frames=frames, blit=False).save(path, writer=PillowWriter(fps=12))
     plt.close(fig)
+
+
+def _begin(out_dir) -> tuple[Any, pathlib.Path]:
+    """A scenario's start: pyplot, and its output folder (created)."""
+    out = pathlib.Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    return _pyplot(), out
 
 
 def _save(fig, path: pathlib.Path) -> pathlib.Path:
@@ -266,9 +278,7 @@ def _outside_limits(robot: Robot, q: np.ndarray) -> Optional[str]:
 
 def thesis_open_loop(out_dir: pathlib.Path, settings: Settings) -> Report:
     """The thesis's simulations 1-3 under constant torque: four variants of the model."""
-    plt = _pyplot()
-    out = pathlib.Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
+    plt, out = _begin(out_dir)
     horizon = settings.horizon(THESIS_HORIZON)
     conventions = Robot.thesis()
     conventions.set_medium("air", gravity=[0.0, 0.0, 9.81])
@@ -387,9 +397,7 @@ def _metrics(robot: Robot, sim: Simulation, q_goal: np.ndarray, tail: float) -> 
 
 def closed_loop(out_dir: pathlib.Path, settings: Settings) -> Report:
     """Simulations 1-3's initial states under PD + gravity compensation and computed torque."""
-    plt = _pyplot()
-    out = pathlib.Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
+    plt, out = _begin(out_dir)
     robot = _physical(settings, settings.medium)
     q_goal = thesis_to_model(robot, Q_D)
     horizon = settings.horizon(5.0)
@@ -462,9 +470,7 @@ def semi_implicit_outcome(runs: Sequence[tuple[str, Simulation]]) -> str:
 
 def energy(out_dir: pathlib.Path, settings: Settings) -> Report:
     """Energy drift of free motion per integrator and step; with drag, energy only decreases."""
-    plt = _pyplot()
-    out = pathlib.Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
+    plt, out = _begin(out_dir)
     robot = Robot.preset(settings.model)
     robot.set_medium("air")
     robot.set_friction_enabled(False)
@@ -563,9 +569,7 @@ def energy(out_dir: pathlib.Path, settings: Settings) -> Report:
 
 def smolt_tank(out_dir: pathlib.Path, settings: Settings) -> Report:
     """Down a straight line to the tank floor, grasp a dead smolt, and back, under computed torque."""
-    plt = _pyplot()
-    out = pathlib.Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
+    plt, out = _begin(out_dir)
     robot = Robot.preset(settings.model)
     robot.set_medium("fresh_water")
     stowed_q = thesis_to_model(robot, model_to_thesis(Robot.bravo7(), STOWED_Q))
@@ -686,9 +690,7 @@ def smolt_tank(out_dir: pathlib.Path, settings: Settings) -> Report:
 
 def workspace(out_dir: pathlib.Path, settings: Settings) -> Report:
     """A million configurations through batch FK and Jacobians: reach and manipulability."""
-    plt = _pyplot()
-    out = pathlib.Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
+    plt, out = _begin(out_dir)
     robot = Robot.preset(settings.model)
     count = 20_000 if settings.quick else 1_000_000
     rng = np.random.default_rng(2026)
