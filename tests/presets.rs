@@ -12,10 +12,8 @@ use bravo7::model::urdf;
 use bravo7::random::Rng;
 use bravo7::{Data, Frame};
 use nalgebra::{IsometryMatrix3, Matrix3, Vector3};
-use support::random_q;
+use support::{random_q, reference_file, MK1_URDF, MK2_URDF};
 
-const MK1_URDF: &str = "../shared/reference/urdf/reach_bravo_description/urdf/bravo_7_example.urdf";
-const MK2_URDF: &str = "../shared/reference/urdf/reach_bravo_description_mk2/urdf/bravo_7_example.urdf";
 
 fn m(rows: &[f64; 9]) -> Matrix3<f64> {
     Matrix3::from_row_slice(rows) * 1e-6
@@ -109,7 +107,7 @@ fn every_com_and_cob_lies_within_the_arm_and_the_jaws_are_long_along_the_jaw_axi
 }
 
 /// The manufacturer's URDF link for the jaw base, compared with DH link frame 6.
-fn compare_with_urdf(model: &bravo7::Model, urdf_path: &str, base_from_dh0: IsometryMatrix3<f64>, jaw_from_dh6: IsometryMatrix3<f64>, use_encoder_map: bool, seed: u64) -> (f64, f64) {
+fn compare_with_urdf(model: &bravo7::Model, urdf_path: &std::path::Path, base_from_dh0: IsometryMatrix3<f64>, jaw_from_dh6: IsometryMatrix3<f64>, use_encoder_map: bool, seed: u64) -> (f64, f64) {
     let arm = urdf::from_urdf_file(urdf_path, Some("base_link"), Some("bravo_jaws_base_link")).unwrap();
     assert_eq!(arm.dof(), 6);
     let names: Vec<&str> = arm.joints().iter().map(|j| j.name.as_str()).collect();
@@ -136,27 +134,29 @@ fn compare_with_urdf(model: &bravo7::Model, urdf_path: &str, base_from_dh0: Isom
 
 #[test]
 fn mk1_urdf_matches_bravo7_through_the_encoder_map_within_the_documents_length_differences() {
+    let Some(mk1) = reference_file(MK1_URDF) else { return };
     let model = presets::bravo7().unwrap();
     // DH frame 0 sits on axis g, 36.8 mm below the URDF's shoulder height minus d0, with the URDF's axes;
     // DH frame 6 is the URDF jaw base link turned by Rz(π/2).
     let base = translation(0.0665, 0.0, 0.0368);
     let jaw = rot_z(FRAC_PI_2);
-    let (pos, rot) = compare_with_urdf(&model, MK1_URDF, base, jaw, true, 11);
+    let (pos, rot) = compare_with_urdf(&model, &mk1, base, jaw, true, 11);
     // Measured: 9.5 mm at most (the URDF's link lengths differ from the table by 1–3.5 mm); the
     // rotation differs only by the URDF's rounded π (3.14159): < 0.01°.
     assert!(pos < 0.012, "max jaw-base position difference {pos} m");
     assert!(rot < 0.01_f64.to_radians(), "max rotation difference {} deg", rot.to_degrees());
     // Without the encoder map (q = readings) the poses are far apart: the map is what makes them agree.
-    let (pos_wrong, _) = compare_with_urdf(&model, MK1_URDF, base, jaw, false, 11);
+    let (pos_wrong, _) = compare_with_urdf(&model, &mk1, base, jaw, false, 11);
     assert!(pos_wrong > 0.1, "{pos_wrong}");
 }
 
 #[test]
 fn mk2_urdf_matches_bravo7_mk2_with_the_identity_encoder_map() {
+    let Some(mk2) = reference_file(MK2_URDF) else { return };
     let model = presets::bravo7_mk2().unwrap();
     let base = translation(-0.0010, 0.0, -0.00643);
     let jaw = rot_x(FRAC_PI_2) * rot_z(FRAC_PI_2);
-    let (pos, rot) = compare_with_urdf(&model, MK2_URDF, base, jaw, true, 12);
+    let (pos, rot) = compare_with_urdf(&model, &mk2, base, jaw, true, 12);
     // Measured: 18.7 mm at most (the MK2 URDF's forearm is 8.8 mm shorter than the V2.0 table's).
     assert!(pos < 0.020, "max jaw-base position difference {pos} m");
     assert!(rot < 0.01_f64.to_radians(), "max rotation difference {} deg", rot.to_degrees());
@@ -179,7 +179,8 @@ fn encoder_maps_round_trip() {
         assert!((back[i] - reading[i]).abs() < 1e-15);
     }
     // The bravo7 limits are the MK1 URDF's mapped through the encoder map.
-    let arm = urdf::from_urdf_file(MK1_URDF, Some("base_link"), Some("bravo_jaws_base_link")).unwrap();
+    let Some(mk1) = reference_file(MK1_URDF) else { return };
+    let arm = urdf::from_urdf_file(mk1, Some("base_link"), Some("bravo_jaws_base_link")).unwrap();
     for i in 0..5 {
         let (lo, hi) = (arm.joints()[i].limits.lower, arm.joints()[i].limits.upper);
         let (a, b) = (enc.sign[i] * lo + enc.offset[i], enc.sign[i] * hi + enc.offset[i]);

@@ -120,10 +120,8 @@ fn arbitrary_axes_prismatic_and_continuous_joints_follow_the_urdf_formulas() {
 
 #[test]
 fn the_manufacturers_urdfs_load_with_notes() {
-    for path in [
-        "../shared/reference/urdf/reach_bravo_description/urdf/bravo_7_example.urdf",
-        "../shared/reference/urdf/reach_bravo_description_mk2/urdf/bravo_7_example.urdf",
-    ] {
+    let (Some(mk1_path), Some(mk2_path)) = (support::reference_file(support::MK1_URDF), support::reference_file(support::MK2_URDF)) else { return };
+    for path in [&mk1_path, &mk2_path] {
         let import = import_urdf_file(path, Some("base_link"), Some("bravo_jaws_base_link")).unwrap();
         assert_eq!(import.model.dof(), 6);
         assert!(import.model.bodies().is_empty(), "the manufacturer's URDFs carry no inertials");
@@ -135,7 +133,7 @@ fn the_manufacturers_urdfs_load_with_notes() {
         let e = import_urdf_file(path, None, None).unwrap_err().to_string();
         assert!(e.contains("several leaf links") && e.contains("bravo_push_rod"), "{e}");
     }
-    let mk1 = import_urdf_file("../shared/reference/urdf/reach_bravo_description/urdf/bravo_7_example.urdf", None, Some("bravo_jaws_base_link")).unwrap();
+    let mk1 = import_urdf_file(&mk1_path, None, Some("bravo_jaws_base_link")).unwrap();
     assert!(mk1.notes.iter().any(|n| n.contains("bravo_axis_g") && n.contains("velocity=\"0\"")), "{:?}", mk1.notes);
 }
 

@@ -1,9 +1,36 @@
+import os
+import pathlib
+
 import numpy as np
 import pytest
 
 import bravo7
 
 Q_D = np.array([0.0, np.pi / 2, 0.0, 0.0, np.pi / 2, 0.0])
+
+REPO = pathlib.Path(__file__).resolve().parents[2]
+
+
+def reference_dir():
+    """The manufacturer's reference material (not part of the repository): ``$BRAVO7_REFERENCE``,
+    by default ``../shared/reference`` beside the checkout."""
+    return pathlib.Path(os.environ.get("BRAVO7_REFERENCE", REPO.parent / "shared" / "reference"))
+
+
+def reference_file(relative):
+    """The path of a reference file, or a skip saying why it is absent. With
+    ``BRAVO7_REQUIRE_REFERENCE=1`` (CI sets it) an absent file fails the test instead."""
+    path = reference_dir() / relative
+    if path.is_file():
+        return path
+    why = f"{relative} not found under {reference_dir()} (set BRAVO7_REFERENCE to the reference folder)"
+    if os.environ.get("BRAVO7_REQUIRE_REFERENCE") == "1":
+        pytest.fail(f"BRAVO7_REQUIRE_REFERENCE=1 but {why}")
+    pytest.skip(why)
+
+
+MK1_URDF = "urdf/reach_bravo_description/urdf/bravo_7_example.urdf"
+MK2_URDF = "urdf/reach_bravo_description_mk2/urdf/bravo_7_example.urdf"
 
 
 @pytest.fixture(params=bravo7.PRESETS)

@@ -1,10 +1,8 @@
 """Dynamics from Python: against Pinocchio on 1000 seeded random states per preset (through the URDF
-export, and for the thesis through the peers' independent model), the thesis's eq. 7.14, batches,
+export, and for the thesis through a Pinocchio model of Appendix D built in thesis_model.py), the thesis's eq. 7.14, batches,
 environment settings and errors."""
 
-import pathlib
 import pickle
-import sys
 
 import numpy as np
 import pytest
@@ -13,7 +11,6 @@ import bravo7
 from conftest import Q_D, random_q
 
 pin = pytest.importorskip("pinocchio")
-PEERS = pathlib.Path(__file__).resolve().parents[3] / "shared" / "peers"
 
 
 def states(robot, count, seed):
@@ -64,19 +61,10 @@ def test_air_dynamics_match_pinocchio_loading_the_urdf_export(name):
     assert all(w < 1e-10 for w in worst.values()), worst
 
 
-def test_thesis_dynamics_match_the_peers_pinocchio_model_with_appendix_d_data():
-    sys.path.insert(0, str(PEERS))
-    try:
-        import bravo_model
-    finally:
-        sys.path.pop(0)
-    com = bravo_model.COM.copy()
-    bravo_model.COM[1, 2] = -0.057  # Appendix D line 74 (the peers' file has the table's +57)
-    try:
-        model, _ = bravo_model.build_pin()
-    finally:
-        bravo_model.COM[:] = com
-    worst = compare_with_pinocchio(bravo7.Robot.thesis(), model, seed=22)
+def test_thesis_dynamics_match_a_pinocchio_model_of_appendix_d():
+    import thesis_model
+
+    worst = compare_with_pinocchio(bravo7.Robot.thesis(), thesis_model.build(pin), seed=22)
     assert all(w < 1e-10 for w in worst.values()), worst
 
 

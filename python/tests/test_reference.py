@@ -2,11 +2,8 @@
 
 Two independent constructions:
 - each preset's own DH table (``robot.dh_table``) built into a ``pinocchio.Model`` here, joint by joint;
-- for the thesis model, the Pinocchio model of ``../shared/peers/bravo_model.py``, written separately.
+- for the thesis model, the Pinocchio model of ``thesis_model.py``, built from the thesis's Appendix D listing.
 """
-
-import pathlib
-import sys
 
 import numpy as np
 import pytest
@@ -15,8 +12,6 @@ import bravo7
 from conftest import random_q
 
 pin = pytest.importorskip("pinocchio")
-
-PEERS = pathlib.Path(__file__).resolve().parents[3] / "shared" / "peers"
 
 
 def dh_matrix(d, theta, a, alpha):
@@ -66,14 +61,10 @@ def test_fk_and_jacobians_match_pinocchio_built_from_the_same_dh_table(name):
     assert worst_pose < 1e-12 and worst_jac < 1e-12, (worst_pose, worst_jac)
 
 
-def test_thesis_matches_the_peers_pinocchio_model():
-    sys.path.insert(0, str(PEERS))
-    try:
-        import bravo_model
-    finally:
-        sys.path.pop(0)
-    model, _ = bravo_model.build_pin()
-    worst_pose, worst_jac = compare(bravo7.Robot.thesis(), model, "ee", seed=12)
+def test_thesis_matches_a_pinocchio_model_of_appendix_d():
+    import thesis_model
+
+    worst_pose, worst_jac = compare(bravo7.Robot.thesis(), thesis_model.build(pin), "tip", seed=12)
     assert worst_pose < 1e-12 and worst_jac < 1e-12, (worst_pose, worst_jac)
 
 

@@ -1,17 +1,13 @@
 """URDF import from Python: the manufacturer's files, and paths, XML text and os.PathLike."""
 
-import pathlib
-
 import numpy as np
 
 import bravo7
-from conftest import random_q
-
-SHARED = pathlib.Path(__file__).resolve().parents[3] / "shared" / "reference" / "urdf"
-MK1 = SHARED / "reach_bravo_description" / "urdf" / "bravo_7_example.urdf"
+from conftest import MK1_URDF, random_q, reference_file
 
 
 def test_mk1_urdf_matches_bravo7_through_the_encoder_map():
+    MK1 = reference_file(MK1_URDF)
     arm = bravo7.Robot.from_urdf(MK1, base_link="base_link", tip_link="bravo_jaws_base_link")
     assert arm.dof == 6 and any("repeated identical <origin>" in n for n in arm.import_notes)
     model = bravo7.Robot.bravo7()
@@ -30,6 +26,7 @@ def test_mk1_urdf_matches_bravo7_through_the_encoder_map():
 
 
 def test_urdf_text_and_path_give_the_same_model():
+    MK1 = reference_file(MK1_URDF)
     from_path = bravo7.Robot.from_urdf(str(MK1), tip_link="bravo_jaws_base_link")
     from_text = bravo7.Robot.from_urdf(MK1.read_text(), tip_link="bravo_jaws_base_link")
     assert from_path == from_text

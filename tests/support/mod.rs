@@ -116,3 +116,26 @@ pub fn preset_tables() -> Vec<(&'static str, DhTable)> {
     ];
     vec![("thesis", thesis), ("bravo7", presets::kd_2020_table()), ("bravo7_mk2", presets::kd_2022_table())]
 }
+
+/// The manufacturer's reference material (URDFs, documents) is not part of the repository. Tests that
+/// need it find it under `$BRAVO7_REFERENCE` (default: `../shared/reference` beside the checkout).
+/// When it is absent they print why and pass without checking, unless `BRAVO7_REQUIRE_REFERENCE=1`
+/// (CI sets it), where absence is a failure.
+pub fn reference_file(relative: &str) -> Option<std::path::PathBuf> {
+    let dir = match std::env::var_os("BRAVO7_REFERENCE") {
+        Some(d) => std::path::PathBuf::from(d),
+        None => std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/reference"),
+    };
+    let path = dir.join(relative);
+    if path.is_file() {
+        return Some(path);
+    }
+    let required = std::env::var("BRAVO7_REQUIRE_REFERENCE").map(|v| v == "1").unwrap_or(false);
+    let why = format!("{relative} not found under {} (set BRAVO7_REFERENCE to the reference folder)", dir.display());
+    assert!(!required, "BRAVO7_REQUIRE_REFERENCE=1 but {why}");
+    eprintln!("SKIPPED (reference material absent): {why}");
+    None
+}
+
+pub const MK1_URDF: &str = "urdf/reach_bravo_description/urdf/bravo_7_example.urdf";
+pub const MK2_URDF: &str = "urdf/reach_bravo_description_mk2/urdf/bravo_7_example.urdf";

@@ -32,6 +32,11 @@ use crate::dynamics::params::{self, DynamicsCache, Environment, Hydrodynamics, J
 use crate::error::{invalid, Error, Result};
 pub use inertia::Inertia;
 
+/// The most joints a model may have. Workspaces grow with the square of the dof (mass matrices) and
+/// every serial arm of this field has fewer than a dozen joints: a larger chain is a malformed input,
+/// refused before anything is sized for it.
+pub const MAX_DOF: usize = 64;
+
 /// How a joint moves.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub enum JointKind {
@@ -401,6 +406,7 @@ pub struct ModelBuilder {
     dh_table: Option<dh::DhTable>,
     friction: Option<Vec<JointFriction>>,
     problems: Vec<Error>,
+    joints_over_limit: usize,
 }
 
 impl ModelBuilder {
@@ -419,6 +425,7 @@ impl ModelBuilder {
             dh_table: None,
             friction: None,
             problems: Vec::new(),
+            joints_over_limit: 0,
         }
     }
 
@@ -441,6 +448,11 @@ impl ModelBuilder {
     /// Appends a joint: the fixed transform `pre`, the joint's motion, then the fixed transform `post`.
     /// The joint's link frame is the frame after `post`.
     pub fn joint(mut self, spec: JointSpec, pre: IsometryMatrix3<f64>, post: IsometryMatrix3<f64>) -> Self {
+        if self.joints.len() >= MAX_DOF {
+            // Reported once, at build; further joints are counted, not stored.
+            self.joints_over_limit += 1;
+            return self;
+        }
         let norm = spec.axis.norm();
         if !(norm.is_finite() && norm > 1e-12) {
             self.problems.push(invalid(format!("joint {} axis", spec.name), format!("must be a non-zero finite vector, got {:?}", spec.axis.as_slice())));
@@ -494,6 +506,10 @@ impl ModelBuilder {
 
     /// Validates and builds the model.
     pub fn build(mut self) -> Result<Model> {
+        if self.joints_over_limit > 0 {
+            let given = MAX_DOF + self.joints_over_limit;
+            return Err(invalid("chain", format!("a model has at most {MAX_DOF} moving joints (MAX_DOF), got {given}")));
+        }
         if let Some(p) = self.problems.into_iter().next() {
             return Err(p);
         }
