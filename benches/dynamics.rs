@@ -5,7 +5,7 @@
 
 use std::hint::black_box;
 
-use bravo7::dynamics::params::Medium;
+use bravo7::model::Medium;
 use bravo7::dynamics::{aba, coriolis_matrix, gravity_torque, mass_matrix, nonlinear_effects, rnea};
 use bravo7::model::presets;
 use bravo7::random::Rng;
@@ -47,7 +47,7 @@ fn dynamics(c: &mut Criterion) {
     let bravo7 = presets::bravo7().unwrap();
     bench_model(c, "bravo7_air", &bravo7);
     let mut wet = bravo7.clone();
-    wet.set_medium(Medium::fresh_water()).unwrap();
+    wet = wet.with_medium(Medium::fresh_water()).unwrap();
     bench_model(c, "bravo7_fresh_water", &wet);
 }
 

@@ -15,6 +15,7 @@ fn ik(c: &mut Criterion) {
     let model = presets::bravo7().unwrap();
     let n = model.dof();
     let mut data = Data::new(&model);
+    let mut ws = bravo7::ik::IkWorkspace::new(&model);
     let mut rng = Rng::new(2024);
     let mid = model.mid_range();
     let targets: Vec<_> = (0..1000)
@@ -26,7 +27,7 @@ fn ik(c: &mut Criterion) {
         .collect();
     let options = IkOptions::default();
     let mut q = vec![0.0; n];
-    let converged = targets.iter().filter(|t| solve(&model, &mut data, t, &mid, &mut q, &options).unwrap().converged).count();
+    let converged = targets.iter().filter(|t| solve(&model, &mut ws, t, &mid, &mut q, &options).unwrap().converged).count();
     println!("ik/bravo7: {converged}/{} targets converged (tolerance 1e-6 m, 1e-6 rad)", targets.len());
     let mut group = c.benchmark_group("ik/bravo7");
     group.throughput(Throughput::Elements(targets.len() as u64));
@@ -34,7 +35,7 @@ fn ik(c: &mut Criterion) {
     group.bench_function("solve (1000 targets)", |b| {
         b.iter(|| {
             for t in &targets {
-                black_box(solve(&model, &mut data, t, &mid, &mut q, &options).unwrap());
+                black_box(solve(&model, &mut ws, t, &mid, &mut q, &options).unwrap());
             }
         })
     });

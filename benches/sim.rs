@@ -6,7 +6,7 @@
 
 use std::hint::black_box;
 
-use bravo7::dynamics::params::Medium;
+use bravo7::model::Medium;
 use bravo7::model::{presets, Model};
 use bravo7::sim::{ControlLaw, Integrator, JointController, Quintic, Reference, SimOptions, Simulator};
 use criterion::{criterion_group, criterion_main, Criterion};
@@ -24,7 +24,7 @@ fn one_simulated_second(model: &Model, law: &ControlLaw, reference: &Reference, 
 fn sim(c: &mut Criterion) {
     for (medium_name, medium) in [("air", Medium::air()), ("fresh water", Medium::fresh_water())] {
         let mut model = presets::bravo7().unwrap();
-        model.set_medium(medium).unwrap();
+        model = model.with_medium(medium).unwrap();
         let q0 = model.mid_range();
         let goal: Vec<f64> = q0.iter().map(|q| q + 0.3).collect();
         let reference = Reference::Quintic(Quintic::time_scaled(&model, q0.clone(), goal, 0.8).unwrap());
@@ -50,7 +50,7 @@ fn sim(c: &mut Criterion) {
 /// (the explicit integrators diverge there).
 fn sim_stiff(c: &mut Criterion) {
     let mut model = presets::bravo7_mk2().unwrap();
-    model.set_medium(Medium::fresh_water()).unwrap();
+    model = model.with_medium(Medium::fresh_water()).unwrap();
     let q0 = model.mid_range();
     let goal: Vec<f64> = q0.iter().map(|q| q + 0.3).collect();
     let reference = Reference::Quintic(Quintic::time_scaled(&model, q0.clone(), goal, 0.8).unwrap());

@@ -20,6 +20,7 @@ fn main() {
     let seed: u64 = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(2024);
     let model = presets::bravo7().unwrap();
     let mut data = Data::new(&model);
+    let mut ws = bravo7::ik::IkWorkspace::new(&model);
     let mut rng = Rng::new(seed);
     let mid = model.mid_range();
     let mut q_true = vec![0.0; model.dof()];
@@ -32,7 +33,7 @@ fn main() {
         let target = *forward_kinematics(&model, &mut data, &q_true).unwrap();
         let opts = IkOptions { seed: k as u64, ..options };
         let start = Instant::now();
-        let report = solve(&model, &mut data, &target, &mid, &mut q, &opts).unwrap();
+        let report = solve(&model, &mut ws, &target, &mid, &mut q, &opts).unwrap();
         times.push(start.elapsed().as_secs_f64() * 1e6);
         let reached = *forward_kinematics(&model, &mut data, &q).unwrap();
         let dp = (reached.translation.vector - target.translation.vector).norm();

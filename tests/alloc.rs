@@ -49,13 +49,13 @@ fn the_counter_sees_allocations() {
 
 #[test]
 fn dynamics_calls_never_allocate_in_air_water_with_payload_and_friction() {
-    use bravo7::dynamics::params::{Medium, Payload};
+    use bravo7::model::{Medium, Payload};
     use bravo7::dynamics::*;
     use nalgebra::{Vector3, Vector6};
     for base in support::presets() {
         let mut wet = base.clone();
-        wet.set_medium(Medium { current: Vector3::new(0.2, 0.1, 0.0), ..Medium::sea_water() }).unwrap();
-        wet.set_payload(Some(Payload::point_mass(0.5, Vector3::new(0.0, 0.0, 0.05)))).unwrap();
+        wet = wet.with_medium(Medium { current: Vector3::new(0.2, 0.1, 0.0), ..Medium::sea_water() }).unwrap();
+        wet = wet.with_payload(Some(Payload::point_mass(0.5, Vector3::new(0.0, 0.0, 0.05)))).unwrap();
         for model in [base.clone(), wet] {
             let n = model.dof();
             let mut data = Data::new(&model);
@@ -88,6 +88,7 @@ fn ik_solves_never_allocate() {
     use bravo7::ik::{solve, IkOptions};
     for model in support::presets() {
         let mut data = Data::new(&model);
+        let mut ws = bravo7::ik::IkWorkspace::new(&model);
         let mut rng = Rng::new(3);
         let targets: Vec<_> = (0..20)
             .map(|_| *bravo7::kinematics::forward_kinematics(&model, &mut data, &support::random_q(&model, &mut rng)).unwrap())
@@ -98,7 +99,7 @@ fn ik_solves_never_allocate() {
         let options = IkOptions { max_restarts: 3, ..IkOptions::default() };
         let used = allocations_during(|| {
             for t in targets.iter().chain([&far]) {
-                std::hint::black_box(solve(&model, &mut data, t, &q0, &mut q, &options).unwrap());
+                std::hint::black_box(solve(&model, &mut ws, t, &q0, &mut q, &options).unwrap());
             }
         });
         assert_eq!(used, 0, "{}: {used} heap allocations in IK", model.name());
@@ -142,11 +143,11 @@ fn kinematics_calls_never_allocate() {
 
 #[test]
 fn simulation_steps_never_allocate_with_any_integrator_or_law() {
-    use bravo7::dynamics::params::Medium;
+    use bravo7::model::Medium;
     use bravo7::sim::*;
     for base in support::presets() {
         let mut wet = base.clone();
-        wet.set_medium(Medium::fresh_water()).unwrap();
+        wet = wet.with_medium(Medium::fresh_water()).unwrap();
         for model in [base.clone(), wet] {
             let n = model.dof();
             let q0 = model.mid_range();

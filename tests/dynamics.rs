@@ -5,7 +5,7 @@ mod support;
 
 use std::f64::consts::FRAC_PI_2;
 
-use bravo7::dynamics::params::{Hydrodynamics, Medium, Payload};
+use bravo7::model::{Hydrodynamics, Medium, Payload};
 use bravo7::dynamics::{aba, aba_with_wrenches, coriolis_matrix, energy, gravity_torque, mass_matrix, nonlinear_effects, rnea, rnea_with_wrenches, tool_acceleration_bias};
 use bravo7::jacobian::tool_jacobian;
 use bravo7::model::Inertia;
@@ -23,12 +23,12 @@ fn scenarios() -> Vec<(String, Model)> {
         let name = model.name().to_string();
         out.push((format!("{name} in air"), model.clone()));
         let mut wet = model.clone();
-        wet.set_medium(Medium::fresh_water()).unwrap();
-        wet.set_payload(Some(Payload { inertia: Inertia::new(0.5, Vector3::new(0.02, 0.0, 0.03), Matrix3::from_diagonal(&Vector3::new(1e-3, 2e-3, 1.5e-3))), volume: 4e-4, center_of_buoyancy: Vector3::new(0.02, 0.0, 0.02) }))
+        wet = wet.with_medium(Medium::fresh_water()).unwrap();
+        wet = wet.with_payload(Some(Payload { inertia: Inertia::new(0.5, Vector3::new(0.02, 0.0, 0.03), Matrix3::from_diagonal(&Vector3::new(1e-3, 2e-3, 1.5e-3))), volume: 4e-4, center_of_buoyancy: Vector3::new(0.02, 0.0, 0.02) }))
             .unwrap();
         out.push((format!("{name} in fresh water with payload"), wet.clone()));
         let mut current = wet;
-        current.set_medium(Medium { current: Vector3::new(0.3, -0.2, 0.05), ..Medium::sea_water() }).unwrap();
+        current = current.with_medium(Medium { current: Vector3::new(0.3, -0.2, 0.05), ..Medium::sea_water() }).unwrap();
         out.push((format!("{name} in sea water with current"), current));
     }
     out
@@ -90,12 +90,12 @@ fn mass_matrix_columns_are_rnea_differences_and_it_is_symmetric_positive_definit
 /// Friction and drag off (added mass kept), no current: the conservative part of each scenario.
 fn conservative(model: &Model) -> Model {
     let mut m = model.clone();
-    m.set_friction_enabled(false).unwrap();
+    m = m.with_friction_enabled(false).unwrap();
     let medium = Medium { current: Vector3::zeros(), ..model.environment().medium };
-    m.set_medium(medium).unwrap();
+    m = m.with_medium(medium).unwrap();
     for i in 0..m.bodies().len() {
         if let Some(h) = m.bodies()[i].hydrodynamics {
-            m.set_hydrodynamics(i, Some(Hydrodynamics { drag_normal: 0.0, drag_axial: 0.0, drag_linear: 0.0, ..h })).unwrap();
+            m = m.with_hydrodynamics(i, Some(Hydrodynamics { drag_normal: 0.0, drag_axial: 0.0, drag_linear: 0.0, ..h })).unwrap();
         }
     }
     m
@@ -249,10 +249,10 @@ fn buoyancy_matches_analytic_cases() {
     for model in [bravo7::model::presets::bravo7().unwrap(), bravo7::model::presets::bravo7_mk2().unwrap()] {
         // Neutrally buoyant: every body displaces its own mass of water at its COM → no holding torque.
         let mut neutral = with_buoyancy(&model, |m| m / rho, |_| 1.0);
-        neutral.set_medium(Medium::with_density(rho)).unwrap();
+        neutral = neutral.with_medium(Medium::with_density(rho)).unwrap();
         // COB on COM: gravity + buoyancy = gravity alone with each mass replaced by m − ρV.
         let mut wet = with_buoyancy(&model, |m| 0.4 * m / rho, |_| 1.0);
-        wet.set_medium(Medium::with_density(rho)).unwrap();
+        wet = wet.with_medium(Medium::with_density(rho)).unwrap();
         let lighter = with_buoyancy(&model, |_| 0.0, |_| 0.6);
         let (mut d1, mut d2, mut d3) = (Data::new(&neutral), Data::new(&wet), Data::new(&lighter));
         let mut scale: f64 = 0.0;
@@ -290,9 +290,9 @@ fn bad_dynamics_inputs_are_named_errors() {
     assert!(matches!(rnea(&model, &mut data, &q, &[0.0; 5], &q), Err(bravo7::Error::SizeMismatch { what: "v", .. })));
     assert!(matches!(aba(&model, &mut data, &q, &q, &[f64::NAN; 6]), Err(bravo7::Error::NonFinite { what: "tau", .. })));
     assert!(matches!(rnea_with_wrenches(&model, &mut data, &q, &q, &q, &[Vector6::zeros(); 6]), Err(bravo7::Error::SizeMismatch { what: "f_ext (dof + 1 wrenches)", .. })));
-    let mut m = model.clone();
-    assert!(m.set_medium(Medium::with_density(-1.0)).is_err());
-    assert!(m.set_payload(Some(Payload::point_mass(f64::NAN, Vector3::zeros()))).is_err());
+    let m = model.clone();
+    assert!(m.clone().with_medium(Medium::with_density(-1.0)).is_err());
+    assert!(m.clone().with_payload(Some(Payload::point_mass(f64::NAN, Vector3::zeros()))).is_err());
 }
 
 /// A prismatic joint moving one cylinder in water: drag and added mass against their formulas.
@@ -312,7 +312,7 @@ fn drag_and_added_mass_of_a_cylinder_follow_strip_theory() {
         };
         let spec = JointSpec { name: "slide".into(), kind: JointKind::Prismatic, axis, continuous: false, limits: JointLimits::NONE };
         let mut model = ModelBuilder::new("slider").joint(spec, IsometryMatrix3::identity(), IsometryMatrix3::identity()).body(body).build().unwrap();
-        model.set_medium(Medium { gravity: Vector3::zeros(), ..Medium::with_density(rho) }).unwrap();
+        model = model.with_medium(Medium { gravity: Vector3::zeros(), ..Medium::with_density(rho) }).unwrap();
         let mut data = Data::new(&model);
         let speed = 0.7;
         let drag = rnea(&model, &mut data, &[0.0], &[speed], &[0.0]).unwrap()[0];
@@ -339,7 +339,7 @@ fn drag_and_friction_only_ever_take_power() {
         let lossless = conservative(&model);
         let mut still = model.clone();
         let medium = Medium { current: Vector3::zeros(), ..model.environment().medium };
-        still.set_medium(medium).unwrap();
+        still = still.with_medium(medium).unwrap();
         let (mut d1, mut d2) = (Data::new(&still), Data::new(&lossless));
         let mut worst: f64 = f64::INFINITY;
         for _ in 0..STATES {
@@ -361,10 +361,10 @@ fn urdf_export_loads_back_with_the_same_kinematics_and_dynamics() {
     let mut rng = Rng::new(40);
     for base in support::presets() {
         let mut with_payload = base.clone();
-        with_payload.set_payload(Some(Payload { inertia: Inertia::new(0.5, Vector3::new(0.01, 0.02, 0.03), Matrix3::from_diagonal(&Vector3::new(1e-3, 2e-3, 2.5e-3))), volume: 0.0, center_of_buoyancy: Vector3::zeros() })).unwrap();
+        with_payload = with_payload.with_payload(Some(Payload { inertia: Inertia::new(0.5, Vector3::new(0.01, 0.02, 0.03), Matrix3::from_diagonal(&Vector3::new(1e-3, 2e-3, 2.5e-3))), volume: 0.0, center_of_buoyancy: Vector3::zeros() })).unwrap();
         for model in [base.clone(), with_payload] {
             let mut model = model;
-            model.set_friction_enabled(false).unwrap(); // URDF carries no friction
+            model = model.with_friction_enabled(false).unwrap(); // URDF carries no friction
             let xml = model.to_urdf();
             let back = from_urdf_str(&xml, Some("base_link"), Some("tool")).unwrap();
             assert_eq!(back.dof(), model.dof());

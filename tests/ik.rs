@@ -22,12 +22,13 @@ fn pose_errors(a: &IsometryMatrix3<f64>, b: &IsometryMatrix3<f64>) -> (f64, f64)
 fn appendix_g_target_is_reached_from_zero() {
     let model = bravo7::model::presets::thesis().unwrap();
     let mut data = Data::new(&model);
+    let mut ws = bravo7::ik::IkWorkspace::new(&model);
     let target = IsometryMatrix3::from_parts(
         Translation3::new(0.2468, 0.0, 0.7061),
         Rotation3::from_matrix_unchecked(Matrix3::new(1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, -1.0, 0.0)),
     );
     let mut q = [0.0; 6];
-    let report = solve(&model, &mut data, &target, &[0.0; 6], &mut q, &IkOptions::default()).unwrap();
+    let report = solve(&model, &mut ws, &target, &[0.0; 6], &mut q, &IkOptions::default()).unwrap();
     assert!(report.converged, "{report:?}");
     let reached = *forward_kinematics(&model, &mut data, &q).unwrap();
     let (dp, dr) = pose_errors(&reached, &target);
@@ -44,6 +45,7 @@ fn round_trips_converge_within_limits_and_tolerance() {
     for model in support::presets() {
         let n = model.dof();
         let mut data = Data::new(&model);
+        let mut ws = bravo7::ik::IkWorkspace::new(&model);
         let mid = model.mid_range();
         let (mut ok, total) = (0, 2000);
         let mut q = vec![0.0; n];
@@ -51,7 +53,7 @@ fn round_trips_converge_within_limits_and_tolerance() {
             let q_true = random_q(&model, &mut rng);
             let target = *forward_kinematics(&model, &mut data, &q_true).unwrap();
             let options = IkOptions { seed: k as u64, ..IkOptions::default() };
-            let report = solve(&model, &mut data, &target, &mid, &mut q, &options).unwrap();
+            let report = solve(&model, &mut ws, &target, &mid, &mut q, &options).unwrap();
             for (qi, j) in q.iter().zip(model.joints()) {
                 assert!(*qi >= j.limits.lower && *qi <= j.limits.upper, "{}: limit broken", model.name());
             }
@@ -70,10 +72,11 @@ fn round_trips_converge_within_limits_and_tolerance() {
 fn unreachable_targets_never_report_success_and_position_only_masks_work() {
     let model = bravo7::model::presets::bravo7().unwrap();
     let mut data = Data::new(&model);
+    let mut ws = bravo7::ik::IkWorkspace::new(&model);
     let mut q = [0.0; 6];
     let far = IsometryMatrix3::from_parts(Translation3::new(1.5, 0.3, 0.2), Rotation3::identity());
     let options = IkOptions { max_restarts: 5, ..IkOptions::default() };
-    let report = solve(&model, &mut data, &far, &[0.0; 6], &mut q, &options).unwrap();
+    let report = solve(&model, &mut ws, &far, &[0.0; 6], &mut q, &options).unwrap();
     assert!(!report.converged && report.position_error > 0.3, "{report:?}");
     // An orientation that cannot be met: near full reach (≥ 0.85 m from the base) the tool's approach
     // axis x points outwards (x · p̂ ≥ 0.66 over 400 000 sampled configurations of this model), so the
@@ -88,7 +91,7 @@ fn unreachable_targets_never_report_success_and_position_only_masks_work() {
     };
     let mut flipped = stretched;
     flipped.rotation = stretched.rotation * Rotation3::from_axis_angle(&nalgebra::Vector3::z_axis(), std::f64::consts::PI);
-    let report = solve(&model, &mut data, &flipped, &model.mid_range(), &mut q, &IkOptions::default()).unwrap();
+    let report = solve(&model, &mut ws, &flipped, &model.mid_range(), &mut q, &IkOptions::default()).unwrap();
     assert!(!report.converged && report.position_error.max(report.orientation_error) > 0.05, "{report:?}");
     // Position only: any orientation.
     let mut rng = Rng::new(3);
@@ -96,14 +99,14 @@ fn unreachable_targets_never_report_success_and_position_only_masks_work() {
     let mut target = *forward_kinematics(&model, &mut data, &q_true).unwrap();
     target.rotation = Rotation3::from_euler_angles(0.3, 0.2, 0.1);
     let position_only = IkOptions { mask: [true, true, true, false, false, false], ..IkOptions::default() };
-    let report = solve(&model, &mut data, &target, &[0.0; 6], &mut q, &position_only).unwrap();
+    let report = solve(&model, &mut ws, &target, &[0.0; 6], &mut q, &position_only).unwrap();
     assert!(report.converged, "{report:?}");
     let reached = forward_kinematics(&model, &mut data, &q).unwrap();
     assert!((reached.translation.vector - target.translation.vector).norm() <= 1e-6);
     // Not a rigid transform: an error naming the target.
     let mut bad = target;
     bad.rotation = Rotation3::from_matrix_unchecked(Matrix3::identity() * 2.0);
-    assert!(solve(&model, &mut data, &bad, &[0.0; 6], &mut q, &IkOptions::default()).unwrap_err().to_string().contains("target"));
+    assert!(solve(&model, &mut ws, &bad, &[0.0; 6], &mut q, &IkOptions::default()).unwrap_err().to_string().contains("target"));
 }
 
 #[test]
@@ -112,6 +115,7 @@ fn batches_equal_loops_of_single_solves_on_any_number_of_threads() {
     let model = bravo7::model::presets::bravo7_mk2().unwrap();
     let n = model.dof();
     let mut data = Data::new(&model);
+    let mut ws = bravo7::ik::IkWorkspace::new(&model);
     let mut rng = Rng::new(44);
     let targets: Vec<_> = (0..40).map(|_| *forward_kinematics(&model, &mut data, &random_q(&model, &mut rng)).unwrap()).collect();
     let q0 = vec![1.0; n];
@@ -120,7 +124,7 @@ fn batches_equal_loops_of_single_solves_on_any_number_of_threads() {
     let mut single = vec![0.0; 40 * n];
     for (k, t) in targets.iter().enumerate() {
         let opts = IkOptions { seed: 7 + k as u64, ..options };
-        solve(&model, &mut data, t, &q0, &mut single[k * n..(k + 1) * n], &opts).unwrap();
+        solve(&model, &mut ws, t, &q0, &mut single[k * n..(k + 1) * n], &opts).unwrap();
     }
     for threads in [1, 2, 3, 0] {
         let (mut q, mut r) = (vec![0.0; 40 * n], vec![empty; 40]);
@@ -144,8 +148,9 @@ fn all_solutions_are_distinct_and_valid() {
     use bravo7::ik::solve_all;
     let model = bravo7::model::presets::thesis().unwrap();
     let mut data = Data::new(&model);
+    let mut ws = bravo7::ik::IkWorkspace::new(&model);
     let target = *forward_kinematics(&model, &mut data, &[0.3, 1.2, -0.4, 0.5, 1.0, -0.2]).unwrap();
-    let sols = solve_all(&model, &mut data, &target, &[0.0; 6], 200, 1e-3, &IkOptions::default()).unwrap();
+    let sols = solve_all(&model, &mut ws, &target, &[0.0; 6], 200, 1e-3, &IkOptions::default()).unwrap();
     assert!(sols.len() >= 2, "found {} solutions", sols.len());
     for (i, s) in sols.iter().enumerate() {
         let (dp, dr) = pose_errors(forward_kinematics(&model, &mut data, s).unwrap(), &target);
@@ -163,6 +168,7 @@ fn all_solutions_are_distinct_and_valid() {
 fn more_candidates_never_return_a_farther_solution() {
     let model = bravo7::model::presets::bravo7().unwrap();
     let mut data = Data::new(&model);
+    let mut ws = bravo7::ik::IkWorkspace::new(&model);
     let mut rng = Rng::new(5);
     let guess = model.mid_range();
     let distance = |q: &[f64]| -> f64 {
@@ -178,8 +184,8 @@ fn more_candidates_never_return_a_farther_solution() {
         let target = *forward_kinematics(&model, &mut data, &random_q(&model, &mut rng)).unwrap();
         // Few iterations per attempt, so that many solves need restarts.
         let base = IkOptions { max_iterations: 12, seed: k, ..IkOptions::default() };
-        let first = solve(&model, &mut data, &target, &guess, &mut q1, &IkOptions { candidates: 1, ..base }).unwrap();
-        let compared = solve(&model, &mut data, &target, &guess, &mut q6, &IkOptions { candidates: 6, ..base }).unwrap();
+        let first = solve(&model, &mut ws, &target, &guess, &mut q1, &IkOptions { candidates: 1, ..base }).unwrap();
+        let compared = solve(&model, &mut ws, &target, &guess, &mut q6, &IkOptions { candidates: 6, ..base }).unwrap();
         assert_eq!(first.converged, compared.converged);
         if !first.converged {
             continue;

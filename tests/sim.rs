@@ -3,7 +3,7 @@
 
 use std::f64::consts::{FRAC_PI_2, PI};
 
-use bravo7::dynamics::params::Medium;
+use bravo7::model::Medium;
 use bravo7::dynamics::{gravity_torque, mass_matrix};
 use bravo7::kinematics::forward_kinematics;
 use bravo7::model::Model;
@@ -29,7 +29,7 @@ fn thesis_to_bravo7(q: &[f64]) -> Vec<f64> {
 /// one, which is the physical model with gravity reversed.
 fn thesis_conventions() -> Model {
     let mut model = bravo7::model::presets::thesis().unwrap();
-    model.set_medium(Medium { gravity: Vector3::new(0.0, 0.0, 9.81), ..Medium::air() }).unwrap();
+    model = model.with_medium(Medium { gravity: Vector3::new(0.0, 0.0, 9.81), ..Medium::air() }).unwrap();
     model
 }
 
@@ -67,7 +67,7 @@ fn simulation_1_with_the_thesis_model_holds_q_d_over_its_horizon() {
 /// Free motion of `bravo7` in air without friction: zero torque, no limits, no saturation.
 fn free_motion(integrator: Integrator, dt: f64, q0: &[f64], v0: &[f64], t_end: f64) -> Vec<f64> {
     let mut model = bravo7::model::presets::bravo7().unwrap();
-    model.set_friction_enabled(false).unwrap();
+    model = model.with_friction_enabled(false).unwrap();
     let mut zero = JointController::constant(&model, vec![0.0; 6]).unwrap();
     let options = SimOptions { dt, integrator, limits: LimitMode::Ignore, saturate: false, record_energy: true, ..SimOptions::default() };
     simulate(&model, q0, v0, t_end, &mut zero, &options).unwrap().energy
@@ -100,7 +100,7 @@ fn rk4_energy_error_shrinks_at_fourth_order() {
 #[test]
 fn semi_implicit_euler_energy_error_stays_bounded() {
     let mut model = bravo7::model::presets::bravo7().unwrap();
-    model.set_friction_enabled(false).unwrap();
+    model = model.with_friction_enabled(false).unwrap();
     let mut data = Data::new(&model);
     // The equilibrium by descent on the potential (g = ∂V/∂q), from a pose near hanging.
     let mut q0 = vec![-PI, -0.0177, 1.588, 0.0, -1.57, 0.0];
@@ -141,7 +141,7 @@ fn pd_with_gravity_compensation_brings_simulation_2_to_q_d() {
     let q_start = thesis_to_bravo7(&q_start);
     for medium in [Medium::air(), Medium::fresh_water()] {
         let mut model = bravo7::model::presets::bravo7().unwrap();
-        model.set_medium(medium).unwrap();
+        model = model.with_medium(medium).unwrap();
         let (kp, kd) = wrist_safe_gains();
         let mut pd = JointController::new(&model, ControlLaw::PdGravity { kp, kd }, Reference::Hold(q_d.clone())).unwrap();
         // Simulation 2 starts 0.42 rad beyond joint 2's range of the real arm: limits ignored.
@@ -166,8 +166,8 @@ fn pd_with_gravity_compensation_brings_simulation_2_to_q_d() {
 #[test]
 fn computed_torque_tracks_a_quintic_in_water_with_payload() {
     let mut model = bravo7::model::presets::bravo7().unwrap();
-    model.set_medium(Medium::fresh_water()).unwrap();
-    model.set_payload(Some(bravo7::dynamics::params::Payload::point_mass(0.5, Vector3::new(0.0, 0.0, 0.0)))).unwrap();
+    model = model.with_medium(Medium::fresh_water()).unwrap();
+    model = model.with_payload(Some(bravo7::model::Payload::point_mass(0.5, Vector3::new(0.0, 0.0, 0.0)))).unwrap();
     let start = thesis_to_bravo7(&Q_D);
     let goal: Vec<f64> = start.iter().zip([0.6, -0.5, 0.4, 0.7, -0.6, 0.9]).map(|(a, b)| a + b).collect();
     let path = Quintic::time_scaled(&model, start.clone(), goal.clone(), 0.8).unwrap();
@@ -206,7 +206,7 @@ fn impedance_obeys_its_stiffness_against_a_constant_disturbance() {
     // on the nominal model) shifts the equilibrium by K⁻¹ Δg.
     let plant = {
         let mut m = bravo7::model::presets::bravo7().unwrap();
-        m.set_payload(Some(bravo7::dynamics::params::Payload::point_mass(0.5, Vector3::zeros()))).unwrap();
+        m = m.with_payload(Some(bravo7::model::Payload::point_mass(0.5, Vector3::zeros()))).unwrap();
         m
     };
     let nominal = bravo7::model::presets::bravo7().unwrap();
@@ -333,7 +333,7 @@ fn divergence_is_detected_and_reported_with_its_time() {
 #[test]
 fn implicit_euler_is_stable_under_stiff_friction_and_converges() {
     let mut model = bravo7::model::presets::bravo7_mk2().unwrap();
-    model.set_medium(Medium::fresh_water()).unwrap();
+    model = model.with_medium(Medium::fresh_water()).unwrap();
     let q0 = model.mid_range();
     let v0 = [0.3, -0.2, 0.2, 0.4, -0.3, 0.5];
     let t_end = 0.5;

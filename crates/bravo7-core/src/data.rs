@@ -19,8 +19,6 @@ pub struct Data {
     pub(crate) jacobian: Matrix6xX<f64>,
     /// Buffers of the dynamics algorithms.
     pub(crate) dyn_: DynamicsData,
-    /// Buffers of the inverse-kinematics solver.
-    pub(crate) ik: crate::ik::IkData,
 }
 
 /// Per-joint buffers of the dynamics algorithms (world coordinates) and their results.
@@ -82,7 +80,6 @@ impl Data {
             tool: IsometryMatrix3::identity(),
             jacobian: Matrix6xX::zeros(n),
             dyn_: DynamicsData::new(n),
-            ik: crate::ik::IkData::new(n),
         }
     }
 

@@ -54,6 +54,19 @@ pub enum Error {
         /// What was detected.
         reason: String,
     },
+    /// A computation overflowed: its inputs were finite but too large (or the model too extreme) for
+    /// its result to be finite. Never returned as a silent NaN.
+    #[error("{what}: the result is not finite (element {index} is {value}); the inputs {inputs} are too large for the model")]
+    NonFiniteResult {
+        /// The computation, e.g. `"rnea"`.
+        what: &'static str,
+        /// The arguments that may be too large, e.g. `"q, qd, qdd"`.
+        inputs: &'static str,
+        /// Flat index of the first non-finite element of the result.
+        index: usize,
+        /// That element.
+        value: f64,
+    },
     /// A trajectory cannot be followed: it leaves the workspace or the limits, or crosses a singularity.
     #[error("trajectory: {0}")]
     Trajectory(String),
@@ -77,6 +90,16 @@ pub(crate) fn check_finite(what: &'static str, values: &[f64]) -> Result<()> {
     match values.iter().position(|v| !v.is_finite()) {
         None => Ok(()),
         Some(index) => Err(Error::NonFinite { what, index, value: values[index] }),
+    }
+}
+
+/// Checks that a computed result is finite: inputs that are finite but huge (or a tampered model)
+/// make NaN or ±inf, which is reported, never returned.
+#[inline]
+pub(crate) fn check_result(what: &'static str, inputs: &'static str, values: &[f64]) -> Result<()> {
+    match values.iter().position(|v| !v.is_finite()) {
+        None => Ok(()),
+        Some(index) => Err(Error::NonFiniteResult { what, inputs, index, value: values[index] }),
     }
 }
 

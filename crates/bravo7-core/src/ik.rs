@@ -18,7 +18,7 @@
 use nalgebra::{IsometryMatrix3, Matrix6, UnitQuaternion, Vector3, Vector6};
 
 use crate::data::Data;
-use crate::error::{invalid, Error, Result};
+use crate::error::{bad_argument, Error, Result};
 use crate::jacobian::{tool_jacobian, JacobianFrame};
 use crate::kinematics::forward_kinematics;
 use crate::model::Model;
@@ -79,9 +79,12 @@ pub struct IkReport {
     pub orientation_error: f64,
 }
 
-/// Buffers of the solver (in [`Data`]).
+/// The solver's own workspace: a [`Data`] for its FK and Jacobian calls (whose Jacobian it masks
+/// and weights in place, so it is kept apart from the caller's) and its per-joint buffers. Create
+/// it once per model (this allocates); [`solve`] and [`solve_all`] then allocate nothing.
 #[derive(Debug, Clone)]
-pub(crate) struct IkData {
+pub struct IkWorkspace {
+    data: Data,
     q: Vec<f64>,
     q_try: Vec<f64>,
     best: Vec<f64>,
@@ -90,11 +93,18 @@ pub(crate) struct IkData {
     free: Vec<bool>,
 }
 
-impl IkData {
-    pub(crate) fn new(n: usize) -> Self {
-        IkData { q: vec![0.0; n], q_try: vec![0.0; n], best: vec![0.0; n], nearest: vec![0.0; n], dq: vec![0.0; n], free: vec![true; n] }
+impl IkWorkspace {
+    /// A workspace sized for `model`.
+    pub fn new(model: &Model) -> Self {
+        let n = model.dof();
+        IkWorkspace { data: Data::new(model), q: vec![0.0; n], q_try: vec![0.0; n], best: vec![0.0; n], nearest: vec![0.0; n], dq: vec![0.0; n], free: vec![true; n] }
     }
 }
+
+/// The most solver iterations one call may ask for: `(max_restarts + 1) × max_iterations` for
+/// [`solve`], `attempts × max_iterations` for [`solve_all`]. An iteration costs about a microsecond,
+/// so a call is bounded to about a second (the Python binding cannot interrupt a single solve).
+pub const MAX_TOTAL_ITERATIONS: usize = 1_000_000;
 
 /// Weighted, masked task error at the current FK pose.
 fn task_error(tool: &IsometryMatrix3<f64>, target: &IsometryMatrix3<f64>, o: &IkOptions) -> (Vector6<f64>, f64, f64) {
@@ -116,37 +126,59 @@ fn task_error(tool: &IsometryMatrix3<f64>, target: &IsometryMatrix3<f64>, o: &Ik
 }
 
 fn validate(target: &IsometryMatrix3<f64>, o: &IkOptions) -> Result<()> {
-    let r = target.rotation.matrix();
-    let finite = r.iter().chain(target.translation.vector.iter()).all(|v| v.is_finite());
-    let err = (r.transpose() * r - nalgebra::Matrix3::identity()).amax();
-    if !finite || err > 1e-9 || r.determinant() < 0.0 {
-        return Err(invalid("target", format!("must be a rigid transform (finite, orthonormal rotation), |RᵀR − I| = {err:e}")));
+    validate_options(o)?;
+    if let Some(problem) = crate::model::transform::rigid_transform_problem(target) {
+        return Err(bad_argument("target", problem));
     }
-    if !(o.position_tolerance > 0.0 && o.orientation_tolerance > 0.0) || o.candidates == 0 || o.weights.iter().any(|w| !(w.is_finite() && *w > 0.0)) {
-        return Err(invalid("ik options", format!("tolerances, weights and candidates must be > 0, got {o:?}")));
+    Ok(())
+}
+
+fn validate_options(o: &IkOptions) -> Result<()> {
+    for (what, tolerance) in [("position_tolerance", o.position_tolerance), ("orientation_tolerance", o.orientation_tolerance)] {
+        if !(tolerance.is_finite() && tolerance > 0.0) {
+            return Err(bad_argument(what, format!("expected a finite number > 0, got {tolerance}")));
+        }
+    }
+    if o.candidates == 0 {
+        return Err(bad_argument("candidates", "expected at least 1, got 0"));
+    }
+    if let Some(w) = o.weights.iter().find(|w| !(w.is_finite() && **w > 0.0)) {
+        return Err(bad_argument("weights", format!("expected finite numbers > 0, got {w}")));
+    }
+    if !o.mask.iter().any(|&m| m) {
+        return Err(bad_argument("mask", "expected at least one task axis, got none"));
+    }
+    check_iterations("max_restarts + 1", o.max_restarts.saturating_add(1), o.max_iterations)
+}
+
+fn check_iterations(what: &str, runs: usize, max_iterations: usize) -> Result<()> {
+    if max_iterations == 0 || runs.saturating_mul(max_iterations) > MAX_TOTAL_ITERATIONS {
+        return Err(bad_argument(
+            "max_iterations",
+            format!("expected 1 <= ({what}) × max_iterations <= {MAX_TOTAL_ITERATIONS} (MAX_TOTAL_ITERATIONS), got {runs} × {max_iterations}"),
+        ));
     }
     Ok(())
 }
 
 /// Solves for `q` (written to `q_out`, `dof` values) such that the tool pose reaches `target`
 /// (world ← tool) on the masked axes, starting from `q0`. No allocation.
-pub fn solve(model: &Model, data: &mut Data, target: &IsometryMatrix3<f64>, q0: &[f64], q_out: &mut [f64], options: &IkOptions) -> Result<IkReport> {
+pub fn solve(model: &Model, ws: &mut IkWorkspace, target: &IsometryMatrix3<f64>, q0: &[f64], q_out: &mut [f64], options: &IkOptions) -> Result<IkReport> {
     let n = model.dof();
+    if ws.q.len() != n {
+        return Err(Error::SizeMismatch { what: "ik workspace (made for another model)", expected: n, got: ws.q.len() });
+    }
     model.check_q("q0", q0)?;
     if q_out.len() != n {
         return Err(Error::SizeMismatch { what: "q_out", expected: n, got: q_out.len() });
     }
     validate(target, options)?;
-    let mut ik = std::mem::replace(&mut data.ik, IkData::new(0));
-    let result = solve_with(model, data, &mut ik, target, q0, options);
-    if let Ok(report) = &result {
-        q_out.copy_from_slice(if report.converged { &ik.nearest } else { &ik.best });
-    }
-    data.ik = ik;
-    result
+    let report = solve_with(model, ws, target, q0, options)?;
+    q_out.copy_from_slice(if report.converged { &ws.nearest } else { &ws.best });
+    Ok(report)
 }
 
-fn solve_with(model: &Model, data: &mut Data, ik: &mut IkData, target: &IsometryMatrix3<f64>, q0: &[f64], o: &IkOptions) -> Result<IkReport> {
+fn solve_with(model: &Model, ik: &mut IkWorkspace, target: &IsometryMatrix3<f64>, q0: &[f64], o: &IkOptions) -> Result<IkReport> {
     let n = model.dof();
     let joints = model.joints();
     let mut rng = Rng::new(o.seed);
@@ -155,6 +187,8 @@ fn solve_with(model: &Model, data: &mut Data, ik: &mut IkData, target: &Isometry
     for (qi, j) in ik.q.iter_mut().zip(joints) {
         *qi = qi.clamp(j.limits.lower, j.limits.upper);
     }
+    // What a failed solve returns is always this call's own best point, never a previous call's.
+    ik.best.copy_from_slice(&ik.q);
     let mut best_cost = f64::INFINITY;
     // Converged restarts so far, and the nearest to q0 among them with its residuals.
     let (mut found, mut nearest_distance, mut nearest_errors) = (0, f64::INFINITY, (0.0, 0.0));
@@ -164,9 +198,12 @@ fn solve_with(model: &Model, data: &mut Data, ik: &mut IkData, target: &Isometry
             report.restarts = attempt;
             model.random_configuration(&mut rng, &mut ik.q);
         }
-        let tool = *forward_kinematics(model, data, &ik.q)?;
+        let tool = *forward_kinematics(model, &mut ik.data, &ik.q)?;
         let (mut e, mut pos, mut rot) = task_error(&tool, target, o);
         let mut cost = 0.5 * e.norm_squared();
+        if !cost.is_finite() {
+            return Err(bad_argument("target", format!("too far from the arm for its error to be computed (position error {pos} m)")));
+        }
         // Initial damping ~ a tenth of the largest J Jᵀ entries of a 0.9 m arm (~1 m²), measured best on the benchmark
         // (1e-3: 28 µs median; 0.1: 7.4 µs; success unchanged).
         let mut lambda = 0.1;
@@ -202,8 +239,8 @@ fn solve_with(model: &Model, data: &mut Data, ik: &mut IkData, target: &Isometry
             }
             report.iterations += 1;
             if stale {
-                tool_jacobian(model, data, &ik.q, JacobianFrame::World)?;
-                let jm = &mut data.jacobian; // masked and weighted in place
+                tool_jacobian(model, &mut ik.data, &ik.q, JacobianFrame::World)?;
+                let jm = &mut ik.data.jacobian; // masked and weighted in place
                 for k in 0..6 {
                     let s = if o.mask[k] { o.weights[k].sqrt() } else { 0.0 };
                     for c in 0..n {
@@ -212,7 +249,7 @@ fn solve_with(model: &Model, data: &mut Data, ik: &mut IkData, target: &Isometry
                 }
                 stale = false;
             }
-            let jm = &data.jacobian;
+            let jm = &ik.data.jacobian;
             // A damped step with the joint limits as an active set.
             ik.free.iter_mut().for_each(|f| *f = true);
             let mut residual = e;
@@ -259,7 +296,7 @@ fn solve_with(model: &Model, data: &mut Data, ik: &mut IkData, target: &Isometry
                 }
                 ik.q_try[c] = v;
             }
-            let tool_try = *forward_kinematics(model, data, &ik.q_try)?;
+            let tool_try = *forward_kinematics(model, &mut ik.data, &ik.q_try)?;
             let (e_try, pos_try, rot_try) = task_error(&tool_try, target, o);
             let cost_try = 0.5 * e_try.norm_squared();
             if cost_try < cost {
@@ -326,22 +363,22 @@ pub fn solve_batch(model: &Model, targets: &[IsometryMatrix3<f64>], q0: &[f64], 
     }
     let guess = |k: usize| if q0.len() == n { q0 } else { &q0[k * n..(k + 1) * n] };
     let solve_range = |start: usize, qs: &mut [f64], rs: &mut [IkReport]| -> Result<()> {
-        let mut data = Data::new(model);
+        let mut ws = IkWorkspace::new(model);
         for (i, (q, r)) in qs.chunks_exact_mut(n).zip(rs.iter_mut()).enumerate() {
             let k = start + i;
             let opts = IkOptions { seed: options.seed.wrapping_add(k as u64), ..*options };
-            *r = solve(model, &mut data, &targets[k], guess(k), q, &opts)?;
+            *r = solve(model, &mut ws, &targets[k], guess(k), q, &opts)?;
         }
         Ok(())
     };
     if warm_start {
         // Each target's guess is the previous solution: write the first guess into q_out[0] and chain.
-        let mut data = Data::new(model);
+        let mut ws = IkWorkspace::new(model);
         for k in 0..count {
             let opts = IkOptions { seed: options.seed.wrapping_add(k as u64), ..*options };
             let (done, rest) = q_out.split_at_mut(k * n);
             let start: &[f64] = if k == 0 { guess(0) } else { &done[(k - 1) * n..] };
-            reports[k] = solve(model, &mut data, &targets[k], start, &mut rest[..n], &opts)?;
+            reports[k] = solve(model, &mut ws, &targets[k], start, &mut rest[..n], &opts)?;
         }
         return Ok(());
     }
@@ -354,31 +391,38 @@ pub fn solve_batch(model: &Model, targets: &[IsometryMatrix3<f64>], q0: &[f64], 
             .enumerate()
             .map(|(c, (qs, rs))| scope.spawn(move || solve_range(c * per, qs, rs)))
             .collect();
-        handles.into_iter().try_for_each(|h| h.join().unwrap_or_else(|_| Err(invalid("ik batch", "a worker thread panicked"))))
+        handles.into_iter().try_for_each(|h| h.join().unwrap_or_else(|_| Err(bad_argument("ik batch", "a worker thread panicked"))))
     })
 }
 
 /// Distinct solutions for one target: `attempts` solves from seeded random configurations within the
 /// limits (no restarts each), kept when converged and more than `min_distance` rad (or m) away from
 /// every solution kept so far (continuous joints compared modulo 2π). Sorted by distance from `q0`.
-pub fn solve_all(model: &Model, data: &mut Data, target: &IsometryMatrix3<f64>, q0: &[f64], attempts: usize, min_distance: f64, options: &IkOptions) -> Result<Vec<Vec<f64>>> {
+pub fn solve_all(model: &Model, ws: &mut IkWorkspace, target: &IsometryMatrix3<f64>, q0: &[f64], attempts: usize, min_distance: f64, options: &IkOptions) -> Result<Vec<Vec<f64>>> {
     let n = model.dof();
     model.check_q("q0", q0)?;
-    validate(target, options)?;
+    let single = IkOptions { max_restarts: 0, ..*options };
+    validate(target, &single)?;
+    if attempts == 0 {
+        return Err(bad_argument("attempts", "expected at least 1, got 0"));
+    }
+    check_iterations("attempts", attempts, options.max_iterations)?;
+    if !(min_distance.is_finite() && min_distance >= 0.0) {
+        return Err(bad_argument("min_distance", format!("expected a finite number >= 0 (rad or m), got {min_distance}")));
+    }
     let joints = model.joints();
     let distance = |a: &[f64], b: &[f64]| -> f64 { a.iter().zip(b).zip(joints).map(|((x, y), j)| joint_difference(j, *x, *y)).fold(0.0, f64::max) };
     let mut rng = Rng::new(options.seed);
     let mut found: Vec<Vec<f64>> = Vec::new();
     let mut guess = vec![0.0; n];
     let mut q = vec![0.0; n];
-    let single = IkOptions { max_restarts: 0, ..*options };
     for k in 0..attempts {
         if k == 0 {
             guess.copy_from_slice(q0);
         } else {
             model.random_configuration(&mut rng, &mut guess);
         }
-        if solve(model, data, target, &guess, &mut q, &single)?.converged && found.iter().all(|s| distance(s, &q) > min_distance) {
+        if solve(model, ws, target, &guess, &mut q, &single)?.converged && found.iter().all(|s| distance(s, &q) > min_distance) {
             found.push(q.clone());
         }
     }

@@ -114,20 +114,7 @@ pub fn transform(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<nalgebra::Isome
         return Err(ShapeError::new_err(format!("{what}: expected shape (4, 4), got {}", fmt_shape(&shape))));
     }
     let r = a.readonly();
-    let m = slice(&r);
-    finite(m, what)?;
-    let rot = nalgebra::Matrix3::new(m[0], m[1], m[2], m[4], m[5], m[6], m[8], m[9], m[10]);
-    let err = (rot.transpose() * rot - nalgebra::Matrix3::identity()).abs().max();
-    if err > 1e-9 || rot.determinant() < 0.0 || m[12..16] != [0.0, 0.0, 0.0, 1.0] {
-        return Err(crate::errors::Bravo7Error::new_err(format!(
-            "{what}: expected a rigid transform (orthonormal right-handed rotation, last row [0, 0, 0, 1]); |RᵀR − I| = {err:.1e}, last row {:?}",
-            &m[12..16]
-        )));
-    }
-    Ok(nalgebra::IsometryMatrix3::from_parts(
-        nalgebra::Translation3::new(m[3], m[7], m[11]),
-        nalgebra::Rotation3::from_matrix_unchecked(rot),
-    ))
+    bravo7_core::model::transform::from_row_major(slice(&r)).map_err(|problem| crate::errors::ArgumentError::new_err(format!("{what}: {problem}")))
 }
 
 /// `(N, 4, 4)` rigid transforms.

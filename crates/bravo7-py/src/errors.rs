@@ -11,6 +11,7 @@ create_exception!(bravo7, Bravo7Error, PyValueError, "Base class of bravo7's err
 create_exception!(bravo7, ShapeError, Bravo7Error, "An array argument has the wrong shape or length.");
 create_exception!(bravo7, NonFiniteError, Bravo7Error, "An array argument contains NaN or infinity.");
 create_exception!(bravo7, InputTypeError, Bravo7Error, "An argument is not a real number or array of real numbers.");
+create_exception!(bravo7, ArgumentError, Bravo7Error, "An option, name, count or range argument is out of what the call accepts.");
 create_exception!(bravo7, ModelError, Bravo7Error, "A model description is invalid.");
 create_exception!(bravo7, UrdfError, ModelError, "A URDF document cannot be read or does not describe a usable chain.");
 create_exception!(bravo7, DivergenceError, Bravo7Error, "A simulation diverged (non-finite or implausibly fast state); the message gives the time.");
@@ -31,7 +32,8 @@ pub fn to_py(e: Error, row: Option<usize>) -> PyErr {
         Error::Urdf(_) => UrdfError::new_err(e.to_string()),
         Error::Diverged { .. } => DivergenceError::new_err(e.to_string()),
         Error::Trajectory(_) => TrajectoryError::new_err(e.to_string()),
-        Error::InvalidArgument { .. } => Bravo7Error::new_err(e.to_string()),
+        Error::InvalidArgument { .. } => ArgumentError::new_err(e.to_string()),
+        Error::NonFiniteResult { .. } => NonFiniteError::new_err(e.to_string()),
         _ => ModelError::new_err(e.to_string()),
     }
 }

@@ -1,10 +1,18 @@
 //! `bravo7._bravo7`: the Python binding of bravo7-core.
 //!
 //! Thin by design: argument conversion and checks (`convert`), GIL release around batch work, error
-//! mapping (`errors`), the `Robot` class (`robot`) and the simulation classes (`sim`). Every algorithm lives in bravo7-core.
+//! mapping (`errors`), the `Robot` class (`robot`, with its methods by topic in `build`,
+//! `kinematics`, `dynamics`, `environment`, `ik` and `sim`) and the simulation classes (`sim`).
+//! Every algorithm lives in bravo7-core.
+#![forbid(unsafe_code)]
 
+mod build;
 mod convert;
+mod dynamics;
+mod environment;
 mod errors;
+mod ik;
+mod kinematics;
 mod robot;
 mod sim;
 
@@ -18,12 +26,13 @@ fn _bravo7(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("ShapeError", py.get_type::<errors::ShapeError>())?;
     m.add("NonFiniteError", py.get_type::<errors::NonFiniteError>())?;
     m.add("InputTypeError", py.get_type::<errors::InputTypeError>())?;
+    m.add("ArgumentError", py.get_type::<errors::ArgumentError>())?;
     m.add("ModelError", py.get_type::<errors::ModelError>())?;
     m.add("UrdfError", py.get_type::<errors::UrdfError>())?;
     m.add("DivergenceError", py.get_type::<errors::DivergenceError>())?;
     m.add("TrajectoryError", py.get_type::<errors::TrajectoryError>())?;
     m.add_class::<robot::Robot>()?;
-    m.add_class::<robot::IkResult>()?;
+    m.add_class::<ik::IkResult>()?;
     m.add_class::<sim::Quintic>()?;
     m.add_class::<sim::SampledPath>()?;
     m.add_class::<sim::BuiltinController>()?;

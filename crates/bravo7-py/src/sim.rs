@@ -9,8 +9,11 @@ use pyo3::prelude::*;
 use pyo3::PyClassInitializer;
 use pyo3::types::PyTuple;
 
-use crate::convert::{any_vector, as_array, finite, vector};
-use crate::errors::{core, Bravo7Error};
+use bravo7_core::ik;
+
+use crate::convert::{any_vector, as_array, finite, transform, vector};
+use crate::errors::{core, ArgumentError, InputTypeError};
+use crate::robot::Robot;
 
 type Array<'py> = Bound<'py, PyAny>;
 
@@ -167,7 +170,7 @@ fn reference(obj: &Bound<'_, PyAny>) -> PyResult<Reference> {
         return Ok(Reference::Sampled(p.get().inner.clone()));
     }
     let q = any_vector(obj, "reference").map_err(|_| {
-        Bravo7Error::new_err(format!("reference: expected a Quintic, a SampledPath or a configuration (dof,), got {}", obj.get_type().name().map(|n| n.to_string()).unwrap_or_default()))
+        InputTypeError::new_err(format!("reference: expected a Quintic, a SampledPath or a configuration (dof,), got {}", obj.get_type().name().map(|n| n.to_string()).unwrap_or_default()))
     })?;
     finite(&q, "reference")?;
     Ok(Reference::Hold(q))
@@ -333,12 +336,12 @@ pub(crate) fn options(dt: f64, integrator: &str, rtol: f64, atol: f64, joint_lim
         "semi_implicit_euler" => Integrator::SemiImplicitEuler,
         "implicit_euler" => Integrator::ImplicitEuler,
         "dormand_prince" => Integrator::DormandPrince { rtol, atol },
-        other => return Err(Bravo7Error::new_err(format!("integrator: expected 'rk4', 'semi_implicit_euler', 'implicit_euler' or 'dormand_prince', got {other:?}"))),
+        other => return Err(ArgumentError::new_err(format!("integrator: expected 'rk4', 'semi_implicit_euler', 'implicit_euler' or 'dormand_prince', got {other:?}"))),
     };
     let limits = match joint_limits {
         "hard_stop" => LimitMode::HardStop,
         "ignore" => LimitMode::Ignore,
-        other => return Err(Bravo7Error::new_err(format!("joint_limits: expected 'hard_stop' or 'ignore', got {other:?}"))),
+        other => return Err(ArgumentError::new_err(format!("joint_limits: expected 'hard_stop' or 'ignore', got {other:?}"))),
     };
     Ok(SimOptions { dt, integrator, limits, saturate, max_speed, record_energy: energy })
 }
@@ -360,7 +363,7 @@ pub(crate) fn run(py: Python<'_>, model: &Model, q0: &[f64], v0: &[f64], t_end: 
                     }
                     Some(own) => {
                         if own.dof() != model.dof() {
-                            return Err(Bravo7Error::new_err(format!("controller's model: expected {} joints (the plant's), got {}", model.dof(), own.dof())));
+                            return Err(ArgumentError::new_err(format!("controller's model: expected {} joints (the plant's), got {}", model.dof(), own.dof())));
                         }
                         let mut controller = sim::WithModel::new(Model::clone(&own), b.build(&own)?);
                         py.detach(|| sim::simulate(model, q0, v0, t_end, &mut controller, options)).map_err(core)
@@ -368,7 +371,7 @@ pub(crate) fn run(py: Python<'_>, model: &Model, q0: &[f64], v0: &[f64], t_end: 
                 };
             }
             if !c.is_callable() {
-                return Err(Bravo7Error::new_err(format!(
+                return Err(InputTypeError::new_err(format!(
                     "controller: expected a built-in controller (ConstantTorque, PDGravity, ComputedTorque, JointImpedance) or a callable f(t, q, qd) -> tau, got {}",
                     c.get_type().name().map(|n| n.to_string()).unwrap_or_default()
                 )));
@@ -455,5 +458,54 @@ impl Simulation {
             self.result.limit_stops,
             self.result.evaluations
         )
+    }
+}
+#[pymethods]
+impl Robot {
+    /// Simulates from ``q0``, ``qd0`` (``(dof,)`` rad, rad/s) for ``t_end`` seconds and returns a
+    /// ``Simulation`` sampled every ``dt`` (s): ``t``, ``q``, ``qd``, ``tau`` (and ``energy`` in J
+    /// with ``energy=True``); it unpacks as ``t, q, qd, tau``.
+    ///
+    /// ``controller``: ``None`` (zero torque), a built-in controller (``ConstantTorque``,
+    /// ``PDGravity``, ``ComputedTorque``, ``JointImpedance``: the loop runs in Rust with the GIL
+    /// released), or a callable ``f(t, q, qd) -> tau`` (called once per period, and once more at the
+    /// final state for the last row of ``tau``, with the GIL held: about 2 µs per call on top). The
+    /// torque is held over each period of ``dt``; the last sample is at ``round(t_end / dt) · dt``.
+    /// ``integrator``: ``"rk4"``, ``"semi_implicit_euler"``, ``"implicit_euler"`` (implicit in the
+    /// joint friction: for ``bravo7_mk2``'s stiff actuator friction) or ``"dormand_prince"``
+    /// (adaptive, with ``rtol`` and ``atol``). ``joint_limits``: ``"hard_stop"`` (inelastic end stops; ``q0`` must be
+    /// within the limits) or ``"ignore"``. ``saturate`` clips torques to the effort limits (counted in
+    /// ``saturated_periods``). A non-finite state or a joint faster than ``max_speed`` raises
+    /// ``DivergenceError`` with the time.
+    #[pyo3(signature = (q0, qd0, t_end, *, dt=1e-3, controller=None, integrator="rk4", rtol=1e-8, atol=1e-10, joint_limits="hard_stop", saturate=true, max_speed=1e3, energy=false))]
+    #[allow(clippy::too_many_arguments)]
+    fn simulate(&self, py: Python<'_>, q0: &Bound<'_, PyAny>, qd0: &Bound<'_, PyAny>, t_end: f64, dt: f64, controller: Option<&Bound<'_, PyAny>>, integrator: &str, rtol: f64, atol: f64, joint_limits: &str, saturate: bool, max_speed: f64, energy: bool) -> PyResult<crate::sim::Simulation> {
+        let model = self.model();
+        let n = self.dof;
+        let (q0, qd0) = (vector(q0, "q0", n)?, vector(qd0, "qd0", n)?);
+        let options = crate::sim::options(dt, integrator, rtol, atol, joint_limits, saturate, max_speed, energy)?;
+        let result = crate::sim::run(py, &model, &q0, &qd0, t_end, controller, &options)?;
+        Ok(crate::sim::Simulation { result, dof: n })
+    }
+
+    /// A straight line of the tool from its pose at ``q_start`` to ``goal`` (4 × 4, world ← tool) in
+    /// ``duration`` seconds, orientation turning about one fixed axis, both with a quintic time
+    /// scaling (at rest at both ends), solved by IK warm-started sample to sample every ``dt``.
+    /// Returns a ``SampledPath``; raises ``TrajectoryError`` naming the sample where the line leaves
+    /// the workspace or the limits, passes a singularity (smallest singular value of the Jacobian
+    /// below ``min_singular_value``) or needs a joint beyond its velocity limit.
+    #[pyo3(signature = (q_start, goal, duration, *, dt=1e-3, min_singular_value=1e-3, position_tolerance=1e-6, orientation_tolerance=1e-6))]
+    #[allow(clippy::too_many_arguments)]
+    fn cartesian_line(&self, py: Python<'_>, q_start: &Bound<'_, PyAny>, goal: &Bound<'_, PyAny>, duration: f64, dt: f64, min_singular_value: f64, position_tolerance: f64, orientation_tolerance: f64) -> PyResult<crate::sim::SampledPath> {
+        let model = self.model();
+        let q_start = vector(q_start, "q_start", self.dof)?;
+        let goal = transform(goal, "goal")?;
+        let ik = ik::IkOptions { position_tolerance, orientation_tolerance, ..Default::default() };
+        let options = bravo7_core::sim::LineOptions { dt, min_singular_value, ik };
+        let inner = py.detach(|| {
+            let mut data = Data::new(&model);
+            bravo7_core::sim::cartesian_line(&model, &mut data, &q_start, &goal, duration, &options)
+        }).map_err(core)?;
+        Ok(crate::sim::SampledPath { inner })
     }
 }

@@ -11,12 +11,27 @@ use crate::spatial::cross_motion;
 /// Joint accelerations `q̈` (rad/s²) for positions `q`, velocities `v` and joint torques `tau`, with the
 /// model's environment — the inverse of [`super::rnea`]. No allocation.
 pub fn aba<'d>(model: &Model, data: &'d mut Data, q: &[f64], v: &[f64], tau: &[f64]) -> Result<&'d DVector<f64>> {
-    aba_impl(model, data, q, v, tau, None)
+    aba_impl(model, data, q, v, tau, None)?;
+    check_aba_result(data, "q, qd, tau")
 }
 
 /// [`aba`] with external wrenches, laid out as for [`super::rnea_with_wrenches`].
 pub fn aba_with_wrenches<'d>(model: &Model, data: &'d mut Data, q: &[f64], v: &[f64], tau: &[f64], fext: &[Vector6<f64>]) -> Result<&'d DVector<f64>> {
-    aba_impl(model, data, q, v, tau, Some(fext))
+    aba_impl(model, data, q, v, tau, Some(fext))?;
+    check_aba_result(data, "q, qd, tau, f_ext")
+}
+
+/// A joint whose subtree has no inertia about its axis (a massless model, or a massless tip) makes
+/// the articulated inertia `d = 0` and `q̈` undefined: an error, not NaN.
+fn check_aba_result<'d>(data: &'d Data, inputs: &'static str) -> Result<&'d DVector<f64>> {
+    if let Some(j) = data.dyn_.d.iter().position(|d| !(*d > 0.0 && d.is_finite())) {
+        return Err(crate::error::invalid(
+            format!("joint {}", j + 1),
+            format!("the bodies it moves have no inertia about its axis (articulated inertia {}), so its acceleration is undefined: give the model bodies (or armature)", data.dyn_.d[j]),
+        ));
+    }
+    crate::error::check_result("aba", inputs, data.dyn_.qdd.as_slice())?;
+    Ok(&data.dyn_.qdd)
 }
 
 fn aba_impl<'d>(model: &Model, data: &'d mut Data, q: &[f64], v: &[f64], tau: &[f64], fext: Option<&[Vector6<f64>]>) -> Result<&'d DVector<f64>> {

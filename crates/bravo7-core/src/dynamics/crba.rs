@@ -20,9 +20,12 @@ use crate::spatial::{cross_force_matrix, cross_motion, RigidInertia};
 /// general 6 × 6 inertia, in world coordinates.
 pub fn mass_matrix<'d>(model: &Model, data: &'d mut Data, q: &[f64]) -> Result<&'d DMatrix<f64>> {
     if !model.dynamics().water {
-        return mass_matrix_local(model, data, q);
+        mass_matrix_local(model, data, q)?;
+    } else {
+        mass_matrix_world(model, data, q)?;
     }
-    mass_matrix_world(model, data, q)
+    crate::error::check_result("mass_matrix", "q", data.dyn_.mass.as_slice())?;
+    Ok(&data.dyn_.mass)
 }
 
 /// Composite-rigid-body algorithm in the joint frames.
@@ -63,7 +66,7 @@ fn mass_matrix_local<'d>(model: &Model, data: &'d mut Data, q: &[f64]) -> Result
     }
     let dyn_ = &model.dynamics().joints;
     let dd = &mut data.dyn_;
-    let mut composite = dyn_[n - 1].rigid();
+    let mut composite = super::rigid_inertia(&dyn_[n - 1]);
     for j in (0..n).rev() {
         // F = Ic S in frame j; S is +z angular (revolute) or +z linear (prismatic).
         let h = composite.h;
@@ -86,7 +89,7 @@ fn mass_matrix_local<'d>(model: &Model, data: &'d mut Data, q: &[f64]) -> Result
             dd.mass[(j, k)] = m;
         }
         if j > 0 {
-            composite = dyn_[j - 1].rigid().add(&composite.transformed(&dd.xr[j], &dd.xp[j]));
+            composite = super::rigid_inertia(&dyn_[j - 1]).add(&composite.transformed(&dd.xr[j], &dd.xp[j]));
         }
     }
     Ok(&data.dyn_.mass)
@@ -161,6 +164,7 @@ pub fn coriolis_matrix<'d>(model: &Model, data: &'d mut Data, q: &[f64], v: &[f6
             dd.coriolis[(m, j)] = g.dot(&dd.c[j]) + h.dot(&dd.s[j]);
         }
     }
+    crate::error::check_result("coriolis_matrix", "q, qd", data.dyn_.coriolis.as_slice())?;
     Ok(&data.dyn_.coriolis)
 }
 

@@ -34,6 +34,7 @@ pub fn gravity_torque<'d>(model: &Model, data: &'d mut Data, q: &[f64]) -> Resul
             JointKind::Prismatic => -z.dot(&force),
         };
     }
+    crate::error::check_result("gravity_torque", "q", data.dyn_.gravity.as_slice())?;
     Ok(&data.dyn_.gravity)
 }
 
@@ -75,6 +76,7 @@ pub fn energy(model: &Model, data: &mut Data, q: &[f64], v: &[f64]) -> Result<En
             potential += g.dot(&dd.buoyancy_moment[i]);
         }
     }
+    crate::error::check_result("energy", "q, qd", &[kinetic, potential])?;
     Ok(Energy { kinetic, potential })
 }
 
@@ -94,5 +96,7 @@ pub fn tool_acceleration_bias(model: &Model, data: &mut Data, q: &[f64], v: &[f6
     let w: Vector3<f64> = vel.fixed_rows::<3>(3).into_owned();
     let alpha: Vector3<f64> = acc.fixed_rows::<3>(3).into_owned();
     let lin = acc.fixed_rows::<3>(0) + alpha.cross(&x) + w.cross(&point_velocity(&vel, &x));
-    Ok(Vector6::new(lin.x, lin.y, lin.z, alpha.x, alpha.y, alpha.z))
+    let bias = Vector6::new(lin.x, lin.y, lin.z, alpha.x, alpha.y, alpha.z);
+    crate::error::check_result("tool_acceleration_bias", "q, qd", bias.as_slice())?;
+    Ok(bias)
 }

@@ -2,7 +2,7 @@
 //!
 //! The algorithms run in world coordinates (see [`crate::spatial`]) on the joint frames computed by
 //! forward kinematics — the mass matrix in air in the joint frames — and never allocate. Besides the rigid bodies they include what the model's
-//! [`params::Environment`] describes: buoyancy, drag and added mass in a fluid, a payload at the tool,
+//! [`crate::model::Environment`] describes: buoyancy, drag and added mass in a fluid, a payload at the tool,
 //! joint friction and armature.
 //!
 //! Equation of motion, with `M` including added mass and armature:
@@ -14,7 +14,6 @@
 mod aba;
 mod crba;
 mod gravity;
-pub mod params;
 mod rnea;
 mod world;
 
@@ -22,3 +21,12 @@ pub use aba::{aba, aba_with_wrenches};
 pub use crba::{coriolis_matrix, mass_matrix};
 pub use gravity::{energy, gravity_torque, tool_acceleration_bias, Energy};
 pub use rnea::{nonlinear_effects, rnea, rnea_with_wrenches};
+
+use crate::model::derived::JointDynamics;
+use crate::spatial::RigidInertia;
+
+/// The rigid inertia of everything a joint carries, in its joint frame.
+#[inline(always)]
+pub(crate) fn rigid_inertia(joint: &JointDynamics) -> RigidInertia {
+    RigidInertia { mass: joint.rigid_mass, h: joint.rigid_h, i_o: joint.rigid_i }
+}

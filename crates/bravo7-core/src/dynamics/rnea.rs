@@ -4,7 +4,7 @@ use nalgebra::{DVector, Vector6};
 
 use super::world::{check, fluid_force, gravity_acceleration, rigid_bias, setup, subtract_external_forces};
 use crate::data::Data;
-use crate::error::Result;
+use crate::error::{check_result, Result};
 use crate::model::Model;
 use crate::spatial::cross_motion;
 
@@ -12,14 +12,18 @@ use crate::spatial::cross_motion;
 /// `a` (each `dof` long, rad, rad/s, rad/s²), with the model's environment (gravity, buoyancy, drag,
 /// added mass, payload, friction, armature). No allocation.
 pub fn rnea<'d>(model: &Model, data: &'d mut Data, q: &[f64], v: &[f64], a: &[f64]) -> Result<&'d DVector<f64>> {
-    rnea_impl(model, data, q, v, a, None)
+    rnea_impl(model, data, q, v, a, None)?;
+    check_result("rnea", "q, qd, qdd", data.dyn_.tau.as_slice())?;
+    Ok(&data.dyn_.tau)
 }
 
 /// [`rnea`] with external wrenches on the robot: `fext` holds `dof + 1` wrenches `[force; torque]`
 /// (N, N·m) in world axes, the first `dof` applied at the origins of link frames {1}..{dof}, the last at
 /// the tool origin — the wrenches the environment exerts on the arm.
 pub fn rnea_with_wrenches<'d>(model: &Model, data: &'d mut Data, q: &[f64], v: &[f64], a: &[f64], fext: &[Vector6<f64>]) -> Result<&'d DVector<f64>> {
-    rnea_impl(model, data, q, v, a, Some(fext))
+    rnea_impl(model, data, q, v, a, Some(fext))?;
+    check_result("rnea", "q, qd, qdd, f_ext", data.dyn_.tau.as_slice())?;
+    Ok(&data.dyn_.tau)
 }
 
 /// Everything but the inertial term: `rnea(q, v, 0)` = `C(q, v) v + g(q)` + drag + friction (and, in
@@ -29,7 +33,9 @@ pub fn nonlinear_effects<'d>(model: &Model, data: &'d mut Data, q: &[f64], v: &[
     let zeros = std::mem::take(&mut data.dyn_.zeros);
     let result = rnea_impl(model, data, q, v, zeros.as_slice(), None).map(|_| ());
     data.dyn_.zeros = zeros;
-    result.map(|_| &data.dyn_.tau)
+    result?;
+    check_result("nonlinear_effects", "q, qd", data.dyn_.tau.as_slice())?;
+    Ok(&data.dyn_.tau)
 }
 
 fn rnea_impl<'d>(model: &Model, data: &'d mut Data, q: &[f64], v: &[f64], a: &[f64], fext: Option<&[Vector6<f64>]>) -> Result<&'d DVector<f64>> {

@@ -3,7 +3,7 @@
 
 use nalgebra::{IsometryMatrix3, Matrix3, Matrix6, Vector3, Vector6};
 
-use super::params::Cylinder;
+use crate::model::derived::Cylinder;
 use crate::data::Data;
 use crate::error::{Error, Result};
 use crate::kinematics::forward_kinematics;
@@ -28,7 +28,7 @@ pub(crate) fn setup(model: &Model, data: &mut Data, q: &[f64]) -> Result<()> {
             }
             JointKind::Prismatic => Vector6::new(z.x, z.y, z.z, 0.0, 0.0, 0.0),
         };
-        dd.rigid[i] = jd.rigid().transformed(r, p);
+        dd.rigid[i] = super::rigid_inertia(&jd).transformed(r, p);
         if dyn_.water {
             dd.buoyancy_moment[i] = r * jd.buoyancy_moment + p * jd.buoyancy_mass;
         }

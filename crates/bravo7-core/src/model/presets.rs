@@ -33,7 +33,7 @@ use nalgebra::{IsometryMatrix3, Matrix3, Vector3};
 use super::dh::{rot_z, standard_transform, DhConvention, DhRow, DhTable};
 use super::inertia::{tensor_from_solidworks, Inertia};
 use super::{Body, EncoderMap, JointLimits, Model};
-use crate::dynamics::params::{Hydrodynamics, JointFriction};
+use super::{Hydrodynamics, JointFriction};
 use crate::error::Result;
 
 const MM: f64 = 1e-3;
@@ -111,7 +111,7 @@ pub const BRAVO_VELOCITY_LIMIT: f64 = 45.0 * PI / 180.0;
 /// manual gives no other figure; the elbow's real limit may be higher.
 pub const BRAVO_EFFORT_LIMITS: [f64; 6] = [110.0, 110.0, 20.0, 20.0, 20.0, 20.0];
 
-/// Joint-side friction of each MK2 joint from V2.0 Table 6 (see `dynamics::params` for the
+/// Joint-side friction of each MK2 joint from V2.0 Table 6 (see `model::environment` for the
 /// conversion): Coulomb 120 × 79 N·mm, viscous 120² × 1.43 N·mm·s/rad, smooth sign over 0.01 rad/s.
 pub const BRAVO_MK2_FRICTION: JointFriction = JointFriction {
     coulomb: 120.0 * 79.0 * 1e-3,
@@ -236,7 +236,7 @@ fn body_in_link_frame(row: &DhRow) -> IsometryMatrix3<f64> {
 }
 
 /// A manufacturer's body in its link frame. `segment` (body frame, m): the link's extent from the body
-/// frame's origin, along which its hydrodynamic cylinder lies (see `dynamics::params`).
+/// frame's origin, along which its hydrodynamic cylinder lies (see `model::body`).
 fn manufacturer_body(name: String, joint: Option<usize>, doc: &DocumentBody, inertia_about_origin: bool, link_from_body: &IsometryMatrix3<f64>, segment: Option<Vector3<f64>>) -> Body {
     let tensor = tensor_from_solidworks(&mat(&doc.inertia_kg_mm2, KG_MM2));
     let com = vec_mm(&doc.com_mm);

@@ -225,6 +225,9 @@ pub struct LineOptions {
     pub ik: IkOptions,
 }
 
+/// The most samples a sampled path may hold (time, q, q̇ and q̈ per sample: 200 MB at six joints).
+pub const MAX_PATH_SAMPLES: usize = 1_000_000;
+
 impl Default for LineOptions {
     fn default() -> Self {
         LineOptions { dt: 1e-3, min_singular_value: 1e-3, ik: IkOptions::default() }
@@ -252,9 +255,20 @@ pub fn cartesian_line(model: &Model, data: &mut Data, q_start: &[f64], goal: &Is
     if !(options.dt > 0.0 && options.dt <= duration) {
         return Err(bad_argument("dt", format!("expected a step in (0, duration = {duration}] s, got {}", options.dt)));
     }
+    let samples = (duration / options.dt).round() + 1.0;
+    if !(samples <= MAX_PATH_SAMPLES as f64) {
+        return Err(bad_argument(
+            "dt",
+            format!("duration / dt + 1 = {samples:.3e} samples, more than the {MAX_PATH_SAMPLES} (MAX_PATH_SAMPLES) a sampled path may hold: lengthen dt"),
+        ));
+    }
+    if let Some(problem) = crate::model::transform::rigid_transform_problem(goal) {
+        return Err(bad_argument("goal", problem));
+    }
     let start = *forward_kinematics(model, data, q_start)?;
     let turn = UnitQuaternion::from_rotation_matrix(&(start.rotation.inverse() * goal.rotation)).scaled_axis();
     let steps = (duration / options.dt).round().max(1.0) as usize;
+    let mut ik_workspace = ik::IkWorkspace::new(model);
     let dt = duration / steps as f64;
     let ik_options = IkOptions { max_restarts: 0, ..options.ik };
     let mut q = Vec::with_capacity((steps + 1) * n);
@@ -287,7 +301,7 @@ pub fn cartesian_line(model: &Model, data: &mut Data, q_start: &[f64], goal: &Is
             start.rotation * Rotation3::from_scaled_axis(s * turn),
         );
         let previous = &q[(k - 1) * n..k * n];
-        let report = ik::solve(model, data, &pose, previous, &mut sol, &ik_options)?;
+        let report = ik::solve(model, &mut ik_workspace, &pose, previous, &mut sol, &ik_options)?;
         if !report.converged {
             return Err(Error::Trajectory(format!(
                 "sample {k} (t = {t:.4} s, {:.1} % along the line): IK did not converge (position error {:.3e} m, orientation error {:.3e} rad): the line leaves the workspace or the joint limits",

@@ -1,0 +1,113 @@
+//! What the dynamics algorithms read, derived from a model's bodies and environment once per change
+//! (crate-private: a cache, never serialised, rebuilt whenever the model is built or loaded).
+
+use nalgebra::{IsometryMatrix3, Matrix3, Vector3};
+
+use super::{Body, Environment, Inertia, JointFriction};
+
+/// One body's hydrodynamic cylinder, in its joint frame, with the coefficients the algorithms use.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Cylinder {
+    pub joint: usize,
+    pub center: Vector3<f64>,
+    /// Unit axis.
+    pub axis: Vector3<f64>,
+    /// Distance of the two drag quadrature points from the centre, ±L/(2√3).
+    pub gauss_offset: f64,
+    /// Added mass normal to the axis, kg: `C_a ρ π r² L`.
+    pub added_mass: f64,
+    /// Added inertia about the normal axes through the centre, kg·m²: `C_a ρ π r² L³ / 12`.
+    pub added_inertia: f64,
+    /// Per quadrature point (half the length each): linear normal drag, N·s/m.
+    pub linear: f64,
+    /// Per quadrature point: quadratic normal drag, N·s²/m².
+    pub quadratic_normal: f64,
+    /// Per quadrature point: half the end-face drag, N·s²/m².
+    pub quadratic_axial: f64,
+}
+
+/// Per-joint parameters of the dynamics, in joint frames, derived from the model and its environment.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct JointDynamics {
+    /// Rigid inertia of every body on the joint (and the payload on the last), joint frame.
+    pub rigid_mass: f64,
+    pub rigid_h: Vector3<f64>,
+    pub rigid_i: Matrix3<f64>,
+    /// ρ · Σ V (kg) and ρ · Σ V b (kg·m), joint frame.
+    pub buoyancy_mass: f64,
+    pub buoyancy_moment: Vector3<f64>,
+    pub friction: JointFriction,
+    pub armature: f64,
+}
+
+/// Everything the dynamics algorithms read, derived once per change of environment.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub(crate) struct DynamicsCache {
+    pub joints: Vec<JointDynamics>,
+    /// Hydrodynamic cylinders sorted by joint; `cylinder_ranges[j]` is joint `j`'s slice of them.
+    pub cylinders: Vec<Cylinder>,
+    pub cylinder_ranges: Vec<(usize, usize)>,
+    /// Whether the medium is a fluid (density > 0).
+    pub water: bool,
+    pub gravity: Vector3<f64>,
+    pub current: Vector3<f64>,
+}
+
+/// Builds the per-joint parameters. `bodies` are (joint, joint ← body data frame, body).
+pub(crate) fn derive(
+    dof: usize,
+    bodies: &[(usize, IsometryMatrix3<f64>, &Body)],
+    payload_frame: &IsometryMatrix3<f64>,
+    env: &Environment,
+) -> DynamicsCache {
+    let rho = env.medium.density;
+    let mut joints: Vec<JointDynamics> = (0..dof)
+        .map(|i| JointDynamics {
+            rigid_mass: 0.0,
+            rigid_h: Vector3::zeros(),
+            rigid_i: Matrix3::zeros(),
+            buoyancy_mass: 0.0,
+            buoyancy_moment: Vector3::zeros(),
+            friction: if env.friction_enabled { env.friction[i] } else { JointFriction::NONE },
+            armature: if env.armature_enabled { env.armature[i] } else { 0.0 },
+        })
+        .collect();
+    let mut cylinders = Vec::new();
+    fn add_mass(joints: &mut [JointDynamics], rho: f64, j: usize, inertia: &Inertia, volume: f64, cob: &Vector3<f64>, x: &IsometryMatrix3<f64>) {
+        let local = inertia.expressed_in(x);
+        let jd = &mut joints[j];
+        jd.rigid_mass += local.mass;
+        jd.rigid_h += local.com * local.mass;
+        jd.rigid_i += local.inertia_origin();
+        let b = x * nalgebra::Point3::from(*cob);
+        jd.buoyancy_mass += rho * volume;
+        jd.buoyancy_moment += b.coords * (rho * volume);
+    }
+    for (j, x, body) in bodies {
+        add_mass(&mut joints, rho, *j, &body.inertia, body.volume, &body.center_of_buoyancy, x);
+        if rho > 0.0 {
+            if let Some(h) = &body.hydrodynamics {
+                let h = h.expressed_in(x);
+                let (r, l) = (h.radius, h.length);
+                let section = std::f64::consts::PI * r * r;
+                cylinders.push(Cylinder {
+                    joint: *j,
+                    center: h.center,
+                    axis: h.axis.normalize(),
+                    gauss_offset: l / (2.0 * 3f64.sqrt()),
+                    added_mass: h.added_mass * rho * section * l,
+                    added_inertia: h.added_mass * rho * section * l.powi(3) / 12.0,
+                    linear: h.drag_linear * l / 2.0,
+                    quadratic_normal: 0.5 * rho * h.drag_normal * 2.0 * r * l / 2.0,
+                    quadratic_axial: 0.5 * 0.5 * rho * h.drag_axial * section,
+                });
+            }
+        }
+    }
+    if let Some(p) = &env.payload {
+        add_mass(&mut joints, rho, dof - 1, &p.inertia, p.volume, &p.center_of_buoyancy, payload_frame);
+    }
+    cylinders.sort_by_key(|c| c.joint);
+    let cylinder_ranges = (0..dof).map(|j| (cylinders.partition_point(|c| c.joint < j), cylinders.partition_point(|c| c.joint <= j))).collect();
+    DynamicsCache { joints, cylinders, cylinder_ranges, water: rho > 0.0, gravity: env.medium.gravity, current: env.medium.current }
+}

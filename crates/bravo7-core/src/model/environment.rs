@@ -1,0 +1,180 @@
+//! The dynamic environment of a model: the medium (air, water, gravity, current), a payload at the
+//! tool, joint friction and rotor inertia (armature). These describe the model; the dynamics
+//! algorithms read what [`super::derived`] computes from them.
+//!
+//! # Buoyancy
+//! `−ρ V g` at each body's centre of buoyancy, `ρ` the medium's density (0 in air: buoyancy, drag and
+//! added mass vanish).
+//!
+//! # Joint friction and rotor inertia
+//! `τ_f = F_c · tanh(q̇ / v_s) + B · q̇` (smooth Coulomb plus viscous, joint side), and `J_a q̈` for the
+//! rotor inertia reflected through the gear (armature). For `bravo7_mk2` from V2.0 Table 6, assuming a
+//! rigid, lossless gear of ratio `G = 120`: `F_c = G · F_motor = 120 × 79 N·mm = 9.48 N·m` and
+//! `B = G² · B_motor = 14400 × 1.43 N·mm·s/rad = 20.59 N·m·s/rad` (the table's unit "Ns/mm" is read as
+//! N·mm per rad/s at the motor: with it, 79 N·mm at 0.222 N·m/A is the 0.36 A no-load current a
+//! current–velocity fit gives). The table lists no rotor inertia, so the armature is 0 unless set.
+
+use nalgebra::{Matrix3, Vector3};
+use serde::{Deserialize, Serialize};
+
+use super::Inertia;
+use crate::error::{invalid, Result};
+
+/// Standard gravity used by default, m/s² (the thesis's value).
+pub const GRAVITY: f64 = 9.81;
+
+/// The fluid the arm works in, and the gravity it works under.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Medium {
+    /// Density, kg/m³ (0 for air: its buoyancy, drag and added mass are neglected).
+    pub density: f64,
+    /// Gravity vector in world axes, m/s².
+    pub gravity: Vector3<f64>,
+    /// Uniform, steady current velocity in world axes, m/s.
+    pub current: Vector3<f64>,
+}
+
+impl Medium {
+    /// Air: no buoyancy, drag or added mass; gravity (0, 0, −9.81) m/s².
+    pub fn air() -> Self {
+        Medium { density: 0.0, gravity: Vector3::new(0.0, 0.0, -GRAVITY), current: Vector3::zeros() }
+    }
+    /// Fresh water, 1000 kg/m³ (smolt tanks).
+    pub fn fresh_water() -> Self {
+        Medium { density: 1000.0, ..Self::air() }
+    }
+    /// Sea water, 1025 kg/m³.
+    pub fn sea_water() -> Self {
+        Medium { density: 1025.0, ..Self::air() }
+    }
+    /// A fluid of the given density, kg/m³.
+    pub fn with_density(density: f64) -> Self {
+        Medium { density, ..Self::air() }
+    }
+    pub(crate) fn validate(&self) -> Result<()> {
+        if !(self.density.is_finite() && self.density >= 0.0) {
+            return Err(invalid("medium density", format!("must be finite and >= 0 kg/m³, got {}", self.density)));
+        }
+        if !self.gravity.iter().chain(self.current.iter()).all(|v| v.is_finite()) {
+            return Err(invalid("medium", format!("gravity and current must be finite, got {:?} and {:?}", self.gravity.as_slice(), self.current.as_slice())));
+        }
+        Ok(())
+    }
+}
+
+impl Default for Medium {
+    fn default() -> Self {
+        Medium::air()
+    }
+}
+
+/// A payload held at the tool: mass properties and displaced volume, in tool-frame coordinates.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Payload {
+    /// Mass (kg), COM (m, tool frame) and inertia about the COM (kg·m², tool axes).
+    pub inertia: Inertia,
+    /// Displaced volume, m³.
+    pub volume: f64,
+    /// Centre of buoyancy, m, tool frame.
+    pub center_of_buoyancy: Vector3<f64>,
+}
+
+impl Payload {
+    /// A point mass at `com` (tool frame) displacing no fluid.
+    pub fn point_mass(mass: f64, com: Vector3<f64>) -> Self {
+        Payload { inertia: Inertia::new(mass, com, Matrix3::zeros()), volume: 0.0, center_of_buoyancy: com }
+    }
+}
+
+/// Friction of one joint, joint side: `F_c · tanh(q̇ / v_s) + B · q̇`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct JointFriction {
+    /// Coulomb friction torque `F_c`, N·m (N for prismatic joints).
+    pub coulomb: f64,
+    /// Viscous coefficient `B`, N·m·s/rad (N·s/m).
+    pub viscous: f64,
+    /// Velocity scale `v_s` of the smooth sign, rad/s (m/s): `tanh(q̇ / v_s)`.
+    pub smoothing_velocity: f64,
+}
+
+impl JointFriction {
+    /// No friction.
+    pub const NONE: JointFriction = JointFriction { coulomb: 0.0, viscous: 0.0, smoothing_velocity: 0.01 };
+
+    /// The friction torque at joint velocity `qd`.
+    #[inline(always)]
+    pub fn torque(&self, qd: f64) -> f64 {
+        // tanh is a libm call: skip it for the (common) frictionless joint.
+        let coulomb = if self.coulomb == 0.0 { 0.0 } else { self.coulomb * (qd / self.smoothing_velocity).tanh() };
+        coulomb + self.viscous * qd
+    }
+
+    /// `∂τ_f/∂q̇` at joint velocity `qd`: `B + (F_c / v_s) (1 − tanh²(q̇ / v_s))`, N·m·s/rad. The
+    /// smooth Coulomb term is steep near rest (`F_c / v_s`), which is what makes friction stiff.
+    #[inline]
+    pub fn damping(&self, qd: f64) -> f64 {
+        let coulomb = if self.coulomb == 0.0 {
+            0.0
+        } else {
+            let t = (qd / self.smoothing_velocity).tanh();
+            self.coulomb / self.smoothing_velocity * (1.0 - t * t)
+        };
+        coulomb + self.viscous
+    }
+}
+
+/// The user-settable dynamic environment of a model.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Environment {
+    /// Medium (air by default).
+    pub medium: Medium,
+    /// Payload at the tool (none by default).
+    pub payload: Option<Payload>,
+    /// Per-joint friction (from the document where it gives one, else none).
+    pub friction: Vec<JointFriction>,
+    /// Whether friction is applied.
+    pub friction_enabled: bool,
+    /// Per-joint rotor inertia reflected to the joint (armature), kg·m² (kg).
+    pub armature: Vec<f64>,
+    /// Whether the armature is applied.
+    pub armature_enabled: bool,
+}
+
+impl Environment {
+    /// Air, no payload, no friction or armature, for `dof` joints.
+    pub fn new(dof: usize) -> Self {
+        Environment { medium: Medium::air(), payload: None, friction: vec![JointFriction::NONE; dof], friction_enabled: true, armature: vec![0.0; dof], armature_enabled: true }
+    }
+
+    pub(crate) fn validate(&self, dof: usize) -> Result<()> {
+        self.medium.validate()?;
+        if self.friction.len() != dof || self.armature.len() != dof {
+            return Err(invalid("environment", format!("friction and armature need {dof} entries, got {} and {}", self.friction.len(), self.armature.len())));
+        }
+        for (i, f) in self.friction.iter().enumerate() {
+            if !(f.coulomb.is_finite() && f.coulomb >= 0.0 && f.viscous.is_finite() && f.viscous >= 0.0 && f.smoothing_velocity.is_finite() && f.smoothing_velocity > 0.0) {
+                return Err(invalid(format!("joint {} friction", i + 1), format!("needs coulomb >= 0, viscous >= 0, smoothing_velocity > 0 (all finite), got {f:?}")));
+            }
+        }
+        for (i, a) in self.armature.iter().enumerate() {
+            if !(a.is_finite() && *a >= 0.0) {
+                return Err(invalid(format!("joint {} armature", i + 1), format!("must be finite and >= 0, got {a}")));
+            }
+        }
+        if let Some(p) = &self.payload {
+            // A payload may be a point mass (zero tensor), so check it as a mass, not as a body.
+            let ok = p.inertia.mass.is_finite() && p.inertia.mass >= 0.0 && p.volume.is_finite() && p.volume >= 0.0
+                && p.inertia.com.iter().chain(p.center_of_buoyancy.iter()).all(|v| v.is_finite())
+                && p.inertia.inertia_com.iter().all(|v| v.is_finite());
+            if !ok {
+                return Err(invalid("payload", format!("mass and volume must be finite and >= 0, positions finite, got {p:?}")));
+            }
+            let i = &p.inertia.inertia_com;
+            if (i - i.transpose()).amax() > 1e-12 || i.symmetric_eigenvalues().min() < -1e-12 {
+                return Err(invalid("payload", format!("inertia about the COM must be symmetric positive semi-definite, got {i}")));
+            }
+        }
+        Ok(())
+    }
+}
+

@@ -1,0 +1,121 @@
+//! Dynamics methods of `Robot`: RNEA, ABA, mass and Coriolis matrices, gravity, energy.
+
+use bravo7_core::dynamics;
+use numpy::PyArrayDyn;
+use numpy::{PyArrayMethods, PyUntypedArrayMethods};
+use pyo3::prelude::*;
+
+use crate::convert::slice;
+use crate::robot::Robot;
+
+#[pymethods]
+impl Robot {
+    /// Inverse dynamics (RNEA): joint torques ``(dof,)`` (N·m) for ``q``, ``qd``, ``qdd`` (rad, rad/s,
+    /// rad/s²), or ``(N, dof)`` for ``(N, dof)`` inputs, with the robot's medium (gravity, buoyancy,
+    /// drag, added mass, current), payload, friction and armature. ``f_ext``: optional external
+    /// wrenches on the arm, shape ``(dof + 1, 6)`` (or ``(N, dof + 1, 6)``), rows ``[force; torque]``
+    /// (N, N·m) in world axes: rows 0..dof−1 at the origins of link frames 1..dof, the last at the
+    /// tool origin.
+    #[pyo3(signature = (q, qd, qdd, f_ext=None))]
+    fn rnea<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, qd: &Bound<'py, PyAny>, qdd: &Bound<'py, PyAny>, f_ext: Option<&Bound<'py, PyAny>>) -> PyResult<Bound<'py, PyAny>> {
+        self.state_call(py, [("q", q), ("qd", qd), ("qdd", qdd)], f_ext, dynamics::rnea, dynamics::rnea_with_wrenches)
+    }
+
+    /// Forward dynamics (ABA): joint accelerations ``(dof,)`` (rad/s²) for ``q``, ``qd`` and joint
+    /// torques ``tau``; ``f_ext`` as for ``rnea``. Batches ``(N, dof)`` release the GIL.
+    #[pyo3(signature = (q, qd, tau, f_ext=None))]
+    fn aba<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, qd: &Bound<'py, PyAny>, tau: &Bound<'py, PyAny>, f_ext: Option<&Bound<'py, PyAny>>) -> PyResult<Bound<'py, PyAny>> {
+        self.state_call(py, [("q", q), ("qd", qd), ("tau", tau)], f_ext, dynamics::aba, dynamics::aba_with_wrenches)
+    }
+
+    /// Alias of ``aba``.
+    #[pyo3(signature = (q, qd, tau, f_ext=None))]
+    fn forward_dynamics<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, qd: &Bound<'py, PyAny>, tau: &Bound<'py, PyAny>, f_ext: Option<&Bound<'py, PyAny>>) -> PyResult<Bound<'py, PyAny>> {
+        self.aba(py, q, qd, tau, f_ext)
+    }
+
+    /// Joint-space mass matrix ``(dof, dof)`` (or ``(N, dof, dof)``), symmetric, kg·m², including
+    /// added mass and armature.
+    fn mass_matrix<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+        let n = self.dof;
+        self.map_configurations(py, [("q", q)], &[n, n], |m, d, x, out| {
+            // Symmetric: column-major storage is also row-major.
+            out.copy_from_slice(dynamics::mass_matrix(m, d, x[0])?.as_slice());
+            Ok(())
+        })
+    }
+
+    /// Coriolis matrix ``C(q, qd)`` ``(dof, dof)`` of the conservative dynamics (no current, drag or
+    /// friction): ``C @ qd`` is the velocity-product torque and ``dM/dt − 2C`` is skew-symmetric.
+    fn coriolis_matrix<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, qd: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+        let n = self.dof;
+        self.map_configurations(py, [("q", q), ("qd", qd)], &[n, n], |m, d, x, out| {
+            write_square(dynamics::coriolis_matrix(m, d, x[0], x[1])?, out);
+            Ok(())
+        })
+    }
+
+    /// Holding torque against gravity and buoyancy ``g(q)``, ``(dof,)`` N·m (``rnea(q, 0, 0)`` in still
+    /// water).
+    fn gravity_torque<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+        let n = self.dof;
+        self.map_configurations(py, [("q", q)], &[n], |m, d, x, out| {
+            out.copy_from_slice(dynamics::gravity_torque(m, d, x[0])?.as_slice());
+            Ok(())
+        })
+    }
+
+    /// ``rnea(q, qd, 0)``: Coriolis, centrifugal, gravity, buoyancy, drag and friction torques, ``(dof,)``.
+    fn nonlinear_effects<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, qd: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+        let n = self.dof;
+        self.map_configurations(py, [("q", q), ("qd", qd)], &[n], |m, d, x, out| {
+            out.copy_from_slice(dynamics::nonlinear_effects(m, d, x[0], x[1])?.as_slice());
+            Ok(())
+        })
+    }
+
+    /// Kinetic and potential (gravity + buoyancy) energy, J: a tuple of two floats, or of two ``(N,)``
+    /// arrays for a batch.
+    fn energy<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, qd: &Bound<'py, PyAny>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
+        let both = self.map_configurations(py, [("q", q), ("qd", qd)], &[2], |m, d, x, out| {
+            let e = dynamics::energy(m, d, x[0], x[1])?;
+            out.copy_from_slice(&[e.kinetic, e.potential]);
+            Ok(())
+        })?;
+        let both = both.cast_into::<PyArrayDyn<f64>>()?;
+        if both.ndim() == 1 {
+            let e = both.readonly();
+            let e = slice(&e);
+            return Ok((e[0].into_pyobject(py)?.into_any(), e[1].into_pyobject(py)?.into_any()));
+        }
+        let ellipsis = py.eval(c"...", None, None)?;
+        let kinetic = both.get_item((ellipsis.clone(), 0))?;
+        let potential = both.get_item((ellipsis, 1))?;
+        Ok((kinetic, potential))
+    }
+
+    /// ``J̇ qd``: the tool's acceleration at zero joint acceleration, ``(6,)`` rows [linear; angular] in
+    /// world axes at the tool origin (m/s², rad/s²); no gravity.
+    fn tool_acceleration_bias<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, qd: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+        self.map_configurations(py, [("q", q), ("qd", qd)], &[6], |m, d, x, out| {
+            out.copy_from_slice(dynamics::tool_acceleration_bias(m, d, x[0], x[1])?.as_slice());
+            Ok(())
+        })
+    }
+}
+
+/// The wrenches of a row-major `(dof + 1, 6)` slice.
+pub(crate) fn wrenches(flat: &[f64]) -> Vec<nalgebra::Vector6<f64>> {
+    flat.chunks_exact(6).map(nalgebra::Vector6::from_column_slice).collect()
+}
+
+/// Writes a square (column-major) matrix row-major into `out`.
+fn write_square(m: &nalgebra::DMatrix<f64>, out: &mut [f64]) {
+    let n = m.nrows();
+    for r in 0..n {
+        for c in 0..n {
+            out[r * n + c] = m[(r, c)];
+        }
+    }
+}
+

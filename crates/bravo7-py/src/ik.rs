@@ -1,0 +1,144 @@
+//! Inverse kinematics methods of `Robot` and the `IkResult` class.
+
+use bravo7_core::ik;
+use numpy::{PyArray1, PyArrayMethods, PyUntypedArrayMethods};
+use pyo3::prelude::*;
+
+use crate::convert::{as_array, batch_shape, slice, transform, vector, Batch};
+use crate::errors::{core, ShapeError};
+use crate::robot::{Array1, Robot};
+
+#[pymethods]
+impl Robot {
+    /// Inverse kinematics of the tool frame: ``q`` such that ``fk(q)`` reaches ``target`` (a 4 × 4 rigid
+    /// transform, world ← tool, m) on the masked task axes, from ``q0`` (default: mid-range of the
+    /// limits). ``mask`` and ``weights``: 6 values for ``[x, y, z, rx, ry, rz]`` in world axes.
+    /// Returns an ``IkResult`` (``q``, ``converged``, ``iterations``, ``restarts``, ``pos_err`` m,
+    /// ``rot_err`` rad); an unreachable target gives ``converged=False`` and the best ``q`` found.
+    /// When the attempt from ``q0`` fails, restarts continue until ``candidates`` solutions are found
+    /// and the one nearest ``q0`` is returned. The GIL is released while solving.
+    #[pyo3(signature = (target, q0=None, *, position_tolerance=1e-6, orientation_tolerance=1e-6, max_iterations=100, max_restarts=50, candidates=2, mask=None, weights=None, seed=0))]
+    #[allow(clippy::too_many_arguments)]
+    fn ik(&self, py: Python<'_>, target: &Bound<'_, PyAny>, q0: Option<&Bound<'_, PyAny>>, position_tolerance: f64, orientation_tolerance: f64, max_iterations: usize, max_restarts: usize, candidates: usize, mask: Option<Vec<bool>>, weights: Option<&Bound<'_, PyAny>>, seed: u64) -> PyResult<IkResult> {
+        let model = self.model();
+        let n = self.dof;
+        let target = transform(target, "target")?;
+        let q0 = match q0 {
+            Some(q) => vector(q, "q0", n)?,
+            None => model.mid_range(),
+        };
+        let options = ik::IkOptions { candidates, ..ik_options(position_tolerance, orientation_tolerance, max_iterations, max_restarts, mask, weights, seed)? };
+        let mut q = vec![0.0; n];
+        let report = py.detach(|| self.with_model_ik(|m, ws| ik::solve(m, ws, &target, &q0, &mut q, &options))).map_err(core)?;
+        Ok(IkResult { q, converged: report.converged, iterations: report.iterations, restarts: report.restarts, pos_err: report.position_error, rot_err: report.orientation_error })
+    }
+
+    /// IK for ``targets`` of shape ``(N, 4, 4)``: returns ``(q, converged, pos_err, rot_err)`` with shapes
+    /// ``(N, dof)``, ``(N,)``, ``(N,)``, ``(N,)``. ``q0``: ``(dof,)`` for all or ``(N, dof)``; default
+    /// mid-range. ``warm_start=True`` starts each target from the previous solution (a trajectory, solved
+    /// in order); otherwise the targets are spread over ``threads`` threads (0: all cores). Target k uses
+    /// seed ``seed + k``, so results do not depend on the number of threads. The GIL is released.
+    #[pyo3(signature = (targets, q0=None, *, warm_start=false, threads=0, position_tolerance=1e-6, orientation_tolerance=1e-6, max_iterations=100, max_restarts=50, candidates=2, mask=None, weights=None, seed=0))]
+    #[allow(clippy::too_many_arguments)]
+    fn ik_batch<'py>(&self, py: Python<'py>, targets: &Bound<'py, PyAny>, q0: Option<&Bound<'py, PyAny>>, warm_start: bool, threads: usize, position_tolerance: f64, orientation_tolerance: f64, max_iterations: usize, max_restarts: usize, candidates: usize, mask: Option<Vec<bool>>, weights: Option<&Bound<'py, PyAny>>, seed: u64) -> PyResult<IkBatch<'py>> {
+        let model = self.model();
+        let n = self.dof;
+        let targets = crate::convert::transforms(targets, "targets")?;
+        let count = targets.len();
+        let q0 = match q0 {
+            None => model.mid_range(),
+            Some(q) => {
+                let a = as_array(q, "q0")?;
+                match batch_shape(a.shape(), &[n], "q0")? {
+                    Batch::Single => vector(q, "q0", n)?,
+                    Batch::Many(m) if m == count => {
+                        let r = a.readonly();
+                        slice(&r).to_vec()
+                    }
+                    Batch::Many(m) => return Err(ShapeError::new_err(format!("q0: expected ({n},) or ({count}, {n}), got ({m}, {n})"))),
+                }
+            }
+        };
+        let options = ik::IkOptions { candidates, ..ik_options(position_tolerance, orientation_tolerance, max_iterations, max_restarts, mask, weights, seed)? };
+        let mut q = vec![0.0; count * n];
+        let empty = ik::IkReport { converged: false, iterations: 0, restarts: 0, position_error: 0.0, orientation_error: 0.0 };
+        let mut reports = vec![empty; count];
+        py.detach(|| ik::solve_batch(&model, &targets, &q0, warm_start, &options, threads, &mut q, &mut reports)).map_err(core)?;
+        let q = PyArray1::from_vec(py, q).reshape([count, n])?;
+        let converged = PyArray1::from_vec(py, reports.iter().map(|r| r.converged).collect::<Vec<bool>>());
+        let pos = PyArray1::from_vec(py, reports.iter().map(|r| r.position_error).collect::<Vec<f64>>());
+        let rot = PyArray1::from_vec(py, reports.iter().map(|r| r.orientation_error).collect::<Vec<f64>>());
+        Ok((q.into_any(), converged, pos, rot))
+    }
+
+    /// The distinct solutions for one ``target`` (elbow up/down, wrist flips, ...): ``attempts`` solves
+    /// from seeded random configurations (the first from ``q0``), kept when converged and more than
+    /// ``min_distance`` (rad, largest joint difference) from the others; shape ``(M, dof)``, nearest to
+    /// ``q0`` first.
+    #[pyo3(signature = (target, q0=None, *, attempts=100, min_distance=1e-3, position_tolerance=1e-6, orientation_tolerance=1e-6, max_iterations=100, mask=None, weights=None, seed=0))]
+    #[allow(clippy::too_many_arguments)]
+    fn ik_all<'py>(&self, py: Python<'py>, target: &Bound<'py, PyAny>, q0: Option<&Bound<'py, PyAny>>, attempts: usize, min_distance: f64, position_tolerance: f64, orientation_tolerance: f64, max_iterations: usize, mask: Option<Vec<bool>>, weights: Option<&Bound<'py, PyAny>>, seed: u64) -> PyResult<Bound<'py, PyAny>> {
+        let model = self.model();
+        let n = self.dof;
+        let target = transform(target, "target")?;
+        let q0 = match q0 {
+            Some(q) => vector(q, "q0", n)?,
+            None => model.mid_range(),
+        };
+        let options = ik_options(position_tolerance, orientation_tolerance, max_iterations, 0, mask, weights, seed)?;
+        let sols = py.detach(|| self.with_model_ik(|m, ws| ik::solve_all(m, ws, &target, &q0, attempts, min_distance, &options))).map_err(core)?;
+        let flat: Vec<f64> = sols.iter().flatten().copied().collect();
+        Ok(PyArray1::from_vec(py, flat).reshape([sols.len(), n])?.into_any())
+    }
+}
+
+/// What `ik_batch` returns: solutions, flags, position and orientation errors.
+type IkBatch<'py> = (Bound<'py, PyAny>, Bound<'py, PyArray1<bool>>, Array1<'py>, Array1<'py>);
+
+/// Solver options from the Python keywords.
+fn ik_options(position_tolerance: f64, orientation_tolerance: f64, max_iterations: usize, max_restarts: usize, mask: Option<Vec<bool>>, weights: Option<&Bound<'_, PyAny>>, seed: u64) -> PyResult<ik::IkOptions> {
+    let mask = match mask {
+        None => [true; 6],
+        Some(m) => m.try_into().map_err(|m: Vec<bool>| ShapeError::new_err(format!("mask: expected 6 values, got {}", m.len())))?,
+    };
+    let weights: [f64; 6] = match weights {
+        None => [1.0; 6],
+        Some(w) => vector(w, "weights", 6)?.try_into().expect("checked length"),
+    };
+    Ok(ik::IkOptions { position_tolerance, orientation_tolerance, max_iterations, max_restarts, mask, weights, seed, ..Default::default() })
+}
+
+/// The outcome of ``Robot.ik``.
+#[pyclass(module = "bravo7._bravo7", frozen)]
+pub struct IkResult {
+    q: Vec<f64>,
+    /// True when the masked errors are within the tolerances.
+    #[pyo3(get)]
+    converged: bool,
+    /// Iterations over all attempts.
+    #[pyo3(get)]
+    iterations: usize,
+    /// Restarts used.
+    #[pyo3(get)]
+    restarts: usize,
+    /// Masked position error, m.
+    #[pyo3(get)]
+    pos_err: f64,
+    /// Masked orientation error, rad.
+    #[pyo3(get)]
+    rot_err: f64,
+}
+
+#[pymethods]
+impl IkResult {
+    /// The solution (or the best configuration found), shape (dof,), rad or m.
+    #[getter]
+    fn q<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, &self.q)
+    }
+
+    fn __repr__(&self) -> String {
+        format!("IkResult(converged={}, iterations={}, restarts={}, pos_err={:.3e}, rot_err={:.3e}, q={:?})", if self.converged { "True" } else { "False" }, self.iterations, self.restarts, self.pos_err, self.rot_err, self.q)
+    }
+}
+
