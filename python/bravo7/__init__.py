@@ -16,6 +16,7 @@ and behind the ``bravo7 scenarios --out DIR`` command.
 
 from ._bravo7 import (
     PRESETS,
+    ArgumentError,
     Bravo7Error,
     BuiltinController,
     ComputedTorque,
@@ -39,6 +40,7 @@ from ._bravo7 import (
 
 __all__ = [
     "PRESETS",
+    "ArgumentError",
     "Bravo7Error",
     "BuiltinController",
     "ComputedTorque",

@@ -158,7 +158,7 @@ def test_dynamics_errors():
         robot.rnea(q, q, q, f_ext=np.zeros((6, 6)))
     with pytest.raises(bravo7.ModelError, match="density"):
         robot.set_medium(density=-5.0)
-    with pytest.raises(bravo7.ModelError, match='medium: expected "air"'):
+    with pytest.raises(bravo7.ArgumentError, match='medium: expected "air"'):
         robot.set_medium("oil")
     with pytest.raises(bravo7.ModelError, match="payload"):
         robot.set_payload(-1.0)
@@ -193,9 +193,9 @@ def test_hydrodynamic_coefficients_can_be_overridden_per_body():
     assert np.allclose(robot.rnea(q, v, a), before, rtol=0, atol=1e-12)
     robot.set_hydrodynamics(2, remove=True)
     assert robot.bodies[2]["hydrodynamics"] is None
-    with pytest.raises(bravo7.ModelError, match="give center, axis, length and radius"):
+    with pytest.raises(bravo7.ArgumentError, match="give center, axis, length and radius"):
         robot.set_hydrodynamics(2, drag_normal=1.0)
     with pytest.raises(bravo7.ModelError, match="hydrodynamic parameters must be finite and >= 0"):
         robot.set_hydrodynamics(3, drag_normal=-1.0)
-    with pytest.raises(bravo7.ShapeError, match="index: expected a body index"):
+    with pytest.raises(bravo7.ArgumentError, match="index: expected a body index"):
         robot.set_hydrodynamics(99, drag_normal=1.0)

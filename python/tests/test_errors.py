@@ -33,21 +33,21 @@ def test_bad_q(method, q, error, message):
 
 
 def test_every_error_is_a_value_error_subclass():
-    for cls in (bravo7.ShapeError, bravo7.NonFiniteError, bravo7.InputTypeError, bravo7.ModelError, bravo7.UrdfError):
+    for cls in (bravo7.ShapeError, bravo7.NonFiniteError, bravo7.InputTypeError, bravo7.ArgumentError, bravo7.ModelError, bravo7.UrdfError):
         assert issubclass(cls, bravo7.Bravo7Error) and issubclass(cls, ValueError)
 
 
 def test_bad_arguments_elsewhere():
     robot = bravo7.Robot.bravo7()
-    with pytest.raises(bravo7.Bravo7Error, match='frame: expected "world" or "tool", got "base"'):
+    with pytest.raises(bravo7.ArgumentError, match='frame: expected "world" or "tool", got "base"'):
         robot.jacobian(np.zeros(6), frame="base")
-    with pytest.raises(bravo7.ModelError, match="name: expected one of"):
+    with pytest.raises(bravo7.ArgumentError, match="name: expected one of"):
         bravo7.Robot.preset("bravo9")
-    with pytest.raises(bravo7.ShapeError, match=r"i: expected a frame index in 0..=7, got 9"):
+    with pytest.raises(bravo7.ArgumentError, match=r"i: expected a frame index in 0..=7, got 9"):
         robot.frame_pose(np.zeros(6), 9)
     with pytest.raises(bravo7.ShapeError, match=r"a: expected shape \(2,\), got \(3,\)"):
         bravo7.Robot.from_dh([0, 0], [1, 1, 1], [0, 0])
-    with pytest.raises(bravo7.ModelError, match='convention: expected "standard" or "modified"'):
+    with pytest.raises(bravo7.ArgumentError, match='convention: expected "standard" or "modified"'):
         bravo7.Robot.from_dh([0], [1], [0], convention="craig")
     with pytest.raises(bravo7.ModelError, match="lower <= upper"):
         bravo7.Robot.from_dh([0], [1], [0], lower=[1.0], upper=[-1.0])
@@ -69,8 +69,16 @@ def test_pickle_round_trip_gives_an_equal_model(robot):
 
 
 def test_corrupt_pickles_are_rejected():
-    with pytest.raises(bravo7.ModelError, match="malformed pickled model"):
+    with pytest.raises(bravo7.ModelError, match="not a pickled bravo7 Robot"):
         bravo7._bravo7._robot_from_bytes(b"\x00\x01", [])
+    good = pickle.dumps(bravo7.Robot.thesis())
+    rebuild, (payload, notes) = pickle.loads(good).__reduce__()
+    with pytest.raises(bravo7.ModelError, match="malformed pickled model"):
+        rebuild(payload[:-7], notes)
+    with pytest.raises(bravo7.ModelError, match="bytes after its end"):
+        rebuild(payload + b"\x00", notes)
+    assert rebuild(bytearray(payload), notes) == bravo7.Robot.thesis()
+    assert rebuild(memoryview(payload), notes) == bravo7.Robot.thesis()
 
 
 def test_robots_ship_to_worker_processes():

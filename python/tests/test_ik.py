@@ -60,7 +60,7 @@ def test_masks_unreachable_and_bad_targets():
         robot.ik(np.eye(3))
     with pytest.raises(bravo7.ShapeError, match="mask: expected 6 values"):
         robot.ik(target, mask=[True])
-    with pytest.raises(bravo7.Bravo7Error, match="candidates must be > 0"):
+    with pytest.raises(bravo7.ArgumentError, match="candidates: expected at least 1, got 0"):
         robot.ik(target, candidates=0)
 
 

@@ -169,7 +169,7 @@ def test_errors_name_what_went_wrong():
         robot.simulate(q, np.zeros(6), 1.0, controller=lambda t, q, v: np.zeros(3))
     with pytest.raises(bravo7.ShapeError, match="kp: expected 6 values, got 2"):
         robot.simulate(q, np.zeros(6), 1.0, controller=bravo7.PDGravity([1, 2], 1.0, q))
-    with pytest.raises(bravo7.Bravo7Error, match="integrator: expected"):
+    with pytest.raises(bravo7.ArgumentError, match="integrator: expected"):
         robot.simulate(q, np.zeros(6), 1.0, integrator="euler2")
     with pytest.raises(bravo7.Bravo7Error, match="controller: expected a built-in controller"):
         robot.simulate(q, np.zeros(6), 1.0, controller=3)

@@ -128,7 +128,7 @@ fn task_error(tool: &IsometryMatrix3<f64>, target: &IsometryMatrix3<f64>, o: &Ik
 fn validate(target: &IsometryMatrix3<f64>, o: &IkOptions) -> Result<()> {
     validate_options(o)?;
     if let Some(problem) = crate::model::transform::rigid_transform_problem(target) {
-        return Err(bad_argument("target", problem));
+        return Err(bad_argument("target", format!("expected a rigid transform, got one whose {problem}")));
     }
     Ok(())
 }

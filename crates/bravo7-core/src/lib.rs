@@ -4,7 +4,7 @@
 //! Rust on nalgebra, with no heap allocation in any hot call.
 //!
 //! ## Architecture
-//! - [`model`]: the immutable [`Model`] (joints, placements, bodies, limits), built from DH tables
+//! - [`model`]: the immutable [`Model`] (joints, placements, bodies, limits, environment), built from DH tables
 //!   ([`model::dh`]), URDF ([`model::urdf`]) or the shipped presets ([`model::presets`]).
 //! - [`Data`]: the workspace of one model; sized once, reused by every call.
 //! - Algorithms are free functions: [`kinematics::forward_kinematics`], [`jacobian::tool_jacobian`]
@@ -29,6 +29,7 @@
 //! assert!((tool.translation.vector - nalgebra::Vector3::new(0.2468, 0.0, 0.7061)).norm() < 1e-12);
 //! ```
 #![deny(missing_docs)]
+#![forbid(unsafe_code)]
 // `!(x < limit)` is how this crate rejects NaN along with out-of-range values.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 // The recursive algorithms index several per-joint arrays by the joint number, as the literature does.

@@ -114,7 +114,8 @@ pub fn transform(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<nalgebra::Isome
         return Err(ShapeError::new_err(format!("{what}: expected shape (4, 4), got {}", fmt_shape(&shape))));
     }
     let r = a.readonly();
-    bravo7_core::model::transform::from_row_major(slice(&r)).map_err(|problem| crate::errors::ArgumentError::new_err(format!("{what}: {problem}")))
+    finite(slice(&r), what)?;
+    bravo7_core::model::transform::from_row_major(slice(&r)).map_err(|problem| crate::errors::ArgumentError::new_err(format!("{what}: expected a rigid transform, got one whose {problem}")))
 }
 
 /// `(N, 4, 4)` rigid transforms.

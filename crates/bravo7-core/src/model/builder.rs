@@ -200,7 +200,7 @@ fn align_z_with(axis: &Unit<Vector3<f64>>) -> Rotation3<f64> {
 pub(crate) fn validate_transform(what: &str, t: &IsometryMatrix3<f64>) -> Result<()> {
     match super::transform::rigid_transform_problem(t) {
         None => Ok(()),
-        Some(problem) => Err(invalid(what, problem)),
+        Some(problem) => Err(invalid(what, format!("expected a rigid transform, got one whose {problem}"))),
     }
 }
 

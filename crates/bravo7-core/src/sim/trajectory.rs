@@ -263,7 +263,7 @@ pub fn cartesian_line(model: &Model, data: &mut Data, q_start: &[f64], goal: &Is
         ));
     }
     if let Some(problem) = crate::model::transform::rigid_transform_problem(goal) {
-        return Err(bad_argument("goal", problem));
+        return Err(bad_argument("goal", format!("expected a rigid transform, got one whose {problem}")));
     }
     let start = *forward_kinematics(model, data, q_start)?;
     let turn = UnitQuaternion::from_rotation_matrix(&(start.rotation.inverse() * goal.rotation)).scaled_axis();
