@@ -27,7 +27,7 @@ def test_the_pure_python_modules_type_check_against_the_stubs():
     pytest.importorskip("mypy")
     package = ROOT / "python" / "bravo7"
     done = subprocess.run(
-        [sys.executable, "-m", "mypy", "--ignore-missing-imports", "--no-incremental", str(package / "scenarios.py"), str(package / "cli.py")],
+        [sys.executable, "-m", "mypy", "--ignore-missing-imports", "--no-incremental", str(package)],
         capture_output=True,
         text=True,
     )

@@ -1,0 +1,83 @@
+"""Drawing for the scenarios: matplotlib access, figure saving, the arm's GIF, joint plots, legends."""
+
+from __future__ import annotations
+
+import pathlib
+from typing import Any, Optional
+
+import numpy as np
+
+from .. import Robot
+
+
+def _pyplot():
+    try:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError as e:  # pragma: no cover - exercised only without matplotlib
+        raise SystemExit('the scenarios draw with matplotlib: pip install "bravo7[plots]"') from e
+    return plt
+
+
+def animate(robot: Robot, q: np.ndarray, path: pathlib.Path, title: str, frames: int, line: Optional[np.ndarray] = None) -> None:
+    """A GIF of the arm: side (x-z) and top (x-y) views of the frame origins, from ``fk_all``."""
+    plt = _pyplot()
+    from matplotlib.animation import FuncAnimation, PillowWriter
+
+    picks = np.linspace(0, len(q) - 1, frames).round().astype(int)
+    origins = robot.fk_all(q[picks])[:, :, :3, 3]  # (frames, bodies + tool, 3)
+    lo, hi = origins.min(axis=(0, 1)) - 0.1, origins.max(axis=(0, 1)) + 0.1
+    fig, (side, top) = plt.subplots(1, 2, figsize=(8, 4))
+    for ax, (a, b), name in ((side, (0, 2), "side (x-z)"), (top, (0, 1), "top (x-y)")):
+        ax.set_xlim(lo[a], hi[a])
+        ax.set_ylim(lo[b], hi[b])
+        ax.set_aspect("equal")
+        ax.set_title(name)
+        ax.grid(alpha=0.3)
+        if line is not None:
+            ax.plot(line[:, a], line[:, b], "--", color="tab:green", lw=1)
+    arms = [side.plot([], [], "o-", color="tab:blue", lw=3)[0], top.plot([], [], "o-", color="tab:blue", lw=3)[0]]
+    tips = [side.plot([], [], "-", color="tab:orange", lw=1)[0], top.plot([], [], "-", color="tab:orange", lw=1)[0]]
+    label = fig.suptitle(title)
+
+    def draw(k: int):
+        for artist, trace, (a, b) in zip(arms, tips, ((0, 2), (0, 1))):
+            artist.set_data(origins[k, :, a], origins[k, :, b])
+            trace.set_data(origins[: k + 1, -1, a], origins[: k + 1, -1, b])
+        label.set_text(f"{title}  (frame {k + 1}/{frames})")
+        return arms + tips
+
+    FuncAnimation(fig, draw, frames=frames, blit=False).save(path, writer=PillowWriter(fps=12))
+    plt.close(fig)
+
+
+def _begin(out_dir) -> tuple[Any, pathlib.Path]:
+    """A scenario's start: pyplot, and its output folder (created)."""
+    out = pathlib.Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    return _pyplot(), out
+
+
+def _save(fig, path: pathlib.Path) -> pathlib.Path:
+    """Lays out, writes (PNG, 90 dpi) and closes ``fig``; returns ``path``."""
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    _pyplot().close(fig)
+    return path
+
+
+def _legend(ax, **kwargs) -> None:
+    """A legend, when the axes have labelled lines (a run that diverged draws none)."""
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(**kwargs)
+
+
+def plot_joints(axes, t: np.ndarray, q: np.ndarray, title: str) -> None:
+    for i in range(q.shape[1]):
+        axes.plot(t, q[:, i], label=f"q{i + 1}")
+    axes.set_title(title, fontsize=9)
+    axes.set_xlabel("t (s)")
+    axes.set_ylabel("rad")
+    axes.grid(alpha=0.3)
