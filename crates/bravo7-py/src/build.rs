@@ -4,7 +4,7 @@ use bravo7_core::model::dh::{DhConvention, DhRow, DhTable, RowKind};
 use bravo7_core::model::{presets, urdf, JointLimits};
 use pyo3::prelude::*;
 
-use crate::convert::{any_vector, transform, vector};
+use crate::convert::{any_vector, opt_vector, transform, vector};
 use crate::errors::{core, ArgumentError, ShapeError};
 use crate::robot::Robot;
 
@@ -154,10 +154,6 @@ impl Robot {
         .map_err(core)?;
         Ok(Robot::new(import.model, import.notes))
     }
-}
-
-pub(crate) fn opt_vector(obj: Option<&Bound<'_, PyAny>>, what: &str, len: usize) -> PyResult<Option<Vec<f64>>> {
-    obj.map(|o| vector(o, what, len)).transpose()
 }
 
 /// Like `vector`, but infinities are allowed (limits).

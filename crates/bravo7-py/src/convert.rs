@@ -142,3 +142,9 @@ pub fn finite(v: &[f64], what: &str) -> PyResult<()> {
         Some(i) => Err(NonFiniteError::new_err(format!("{what}: element [{i}] is {}, expected a finite number", v[i]))),
     }
 }
+
+/// An optional `(len,)` vector argument.
+pub(crate) fn opt_vector(obj: Option<&Bound<'_, PyAny>>, what: &str, len: usize) -> PyResult<Option<Vec<f64>>> {
+    obj.map(|o| vector(o, what, len)).transpose()
+}
+

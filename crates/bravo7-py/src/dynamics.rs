@@ -1,12 +1,39 @@
 //! Dynamics methods of `Robot`: RNEA, ABA, mass and Coriolis matrices, gravity, energy.
 
 use bravo7_core::dynamics;
+use bravo7_core::model::Model;
+use bravo7_core::Data;
 use numpy::PyArrayDyn;
 use numpy::{PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 
 use crate::convert::slice;
 use crate::robot::Robot;
+
+/// A core call `(model, data, q, qd, x) -> (dof,)` (RNEA, ABA) and its form with external wrenches.
+type StateFn = for<'d> fn(&Model, &'d mut Data, &[f64], &[f64], &[f64]) -> bravo7_core::Result<&'d nalgebra::DVector<f64>>;
+type StateWrenchFn = for<'d> fn(&Model, &'d mut Data, &[f64], &[f64], &[f64], &[nalgebra::Vector6<f64>]) -> bravo7_core::Result<&'d nalgebra::DVector<f64>>;
+
+impl Robot {
+    /// A joint-space call on `(q, qd, x)` returning a `(dof,)` vector, with optional external wrenches
+    /// `(dof + 1, 6)` per state (RNEA and ABA).
+    fn state_call<'py>(&self, py: Python<'py>, inputs: [(&str, &Bound<'py, PyAny>); 3], f_ext: Option<&Bound<'py, PyAny>>, plain: StateFn, with_wrenches: StateWrenchFn) -> PyResult<Bound<'py, PyAny>> {
+        let n = self.dof;
+        match f_ext {
+            None => self.map_configurations(py, inputs, &[n], |m, d, x, out| {
+                out.copy_from_slice(plain(m, d, x[0], x[1], x[2])?.as_slice());
+                Ok(())
+            }),
+            Some(w) => {
+                let [a, b, c] = inputs.map(|(name, obj)| (name, obj, [n, 0]));
+                self.map_items(py, [a, b, c, ("f_ext", w, [n + 1, 6])], &[n], |m, d, x, out| {
+                    out.copy_from_slice(with_wrenches(m, d, x[0], x[1], x[2], &wrenches(x[3]))?.as_slice());
+                    Ok(())
+                })
+            }
+        }
+    }
+}
 
 #[pymethods]
 impl Robot {
@@ -105,7 +132,7 @@ impl Robot {
 }
 
 /// The wrenches of a row-major `(dof + 1, 6)` slice.
-pub(crate) fn wrenches(flat: &[f64]) -> Vec<nalgebra::Vector6<f64>> {
+fn wrenches(flat: &[f64]) -> Vec<nalgebra::Vector6<f64>> {
     flat.chunks_exact(6).map(nalgebra::Vector6::from_column_slice).collect()
 }
 

@@ -7,8 +7,7 @@ use numpy::{PyArray1, PyArray2, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::build::opt_vector;
-use crate::convert::{as_array, slice, vector};
+use crate::convert::{as_array, opt_vector, slice, vector};
 use crate::errors::{ArgumentError, ShapeError};
 use crate::robot::Robot;
 

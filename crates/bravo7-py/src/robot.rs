@@ -25,9 +25,6 @@ const BATCH_CHUNK: usize = 4096;
 /// The largest result a batch call allocates (float64 values: 2 GB); larger requests are refused
 /// before anything is allocated.
 pub(crate) const MAX_RESULT_ELEMENTS: usize = 1 << 28;
-/// A core call `(model, data, q, qd, x) -> (dof,)` (RNEA, ABA) and its form with external wrenches.
-type StateFn = for<'d> fn(&Model, &'d mut Data, &[f64], &[f64], &[f64]) -> bravo7_core::Result<&'d nalgebra::DVector<f64>>;
-type StateWrenchFn = for<'d> fn(&Model, &'d mut Data, &[f64], &[f64], &[f64], &[nalgebra::Vector6<f64>]) -> bravo7_core::Result<&'d nalgebra::DVector<f64>>;
 /// What `__reduce__` returns: the rebuilding function and its arguments.
 type Reduced<'py> = (Bound<'py, PyAny>, (Bound<'py, PyBytes>, Vec<String>));
 
@@ -81,25 +78,6 @@ impl Robot {
         *guard = m.clone();
         self.slot.lock().unwrap_or_else(|e| e.into_inner()).model = m;
         Ok(())
-    }
-
-    /// A joint-space call on `(q, qd, x)` returning a `(dof,)` vector, with optional external wrenches
-    /// `(dof + 1, 6)` per state (RNEA and ABA).
-    pub(crate) fn state_call<'py>(&self, py: Python<'py>, inputs: [(&str, &Bound<'py, PyAny>); 3], f_ext: Option<&Bound<'py, PyAny>>, plain: StateFn, with_wrenches: StateWrenchFn) -> PyResult<Bound<'py, PyAny>> {
-        let n = self.dof;
-        match f_ext {
-            None => self.map_configurations(py, inputs, &[n], |m, d, x, out| {
-                out.copy_from_slice(plain(m, d, x[0], x[1], x[2])?.as_slice());
-                Ok(())
-            }),
-            Some(w) => {
-                let [a, b, c] = inputs.map(|(name, obj)| (name, obj, [n, 0]));
-                self.map_items(py, [a, b, c, ("f_ext", w, [n + 1, 6])], &[n], |m, d, x, out| {
-                    out.copy_from_slice(with_wrenches(m, d, x[0], x[1], x[2], &crate::dynamics::wrenches(x[3]))?.as_slice());
-                    Ok(())
-                })
-            }
-        }
     }
 
     /// Runs `f` with the model and this robot's IK workspace; a fresh one when another thread holds it.

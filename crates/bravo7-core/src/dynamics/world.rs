@@ -28,7 +28,7 @@ pub(crate) fn setup(model: &Model, data: &mut Data, q: &[f64]) -> Result<()> {
             }
             JointKind::Prismatic => Vector6::new(z.x, z.y, z.z, 0.0, 0.0, 0.0),
         };
-        dd.rigid[i] = super::rigid_inertia(&jd).transformed(r, p);
+        dd.rigid[i] = super::rigid_inertia(jd).transformed(r, p);
         if dyn_.water {
             dd.buoyancy_moment[i] = r * jd.buoyancy_moment + p * jd.buoyancy_mass;
         }
