@@ -5,9 +5,9 @@
 
 use std::hint::black_box;
 
-use bravo7::model::Medium;
 use bravo7::dynamics::{aba, coriolis_matrix, gravity_torque, mass_matrix, nonlinear_effects, rnea};
 use bravo7::model::presets;
+use bravo7::model::Medium;
 use bravo7::random::Rng;
 use bravo7::{Data, Model};
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
@@ -32,12 +32,48 @@ fn bench_model(c: &mut Criterion, label: &str, model: &Model) {
     let states = |k: usize| k * n..(k + 1) * n;
     let mut group = c.benchmark_group(format!("dynamics/{label}"));
     group.throughput(Throughput::Elements(POOL as u64));
-    group.bench_function("rnea (1000 calls)", |b| b.iter(|| for k in 0..POOL { black_box(rnea(model, &mut data, &qs[states(k)], &vs[states(k)], &as_[states(k)]).unwrap()); }));
-    group.bench_function("mass_matrix (1000 calls)", |b| b.iter(|| for k in 0..POOL { black_box(mass_matrix(model, &mut data, &qs[states(k)]).unwrap()); }));
-    group.bench_function("aba (1000 calls)", |b| b.iter(|| for k in 0..POOL { black_box(aba(model, &mut data, &qs[states(k)], &vs[states(k)], &taus[states(k)]).unwrap()); }));
-    group.bench_function("gravity_torque (1000 calls)", |b| b.iter(|| for k in 0..POOL { black_box(gravity_torque(model, &mut data, &qs[states(k)]).unwrap()); }));
-    group.bench_function("nonlinear_effects (1000 calls)", |b| b.iter(|| for k in 0..POOL { black_box(nonlinear_effects(model, &mut data, &qs[states(k)], &vs[states(k)]).unwrap()); }));
-    group.bench_function("coriolis_matrix (1000 calls)", |b| b.iter(|| for k in 0..POOL { black_box(coriolis_matrix(model, &mut data, &qs[states(k)], &vs[states(k)]).unwrap()); }));
+    group.bench_function("rnea (1000 calls)", |b| {
+        b.iter(|| {
+            for k in 0..POOL {
+                black_box(rnea(model, &mut data, &qs[states(k)], &vs[states(k)], &as_[states(k)]).unwrap());
+            }
+        })
+    });
+    group.bench_function("mass_matrix (1000 calls)", |b| {
+        b.iter(|| {
+            for k in 0..POOL {
+                black_box(mass_matrix(model, &mut data, &qs[states(k)]).unwrap());
+            }
+        })
+    });
+    group.bench_function("aba (1000 calls)", |b| {
+        b.iter(|| {
+            for k in 0..POOL {
+                black_box(aba(model, &mut data, &qs[states(k)], &vs[states(k)], &taus[states(k)]).unwrap());
+            }
+        })
+    });
+    group.bench_function("gravity_torque (1000 calls)", |b| {
+        b.iter(|| {
+            for k in 0..POOL {
+                black_box(gravity_torque(model, &mut data, &qs[states(k)]).unwrap());
+            }
+        })
+    });
+    group.bench_function("nonlinear_effects (1000 calls)", |b| {
+        b.iter(|| {
+            for k in 0..POOL {
+                black_box(nonlinear_effects(model, &mut data, &qs[states(k)], &vs[states(k)]).unwrap());
+            }
+        })
+    });
+    group.bench_function("coriolis_matrix (1000 calls)", |b| {
+        b.iter(|| {
+            for k in 0..POOL {
+                black_box(coriolis_matrix(model, &mut data, &qs[states(k)], &vs[states(k)]).unwrap());
+            }
+        })
+    });
     group.finish();
 }
 

@@ -71,7 +71,11 @@ fn batches(c: &mut Criterion) {
         });
         let mut jacs = vec![0.0; count * 6 * n];
         group.bench_function(format!("tool_jacobians_batch world N={count}"), |b| {
-            b.iter_batched_ref(|| (), |_| tool_jacobians_batch(&model, &mut data, black_box(&qs), JacobianFrame::World, &mut jacs).unwrap(), BatchSize::SmallInput)
+            b.iter_batched_ref(
+                || (),
+                |_| tool_jacobians_batch(&model, &mut data, black_box(&qs), JacobianFrame::World, &mut jacs).unwrap(),
+                BatchSize::SmallInput,
+            )
         });
     }
     group.finish();

@@ -31,7 +31,10 @@ fn sim(c: &mut Criterion) {
         let mut group = c.benchmark_group(format!("sim/bravo7 {medium_name}"));
         group.sample_size(20);
         let laws = [
-            ("PD+gravity", ControlLaw::PdGravity { kp: vec![200.0, 200.0, 100.0, 20.0, 20.0, 2.0], kd: vec![30.0, 30.0, 15.0, 2.0, 2.0, 0.1] }),
+            (
+                "PD+gravity",
+                ControlLaw::PdGravity { kp: vec![200.0, 200.0, 100.0, 20.0, 20.0, 2.0], kd: vec![30.0, 30.0, 15.0, 2.0, 2.0, 0.1] },
+            ),
             ("computed torque", ControlLaw::ComputedTorque { kp: vec![400.0; 6], kd: vec![40.0; 6] }),
         ];
         for (law_name, law) in laws {
@@ -58,7 +61,9 @@ fn sim_stiff(c: &mut Criterion) {
     let options = SimOptions { integrator: Integrator::ImplicitEuler, dt: 1e-3, ..SimOptions::default() };
     let mut group = c.benchmark_group("sim/bravo7_mk2 fresh water, friction");
     group.sample_size(20);
-    group.bench_function("computed torque, implicit Euler, 1 s at 1 kHz", |b| b.iter(|| one_simulated_second(&model, &law, &reference, &q0, options)));
+    group.bench_function("computed torque, implicit Euler, 1 s at 1 kHz", |b| {
+        b.iter(|| one_simulated_second(&model, &law, &reference, &q0, options))
+    });
     group.finish();
 }
 

@@ -49,8 +49,8 @@ fn the_counter_sees_allocations() {
 
 #[test]
 fn dynamics_calls_never_allocate_in_air_water_with_payload_and_friction() {
-    use bravo7::model::{Medium, Payload};
     use bravo7::dynamics::*;
+    use bravo7::model::{Medium, Payload};
     use nalgebra::{Vector3, Vector6};
     for base in support::presets() {
         let mut wet = base.clone();
@@ -160,7 +160,12 @@ fn simulation_steps_never_allocate_with_any_integrator_or_law() {
                 ControlLaw::ComputedTorque { kp: gains.0.clone(), kd: gains.1.clone() },
                 ControlLaw::Impedance { stiffness: gains.0.clone(), damping: gains.1.clone() },
             ];
-            for integrator in [Integrator::Rk4, Integrator::SemiImplicitEuler, Integrator::ImplicitEuler, Integrator::DormandPrince { rtol: 1e-6, atol: 1e-8 }] {
+            for integrator in [
+                Integrator::Rk4,
+                Integrator::SemiImplicitEuler,
+                Integrator::ImplicitEuler,
+                Integrator::DormandPrince { rtol: 1e-6, atol: 1e-8 },
+            ] {
                 for law in &laws {
                     let mut controller = JointController::new(&model, law.clone(), quintic.clone()).unwrap();
                     // 0.1 ms: the mk2 joints' viscous friction (20.6 N·m·s/rad on light links, no armature) is stiff.

@@ -5,10 +5,13 @@ mod support;
 
 use std::f64::consts::FRAC_PI_2;
 
-use bravo7::model::{Hydrodynamics, Medium, Payload};
-use bravo7::dynamics::{aba, aba_with_wrenches, coriolis_matrix, energy, gravity_torque, mass_matrix, nonlinear_effects, rnea, rnea_with_wrenches, tool_acceleration_bias};
+use bravo7::dynamics::{
+    aba, aba_with_wrenches, coriolis_matrix, energy, gravity_torque, mass_matrix, nonlinear_effects, rnea, rnea_with_wrenches,
+    tool_acceleration_bias,
+};
 use bravo7::jacobian::tool_jacobian;
 use bravo7::model::Inertia;
+use bravo7::model::{Hydrodynamics, Medium, Payload};
 use bravo7::random::Rng;
 use bravo7::{Data, JacobianFrame, Model};
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3, Vector6};
@@ -24,7 +27,12 @@ fn scenarios() -> Vec<(String, Model)> {
         out.push((format!("{name} in air"), model.clone()));
         let mut wet = model.clone();
         wet = wet.with_medium(Medium::fresh_water()).unwrap();
-        wet = wet.with_payload(Some(Payload { inertia: Inertia::new(0.5, Vector3::new(0.02, 0.0, 0.03), Matrix3::from_diagonal(&Vector3::new(1e-3, 2e-3, 1.5e-3))), volume: 4e-4, center_of_buoyancy: Vector3::new(0.02, 0.0, 0.02) }))
+        wet = wet
+            .with_payload(Some(Payload {
+                inertia: Inertia::new(0.5, Vector3::new(0.02, 0.0, 0.03), Matrix3::from_diagonal(&Vector3::new(1e-3, 2e-3, 1.5e-3))),
+                volume: 4e-4,
+                center_of_buoyancy: Vector3::new(0.02, 0.0, 0.02),
+            }))
             .unwrap();
         out.push((format!("{name} in fresh water with payload"), wet.clone()));
         let mut current = wet;
@@ -144,7 +152,8 @@ fn power_balance_of_the_conservative_dynamics() {
             };
             let (qp, vp) = shift(h);
             let (qm, vm) = shift(-h);
-            let de = (energy(&model, &mut data, &qp, &vp).unwrap().total() - energy(&model, &mut data, &qm, &vm).unwrap().total()) / (2.0 * h);
+            let de =
+                (energy(&model, &mut data, &qp, &vp).unwrap().total() - energy(&model, &mut data, &qm, &vm).unwrap().total()) / (2.0 * h);
             let power = DVector::from_column_slice(&v).dot(&tau);
             assert!((de - power).abs() < 1e-6 * power.abs().max(1.0), "{name}: dE/dt {de} vs vᵀτ {power}");
         }
@@ -168,7 +177,9 @@ fn gravity_torque_is_rnea_at_rest_and_the_gradient_of_the_potential() {
                 let (mut qp, mut qm) = (q.clone(), q.clone());
                 qp[i] += h;
                 qm[i] -= h;
-                let dv = (energy(&still, &mut data, &qp, &zero).unwrap().potential - energy(&still, &mut data, &qm, &zero).unwrap().potential) / (2.0 * h);
+                let dv = (energy(&still, &mut data, &qp, &zero).unwrap().potential
+                    - energy(&still, &mut data, &qm, &zero).unwrap().potential)
+                    / (2.0 * h);
                 assert!((dv - g[i]).abs() < 1e-6 * g.amax().max(1.0), "{name}: ∂V/∂q{i} {dv} vs g {}", g[i]);
             }
         }
@@ -289,7 +300,10 @@ fn bad_dynamics_inputs_are_named_errors() {
     let q = [0.0; 6];
     assert!(matches!(rnea(&model, &mut data, &q, &[0.0; 5], &q), Err(bravo7::Error::SizeMismatch { what: "v", .. })));
     assert!(matches!(aba(&model, &mut data, &q, &q, &[f64::NAN; 6]), Err(bravo7::Error::NonFinite { what: "tau", .. })));
-    assert!(matches!(rnea_with_wrenches(&model, &mut data, &q, &q, &q, &[Vector6::zeros(); 6]), Err(bravo7::Error::SizeMismatch { what: "f_ext (dof + 1 wrenches)", .. })));
+    assert!(matches!(
+        rnea_with_wrenches(&model, &mut data, &q, &q, &q, &[Vector6::zeros(); 6]),
+        Err(bravo7::Error::SizeMismatch { what: "f_ext (dof + 1 wrenches)", .. })
+    ));
     let m = model.clone();
     assert!(m.clone().with_medium(Medium::with_density(-1.0)).is_err());
     assert!(m.clone().with_payload(Some(Payload::point_mass(f64::NAN, Vector3::zeros()))).is_err());
@@ -311,7 +325,8 @@ fn drag_and_added_mass_of_a_cylinder_follow_strip_theory() {
             hydrodynamics: Some(Hydrodynamics::cylinder(Vector3::zeros(), Vector3::z(), length, radius)),
         };
         let spec = JointSpec { name: "slide".into(), kind: JointKind::Prismatic, axis, continuous: false, limits: JointLimits::NONE };
-        let mut model = ModelBuilder::new("slider").joint(spec, IsometryMatrix3::identity(), IsometryMatrix3::identity()).body(body).build().unwrap();
+        let mut model =
+            ModelBuilder::new("slider").joint(spec, IsometryMatrix3::identity(), IsometryMatrix3::identity()).body(body).build().unwrap();
         model = model.with_medium(Medium { gravity: Vector3::zeros(), ..Medium::with_density(rho) }).unwrap();
         let mut data = Data::new(&model);
         let speed = 0.7;
@@ -361,7 +376,13 @@ fn urdf_export_loads_back_with_the_same_kinematics_and_dynamics() {
     let mut rng = Rng::new(40);
     for base in support::presets() {
         let mut with_payload = base.clone();
-        with_payload = with_payload.with_payload(Some(Payload { inertia: Inertia::new(0.5, Vector3::new(0.01, 0.02, 0.03), Matrix3::from_diagonal(&Vector3::new(1e-3, 2e-3, 2.5e-3))), volume: 0.0, center_of_buoyancy: Vector3::zeros() })).unwrap();
+        with_payload = with_payload
+            .with_payload(Some(Payload {
+                inertia: Inertia::new(0.5, Vector3::new(0.01, 0.02, 0.03), Matrix3::from_diagonal(&Vector3::new(1e-3, 2e-3, 2.5e-3))),
+                volume: 0.0,
+                center_of_buoyancy: Vector3::zeros(),
+            }))
+            .unwrap();
         for model in [base.clone(), with_payload] {
             let mut model = model;
             model = model.with_friction_enabled(false).unwrap(); // URDF carries no friction

@@ -133,11 +133,15 @@ fn batches_equal_loops_of_single_solves_on_any_number_of_threads() {
         assert!(r.iter().filter(|x| x.converged).count() >= 39);
     }
     // Warm start: each target from the previous solution; along a smooth path every step converges.
-    let path: Vec<_> = (0..30).map(|k| {
-        let mut q = vec![0.0; n];
-        for (i, x) in q.iter_mut().enumerate() { *x = 1.0 + 0.01 * k as f64 * (i as f64 + 1.0) / n as f64; }
-        *forward_kinematics(&model, &mut data, &q).unwrap()
-    }).collect();
+    let path: Vec<_> = (0..30)
+        .map(|k| {
+            let mut q = vec![0.0; n];
+            for (i, x) in q.iter_mut().enumerate() {
+                *x = 1.0 + 0.01 * k as f64 * (i as f64 + 1.0) / n as f64;
+            }
+            *forward_kinematics(&model, &mut data, &q).unwrap()
+        })
+        .collect();
     let (mut q, mut r) = (vec![0.0; 30 * n], vec![empty; 30]);
     solve_batch(&model, &path, &q0, true, &options, 0, &mut q, &mut r).unwrap();
     assert!(r.iter().all(|x| x.converged && x.restarts == 0), "{r:?}");
@@ -172,11 +176,20 @@ fn more_candidates_never_return_a_farther_solution() {
     let mut rng = Rng::new(5);
     let guess = model.mid_range();
     let distance = |q: &[f64]| -> f64 {
-        q.iter().zip(&guess).zip(model.joints()).map(|((a, b), j)| {
-            let d = (a - b).abs();
-            let d = if j.continuous { d.rem_euclid(std::f64::consts::TAU).min(std::f64::consts::TAU - d.rem_euclid(std::f64::consts::TAU)) } else { d };
-            d * d
-        }).sum::<f64>().sqrt()
+        q.iter()
+            .zip(&guess)
+            .zip(model.joints())
+            .map(|((a, b), j)| {
+                let d = (a - b).abs();
+                let d = if j.continuous {
+                    d.rem_euclid(std::f64::consts::TAU).min(std::f64::consts::TAU - d.rem_euclid(std::f64::consts::TAU))
+                } else {
+                    d
+                };
+                d * d
+            })
+            .sum::<f64>()
+            .sqrt()
     };
     let (mut q1, mut q6) = ([0.0; 6], [0.0; 6]);
     let (mut restarted, mut nearer) = (0, 0);

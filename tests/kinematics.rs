@@ -159,10 +159,7 @@ fn batches_equal_loops_of_single_calls_and_repeated_calls_are_identical() {
 fn bad_inputs_are_named_errors() {
     let model = bravo7::model::presets::bravo7().unwrap();
     let mut data = Data::new(&model);
-    assert_eq!(
-        forward_kinematics(&model, &mut data, &[0.0; 5]).unwrap_err(),
-        Error::SizeMismatch { what: "q", expected: 6, got: 5 }
-    );
+    assert_eq!(forward_kinematics(&model, &mut data, &[0.0; 5]).unwrap_err(), Error::SizeMismatch { what: "q", expected: 6, got: 5 });
     let e = forward_kinematics(&model, &mut data, &[0.0, 0.0, f64::NAN, 0.0, 0.0, 0.0]).unwrap_err();
     assert!(matches!(e, Error::NonFinite { what: "q", index: 2, .. }), "{e:?}");
     assert!(e.to_string().contains("element 2 is NaN"), "{e}");
@@ -170,10 +167,7 @@ fn bad_inputs_are_named_errors() {
     let mut small = Data::new(&other);
     assert!(matches!(forward_kinematics(&model, &mut small, &[0.0; 6]), Err(Error::SizeMismatch { expected: 6, got: 1, .. })));
     let mut out = vec![0.0; 16 * 2];
-    assert!(matches!(
-        tool_poses_batch(&model, &mut data, &[0.0; 11], &mut out),
-        Err(Error::SizeMismatch { what: "qs", .. })
-    ));
+    assert!(matches!(tool_poses_batch(&model, &mut data, &[0.0; 11], &mut out), Err(Error::SizeMismatch { what: "qs", .. })));
     let mut qs = vec![0.0; 12];
     qs[7] = f64::INFINITY;
     assert!(matches!(tool_poses_batch(&model, &mut data, &qs, &mut out), Err(Error::NonFinite { what: "qs", index: 7, .. })));
@@ -186,7 +180,8 @@ fn arbitrary_chains_match_the_naive_product_of_joint_transforms() {
     use bravo7::model::{JointKind, JointLimits, JointSpec, ModelBuilder};
     use nalgebra::{Rotation3, Translation3, Unit};
     let mut rng = Rng::new(77);
-    let random_unit = |rng: &mut Rng| Unit::new_normalize(Vector3::new(rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0)));
+    let random_unit =
+        |rng: &mut Rng| Unit::new_normalize(Vector3::new(rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0)));
     for case in 0..300 {
         let n = 1 + case % 7;
         let mut origins = Vec::new();
@@ -196,11 +191,11 @@ fn arbitrary_chains_match_the_naive_product_of_joint_transforms() {
             let geometry = (case + i) % 5;
             let rotation = match geometry {
                 1 => Rotation3::from_axis_angle(&Vector3::z_axis(), rng.uniform(-3.0, 3.0)), // parallel z
-                3 => Rotation3::from_axis_angle(&Vector3::x_axis(), 1e-6), // nearly parallel
+                3 => Rotation3::from_axis_angle(&Vector3::x_axis(), 1e-6),                   // nearly parallel
                 _ => Rotation3::from_axis_angle(&random_unit(&mut rng), rng.uniform(-3.0, 3.0)),
             };
             let translation = match geometry {
-                2 => Vector3::zeros(), // intersecting (or coincident when also parallel)
+                2 => Vector3::zeros(),                               // intersecting (or coincident when also parallel)
                 4 => Vector3::new(0.0, 0.0, rng.uniform(-0.3, 0.3)), // along the previous axis
                 _ => Vector3::new(rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3)),
             };
@@ -223,7 +218,9 @@ fn arbitrary_chains_match_the_naive_product_of_joint_transforms() {
                 let axis = Unit::new_normalize(axes[i]);
                 let motion = match kinds[i] {
                     JointKind::Revolute => IsometryMatrix3::from_parts(Translation3::identity(), Rotation3::from_axis_angle(&axis, q[i])),
-                    JointKind::Prismatic => IsometryMatrix3::from_parts(Translation3::from(axis.into_inner() * q[i]), Rotation3::identity()),
+                    JointKind::Prismatic => {
+                        IsometryMatrix3::from_parts(Translation3::from(axis.into_inner() * q[i]), Rotation3::identity())
+                    }
                 };
                 expected = expected * origins[i] * motion;
                 let link = data_link_after(&model, &mut data, &q, i);

@@ -14,7 +14,6 @@ use bravo7::{Data, Frame};
 use nalgebra::{IsometryMatrix3, Matrix3, Vector3};
 use support::{random_q, reference_file, MK1_URDF, MK2_URDF};
 
-
 fn m(rows: &[f64; 9]) -> Matrix3<f64> {
     Matrix3::from_row_slice(rows) * 1e-6
 }
@@ -107,7 +106,14 @@ fn every_com_and_cob_lies_within_the_arm_and_the_jaws_are_long_along_the_jaw_axi
 }
 
 /// The manufacturer's URDF link for the jaw base, compared with DH link frame 6.
-fn compare_with_urdf(model: &bravo7::Model, urdf_path: &std::path::Path, base_from_dh0: IsometryMatrix3<f64>, jaw_from_dh6: IsometryMatrix3<f64>, use_encoder_map: bool, seed: u64) -> (f64, f64) {
+fn compare_with_urdf(
+    model: &bravo7::Model,
+    urdf_path: &std::path::Path,
+    base_from_dh0: IsometryMatrix3<f64>,
+    jaw_from_dh6: IsometryMatrix3<f64>,
+    use_encoder_map: bool,
+    seed: u64,
+) -> (f64, f64) {
     let arm = urdf::from_urdf_file(urdf_path, Some("base_link"), Some("bravo_jaws_base_link")).unwrap();
     assert_eq!(arm.dof(), 6);
     let names: Vec<&str> = arm.joints().iter().map(|j| j.name.as_str()).collect();

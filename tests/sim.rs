@@ -3,9 +3,9 @@
 
 use std::f64::consts::{FRAC_PI_2, PI};
 
-use bravo7::model::Medium;
 use bravo7::dynamics::{gravity_torque, mass_matrix};
 use bravo7::kinematics::forward_kinematics;
+use bravo7::model::Medium;
 use bravo7::model::Model;
 use bravo7::sim::*;
 use bravo7::{Data, Error};
@@ -82,7 +82,8 @@ fn rk4_energy_error_shrinks_at_fourth_order() {
     let model = bravo7::model::presets::bravo7().unwrap();
     let q0 = model.mid_range();
     let v0 = [0.5, -0.3, 0.4, 0.8, -0.6, 1.0];
-    let errors: Vec<f64> = [8e-3, 4e-3, 2e-3].iter().map(|dt| max_energy_error(&free_motion(Integrator::Rk4, *dt, &q0, &v0, 4.0))).collect();
+    let errors: Vec<f64> =
+        [8e-3, 4e-3, 2e-3].iter().map(|dt| max_energy_error(&free_motion(Integrator::Rk4, *dt, &q0, &v0, 4.0))).collect();
     for w in errors.windows(2) {
         let ratio = w[0] / w[1];
         // 2⁴ = 16 for a fourth-order method (measured 14.9 and 17.3).
@@ -186,7 +187,8 @@ fn computed_torque_tracks_a_quintic_in_water_with_payload() {
             assert!(v[i].abs() <= 0.8 * model.joints()[i].limits.velocity * (1.0 + 1e-9));
         }
     }
-    let mut ct = JointController::new(&model, ControlLaw::ComputedTorque { kp: vec![400.0; 6], kd: vec![40.0; 6] }, reference.clone()).unwrap();
+    let mut ct =
+        JointController::new(&model, ControlLaw::ComputedTorque { kp: vec![400.0; 6], kd: vec![40.0; 6] }, reference.clone()).unwrap();
     let run = simulate(&model, &start, &[0.0; 6], path.duration + 1.0, &mut ct, &SimOptions::default()).unwrap();
     assert_eq!(run.saturated_periods, 0);
     let mut worst: f64 = 0.0;
@@ -341,12 +343,21 @@ fn implicit_euler_is_stable_under_stiff_friction_and_converges() {
     let base = SimOptions { limits: LimitMode::Ignore, saturate: false, ..SimOptions::default() };
     let rk4 = simulate(&model, &q0, &v0, t_end, &mut zero, &base);
     assert!(matches!(rk4, Err(Error::Diverged { .. })), "RK4 at 1 kHz was expected to diverge here");
-    let reference = simulate(&model, &q0, &v0, t_end, &mut zero, &SimOptions { integrator: Integrator::DormandPrince { rtol: 1e-10, atol: 1e-12 }, ..base }).unwrap();
+    let reference = simulate(
+        &model,
+        &q0,
+        &v0,
+        t_end,
+        &mut zero,
+        &SimOptions { integrator: Integrator::DormandPrince { rtol: 1e-10, atol: 1e-12 }, ..base },
+    )
+    .unwrap();
     let end = |r: &SimResult| r.q[r.q.len() - 6..].to_vec();
     let errors: Vec<f64> = [2e-3, 1e-3, 5e-4]
         .iter()
         .map(|dt| {
-            let r = simulate(&model, &q0, &v0, t_end, &mut zero, &SimOptions { dt: *dt, integrator: Integrator::ImplicitEuler, ..base }).unwrap();
+            let r = simulate(&model, &q0, &v0, t_end, &mut zero, &SimOptions { dt: *dt, integrator: Integrator::ImplicitEuler, ..base })
+                .unwrap();
             max_abs_diff(&end(&r), &end(&reference))
         })
         .collect();

@@ -43,7 +43,11 @@ fn urdf_from_standard_dh(table: &DhTable, model: &Model) -> String {
         );
         previous = constant;
     }
-    s += &format!("  <link name=\"tip\"/>\n  <joint name=\"to_tip\" type=\"fixed\"><parent link=\"L{}\"/><child link=\"tip\"/>{}</joint>\n</robot>\n", table.rows.len(), origin_xml(&previous));
+    s += &format!(
+        "  <link name=\"tip\"/>\n  <joint name=\"to_tip\" type=\"fixed\"><parent link=\"L{}\"/><child link=\"tip\"/>{}</joint>\n</robot>\n",
+        table.rows.len(),
+        origin_xml(&previous)
+    );
     s
 }
 
@@ -102,7 +106,11 @@ fn arbitrary_axes_prismatic_and_continuous_joints_follow_the_urdf_formulas() {
     let model = from_urdf_str(xml, None, None).unwrap();
     assert!(model.joints()[2].continuous && model.joints()[2].limits.upper.is_infinite());
     let mut data = Data::new(&model);
-    let rpy = |r: f64, p: f64, y: f64| Rotation3::from_axis_angle(&Vector3::z_axis(), y) * Rotation3::from_axis_angle(&Vector3::y_axis(), p) * Rotation3::from_axis_angle(&Vector3::x_axis(), r);
+    let rpy = |r: f64, p: f64, y: f64| {
+        Rotation3::from_axis_angle(&Vector3::z_axis(), y)
+            * Rotation3::from_axis_angle(&Vector3::y_axis(), p)
+            * Rotation3::from_axis_angle(&Vector3::x_axis(), r)
+    };
     let iso = |t: Vector3<f64>, r: Rotation3<f64>| IsometryMatrix3::from_parts(t.into(), r);
     let mut rng = Rng::new(3);
     for _ in 0..200 {
@@ -120,7 +128,9 @@ fn arbitrary_axes_prismatic_and_continuous_joints_follow_the_urdf_formulas() {
 
 #[test]
 fn the_manufacturers_urdfs_load_with_notes() {
-    let (Some(mk1_path), Some(mk2_path)) = (support::reference_file(support::MK1_URDF), support::reference_file(support::MK2_URDF)) else { return };
+    let (Some(mk1_path), Some(mk2_path)) = (support::reference_file(support::MK1_URDF), support::reference_file(support::MK2_URDF)) else {
+        return;
+    };
     for path in [&mk1_path, &mk2_path] {
         let import = import_urdf_file(path, Some("base_link"), Some("bravo_jaws_base_link")).unwrap();
         assert_eq!(import.model.dof(), 6);
@@ -153,16 +163,19 @@ fn bad_urdfs_are_clear_errors() {
         )
     };
     assert!(urdf_error(&two("", "floating"), None).contains("only revolute, continuous, prismatic and fixed"));
-    let e = urdf_error(&two("<inertial><mass value='-1'/><inertia ixx='1' ixy='0' ixz='0' iyy='1' iyz='0' izz='1'/></inertial>", "revolute"), None);
+    let e = urdf_error(
+        &two("<inertial><mass value='-1'/><inertia ixx='1' ixy='0' ixz='0' iyy='1' iyz='0' izz='1'/></inertial>", "revolute"),
+        None,
+    );
     assert!(e.contains("body b") && e.contains("mass must be > 0"), "{e}");
     assert!(urdf_error(&two("", "revolute"), Some("nope")).contains("tip_link 'nope' is not a link"));
     let dup = "<robot name='x'><link name='a'/><link name='b'/><joint name='j' type='revolute'><origin xyz='0 0 1'/><origin xyz='0 0 2'/><parent link='a'/><child link='b'/><limit lower='-1' upper='1' effort='1' velocity='1'/></joint></robot>";
     assert!(urdf_error(dup, None).contains("several <origin> elements that differ"));
-    let fixed_only = "<robot name='x'><link name='a'/><link name='b'/><joint name='j' type='fixed'><parent link='a'/><child link='b'/></joint></robot>";
+    let fixed_only =
+        "<robot name='x'><link name='a'/><link name='b'/><joint name='j' type='fixed'><parent link='a'/><child link='b'/></joint></robot>";
     assert!(urdf_error(fixed_only, None).contains("at least one moving joint"));
     let bad_limits = two("", "revolute").replace("lower='-1' upper='1'", "lower='1' upper='-1'");
     assert!(urdf_error(&bad_limits, None).contains("upper"), "{}", urdf_error(&bad_limits, None));
     let missing_link = "<robot name='x'><link name='a'/><joint name='j' type='revolute'><parent link='a'/><child link='zz'/><limit lower='-1' upper='1' effort='1' velocity='1'/></joint></robot>";
     assert!(urdf_error(missing_link, None).contains("refers to link 'zz'"));
-    
 }

@@ -104,8 +104,8 @@ pub fn preset_tables() -> Vec<(&'static str, DhTable)> {
     use bravo7::model::presets;
     let mut thesis = DhTable::new("thesis", DhConvention::Standard, vec![]);
     // Table 6.2, written out again here so that the preset is checked against the thesis's own numbers.
-    use std::f64::consts::FRAC_PI_2 as H;
     use bravo7::model::dh::DhRow;
+    use std::f64::consts::FRAC_PI_2 as H;
     thesis.rows = vec![
         DhRow::revolute(0.1074, 0.0, 0.046, H),
         DhRow::revolute(0.0, 0.0, 0.2936, 0.0),

@@ -97,7 +97,15 @@ impl IkWorkspace {
     /// A workspace sized for `model`.
     pub fn new(model: &Model) -> Self {
         let n = model.dof();
-        IkWorkspace { data: Data::new(model), q: vec![0.0; n], q_try: vec![0.0; n], best: vec![0.0; n], nearest: vec![0.0; n], dq: vec![0.0; n], free: vec![true; n] }
+        IkWorkspace {
+            data: Data::new(model),
+            q: vec![0.0; n],
+            q_try: vec![0.0; n],
+            best: vec![0.0; n],
+            nearest: vec![0.0; n],
+            dq: vec![0.0; n],
+            free: vec![true; n],
+        }
     }
 }
 
@@ -155,7 +163,9 @@ fn check_iterations(what: &str, runs: usize, max_iterations: usize) -> Result<()
     if max_iterations == 0 || runs.saturating_mul(max_iterations) > MAX_TOTAL_ITERATIONS {
         return Err(bad_argument(
             "max_iterations",
-            format!("expected 1 <= ({what}) × max_iterations <= {MAX_TOTAL_ITERATIONS} (MAX_TOTAL_ITERATIONS), got {runs} × {max_iterations}"),
+            format!(
+                "expected 1 <= ({what}) × max_iterations <= {MAX_TOTAL_ITERATIONS} (MAX_TOTAL_ITERATIONS), got {runs} × {max_iterations}"
+            ),
         ));
     }
     Ok(())
@@ -163,7 +173,14 @@ fn check_iterations(what: &str, runs: usize, max_iterations: usize) -> Result<()
 
 /// Solves for `q` (written to `q_out`, `dof` values) such that the tool pose reaches `target`
 /// (world ← tool) on the masked axes, starting from `q0`. No allocation.
-pub fn solve(model: &Model, ws: &mut IkWorkspace, target: &IsometryMatrix3<f64>, q0: &[f64], q_out: &mut [f64], options: &IkOptions) -> Result<IkReport> {
+pub fn solve(
+    model: &Model,
+    ws: &mut IkWorkspace,
+    target: &IsometryMatrix3<f64>,
+    q0: &[f64],
+    q_out: &mut [f64],
+    options: &IkOptions,
+) -> Result<IkReport> {
     let n = model.dof();
     if ws.q.len() != n {
         return Err(Error::SizeMismatch { what: "ik workspace (made for another model)", expected: n, got: ws.q.len() });
@@ -192,7 +209,8 @@ fn solve_with(model: &Model, ik: &mut IkWorkspace, target: &IsometryMatrix3<f64>
     let mut best_cost = f64::INFINITY;
     // Converged restarts so far, and the nearest to q0 among them with its residuals.
     let (mut found, mut nearest_distance, mut nearest_errors) = (0, f64::INFINITY, (0.0, 0.0));
-    let mut report = IkReport { converged: false, iterations: 0, restarts: 0, position_error: f64::INFINITY, orientation_error: f64::INFINITY };
+    let mut report =
+        IkReport { converged: false, iterations: 0, restarts: 0, position_error: f64::INFINITY, orientation_error: f64::INFINITY };
     for attempt in 0..=o.max_restarts {
         if attempt > 0 {
             report.restarts = attempt;
@@ -345,7 +363,16 @@ fn joint_distance(model: &Model, a: &[f64], b: &[f64]) -> f64 {
 /// are shared among `threads` threads (0: all cores), each with its own workspace. The results do
 /// not depend on the number of threads.
 #[allow(clippy::too_many_arguments)]
-pub fn solve_batch(model: &Model, targets: &[IsometryMatrix3<f64>], q0: &[f64], warm_start: bool, options: &IkOptions, threads: usize, q_out: &mut [f64], reports: &mut [IkReport]) -> Result<()> {
+pub fn solve_batch(
+    model: &Model,
+    targets: &[IsometryMatrix3<f64>],
+    q0: &[f64],
+    warm_start: bool,
+    options: &IkOptions,
+    threads: usize,
+    q_out: &mut [f64],
+    reports: &mut [IkReport],
+) -> Result<()> {
     let n = model.dof();
     let count = targets.len();
     if q0.len() != n && q0.len() != count * n {
@@ -398,7 +425,15 @@ pub fn solve_batch(model: &Model, targets: &[IsometryMatrix3<f64>], q0: &[f64], 
 /// Distinct solutions for one target: `attempts` solves from seeded random configurations within the
 /// limits (no restarts each), kept when converged and more than `min_distance` rad (or m) away from
 /// every solution kept so far (continuous joints compared modulo 2π). Sorted by distance from `q0`.
-pub fn solve_all(model: &Model, ws: &mut IkWorkspace, target: &IsometryMatrix3<f64>, q0: &[f64], attempts: usize, min_distance: f64, options: &IkOptions) -> Result<Vec<Vec<f64>>> {
+pub fn solve_all(
+    model: &Model,
+    ws: &mut IkWorkspace,
+    target: &IsometryMatrix3<f64>,
+    q0: &[f64],
+    attempts: usize,
+    min_distance: f64,
+    options: &IkOptions,
+) -> Result<Vec<Vec<f64>>> {
     let n = model.dof();
     model.check_q("q0", q0)?;
     let single = IkOptions { max_restarts: 0, ..*options };
@@ -411,7 +446,8 @@ pub fn solve_all(model: &Model, ws: &mut IkWorkspace, target: &IsometryMatrix3<f
         return Err(bad_argument("min_distance", format!("expected a finite number >= 0 (rad or m), got {min_distance}")));
     }
     let joints = model.joints();
-    let distance = |a: &[f64], b: &[f64]| -> f64 { a.iter().zip(b).zip(joints).map(|((x, y), j)| joint_difference(j, *x, *y)).fold(0.0, f64::max) };
+    let distance =
+        |a: &[f64], b: &[f64]| -> f64 { a.iter().zip(b).zip(joints).map(|((x, y), j)| joint_difference(j, *x, *y)).fold(0.0, f64::max) };
     let mut rng = Rng::new(options.seed);
     let mut found: Vec<Vec<f64>> = Vec::new();
     let mut guess = vec![0.0; n];

@@ -23,7 +23,7 @@ const P2: f64 = 6.077_100_506_303_966_080_053_150_653_839_1e-11; // 0x3DD0B4611A
 const P3: f64 = 2.022_266_248_795_950_732_400_790_985_2e-21; // remainder of π/2 − P1 − P2
 const TWO_OVER_PI: f64 = std::f64::consts::FRAC_2_PI;
 const LIMIT: f64 = 1_048_576.0; // 2^20
-// Adding 1.5·2⁵² rounds to an integer and leaves it, two's complement, in the low mantissa bits.
+                                // Adding 1.5·2⁵² rounds to an integer and leaves it, two's complement, in the low mantissa bits.
 const ROUNDER: f64 = 6_755_399_441_055_744.0;
 
 // sin r = r + r³ (S0 + S1 z + … + S5 z⁵), z = r².

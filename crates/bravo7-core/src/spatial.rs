@@ -72,7 +72,8 @@ pub struct RigidInertia {
 
 impl RigidInertia {
     /// No mass at all.
-    pub const ZERO: RigidInertia = RigidInertia { mass: 0.0, h: Vector3::new(0.0, 0.0, 0.0), i_o: Matrix3::new(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0) };
+    pub const ZERO: RigidInertia =
+        RigidInertia { mass: 0.0, h: Vector3::new(0.0, 0.0, 0.0), i_o: Matrix3::new(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0) };
 
     /// From mass, COM and the tensor about the COM (all in the same frame).
     pub fn from_com(mass: f64, com: &Vector3<f64>, inertia_com: &Matrix3<f64>) -> Self {

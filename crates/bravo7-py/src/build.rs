@@ -168,4 +168,3 @@ fn opt_limits(obj: Option<&Bound<'_, PyAny>>, what: &str, len: usize) -> PyResul
     }
     Ok(Some(v))
 }
-

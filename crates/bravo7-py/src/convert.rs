@@ -7,11 +7,17 @@ use pyo3::types::PyAny;
 
 use crate::errors::{InputTypeError, NonFiniteError, ShapeError};
 
-static ASCONTIGUOUSARRAY: PyOnceLock<Py<PyAny>> = PyOnceLock::new();
+static ASARRAY: PyOnceLock<Py<PyAny>> = PyOnceLock::new();
 static FLOAT64: PyOnceLock<Py<PyAny>> = PyOnceLock::new();
 
-/// `obj` as a C-contiguous float64 array: the array itself when it already is one (no copy), else
-/// `numpy.ascontiguousarray(obj, dtype=float64)`. Non-numeric input is an [`InputTypeError`].
+/// NumPy dtype kinds that are real numbers: signed and unsigned integers, floats. Booleans,
+/// complex, strings (which NumPy would parse), datetimes, timedeltas, structured and object arrays
+/// of anything else are refused.
+const REAL_KINDS: [&str; 3] = ["i", "u", "f"];
+
+/// `obj` as a C-contiguous float64 array of the same shape (0-d stays 0-d): the array itself when it
+/// already is one (no copy), else `numpy.asarray(obj, dtype=float64, order="C")`. Anything that is
+/// not real numbers is an [`InputTypeError`] naming the argument.
 pub fn as_array<'py>(obj: &Bound<'py, PyAny>, what: &str) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
     if let Ok(a) = obj.cast::<PyArrayDyn<f64>>() {
         if a.is_c_contiguous() {
@@ -24,25 +30,30 @@ pub fn as_array<'py>(obj: &Bound<'py, PyAny>, what: &str) -> PyResult<Bound<'py,
         return Err(InputTypeError::new_err(format!("{what}: expected an array-like of real numbers, got NoneType")));
     }
     let numpy = || py.import("numpy");
-    let f = ASCONTIGUOUSARRAY.get_or_try_init(py, || numpy()?.getattr("ascontiguousarray").map(Bound::unbind))?;
-    let dtype = FLOAT64.get_or_try_init(py, || numpy()?.getattr("float64").map(Bound::unbind))?;
-    let complex_error = || InputTypeError::new_err(format!("{what}: expected real numbers, got complex values"));
-    if obj.hasattr("dtype")? && obj.getattr("dtype")?.getattr("kind")?.extract::<String>()? == "c" {
-        return Err(complex_error());
-    }
-    let converted = match f.bind(py).call1((obj, dtype.bind(py))) {
-        Ok(c) => c,
-        Err(e) => {
-            // Say "complex" when that is why: numpy reads the array-like without a dtype.
-            let as_is = numpy()?.getattr("asarray")?.call1((obj,));
-            if let Ok(kind) = as_is.and_then(|a| a.getattr("dtype")?.getattr("kind")?.extract::<String>()) {
-                if kind == "c" {
-                    return Err(complex_error());
-                }
-            }
-            return Err(InputTypeError::new_err(format!("{what}: expected an array-like of real numbers, got {} ({})", type_name(), e.value(py))));
+    let asarray = ASARRAY.get_or_try_init(py, || numpy()?.getattr("asarray").map(Bound::unbind))?.bind(py);
+    let dtype = FLOAT64.get_or_try_init(py, || numpy()?.getattr("float64").map(Bound::unbind))?.bind(py);
+    // Read the array-like as it is first, to refuse what is not real numbers by its kind.
+    let as_is = asarray.call1((obj,)).map_err(|e| {
+        InputTypeError::new_err(format!("{what}: expected an array-like of real numbers, got {} ({})", type_name(), e.value(py)))
+    })?;
+    let dtype_of = as_is.getattr("dtype")?;
+    let kind: String = dtype_of.getattr("kind")?.extract()?;
+    if !REAL_KINDS.contains(&kind.as_str()) {
+        let name: String = dtype_of.getattr("name")?.extract().unwrap_or_default();
+        if kind == "c" {
+            return Err(InputTypeError::new_err(format!("{what}: expected real numbers, got complex values (dtype {name})")));
         }
-    };
+        return Err(InputTypeError::new_err(format!(
+            "{what}: expected an array-like of real numbers, got {} of dtype {name} (integers and floats only)",
+            type_name()
+        )));
+    }
+    let kwargs = pyo3::types::PyDict::new(py);
+    kwargs.set_item("dtype", dtype)?;
+    kwargs.set_item("order", "C")?;
+    let converted = asarray.call((as_is,), Some(&kwargs)).map_err(|e| {
+        InputTypeError::new_err(format!("{what}: expected an array-like of real numbers, got {} ({})", type_name(), e.value(py)))
+    })?;
     Ok(converted.cast_into::<PyArrayDyn<f64>>()?)
 }
 
@@ -115,7 +126,8 @@ pub fn transform(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<nalgebra::Isome
     }
     let r = a.readonly();
     finite(slice(&r), what)?;
-    bravo7_core::model::transform::from_row_major(slice(&r)).map_err(|problem| crate::errors::ArgumentError::new_err(format!("{what}: expected a rigid transform, got one whose {problem}")))
+    bravo7_core::model::transform::from_row_major(slice(&r))
+        .map_err(|problem| crate::errors::ArgumentError::new_err(format!("{what}: expected a rigid transform, got one whose {problem}")))
 }
 
 /// `(N, 4, 4)` rigid transforms.
@@ -147,4 +159,3 @@ pub fn finite(v: &[f64], what: &str) -> PyResult<()> {
 pub(crate) fn opt_vector(obj: Option<&Bound<'_, PyAny>>, what: &str, len: usize) -> PyResult<Option<Vec<f64>>> {
     obj.map(|o| vector(o, what, len)).transpose()
 }
-

@@ -12,12 +12,20 @@ use crate::robot::Robot;
 
 /// A core call `(model, data, q, qd, x) -> (dof,)` (RNEA, ABA) and its form with external wrenches.
 type StateFn = for<'d> fn(&Model, &'d mut Data, &[f64], &[f64], &[f64]) -> bravo7_core::Result<&'d nalgebra::DVector<f64>>;
-type StateWrenchFn = for<'d> fn(&Model, &'d mut Data, &[f64], &[f64], &[f64], &[nalgebra::Vector6<f64>]) -> bravo7_core::Result<&'d nalgebra::DVector<f64>>;
+type StateWrenchFn =
+    for<'d> fn(&Model, &'d mut Data, &[f64], &[f64], &[f64], &[nalgebra::Vector6<f64>]) -> bravo7_core::Result<&'d nalgebra::DVector<f64>>;
 
 impl Robot {
     /// A joint-space call on `(q, qd, x)` returning a `(dof,)` vector, with optional external wrenches
     /// `(dof + 1, 6)` per state (RNEA and ABA).
-    fn state_call<'py>(&self, py: Python<'py>, inputs: [(&str, &Bound<'py, PyAny>); 3], f_ext: Option<&Bound<'py, PyAny>>, plain: StateFn, with_wrenches: StateWrenchFn) -> PyResult<Bound<'py, PyAny>> {
+    fn state_call<'py>(
+        &self,
+        py: Python<'py>,
+        inputs: [(&str, &Bound<'py, PyAny>); 3],
+        f_ext: Option<&Bound<'py, PyAny>>,
+        plain: StateFn,
+        with_wrenches: StateWrenchFn,
+    ) -> PyResult<Bound<'py, PyAny>> {
         let n = self.dof;
         match f_ext {
             None => self.map_configurations(py, inputs, &[n], |m, d, x, out| {
@@ -44,20 +52,41 @@ impl Robot {
     /// (N, N·m) in world axes: rows 0..dof−1 at the origins of link frames 1..dof, the last at the
     /// tool origin.
     #[pyo3(signature = (q, qd, qdd, f_ext=None))]
-    fn rnea<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, qd: &Bound<'py, PyAny>, qdd: &Bound<'py, PyAny>, f_ext: Option<&Bound<'py, PyAny>>) -> PyResult<Bound<'py, PyAny>> {
+    fn rnea<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        qd: &Bound<'py, PyAny>,
+        qdd: &Bound<'py, PyAny>,
+        f_ext: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyAny>> {
         self.state_call(py, [("q", q), ("qd", qd), ("qdd", qdd)], f_ext, dynamics::rnea, dynamics::rnea_with_wrenches)
     }
 
     /// Forward dynamics (ABA): joint accelerations ``(dof,)`` (rad/s²) for ``q``, ``qd`` and joint
     /// torques ``tau``; ``f_ext`` as for ``rnea``. Batches ``(N, dof)`` release the GIL.
     #[pyo3(signature = (q, qd, tau, f_ext=None))]
-    fn aba<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, qd: &Bound<'py, PyAny>, tau: &Bound<'py, PyAny>, f_ext: Option<&Bound<'py, PyAny>>) -> PyResult<Bound<'py, PyAny>> {
+    fn aba<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        qd: &Bound<'py, PyAny>,
+        tau: &Bound<'py, PyAny>,
+        f_ext: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyAny>> {
         self.state_call(py, [("q", q), ("qd", qd), ("tau", tau)], f_ext, dynamics::aba, dynamics::aba_with_wrenches)
     }
 
     /// Alias of ``aba``.
     #[pyo3(signature = (q, qd, tau, f_ext=None))]
-    fn forward_dynamics<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, qd: &Bound<'py, PyAny>, tau: &Bound<'py, PyAny>, f_ext: Option<&Bound<'py, PyAny>>) -> PyResult<Bound<'py, PyAny>> {
+    fn forward_dynamics<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        qd: &Bound<'py, PyAny>,
+        tau: &Bound<'py, PyAny>,
+        f_ext: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyAny>> {
         self.aba(py, q, qd, tau, f_ext)
     }
 
@@ -103,7 +132,12 @@ impl Robot {
 
     /// Kinetic and potential (gravity + buoyancy) energy, J: a tuple of two floats, or of two ``(N,)``
     /// arrays for a batch.
-    fn energy<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, qd: &Bound<'py, PyAny>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
+    fn energy<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        qd: &Bound<'py, PyAny>,
+    ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
         let both = self.map_configurations(py, [("q", q), ("qd", qd)], &[2], |m, d, x, out| {
             let e = dynamics::energy(m, d, x[0], x[1])?;
             out.copy_from_slice(&[e.kinetic, e.potential]);
@@ -145,4 +179,3 @@ fn write_square(m: &nalgebra::DMatrix<f64>, out: &mut [f64]) {
         }
     }
 }
-

@@ -17,13 +17,21 @@ impl Robot {
     /// (1000 kg/m³), ``"sea_water"`` (1025 kg/m³), or ``density=`` (kg/m³); ``gravity`` (m/s², world,
     /// default (0, 0, −9.81)) and a uniform ``current`` (m/s, world, default 0).
     #[pyo3(signature = (medium=None, *, density=None, gravity=None, current=None))]
-    fn set_medium(&self, medium: Option<&str>, density: Option<f64>, gravity: Option<&Bound<'_, PyAny>>, current: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
+    fn set_medium(
+        &self,
+        medium: Option<&str>,
+        density: Option<f64>,
+        gravity: Option<&Bound<'_, PyAny>>,
+        current: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<()> {
         let mut m = match (medium, density) {
             (Some(_), Some(_)) => return Err(ArgumentError::new_err("medium, density: give a medium name or a density, not both")),
             (Some("air"), None) => Medium::air(),
             (Some("fresh_water"), None) => Medium::fresh_water(),
             (Some("sea_water"), None) => Medium::sea_water(),
-            (Some(other), None) => return Err(ArgumentError::new_err(format!("medium: expected \"air\", \"fresh_water\" or \"sea_water\", got {other:?}"))),
+            (Some(other), None) => {
+                return Err(ArgumentError::new_err(format!("medium: expected \"air\", \"fresh_water\" or \"sea_water\", got {other:?}")))
+            }
             (None, Some(rho)) => Medium::with_density(rho),
             (None, None) => self.model().environment().medium,
         };
@@ -51,14 +59,24 @@ impl Robot {
     /// about the COM, tool axes, kg·m², default 0), ``volume`` (m³, default 0) and
     /// ``center_of_buoyancy`` (m, tool frame, default the COM). Changes the model in place.
     #[pyo3(signature = (mass, com=None, inertia=None, volume=0.0, center_of_buoyancy=None))]
-    fn set_payload(&self, mass: f64, com: Option<&Bound<'_, PyAny>>, inertia: Option<&Bound<'_, PyAny>>, volume: f64, center_of_buoyancy: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
+    fn set_payload(
+        &self,
+        mass: f64,
+        com: Option<&Bound<'_, PyAny>>,
+        inertia: Option<&Bound<'_, PyAny>>,
+        volume: f64,
+        center_of_buoyancy: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<()> {
         let com = com.map(|c| vector(c, "com", 3)).transpose()?.map_or(Vector3::zeros(), Vector3::from_vec);
         let tensor = match inertia {
             None => nalgebra::Matrix3::zeros(),
             Some(i) => {
                 let a = as_array(i, "inertia")?;
                 if a.shape() != [3, 3] {
-                    return Err(ShapeError::new_err(format!("inertia: expected shape (3, 3), got {}", crate::convert::fmt_shape(a.shape()))));
+                    return Err(ShapeError::new_err(format!(
+                        "inertia: expected shape (3, 3), got {}",
+                        crate::convert::fmt_shape(a.shape())
+                    )));
                 }
                 let r = a.readonly();
                 nalgebra::Matrix3::from_row_slice(slice(&r))
@@ -91,7 +109,12 @@ impl Robot {
     /// Sets every joint's friction: ``coulomb`` (N·m), ``viscous`` (N·m·s/rad), ``smoothing_velocity``
     /// (rad/s; the Coulomb term is ``coulomb · tanh(qd / smoothing_velocity)``), each ``(dof,)``.
     #[pyo3(signature = (coulomb, viscous, smoothing_velocity=None))]
-    fn set_friction(&self, coulomb: &Bound<'_, PyAny>, viscous: &Bound<'_, PyAny>, smoothing_velocity: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
+    fn set_friction(
+        &self,
+        coulomb: &Bound<'_, PyAny>,
+        viscous: &Bound<'_, PyAny>,
+        smoothing_velocity: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<()> {
         let n = self.dof;
         let c = vector(coulomb, "coulomb", n)?;
         let v = vector(viscous, "viscous", n)?;
@@ -126,7 +149,19 @@ impl Robot {
     /// and ``radius`` are then required). ``remove=True`` takes the body's drag and added mass away.
     #[pyo3(signature = (index, *, center=None, axis=None, length=None, radius=None, drag_normal=None, drag_axial=None, drag_linear=None, added_mass=None, remove=false))]
     #[allow(clippy::too_many_arguments)]
-    fn set_hydrodynamics(&self, index: usize, center: Option<&Bound<'_, PyAny>>, axis: Option<&Bound<'_, PyAny>>, length: Option<f64>, radius: Option<f64>, drag_normal: Option<f64>, drag_axial: Option<f64>, drag_linear: Option<f64>, added_mass: Option<f64>, remove: bool) -> PyResult<()> {
+    fn set_hydrodynamics(
+        &self,
+        index: usize,
+        center: Option<&Bound<'_, PyAny>>,
+        axis: Option<&Bound<'_, PyAny>>,
+        length: Option<f64>,
+        radius: Option<f64>,
+        drag_normal: Option<f64>,
+        drag_axial: Option<f64>,
+        drag_linear: Option<f64>,
+        added_mass: Option<f64>,
+        remove: bool,
+    ) -> PyResult<()> {
         let model = self.model();
         let Some(body) = model.bodies().get(index) else {
             return Err(ArgumentError::new_err(format!("index: expected a body index in 0..{}, got {index}", model.bodies().len())));
@@ -139,16 +174,36 @@ impl Robot {
         let mut h = match (body.hydrodynamics, center, axis, length, radius) {
             (Some(h), ..) => h,
             (None, Some(c), Some(a), Some(l), Some(r)) => Hydrodynamics::cylinder(c, a, l, r),
-            (None, ..) => return Err(ArgumentError::new_err(format!("center, axis, length, radius: body {index} has no hydrodynamic cylinder: give center, axis, length and radius"))),
+            (None, ..) => {
+                return Err(ArgumentError::new_err(format!(
+                    "center, axis, length, radius: body {index} has no hydrodynamic cylinder: give center, axis, length and radius"
+                )))
+            }
         };
-        if let Some(c) = center { h.center = c; }
-        if let Some(a) = axis { h.axis = a; }
-        if let Some(l) = length { h.length = l; }
-        if let Some(r) = radius { h.radius = r; }
-        if let Some(x) = drag_normal { h.drag_normal = x; }
-        if let Some(x) = drag_axial { h.drag_axial = x; }
-        if let Some(x) = drag_linear { h.drag_linear = x; }
-        if let Some(x) = added_mass { h.added_mass = x; }
+        if let Some(c) = center {
+            h.center = c;
+        }
+        if let Some(a) = axis {
+            h.axis = a;
+        }
+        if let Some(l) = length {
+            h.length = l;
+        }
+        if let Some(r) = radius {
+            h.radius = r;
+        }
+        if let Some(x) = drag_normal {
+            h.drag_normal = x;
+        }
+        if let Some(x) = drag_axial {
+            h.drag_axial = x;
+        }
+        if let Some(x) = drag_linear {
+            h.drag_linear = x;
+        }
+        if let Some(x) = added_mass {
+            h.added_mass = x;
+        }
         self.update(|m| m.with_hydrodynamics(index, Some(h)))
     }
 

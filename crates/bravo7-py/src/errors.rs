@@ -14,8 +14,18 @@ create_exception!(bravo7, InputTypeError, Bravo7Error, "An argument is not a rea
 create_exception!(bravo7, ArgumentError, Bravo7Error, "An option, name, count or range argument is out of what the call accepts.");
 create_exception!(bravo7, ModelError, Bravo7Error, "A model description is invalid.");
 create_exception!(bravo7, UrdfError, ModelError, "A URDF document cannot be read or does not describe a usable chain.");
-create_exception!(bravo7, DivergenceError, Bravo7Error, "A simulation diverged (non-finite or implausibly fast state); the message gives the time.");
-create_exception!(bravo7, TrajectoryError, Bravo7Error, "A trajectory cannot be followed: it leaves the workspace or the limits, or crosses a singularity.");
+create_exception!(
+    bravo7,
+    DivergenceError,
+    Bravo7Error,
+    "A simulation diverged (non-finite or implausibly fast state); the message gives the time."
+);
+create_exception!(
+    bravo7,
+    TrajectoryError,
+    Bravo7Error,
+    "A trajectory cannot be followed: it leaves the workspace or the limits, or crosses a singularity."
+);
 
 /// Maps a core error to the matching Python exception. `row` is the configuration's index in a
 /// batch call, so that errors report the element as `[row, column]`.

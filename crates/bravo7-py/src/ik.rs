@@ -19,7 +19,20 @@ impl Robot {
     /// and the one nearest ``q0`` is returned. The GIL is released while solving.
     #[pyo3(signature = (target, q0=None, *, position_tolerance=1e-6, orientation_tolerance=1e-6, max_iterations=100, max_restarts=50, candidates=2, mask=None, weights=None, seed=0))]
     #[allow(clippy::too_many_arguments)]
-    fn ik(&self, py: Python<'_>, target: &Bound<'_, PyAny>, q0: Option<&Bound<'_, PyAny>>, position_tolerance: f64, orientation_tolerance: f64, max_iterations: usize, max_restarts: usize, candidates: usize, mask: Option<Vec<bool>>, weights: Option<&Bound<'_, PyAny>>, seed: u64) -> PyResult<IkResult> {
+    fn ik(
+        &self,
+        py: Python<'_>,
+        target: &Bound<'_, PyAny>,
+        q0: Option<&Bound<'_, PyAny>>,
+        position_tolerance: f64,
+        orientation_tolerance: f64,
+        max_iterations: usize,
+        max_restarts: usize,
+        candidates: usize,
+        mask: Option<Vec<bool>>,
+        weights: Option<&Bound<'_, PyAny>>,
+        seed: u64,
+    ) -> PyResult<IkResult> {
         let model = self.model();
         let n = self.dof;
         let target = transform(target, "target")?;
@@ -27,10 +40,20 @@ impl Robot {
             Some(q) => vector(q, "q0", n)?,
             None => model.mid_range(),
         };
-        let options = ik::IkOptions { candidates, ..ik_options(position_tolerance, orientation_tolerance, max_iterations, max_restarts, mask, weights, seed)? };
+        let options = ik::IkOptions {
+            candidates,
+            ..ik_options(position_tolerance, orientation_tolerance, max_iterations, max_restarts, mask, weights, seed)?
+        };
         let mut q = vec![0.0; n];
         let report = py.detach(|| self.with_model_ik(|m, ws| ik::solve(m, ws, &target, &q0, &mut q, &options))).map_err(core)?;
-        Ok(IkResult { q, converged: report.converged, iterations: report.iterations, restarts: report.restarts, pos_err: report.position_error, rot_err: report.orientation_error })
+        Ok(IkResult {
+            q,
+            converged: report.converged,
+            iterations: report.iterations,
+            restarts: report.restarts,
+            pos_err: report.position_error,
+            rot_err: report.orientation_error,
+        })
     }
 
     /// IK for ``targets`` of shape ``(N, 4, 4)``: returns ``(q, converged, pos_err, rot_err)`` with shapes
@@ -40,7 +63,22 @@ impl Robot {
     /// seed ``seed + k``, so results do not depend on the number of threads. The GIL is released.
     #[pyo3(signature = (targets, q0=None, *, warm_start=false, threads=0, position_tolerance=1e-6, orientation_tolerance=1e-6, max_iterations=100, max_restarts=50, candidates=2, mask=None, weights=None, seed=0))]
     #[allow(clippy::too_many_arguments)]
-    fn ik_batch<'py>(&self, py: Python<'py>, targets: &Bound<'py, PyAny>, q0: Option<&Bound<'py, PyAny>>, warm_start: bool, threads: usize, position_tolerance: f64, orientation_tolerance: f64, max_iterations: usize, max_restarts: usize, candidates: usize, mask: Option<Vec<bool>>, weights: Option<&Bound<'py, PyAny>>, seed: u64) -> PyResult<IkBatch<'py>> {
+    fn ik_batch<'py>(
+        &self,
+        py: Python<'py>,
+        targets: &Bound<'py, PyAny>,
+        q0: Option<&Bound<'py, PyAny>>,
+        warm_start: bool,
+        threads: usize,
+        position_tolerance: f64,
+        orientation_tolerance: f64,
+        max_iterations: usize,
+        max_restarts: usize,
+        candidates: usize,
+        mask: Option<Vec<bool>>,
+        weights: Option<&Bound<'py, PyAny>>,
+        seed: u64,
+    ) -> PyResult<IkBatch<'py>> {
         let model = self.model();
         let n = self.dof;
         let targets = crate::convert::transforms(targets, "targets")?;
@@ -59,7 +97,10 @@ impl Robot {
                 }
             }
         };
-        let options = ik::IkOptions { candidates, ..ik_options(position_tolerance, orientation_tolerance, max_iterations, max_restarts, mask, weights, seed)? };
+        let options = ik::IkOptions {
+            candidates,
+            ..ik_options(position_tolerance, orientation_tolerance, max_iterations, max_restarts, mask, weights, seed)?
+        };
         let mut q = vec![0.0; count * n];
         let empty = ik::IkReport { converged: false, iterations: 0, restarts: 0, position_error: 0.0, orientation_error: 0.0 };
         let mut reports = vec![empty; count];
@@ -77,7 +118,20 @@ impl Robot {
     /// ``q0`` first.
     #[pyo3(signature = (target, q0=None, *, attempts=100, min_distance=1e-3, position_tolerance=1e-6, orientation_tolerance=1e-6, max_iterations=100, mask=None, weights=None, seed=0))]
     #[allow(clippy::too_many_arguments)]
-    fn ik_all<'py>(&self, py: Python<'py>, target: &Bound<'py, PyAny>, q0: Option<&Bound<'py, PyAny>>, attempts: usize, min_distance: f64, position_tolerance: f64, orientation_tolerance: f64, max_iterations: usize, mask: Option<Vec<bool>>, weights: Option<&Bound<'py, PyAny>>, seed: u64) -> PyResult<Bound<'py, PyAny>> {
+    fn ik_all<'py>(
+        &self,
+        py: Python<'py>,
+        target: &Bound<'py, PyAny>,
+        q0: Option<&Bound<'py, PyAny>>,
+        attempts: usize,
+        min_distance: f64,
+        position_tolerance: f64,
+        orientation_tolerance: f64,
+        max_iterations: usize,
+        mask: Option<Vec<bool>>,
+        weights: Option<&Bound<'py, PyAny>>,
+        seed: u64,
+    ) -> PyResult<Bound<'py, PyAny>> {
         let model = self.model();
         let n = self.dof;
         let target = transform(target, "target")?;
@@ -86,7 +140,8 @@ impl Robot {
             None => model.mid_range(),
         };
         let options = ik_options(position_tolerance, orientation_tolerance, max_iterations, 0, mask, weights, seed)?;
-        let sols = py.detach(|| self.with_model_ik(|m, ws| ik::solve_all(m, ws, &target, &q0, attempts, min_distance, &options))).map_err(core)?;
+        let sols =
+            py.detach(|| self.with_model_ik(|m, ws| ik::solve_all(m, ws, &target, &q0, attempts, min_distance, &options))).map_err(core)?;
         let flat: Vec<f64> = sols.iter().flatten().copied().collect();
         Ok(PyArray1::from_vec(py, flat).reshape([sols.len(), n])?.into_any())
     }
@@ -96,7 +151,15 @@ impl Robot {
 type IkBatch<'py> = (Bound<'py, PyAny>, Bound<'py, PyArray1<bool>>, Array1<'py>, Array1<'py>);
 
 /// Solver options from the Python keywords.
-fn ik_options(position_tolerance: f64, orientation_tolerance: f64, max_iterations: usize, max_restarts: usize, mask: Option<Vec<bool>>, weights: Option<&Bound<'_, PyAny>>, seed: u64) -> PyResult<ik::IkOptions> {
+fn ik_options(
+    position_tolerance: f64,
+    orientation_tolerance: f64,
+    max_iterations: usize,
+    max_restarts: usize,
+    mask: Option<Vec<bool>>,
+    weights: Option<&Bound<'_, PyAny>>,
+    seed: u64,
+) -> PyResult<ik::IkOptions> {
     let mask = match mask {
         None => [true; 6],
         Some(m) => m.try_into().map_err(|m: Vec<bool>| ShapeError::new_err(format!("mask: expected 6 values, got {}", m.len())))?,
@@ -138,7 +201,14 @@ impl IkResult {
     }
 
     fn __repr__(&self) -> String {
-        format!("IkResult(converged={}, iterations={}, restarts={}, pos_err={:.3e}, rot_err={:.3e}, q={:?})", if self.converged { "True" } else { "False" }, self.iterations, self.restarts, self.pos_err, self.rot_err, self.q)
+        format!(
+            "IkResult(converged={}, iterations={}, restarts={}, pos_err={:.3e}, rot_err={:.3e}, q={:?})",
+            if self.converged { "True" } else { "False" },
+            self.iterations,
+            self.restarts,
+            self.pos_err,
+            self.rot_err,
+            self.q
+        )
     }
 }
-

@@ -26,9 +26,7 @@ impl Robot {
     /// order frame {0} (base), link frames {1}..{dof}, tool.
     fn fk_all<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
         let frames = frame_count(&self.model());
-        self.map_configurations(py, [("q", q)], &[frames, 4, 4], |model, data, x, out| {
-            all_frame_poses_flat(model, data, x[0], out)
-        })
+        self.map_configurations(py, [("q", q)], &[frames, 4, 4], |model, data, x, out| all_frame_poses_flat(model, data, x[0], out))
     }
 
     /// Geometric Jacobian of the tool frame, rows [linear; angular]: ``(6, dof)`` for ``q`` of shape
@@ -76,10 +74,12 @@ impl Robot {
             i if i == n + 1 => Frame::Tool,
             _ => return Err(ArgumentError::new_err(format!("i: expected a frame index in 0..={}, got {i}", n + 1))),
         };
-        let pose = self.with_model_data(|model, data| -> bravo7_core::Result<_> {
-            forward_kinematics(model, data, &q)?;
-            Ok(data.frame_pose(model, frame))
-        }).map_err(core)?;
+        let pose = self
+            .with_model_data(|model, data| -> bravo7_core::Result<_> {
+                forward_kinematics(model, data, &q)?;
+                Ok(data.frame_pose(model, frame))
+            })
+            .map_err(core)?;
         Ok(pose_array(py, &pose))
     }
 }
@@ -112,4 +112,3 @@ fn pose_array<'py>(py: Python<'py>, pose: &nalgebra::IsometryMatrix3<f64>) -> Bo
 fn encoder_map(model: &Model) -> PyResult<&bravo7_core::model::EncoderMap> {
     model.encoder().ok_or_else(|| ModelError::new_err(format!("model {:?} has no encoder map", model.name())))
 }
-

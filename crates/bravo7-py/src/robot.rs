@@ -116,7 +116,13 @@ impl Robot {
     /// `(N, *item_shape)`, computed with the GIL released). `kernel` gets one slice per input and the
     /// item's output slice (row-major `item_shape`). `K` inputs, fixed per call site, so that a single
     /// call allocates nothing but its result.
-    pub(crate) fn map_configurations<'py, const K: usize, F>(&self, py: Python<'py>, inputs: [(&str, &Bound<'py, PyAny>); K], item_shape: &[usize], kernel: F) -> PyResult<Bound<'py, PyAny>>
+    pub(crate) fn map_configurations<'py, const K: usize, F>(
+        &self,
+        py: Python<'py>,
+        inputs: [(&str, &Bound<'py, PyAny>); K],
+        item_shape: &[usize],
+        kernel: F,
+    ) -> PyResult<Bound<'py, PyAny>>
     where
         F: Fn(&Model, &mut Data, &[&[f64]; K], &mut [f64]) -> bravo7_core::Result<()> + Sync,
     {
@@ -126,7 +132,13 @@ impl Robot {
 
     /// [`Robot::map_configurations`] with an item shape per input: `[d, 0]` for a `(d,)` vector per
     /// configuration, `[r, c]` for an `(r, c)` matrix.
-    pub(crate) fn map_items<'py, const K: usize, F>(&self, py: Python<'py>, inputs: [(&str, &Bound<'py, PyAny>, [usize; 2]); K], item_shape: &[usize], kernel: F) -> PyResult<Bound<'py, PyAny>>
+    pub(crate) fn map_items<'py, const K: usize, F>(
+        &self,
+        py: Python<'py>,
+        inputs: [(&str, &Bound<'py, PyAny>, [usize; 2]); K],
+        item_shape: &[usize],
+        kernel: F,
+    ) -> PyResult<Bound<'py, PyAny>>
     where
         F: Fn(&Model, &mut Data, &[&[f64]; K], &mut [f64]) -> bravo7_core::Result<()> + Sync,
     {
@@ -143,7 +155,10 @@ impl Robot {
             };
             if rows.is_some_and(|r| r != this) {
                 let first = inputs[0].0;
-                return Err(ShapeError::new_err(format!("{name}: expected the same shape as {first}, got {}", crate::convert::fmt_shape(a.shape()))));
+                return Err(ShapeError::new_err(format!(
+                    "{name}: expected the same shape as {first}, got {}",
+                    crate::convert::fmt_shape(a.shape())
+                )));
             }
             rows = Some(this);
             views[k] = Some(a.readonly());
@@ -155,7 +170,10 @@ impl Robot {
             Some(m) => [&[m][..], item_shape].concat(),
         };
         let total = dims.iter().try_fold(1usize, |acc, &d| acc.checked_mul(d)).filter(|&t| t <= MAX_RESULT_ELEMENTS).ok_or_else(|| {
-            crate::errors::ArgumentError::new_err(format!("{}: a batch this large needs a result of shape {dims:?}, more than {MAX_RESULT_ELEMENTS} values", inputs[0].0))
+            crate::errors::ArgumentError::new_err(format!(
+                "{}: a batch this large needs a result of shape {dims:?}, more than {MAX_RESULT_ELEMENTS} values",
+                inputs[0].0
+            ))
         })?;
         let mut buf = vec![0.0; total];
         match rows {
@@ -186,8 +204,6 @@ impl Robot {
         let out = PyArray1::from_vec(py, buf).reshape(dims)?;
         Ok(out.into_any())
     }
-
-
 }
 
 #[pymethods]
@@ -291,19 +307,26 @@ impl Robot {
         let model = self.model();
         let Some(t) = model.dh_table() else { return Ok(None) };
         let d = PyDict::new(py);
-        d.set_item("convention", match t.convention {
-            DhConvention::Standard => "standard",
-            DhConvention::Modified => "modified",
-        })?;
+        d.set_item(
+            "convention",
+            match t.convention {
+                DhConvention::Standard => "standard",
+                DhConvention::Modified => "modified",
+            },
+        )?;
         d.set_item("d", PyArray1::from_vec(py, t.rows.iter().map(|r| r.d).collect()))?;
         d.set_item("theta", PyArray1::from_vec(py, t.rows.iter().map(|r| r.theta).collect()))?;
         d.set_item("a", PyArray1::from_vec(py, t.rows.iter().map(|r| r.a).collect()))?;
         d.set_item("alpha", PyArray1::from_vec(py, t.rows.iter().map(|r| r.alpha).collect()))?;
-        let kinds: String = t.rows.iter().map(|r| match r.kind {
-            RowKind::Revolute => 'R',
-            RowKind::Prismatic => 'P',
-            RowKind::Fixed => 'F',
-        }).collect();
+        let kinds: String = t
+            .rows
+            .iter()
+            .map(|r| match r.kind {
+                RowKind::Revolute => 'R',
+                RowKind::Prismatic => 'P',
+                RowKind::Fixed => 'F',
+            })
+            .collect();
         d.set_item("joint_types", kinds)?;
         Ok(Some(d))
     }
@@ -371,13 +394,17 @@ pub fn _robot_from_bytes(data: &Bound<'_, PyAny>, notes: Vec<String>) -> PyResul
         b.as_bytes().to_vec()
     } else {
         data.py().import("builtins")?.getattr("bytes")?.call1((data,)).and_then(|b| b.extract::<Vec<u8>>()).map_err(|_| {
-            ModelError::new_err(format!("data: expected the bytes of a pickled Robot, got {}", data.get_type().name().map(|n| n.to_string()).unwrap_or_default()))
+            ModelError::new_err(format!(
+                "data: expected the bytes of a pickled Robot, got {}",
+                data.get_type().name().map(|n| n.to_string()).unwrap_or_default()
+            ))
         })?
     };
     let Some(body) = bytes.strip_prefix(PICKLE_MAGIC) else {
         return Err(ModelError::new_err("data: not a pickled bravo7 Robot of this version (its header is missing or different)"));
     };
-    let (model, rest): (Model, &[u8]) = postcard::take_from_bytes(body).map_err(|e| ModelError::new_err(format!("data: malformed pickled model: {e}")))?;
+    let (model, rest): (Model, &[u8]) =
+        postcard::take_from_bytes(body).map_err(|e| ModelError::new_err(format!("data: malformed pickled model: {e}")))?;
     if !rest.is_empty() {
         return Err(ModelError::new_err(format!("data: malformed pickled model: {} bytes after its end", rest.len())));
     }

@@ -6,8 +6,8 @@ use bravo7_core::model::Model;
 use bravo7_core::sim::{self, ControlLaw, Controller, Integrator, JointController, LimitMode, Reference, SimOptions};
 use numpy::{PyArray1, PyArrayMethods};
 use pyo3::prelude::*;
-use pyo3::PyClassInitializer;
 use pyo3::types::PyTuple;
+use pyo3::PyClassInitializer;
 
 use bravo7_core::ik;
 
@@ -97,7 +97,10 @@ impl SampledPath {
         let a = as_array(q, "q")?;
         let shape = numpy::PyUntypedArrayMethods::shape(&a).to_vec();
         if shape.len() != 2 {
-            return Err(crate::errors::ShapeError::new_err(format!("q: expected shape (samples, dof), got {}", crate::convert::fmt_shape(&shape))));
+            return Err(crate::errors::ShapeError::new_err(format!(
+                "q: expected shape (samples, dof), got {}",
+                crate::convert::fmt_shape(&shape)
+            )));
         }
         let r = a.readonly();
         let flat = crate::convert::slice(&r).to_vec();
@@ -155,6 +158,9 @@ impl SampledPath {
 }
 
 fn sample<'py>(py: Python<'py>, r: &Reference, t: f64) -> PyResult<Bound<'py, PyTuple>> {
+    if !t.is_finite() {
+        return Err(crate::errors::NonFiniteError::new_err(format!("t: expected a finite time, s, got {t}")));
+    }
     let n = r.dof();
     let (mut q, mut v, mut a) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
     r.sample(t, &mut q, &mut v, &mut a);
@@ -170,7 +176,10 @@ fn reference(obj: &Bound<'_, PyAny>) -> PyResult<Reference> {
         return Ok(Reference::Sampled(p.get().inner.clone()));
     }
     let q = any_vector(obj, "reference").map_err(|_| {
-        InputTypeError::new_err(format!("reference: expected a Quintic, a SampledPath or a configuration (dof,), got {}", obj.get_type().name().map(|n| n.to_string()).unwrap_or_default()))
+        InputTypeError::new_err(format!(
+            "reference: expected a Quintic, a SampledPath or a configuration (dof,), got {}",
+            obj.get_type().name().map(|n| n.to_string()).unwrap_or_default()
+        ))
     })?;
     finite(&q, "reference")?;
     Ok(Reference::Hold(q))
@@ -263,7 +272,12 @@ pub struct PDGravity;
 impl PDGravity {
     #[new]
     #[pyo3(signature = (kp, kd, reference, *, model=None))]
-    fn new(kp: &Bound<'_, PyAny>, kd: &Bound<'_, PyAny>, reference: &Bound<'_, PyAny>, model: Option<Bound<'_, crate::robot::Robot>>) -> PyResult<PyClassInitializer<Self>> {
+    fn new(
+        kp: &Bound<'_, PyAny>,
+        kd: &Bound<'_, PyAny>,
+        reference: &Bound<'_, PyAny>,
+        model: Option<Bound<'_, crate::robot::Robot>>,
+    ) -> PyResult<PyClassInitializer<Self>> {
         let law = Law::Pd(gains(kp, "kp")?, gains(kd, "kd")?, self::reference(reference)?);
         Ok(PyClassInitializer::from(BuiltinController::with(law, model)).add_subclass(PDGravity))
     }
@@ -277,7 +291,12 @@ pub struct ComputedTorque;
 impl ComputedTorque {
     #[new]
     #[pyo3(signature = (kp, kd, reference, *, model=None))]
-    fn new(kp: &Bound<'_, PyAny>, kd: &Bound<'_, PyAny>, reference: &Bound<'_, PyAny>, model: Option<Bound<'_, crate::robot::Robot>>) -> PyResult<PyClassInitializer<Self>> {
+    fn new(
+        kp: &Bound<'_, PyAny>,
+        kd: &Bound<'_, PyAny>,
+        reference: &Bound<'_, PyAny>,
+        model: Option<Bound<'_, crate::robot::Robot>>,
+    ) -> PyResult<PyClassInitializer<Self>> {
         let law = Law::Computed(gains(kp, "kp")?, gains(kd, "kd")?, self::reference(reference)?);
         Ok(PyClassInitializer::from(BuiltinController::with(law, model)).add_subclass(ComputedTorque))
     }
@@ -292,7 +311,12 @@ pub struct JointImpedance;
 impl JointImpedance {
     #[new]
     #[pyo3(signature = (stiffness, damping, reference, *, model=None))]
-    fn new(stiffness: &Bound<'_, PyAny>, damping: &Bound<'_, PyAny>, reference: &Bound<'_, PyAny>, model: Option<Bound<'_, crate::robot::Robot>>) -> PyResult<PyClassInitializer<Self>> {
+    fn new(
+        stiffness: &Bound<'_, PyAny>,
+        damping: &Bound<'_, PyAny>,
+        reference: &Bound<'_, PyAny>,
+        model: Option<Bound<'_, crate::robot::Robot>>,
+    ) -> PyResult<PyClassInitializer<Self>> {
         let law = Law::Impedance(gains(stiffness, "stiffness")?, gains(damping, "damping")?, self::reference(reference)?);
         Ok(PyClassInitializer::from(BuiltinController::with(law, model)).add_subclass(JointImpedance))
     }
@@ -330,13 +354,26 @@ impl Controller for CallableController<'_> {
 
 /// The settings of `Robot.simulate` from its keywords.
 #[allow(clippy::too_many_arguments)]
-pub(crate) fn options(dt: f64, integrator: &str, rtol: f64, atol: f64, joint_limits: &str, saturate: bool, max_speed: f64, energy: bool) -> PyResult<SimOptions> {
+pub(crate) fn options(
+    dt: f64,
+    integrator: &str,
+    rtol: f64,
+    atol: f64,
+    joint_limits: &str,
+    saturate: bool,
+    max_speed: f64,
+    energy: bool,
+) -> PyResult<SimOptions> {
     let integrator = match integrator {
         "rk4" => Integrator::Rk4,
         "semi_implicit_euler" => Integrator::SemiImplicitEuler,
         "implicit_euler" => Integrator::ImplicitEuler,
         "dormand_prince" => Integrator::DormandPrince { rtol, atol },
-        other => return Err(ArgumentError::new_err(format!("integrator: expected 'rk4', 'semi_implicit_euler', 'implicit_euler' or 'dormand_prince', got {other:?}"))),
+        other => {
+            return Err(ArgumentError::new_err(format!(
+                "integrator: expected 'rk4', 'semi_implicit_euler', 'implicit_euler' or 'dormand_prince', got {other:?}"
+            )))
+        }
     };
     let limits = match joint_limits {
         "hard_stop" => LimitMode::HardStop,
@@ -347,7 +384,15 @@ pub(crate) fn options(dt: f64, integrator: &str, rtol: f64, atol: f64, joint_lim
 }
 
 /// Runs a simulation of `model`: built-in controllers with the GIL released, callables with it held.
-pub(crate) fn run(py: Python<'_>, model: &Model, q0: &[f64], v0: &[f64], t_end: f64, controller: Option<&Bound<'_, PyAny>>, options: &SimOptions) -> PyResult<sim::SimResult> {
+pub(crate) fn run(
+    py: Python<'_>,
+    model: &Model,
+    q0: &[f64],
+    v0: &[f64],
+    t_end: f64,
+    controller: Option<&Bound<'_, PyAny>>,
+    options: &SimOptions,
+) -> PyResult<sim::SimResult> {
     match controller {
         None => {
             let mut zero = JointController::constant(model, vec![0.0; model.dof()]).map_err(core)?;
@@ -363,7 +408,11 @@ pub(crate) fn run(py: Python<'_>, model: &Model, q0: &[f64], v0: &[f64], t_end: 
                     }
                     Some(own) => {
                         if own.dof() != model.dof() {
-                            return Err(ArgumentError::new_err(format!("controller's model: expected {} joints (the plant's), got {}", model.dof(), own.dof())));
+                            return Err(ArgumentError::new_err(format!(
+                                "controller's model: expected {} joints (the plant's), got {}",
+                                model.dof(),
+                                own.dof()
+                            )));
                         }
                         let mut controller = sim::WithModel::new(Model::clone(&own), b.build(&own)?);
                         py.detach(|| sim::simulate(model, q0, v0, t_end, &mut controller, options)).map_err(core)
@@ -479,7 +528,22 @@ impl Robot {
     /// ``DivergenceError`` with the time.
     #[pyo3(signature = (q0, qd0, t_end, *, dt=1e-3, controller=None, integrator="rk4", rtol=1e-8, atol=1e-10, joint_limits="hard_stop", saturate=true, max_speed=1e3, energy=false))]
     #[allow(clippy::too_many_arguments)]
-    fn simulate(&self, py: Python<'_>, q0: &Bound<'_, PyAny>, qd0: &Bound<'_, PyAny>, t_end: f64, dt: f64, controller: Option<&Bound<'_, PyAny>>, integrator: &str, rtol: f64, atol: f64, joint_limits: &str, saturate: bool, max_speed: f64, energy: bool) -> PyResult<crate::sim::Simulation> {
+    fn simulate(
+        &self,
+        py: Python<'_>,
+        q0: &Bound<'_, PyAny>,
+        qd0: &Bound<'_, PyAny>,
+        t_end: f64,
+        dt: f64,
+        controller: Option<&Bound<'_, PyAny>>,
+        integrator: &str,
+        rtol: f64,
+        atol: f64,
+        joint_limits: &str,
+        saturate: bool,
+        max_speed: f64,
+        energy: bool,
+    ) -> PyResult<crate::sim::Simulation> {
         let model = self.model();
         let n = self.dof;
         let (q0, qd0) = (vector(q0, "q0", n)?, vector(qd0, "qd0", n)?);
@@ -496,16 +560,28 @@ impl Robot {
     /// below ``min_singular_value``) or needs a joint beyond its velocity limit.
     #[pyo3(signature = (q_start, goal, duration, *, dt=1e-3, min_singular_value=1e-3, position_tolerance=1e-6, orientation_tolerance=1e-6))]
     #[allow(clippy::too_many_arguments)]
-    fn cartesian_line(&self, py: Python<'_>, q_start: &Bound<'_, PyAny>, goal: &Bound<'_, PyAny>, duration: f64, dt: f64, min_singular_value: f64, position_tolerance: f64, orientation_tolerance: f64) -> PyResult<crate::sim::SampledPath> {
+    fn cartesian_line(
+        &self,
+        py: Python<'_>,
+        q_start: &Bound<'_, PyAny>,
+        goal: &Bound<'_, PyAny>,
+        duration: f64,
+        dt: f64,
+        min_singular_value: f64,
+        position_tolerance: f64,
+        orientation_tolerance: f64,
+    ) -> PyResult<crate::sim::SampledPath> {
         let model = self.model();
         let q_start = vector(q_start, "q_start", self.dof)?;
         let goal = transform(goal, "goal")?;
         let ik = ik::IkOptions { position_tolerance, orientation_tolerance, ..Default::default() };
         let options = bravo7_core::sim::LineOptions { dt, min_singular_value, ik };
-        let inner = py.detach(|| {
-            let mut data = Data::new(&model);
-            bravo7_core::sim::cartesian_line(&model, &mut data, &q_start, &goal, duration, &options)
-        }).map_err(core)?;
+        let inner = py
+            .detach(|| {
+                let mut data = Data::new(&model);
+                bravo7_core::sim::cartesian_line(&model, &mut data, &q_start, &goal, duration, &options)
+            })
+            .map_err(core)?;
         Ok(crate::sim::SampledPath { inner })
     }
 }

@@ -16,7 +16,14 @@ pub fn aba<'d>(model: &Model, data: &'d mut Data, q: &[f64], v: &[f64], tau: &[f
 }
 
 /// [`aba`] with external wrenches, laid out as for [`super::rnea_with_wrenches`].
-pub fn aba_with_wrenches<'d>(model: &Model, data: &'d mut Data, q: &[f64], v: &[f64], tau: &[f64], fext: &[Vector6<f64>]) -> Result<&'d DVector<f64>> {
+pub fn aba_with_wrenches<'d>(
+    model: &Model,
+    data: &'d mut Data,
+    q: &[f64],
+    v: &[f64],
+    tau: &[f64],
+    fext: &[Vector6<f64>],
+) -> Result<&'d DVector<f64>> {
     aba_impl(model, data, q, v, tau, Some(fext))?;
     check_aba_result(data, "q, qd, tau, f_ext")
 }
@@ -34,7 +41,14 @@ fn check_aba_result<'d>(data: &'d Data, inputs: &'static str) -> Result<&'d DVec
     Ok(&data.dyn_.qdd)
 }
 
-fn aba_impl<'d>(model: &Model, data: &'d mut Data, q: &[f64], v: &[f64], tau: &[f64], fext: Option<&[Vector6<f64>]>) -> Result<&'d DVector<f64>> {
+fn aba_impl<'d>(
+    model: &Model,
+    data: &'d mut Data,
+    q: &[f64],
+    v: &[f64],
+    tau: &[f64],
+    fext: Option<&[Vector6<f64>]>,
+) -> Result<&'d DVector<f64>> {
     check(model, "v", v)?;
     check(model, "tau", tau)?;
     setup(model, data, q)?;

@@ -184,15 +184,25 @@ mod tests {
             let rotation = match i % 3 {
                 0 => Rotation3::from_axis_angle(&axis, rng.uniform(-3.0, 3.0)),
                 1 => Rotation3::from_axis_angle(&Vector3::x_axis(), 1e-6), // nearly parallel: general placement
-                _ => Rotation3::identity(),                                 // parallel
+                _ => Rotation3::identity(),                                // parallel
             };
-            let origin = IsometryMatrix3::from_parts(Translation3::new(rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3)), rotation);
+            let origin = IsometryMatrix3::from_parts(
+                Translation3::new(rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3)),
+                rotation,
+            );
             let kind = if i % 4 == 3 { JointKind::Prismatic } else { JointKind::Revolute };
             let spec = JointSpec { name: format!("j{i}"), kind, axis: Vector3::z(), continuous: false, limits: JointLimits::NONE };
             b = b.joint(spec, origin, IsometryMatrix3::identity());
             let com = Vector3::new(rng.uniform(-0.1, 0.1), rng.uniform(-0.1, 0.1), rng.uniform(-0.1, 0.1));
             let inertia = Matrix3::from_diagonal(&Vector3::new(0.02, 0.03, 0.04));
-            b = b.body(Body { name: format!("b{i}"), joint: Some(i), inertia: Inertia::new(rng.uniform(0.5, 2.0), com, inertia), volume: 0.0, center_of_buoyancy: com, hydrodynamics: None });
+            b = b.body(Body {
+                name: format!("b{i}"),
+                joint: Some(i),
+                inertia: Inertia::new(rng.uniform(0.5, 2.0), com, inertia),
+                volume: 0.0,
+                center_of_buoyancy: com,
+                hydrodynamics: None,
+            });
         }
         b.build().unwrap()
     }

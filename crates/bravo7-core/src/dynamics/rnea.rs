@@ -20,7 +20,14 @@ pub fn rnea<'d>(model: &Model, data: &'d mut Data, q: &[f64], v: &[f64], a: &[f6
 /// [`rnea`] with external wrenches on the robot: `fext` holds `dof + 1` wrenches `[force; torque]`
 /// (N, N·m) in world axes, the first `dof` applied at the origins of link frames {1}..{dof}, the last at
 /// the tool origin — the wrenches the environment exerts on the arm.
-pub fn rnea_with_wrenches<'d>(model: &Model, data: &'d mut Data, q: &[f64], v: &[f64], a: &[f64], fext: &[Vector6<f64>]) -> Result<&'d DVector<f64>> {
+pub fn rnea_with_wrenches<'d>(
+    model: &Model,
+    data: &'d mut Data,
+    q: &[f64],
+    v: &[f64],
+    a: &[f64],
+    fext: &[Vector6<f64>],
+) -> Result<&'d DVector<f64>> {
     rnea_impl(model, data, q, v, a, Some(fext))?;
     check_result("rnea", "q, qd, qdd, f_ext", data.dyn_.tau.as_slice())?;
     Ok(&data.dyn_.tau)
@@ -38,7 +45,14 @@ pub fn nonlinear_effects<'d>(model: &Model, data: &'d mut Data, q: &[f64], v: &[
     Ok(&data.dyn_.tau)
 }
 
-fn rnea_impl<'d>(model: &Model, data: &'d mut Data, q: &[f64], v: &[f64], a: &[f64], fext: Option<&[Vector6<f64>]>) -> Result<&'d DVector<f64>> {
+fn rnea_impl<'d>(
+    model: &Model,
+    data: &'d mut Data,
+    q: &[f64],
+    v: &[f64],
+    a: &[f64],
+    fext: Option<&[Vector6<f64>]>,
+) -> Result<&'d DVector<f64>> {
     check(model, "v", v)?;
     check(model, "a", a)?;
     setup(model, data, q)?;

@@ -3,10 +3,10 @@
 
 use nalgebra::{IsometryMatrix3, Matrix3, Matrix6, Vector3, Vector6};
 
-use crate::model::derived::Cylinder;
 use crate::data::Data;
 use crate::error::{Error, Result};
 use crate::kinematics::forward_kinematics;
+use crate::model::derived::Cylinder;
 use crate::model::{Frame, JointKind, Model};
 use crate::spatial::{cross_force, force_at, point_velocity, skew};
 
@@ -162,11 +162,8 @@ pub(crate) fn subtract_external_forces(model: &Model, data: &mut Data, fext: &[V
         if let Some(index) = w.iter().position(|x| !x.is_finite()) {
             return Err(Error::NonFinite { what: "f_ext", index: 6 * k + index, value: w[index] });
         }
-        let (joint, origin) = if k < n {
-            (k, data.frame_pose(model, Frame::Link(k)).translation.vector)
-        } else {
-            (n - 1, data.tool.translation.vector)
-        };
+        let (joint, origin) =
+            if k < n { (k, data.frame_pose(model, Frame::Link(k)).translation.vector) } else { (n - 1, data.tool.translation.vector) };
         let force = Vector3::new(w[0], w[1], w[2]);
         let moment = origin.cross(&force) + Vector3::new(w[3], w[4], w[5]);
         data.dyn_.f[joint] -= Vector6::new(force.x, force.y, force.z, moment.x, moment.y, moment.z);

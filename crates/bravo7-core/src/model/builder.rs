@@ -87,7 +87,10 @@ impl ModelBuilder {
         }
         let norm = spec.axis.norm();
         if !(norm.is_finite() && norm > 1e-12) {
-            self.problems.push(invalid(format!("joint {} axis", spec.name), format!("must be a non-zero finite vector, got {:?}", spec.axis.as_slice())));
+            self.problems.push(invalid(
+                format!("joint {} axis", spec.name),
+                format!("must be a non-zero finite vector, got {:?}", spec.axis.as_slice()),
+            ));
             return self;
         }
         let align = align_z_with(&Unit::new_normalize(spec.axis));
@@ -242,7 +245,10 @@ pub(crate) fn validate_parts(m: &Model) -> Result<()> {
             return Err(invalid(what, format!("position limits [{}, {}] leave no admissible position", l.lower, l.upper)));
         }
         if !(l.velocity > 0.0) || !(l.effort > 0.0) {
-            return Err(invalid(what, format!("velocity and effort limits must be > 0 (use inf for none), got {} and {}", l.velocity, l.effort)));
+            return Err(invalid(
+                what,
+                format!("velocity and effort limits must be > 0 (use inf for none), got {} and {}", l.velocity, l.effort),
+            ));
         }
     }
     for b in &m.bodies {

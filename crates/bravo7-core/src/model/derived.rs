@@ -73,7 +73,15 @@ pub(crate) fn derive(
         })
         .collect();
     let mut cylinders = Vec::new();
-    fn add_mass(joints: &mut [JointDynamics], rho: f64, j: usize, inertia: &Inertia, volume: f64, cob: &Vector3<f64>, x: &IsometryMatrix3<f64>) {
+    fn add_mass(
+        joints: &mut [JointDynamics],
+        rho: f64,
+        j: usize,
+        inertia: &Inertia,
+        volume: f64,
+        cob: &Vector3<f64>,
+        x: &IsometryMatrix3<f64>,
+    ) {
         let local = inertia.expressed_in(x);
         let jd = &mut joints[j];
         jd.rigid_mass += local.mass;
@@ -108,6 +116,7 @@ pub(crate) fn derive(
         add_mass(&mut joints, rho, dof - 1, &p.inertia, p.volume, &p.center_of_buoyancy, payload_frame);
     }
     cylinders.sort_by_key(|c| c.joint);
-    let cylinder_ranges = (0..dof).map(|j| (cylinders.partition_point(|c| c.joint < j), cylinders.partition_point(|c| c.joint <= j))).collect();
+    let cylinder_ranges =
+        (0..dof).map(|j| (cylinders.partition_point(|c| c.joint < j), cylinders.partition_point(|c| c.joint <= j))).collect();
     DynamicsCache { joints, cylinders, cylinder_ranges, water: rho > 0.0, gravity: env.medium.gravity, current: env.medium.current }
 }

@@ -159,9 +159,7 @@ impl DhTable {
                 // Rz(θ) Tz(q + d) Tx Rx = Tz(q) · [Rz(θ) Tz(d) Tx Rx]   (Tz commutes with Rz)
                 (RowKind::Prismatic, true) => (id, standard_transform(r.d, r.theta, r.a, r.alpha)),
                 // Rx Tx Rz(q + θ) Tz(d) = [Rx Tx Rz(θ) Tz(d)] · Rz(q)
-                (RowKind::Revolute, false) | (RowKind::Prismatic, false) => {
-                    (modified_transform(r.d, r.theta, r.a, r.alpha), id)
-                }
+                (RowKind::Revolute, false) | (RowKind::Prismatic, false) => (modified_transform(r.d, r.theta, r.a, r.alpha), id),
             };
             let kind = if r.kind == RowKind::Revolute { JointKind::Revolute } else { JointKind::Prismatic };
             let spec = JointSpec {

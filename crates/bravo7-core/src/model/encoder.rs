@@ -42,10 +42,7 @@ impl EncoderMap {
 
 pub(crate) fn validate_encoder(map: &EncoderMap, dof: usize) -> Result<()> {
     if map.sign.len() != dof || map.offset.len() != dof {
-        return Err(invalid(
-            "encoder map",
-            format!("needs {dof} signs and offsets, got {} and {}", map.sign.len(), map.offset.len()),
-        ));
+        return Err(invalid("encoder map", format!("needs {dof} signs and offsets, got {} and {}", map.sign.len(), map.offset.len())));
     }
     for (i, (&s, &o)) in map.sign.iter().zip(&map.offset).enumerate() {
         if s != 1.0 && s != -1.0 {
@@ -57,4 +54,3 @@ pub(crate) fn validate_encoder(map: &EncoderMap, dof: usize) -> Result<()> {
     }
     Ok(())
 }
-

@@ -56,7 +56,10 @@ impl Medium {
             return Err(invalid("medium density", format!("must be finite and >= 0 kg/m³, got {}", self.density)));
         }
         if !self.gravity.iter().chain(self.current.iter()).all(|v| v.is_finite()) {
-            return Err(invalid("medium", format!("gravity and current must be finite, got {:?} and {:?}", self.gravity.as_slice(), self.current.as_slice())));
+            return Err(invalid(
+                "medium",
+                format!("gravity and current must be finite, got {:?} and {:?}", self.gravity.as_slice(), self.current.as_slice()),
+            ));
         }
         Ok(())
     }
@@ -143,17 +146,36 @@ pub struct Environment {
 impl Environment {
     /// Air, no payload, no friction or armature, for `dof` joints.
     pub fn new(dof: usize) -> Self {
-        Environment { medium: Medium::air(), payload: None, friction: vec![JointFriction::NONE; dof], friction_enabled: true, armature: vec![0.0; dof], armature_enabled: true }
+        Environment {
+            medium: Medium::air(),
+            payload: None,
+            friction: vec![JointFriction::NONE; dof],
+            friction_enabled: true,
+            armature: vec![0.0; dof],
+            armature_enabled: true,
+        }
     }
 
     pub(crate) fn validate(&self, dof: usize) -> Result<()> {
         self.medium.validate()?;
         if self.friction.len() != dof || self.armature.len() != dof {
-            return Err(invalid("environment", format!("friction and armature need {dof} entries, got {} and {}", self.friction.len(), self.armature.len())));
+            return Err(invalid(
+                "environment",
+                format!("friction and armature need {dof} entries, got {} and {}", self.friction.len(), self.armature.len()),
+            ));
         }
         for (i, f) in self.friction.iter().enumerate() {
-            if !(f.coulomb.is_finite() && f.coulomb >= 0.0 && f.viscous.is_finite() && f.viscous >= 0.0 && f.smoothing_velocity.is_finite() && f.smoothing_velocity > 0.0) {
-                return Err(invalid(format!("joint {} friction", i + 1), format!("needs coulomb >= 0, viscous >= 0, smoothing_velocity > 0 (all finite), got {f:?}")));
+            if !(f.coulomb.is_finite()
+                && f.coulomb >= 0.0
+                && f.viscous.is_finite()
+                && f.viscous >= 0.0
+                && f.smoothing_velocity.is_finite()
+                && f.smoothing_velocity > 0.0)
+            {
+                return Err(invalid(
+                    format!("joint {} friction", i + 1),
+                    format!("needs coulomb >= 0, viscous >= 0, smoothing_velocity > 0 (all finite), got {f:?}"),
+                ));
             }
         }
         for (i, a) in self.armature.iter().enumerate() {
@@ -163,7 +185,10 @@ impl Environment {
         }
         if let Some(p) = &self.payload {
             // A payload may be a point mass (zero tensor), so check it as a mass, not as a body.
-            let ok = p.inertia.mass.is_finite() && p.inertia.mass >= 0.0 && p.volume.is_finite() && p.volume >= 0.0
+            let ok = p.inertia.mass.is_finite()
+                && p.inertia.mass >= 0.0
+                && p.volume.is_finite()
+                && p.volume >= 0.0
                 && p.inertia.com.iter().chain(p.center_of_buoyancy.iter()).all(|v| v.is_finite())
                 && p.inertia.inertia_com.iter().all(|v| v.is_finite());
             if !ok {
@@ -177,4 +202,3 @@ impl Environment {
         Ok(())
     }
 }
-

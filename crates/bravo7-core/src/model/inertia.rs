@@ -66,9 +66,7 @@ impl Inertia {
     /// with positive principal moments that satisfy the triangle inequality
     /// (`I1 + I2 >= I3` for every ordering, to 1e-9 relative).
     pub fn validate(&self, what: &str) -> Result<()> {
-        let finite = self.mass.is_finite()
-            && self.com.iter().all(|v| v.is_finite())
-            && self.inertia_com.iter().all(|v| v.is_finite());
+        let finite = self.mass.is_finite() && self.com.iter().all(|v| v.is_finite()) && self.inertia_com.iter().all(|v| v.is_finite());
         if !finite {
             return Err(invalid(what, format!("non-finite mass, COM or inertia: {self:?}")));
         }
@@ -91,10 +89,7 @@ impl Inertia {
         }
         let tol = 1e-9 * scale;
         if a + b < c - tol || a + c < b - tol || b + c < a - tol {
-            return Err(invalid(
-                what,
-                format!("principal moments [{a:e}, {b:e}, {c:e}] kg·m² violate the triangle inequality"),
-            ));
+            return Err(invalid(what, format!("principal moments [{a:e}, {b:e}, {c:e}] kg·m² violate the triangle inequality")));
         }
         Ok(())
     }
@@ -107,11 +102,7 @@ mod tests {
     use nalgebra::{Rotation3, Translation3};
 
     fn sample() -> Inertia {
-        Inertia::new(
-            2.0,
-            Vector3::new(0.1, -0.05, 0.2),
-            Matrix3::new(0.03, 0.001, -0.002, 0.001, 0.04, 0.003, -0.002, 0.003, 0.05),
-        )
+        Inertia::new(2.0, Vector3::new(0.1, -0.05, 0.2), Matrix3::new(0.03, 0.001, -0.002, 0.001, 0.04, 0.003, -0.002, 0.003, 0.05))
     }
 
     #[test]
@@ -134,10 +125,7 @@ mod tests {
     #[test]
     fn change_of_frame_preserves_the_origin_tensor_about_the_same_point() {
         let b = sample();
-        let x = IsometryMatrix3::from_parts(
-            Translation3::new(0.3, 0.1, -0.2),
-            Rotation3::from_euler_angles(0.3, -0.7, 1.1),
-        );
+        let x = IsometryMatrix3::from_parts(Translation3::new(0.3, 0.1, -0.2), Rotation3::from_euler_angles(0.3, -0.7, 1.1));
         let a = b.expressed_in(&x);
         // COM position is a point: maps with the full transform; tensor about the COM rotates.
         assert_relative_eq!(a.com, x.rotation * b.com + x.translation.vector, epsilon = 1e-15);

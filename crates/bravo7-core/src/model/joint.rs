@@ -80,4 +80,3 @@ pub struct JointSpec {
     /// Limits.
     pub limits: JointLimits,
 }
-

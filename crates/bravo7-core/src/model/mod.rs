@@ -227,11 +227,7 @@ impl Model {
     }
 
     fn rederive(&mut self) {
-        let bodies: Vec<_> = self
-            .bodies
-            .iter()
-            .filter_map(|b| b.joint.map(|j| (j, self.link_offsets[j], b)))
-            .collect();
+        let bodies: Vec<_> = self.bodies.iter().filter_map(|b| b.joint.map(|j| (j, self.link_offsets[j], b))).collect();
         self.dynamics = derived::derive(self.joints.len(), &bodies, &self.tool_offset, &self.environment);
     }
 
@@ -266,4 +262,3 @@ impl Model {
         Ok(self)
     }
 }
-

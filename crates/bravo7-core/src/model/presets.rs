@@ -64,26 +64,122 @@ fn vec_mm(v: &[f64; 3]) -> Vector3<f64> {
 
 /// 2020 document, Table 2 (mass, COM, tensor about the frame origin) and Table 3 (buoyancy).
 pub const KD_2020_BODIES: [DocumentBody; 8] = [
-    DocumentBody { mass: 1.25, com_mm: [-18.0, -4.0, -1.0], inertia_kg_mm2: [2108.0, 182.0, -15.0, 182.0, 2573.0, -21.0, -15.0, -21.0, 3483.0], volume_l: 0.72, cob_mm: [-18.0, -3.0, -3.0] },
-    DocumentBody { mass: 1.55, com_mm: [17.0, -7.0, 57.0], inertia_kg_mm2: [11442.0, -484.0, 3405.0, -484.0, 12980.0, -1265.0, 3405.0, -1265.0, 3202.0], volume_l: 0.60, cob_mm: [27.0, -11.0, 92.0] },
-    DocumentBody { mass: 1.98, com_mm: [117.0, 15.0, 6.0], inertia_kg_mm2: [3960.0, 4200.0, 3204.0, 4200.0, 69099.0, -24.0, 3204.0, -24.0, 70450.0], volume_l: 1.94, cob_mm: [145.0, 35.0, -1.0] },
-    DocumentBody { mass: 1.14, com_mm: [22.0, -29.0, 1.0], inertia_kg_mm2: [3213.0, -1548.0, -31.0, -1548.0, 2327.0, 6.0, -31.0, 6.0, 4340.0], volume_l: 0.47, cob_mm: [33.0, -43.0, -7.0] },
-    DocumentBody { mass: 1.14, com_mm: [18.0, 6.0, -117.0], inertia_kg_mm2: [21232.0, 330.0, -3738.0, 330.0, 22252.0, -1278.0, -3738.0, -1278.0, 2054.0], volume_l: 0.51, cob_mm: [20.0, 12.0, -140.0] },
-    DocumentBody { mass: 1.03, com_mm: [20.0, -24.0, 1.0], inertia_kg_mm2: [2430.0, -1144.0, -40.0, -1144.0, 2026.0, 11.0, -40.0, 11.0, 3330.0], volume_l: 0.43, cob_mm: [33.0, -38.0, -8.0] },
-    DocumentBody { mass: 1.04, com_mm: [0.0, 0.0, -128.0], inertia_kg_mm2: [22359.0, 1.0, -19.0, 1.0, 22363.0, 15.0, -19.0, 15.0, 936.0], volume_l: 0.48, cob_mm: [0.0, 0.0, -152.0] },
-    DocumentBody { mass: 0.47, com_mm: [28.0, -1.0, 0.0], inertia_kg_mm2: [244.0, -12.0, 0.0, -12.0, 1130.0, 1.0, 0.0, 1.0, 1178.0], volume_l: 0.16, cob_mm: [28.0, 1.0, 0.0] },
+    DocumentBody {
+        mass: 1.25,
+        com_mm: [-18.0, -4.0, -1.0],
+        inertia_kg_mm2: [2108.0, 182.0, -15.0, 182.0, 2573.0, -21.0, -15.0, -21.0, 3483.0],
+        volume_l: 0.72,
+        cob_mm: [-18.0, -3.0, -3.0],
+    },
+    DocumentBody {
+        mass: 1.55,
+        com_mm: [17.0, -7.0, 57.0],
+        inertia_kg_mm2: [11442.0, -484.0, 3405.0, -484.0, 12980.0, -1265.0, 3405.0, -1265.0, 3202.0],
+        volume_l: 0.60,
+        cob_mm: [27.0, -11.0, 92.0],
+    },
+    DocumentBody {
+        mass: 1.98,
+        com_mm: [117.0, 15.0, 6.0],
+        inertia_kg_mm2: [3960.0, 4200.0, 3204.0, 4200.0, 69099.0, -24.0, 3204.0, -24.0, 70450.0],
+        volume_l: 1.94,
+        cob_mm: [145.0, 35.0, -1.0],
+    },
+    DocumentBody {
+        mass: 1.14,
+        com_mm: [22.0, -29.0, 1.0],
+        inertia_kg_mm2: [3213.0, -1548.0, -31.0, -1548.0, 2327.0, 6.0, -31.0, 6.0, 4340.0],
+        volume_l: 0.47,
+        cob_mm: [33.0, -43.0, -7.0],
+    },
+    DocumentBody {
+        mass: 1.14,
+        com_mm: [18.0, 6.0, -117.0],
+        inertia_kg_mm2: [21232.0, 330.0, -3738.0, 330.0, 22252.0, -1278.0, -3738.0, -1278.0, 2054.0],
+        volume_l: 0.51,
+        cob_mm: [20.0, 12.0, -140.0],
+    },
+    DocumentBody {
+        mass: 1.03,
+        com_mm: [20.0, -24.0, 1.0],
+        inertia_kg_mm2: [2430.0, -1144.0, -40.0, -1144.0, 2026.0, 11.0, -40.0, 11.0, 3330.0],
+        volume_l: 0.43,
+        cob_mm: [33.0, -38.0, -8.0],
+    },
+    DocumentBody {
+        mass: 1.04,
+        com_mm: [0.0, 0.0, -128.0],
+        inertia_kg_mm2: [22359.0, 1.0, -19.0, 1.0, 22363.0, 15.0, -19.0, 15.0, 936.0],
+        volume_l: 0.48,
+        cob_mm: [0.0, 0.0, -152.0],
+    },
+    DocumentBody {
+        mass: 0.47,
+        com_mm: [28.0, -1.0, 0.0],
+        inertia_kg_mm2: [244.0, -12.0, 0.0, -12.0, 1130.0, 1.0, 0.0, 1.0, 1178.0],
+        volume_l: 0.16,
+        cob_mm: [28.0, 1.0, 0.0],
+    },
 ];
 
 /// V2.0 document, Table 2 (mass, COM, ICOM) and Table 4 (buoyancy).
 pub const KD_2022_BODIES: [DocumentBody; 8] = [
-    DocumentBody { mass: 1.85, com_mm: [-15.0, 1.0, -2.0], inertia_kg_mm2: [2528.0, -20.0, 23.0, -20.0, 2593.0, 7.0, 23.0, 7.0, 3312.0], volume_l: 0.81, cob_mm: [-16.0, 1.0, -1.0] },
-    DocumentBody { mass: 1.62, com_mm: [31.0, 10.0, -98.0], inertia_kg_mm2: [3179.0, 233.0, -1024.0, 233.0, 4209.0, -344.0, -1024.0, -344.0, 2387.0], volume_l: 0.74, cob_mm: [27.0, 9.0, -101.0] },
-    DocumentBody { mass: 2.12, com_mm: [176.0, 22.0, 4.0], inertia_kg_mm2: [3420.0, -1868.0, 3150.0, -1868.0, 35166.0, -79.0, 3150.0, -79.0, 35981.0], volume_l: 1.96, cob_mm: [157.0, 39.0, 0.0] },
-    DocumentBody { mass: 1.33, com_mm: [34.0, -46.0, -3.0], inertia_kg_mm2: [1809.0, -398.0, 156.0, -398.0, 1557.0, -197.0, 156.0, -197.0, 2024.0], volume_l: 0.44, cob_mm: [38.0, -48.0, -6.0] },
-    DocumentBody { mass: 1.33, com_mm: [28.0, 12.0, -145.0], inertia_kg_mm2: [1983.0, 180.0, -641.0, 180.0, 2676.0, -264.0, -641.0, -264.0, 1526.0], volume_l: 0.59, cob_mm: [23.0, 9.0, -146.0] },
-    DocumentBody { mass: 0.97, com_mm: [31.0, -39.0, -6.0], inertia_kg_mm2: [1272.0, -346.0, 116.0, -346.0, 1205.0, -189.0, 116.0, -189.0, 1511.0], volume_l: 0.39, cob_mm: [36.0, -42.0, -9.0] },
-    DocumentBody { mass: 1.09, com_mm: [0.0, 0.0, -127.0], inertia_kg_mm2: [1977.0, 0.0, -15.0, 0.0, 1986.0, 1.0, -15.0, 1.0, 1035.0], volume_l: 0.53, cob_mm: [0.0, 0.0, -145.0] },
-    DocumentBody { mass: 0.64, com_mm: [1.0, 1.0, 0.0], inertia_kg_mm2: [2237.0, -18.0, 0.0, -18.0, 309.0, 1.0, 0.0, 1.0, 2258.0], volume_l: 0.16, cob_mm: [1.0, -27.0, 0.0] },
+    DocumentBody {
+        mass: 1.85,
+        com_mm: [-15.0, 1.0, -2.0],
+        inertia_kg_mm2: [2528.0, -20.0, 23.0, -20.0, 2593.0, 7.0, 23.0, 7.0, 3312.0],
+        volume_l: 0.81,
+        cob_mm: [-16.0, 1.0, -1.0],
+    },
+    DocumentBody {
+        mass: 1.62,
+        com_mm: [31.0, 10.0, -98.0],
+        inertia_kg_mm2: [3179.0, 233.0, -1024.0, 233.0, 4209.0, -344.0, -1024.0, -344.0, 2387.0],
+        volume_l: 0.74,
+        cob_mm: [27.0, 9.0, -101.0],
+    },
+    DocumentBody {
+        mass: 2.12,
+        com_mm: [176.0, 22.0, 4.0],
+        inertia_kg_mm2: [3420.0, -1868.0, 3150.0, -1868.0, 35166.0, -79.0, 3150.0, -79.0, 35981.0],
+        volume_l: 1.96,
+        cob_mm: [157.0, 39.0, 0.0],
+    },
+    DocumentBody {
+        mass: 1.33,
+        com_mm: [34.0, -46.0, -3.0],
+        inertia_kg_mm2: [1809.0, -398.0, 156.0, -398.0, 1557.0, -197.0, 156.0, -197.0, 2024.0],
+        volume_l: 0.44,
+        cob_mm: [38.0, -48.0, -6.0],
+    },
+    DocumentBody {
+        mass: 1.33,
+        com_mm: [28.0, 12.0, -145.0],
+        inertia_kg_mm2: [1983.0, 180.0, -641.0, 180.0, 2676.0, -264.0, -641.0, -264.0, 1526.0],
+        volume_l: 0.59,
+        cob_mm: [23.0, 9.0, -146.0],
+    },
+    DocumentBody {
+        mass: 0.97,
+        com_mm: [31.0, -39.0, -6.0],
+        inertia_kg_mm2: [1272.0, -346.0, 116.0, -346.0, 1205.0, -189.0, 116.0, -189.0, 1511.0],
+        volume_l: 0.39,
+        cob_mm: [36.0, -42.0, -9.0],
+    },
+    DocumentBody {
+        mass: 1.09,
+        com_mm: [0.0, 0.0, -127.0],
+        inertia_kg_mm2: [1977.0, 0.0, -15.0, 0.0, 1986.0, 1.0, -15.0, 1.0, 1035.0],
+        volume_l: 0.53,
+        cob_mm: [0.0, 0.0, -145.0],
+    },
+    DocumentBody {
+        mass: 0.64,
+        com_mm: [1.0, 1.0, 0.0],
+        inertia_kg_mm2: [2237.0, -18.0, 0.0, -18.0, 309.0, 1.0, 0.0, 1.0, 2258.0],
+        volume_l: 0.16,
+        cob_mm: [1.0, -27.0, 0.0],
+    },
 ];
 
 /// V2.0 document, Table 2, ILink column (tensor about the frame origin, SolidWorks signs), kg·mm².
@@ -113,11 +209,8 @@ pub const BRAVO_EFFORT_LIMITS: [f64; 6] = [110.0, 110.0, 20.0, 20.0, 20.0, 20.0]
 
 /// Joint-side friction of each MK2 joint from V2.0 Table 6 (see `model::environment` for the
 /// conversion): Coulomb 120 × 79 N·mm, viscous 120² × 1.43 N·mm·s/rad, smooth sign over 0.01 rad/s.
-pub const BRAVO_MK2_FRICTION: JointFriction = JointFriction {
-    coulomb: 120.0 * 79.0 * 1e-3,
-    viscous: 120.0 * 120.0 * 1.43 * 1e-3,
-    smoothing_velocity: 0.01,
-};
+pub const BRAVO_MK2_FRICTION: JointFriction =
+    JointFriction { coulomb: 120.0 * 79.0 * 1e-3, viscous: 120.0 * 120.0 * 1.43 * 1e-3, smoothing_velocity: 0.01 };
 
 fn limits(lower: f64, upper: f64, effort: f64) -> JointLimits {
     JointLimits { lower, upper, velocity: BRAVO_VELOCITY_LIMIT, effort }
@@ -237,14 +330,18 @@ fn body_in_link_frame(row: &DhRow) -> IsometryMatrix3<f64> {
 
 /// A manufacturer's body in its link frame. `segment` (body frame, m): the link's extent from the body
 /// frame's origin, along which its hydrodynamic cylinder lies (see `model::body`).
-fn manufacturer_body(name: String, joint: Option<usize>, doc: &DocumentBody, inertia_about_origin: bool, link_from_body: &IsometryMatrix3<f64>, segment: Option<Vector3<f64>>) -> Body {
+fn manufacturer_body(
+    name: String,
+    joint: Option<usize>,
+    doc: &DocumentBody,
+    inertia_about_origin: bool,
+    link_from_body: &IsometryMatrix3<f64>,
+    segment: Option<Vector3<f64>>,
+) -> Body {
     let tensor = tensor_from_solidworks(&mat(&doc.inertia_kg_mm2, KG_MM2));
     let com = vec_mm(&doc.com_mm);
-    let in_body = if inertia_about_origin {
-        Inertia::from_origin_tensor(doc.mass, com, tensor)
-    } else {
-        Inertia::new(doc.mass, com, tensor)
-    };
+    let in_body =
+        if inertia_about_origin { Inertia::from_origin_tensor(doc.mass, com, tensor) } else { Inertia::new(doc.mass, com, tensor) };
     let volume = doc.volume_l * LITRE;
     let cob = vec_mm(&doc.cob_mm);
     // A cylinder along the link's segment, centred at the centre of buoyancy, with the radius its
@@ -268,7 +365,16 @@ fn manufacturer_body(name: String, joint: Option<usize>, doc: &DocumentBody, ine
 const JAW_LENGTH: f64 = 120.0 * MM;
 
 #[allow(clippy::too_many_arguments)]
-fn manufacturer_model(table: DhTable, docs: &[DocumentBody; 8], about_origin: bool, base_from_body0: IsometryMatrix3<f64>, link6_from_jaws: IsometryMatrix3<f64>, jaw_axis: Vector3<f64>, encoder: EncoderMap, friction: Option<Vec<JointFriction>>) -> Result<Model> {
+fn manufacturer_model(
+    table: DhTable,
+    docs: &[DocumentBody; 8],
+    about_origin: bool,
+    base_from_body0: IsometryMatrix3<f64>,
+    link6_from_jaws: IsometryMatrix3<f64>,
+    jaw_axis: Vector3<f64>,
+    encoder: EncoderMap,
+    friction: Option<Vec<JointFriction>>,
+) -> Result<Model> {
     let moving: Vec<DhRow> = table.rows.iter().copied().filter(|r| r.kind != super::dh::RowKind::Fixed).collect();
     let mut b = table.builder()?.encoder(encoder);
     if let Some(f) = friction {
@@ -281,7 +387,14 @@ fn manufacturer_model(table: DhTable, docs: &[DocumentBody; 8], about_origin: bo
         let segment = Vector3::new(row.a, 0.0, row.d); // Tz(d) Tx(a) in the body frame (after Rz(θ))
         b = b.body(manufacturer_body(format!("link {k}"), Some(k - 1), &docs[k], about_origin, &body_in_link_frame(row), Some(segment)));
     }
-    b = b.body(manufacturer_body("link 7 (jaws, closed)".into(), Some(5), &docs[7], about_origin, &link6_from_jaws, Some(jaw_axis * JAW_LENGTH)));
+    b = b.body(manufacturer_body(
+        "link 7 (jaws, closed)".into(),
+        Some(5),
+        &docs[7],
+        about_origin,
+        &link6_from_jaws,
+        Some(jaw_axis * JAW_LENGTH),
+    ));
     b.build()
 }
 

@@ -81,9 +81,8 @@ pub fn import_urdf_str(xml: &str, base_link: Option<&str>, tip_link: Option<&str
             _ => return Err(Error::Urdf(format!("expected one root link, found {}: {}", roots.len(), roots.join(", ")))),
         },
     };
-    let children_of = |link: &str| -> Vec<usize> {
-        robot.joints.iter().enumerate().filter(|(_, j)| j.parent.link == link).map(|(i, _)| i).collect()
-    };
+    let children_of =
+        |link: &str| -> Vec<usize> { robot.joints.iter().enumerate().filter(|(_, j)| j.parent.link == link).map(|(i, _)| i).collect() };
     let tip = match tip_link {
         Some(t) => {
             if !link_names.contains(&t) {
@@ -144,7 +143,10 @@ pub fn import_urdf_str(xml: &str, base_link: Option<&str>, tip_link: Option<&str
             urdf_rs::JointType::Revolute | urdf_rs::JointType::Continuous => JointKind::Revolute,
             urdf_rs::JointType::Prismatic => JointKind::Prismatic,
             ref other => {
-                return Err(Error::Urdf(format!("joint '{}' on the chain is {other:?}; only revolute, continuous, prismatic and fixed joints are supported", j.name)))
+                return Err(Error::Urdf(format!(
+                    "joint '{}' on the chain is {other:?}; only revolute, continuous, prismatic and fixed joints are supported",
+                    j.name
+                )))
             }
         };
         let continuous = j.joint_type == urdf_rs::JointType::Continuous;
@@ -169,7 +171,10 @@ pub fn import_urdf_str(xml: &str, base_link: Option<&str>, tip_link: Option<&str
                 owner.insert(child, (own, x * pose(&j.origin)));
                 stack.push(child);
             } else {
-                notes.push(format!("link '{child}' hangs off the chain through {:?} joint '{}': not part of the model", j.joint_type, j.name));
+                notes.push(format!(
+                    "link '{child}' hangs off the chain through {:?} joint '{}': not part of the model",
+                    j.joint_type, j.name
+                ));
             }
         }
     }

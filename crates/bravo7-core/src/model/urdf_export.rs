@@ -55,13 +55,20 @@ pub fn to_urdf(model: &Model) -> String {
     let mut s = String::new();
     let n = model.dof();
     let chain = model.chain();
-    let _ = writeln!(s, "<?xml version=\"1.0\"?>\n<!-- Written by bravo7 {}: model {:?}. SI units. -->", env!("CARGO_PKG_VERSION"), model.name());
+    let _ = writeln!(
+        s,
+        "<?xml version=\"1.0\"?>\n<!-- Written by bravo7 {}: model {:?}. SI units. -->",
+        env!("CARGO_PKG_VERSION"),
+        model.name()
+    );
     let _ = writeln!(s, "<robot name=\"{}\">", model.name());
-    let base_parts: Vec<Inertia> = model.bodies().iter().filter(|b| b.joint.is_none()).map(|b| b.inertia.expressed_in(model.base())).collect();
+    let base_parts: Vec<Inertia> =
+        model.bodies().iter().filter(|b| b.joint.is_none()).map(|b| b.inertia.expressed_in(model.base())).collect();
     let _ = writeln!(s, "  <link name=\"base_link\">{}</link>", inertial(&base_parts));
     let _ = writeln!(s, "  <link name=\"frame0\"/>\n  <joint name=\"frame0_fixed\" type=\"fixed\"><parent link=\"base_link\"/><child link=\"frame0\"/>{}</joint>", origin(model.base()));
     for (i, joint) in model.joints().iter().enumerate() {
-        let parts: Vec<Inertia> = model.bodies().iter().filter(|b| b.joint == Some(i)).map(|b| b.inertia.expressed_in(model.link_offset(i))).collect();
+        let parts: Vec<Inertia> =
+            model.bodies().iter().filter(|b| b.joint == Some(i)).map(|b| b.inertia.expressed_in(model.link_offset(i))).collect();
         let mut parts = parts;
         if i == n - 1 {
             if let Some(p) = &model.environment().payload {
@@ -89,7 +96,11 @@ pub fn to_urdf(model: &Model) -> String {
         );
         let _ = writeln!(s, "  <link name=\"frame{}\"/>\n  <joint name=\"frame{}_fixed\" type=\"fixed\"><parent link=\"link{}\"/><child link=\"frame{}\"/>{}</joint>", i + 1, i + 1, i + 1, i + 1, origin(model.link_offset(i)));
     }
-    let _ = writeln!(s, "  <link name=\"tool\"/>\n  <joint name=\"tool_fixed\" type=\"fixed\"><parent link=\"link{n}\"/><child link=\"tool\"/>{}</joint>", origin(model.tool_offset()));
+    let _ = writeln!(
+        s,
+        "  <link name=\"tool\"/>\n  <joint name=\"tool_fixed\" type=\"fixed\"><parent link=\"link{n}\"/><child link=\"tool\"/>{}</joint>",
+        origin(model.tool_offset())
+    );
     s.push_str("</robot>\n");
     s
 }

@@ -89,7 +89,14 @@ pub struct SimOptions {
 
 impl Default for SimOptions {
     fn default() -> Self {
-        SimOptions { dt: 1e-3, integrator: Integrator::Rk4, limits: LimitMode::HardStop, saturate: true, max_speed: 1e3, record_energy: false }
+        SimOptions {
+            dt: 1e-3,
+            integrator: Integrator::Rk4,
+            limits: LimitMode::HardStop,
+            saturate: true,
+            max_speed: 1e3,
+            record_energy: false,
+        }
     }
 }
 
@@ -241,7 +248,10 @@ impl<'m> Simulator<'m> {
         let (q, v) = self.y.split_at(n);
         controller.torque(self.model, &mut self.data, self.t, q, v, &mut self.tau)?;
         if let Some(i) = self.tau.iter().position(|x| !x.is_finite()) {
-            return Err(Error::Diverged { time: self.t, reason: format!("the controller's torque for joint {} is {}", i + 1, self.tau[i]) });
+            return Err(Error::Diverged {
+                time: self.t,
+                reason: format!("the controller's torque for joint {} is {}", i + 1, self.tau[i]),
+            });
         }
         if self.options.saturate {
             let mut clipped = false;
@@ -451,7 +461,10 @@ impl<'m> Simulator<'m> {
                 return Err(Error::Diverged { time: self.t, reason: format!("the {what} of joint {} is {x}", joint + 1) });
             }
             if i >= n && x.abs() > self.options.max_speed {
-                return Err(Error::Diverged { time: self.t, reason: format!("joint {} moves at {x:.4e} rad/s, beyond max_speed = {:e}", joint + 1, self.options.max_speed) });
+                return Err(Error::Diverged {
+                    time: self.t,
+                    reason: format!("joint {} moves at {x:.4e} rad/s, beyond max_speed = {:e}", joint + 1, self.options.max_speed),
+                });
             }
         }
         Ok(())
@@ -518,7 +531,14 @@ fn validate(o: &SimOptions) -> Result<()> {
 
 /// Simulates from `(q0, v0)` for `t_end` seconds under `controller`, recording every control
 /// period. The output is allocated once; the loop does not allocate.
-pub fn simulate(model: &Model, q0: &[f64], v0: &[f64], t_end: f64, controller: &mut dyn Controller, options: &SimOptions) -> Result<SimResult> {
+pub fn simulate(
+    model: &Model,
+    q0: &[f64],
+    v0: &[f64],
+    t_end: f64,
+    controller: &mut dyn Controller,
+    options: &SimOptions,
+) -> Result<SimResult> {
     if !(t_end >= 0.0 && t_end.is_finite()) {
         return Err(bad_argument("t_end", format!("expected a finite duration ≥ 0 s, got {t_end}")));
     }
@@ -526,7 +546,14 @@ pub fn simulate(model: &Model, q0: &[f64], v0: &[f64], t_end: f64, controller: &
     let n = model.dof();
     let steps_f = (t_end / options.dt).round();
     // The output is 3 × dof + 2 doubles per sample: refuse what cannot be held rather than abort.
-    let too_long = || bad_argument("t_end", format!("t_end / dt = {steps_f:e} samples of {n} joints is more output than can be held; simulate in pieces with Simulator::step"));
+    let too_long = || {
+        bad_argument(
+            "t_end",
+            format!(
+                "t_end / dt = {steps_f:e} samples of {n} joints is more output than can be held; simulate in pieces with Simulator::step"
+            ),
+        )
+    };
     if steps_f > 1e10 {
         return Err(too_long());
     }

@@ -246,7 +246,14 @@ impl Default for LineOptions {
 /// `min_singular_value` (a singularity), or a joint would exceed its velocity limit (lengthen the
 /// duration; near a singularity, the edge of the workspace included, joint speeds grow without bound,
 /// so this is often the first sign of one).
-pub fn cartesian_line(model: &Model, data: &mut Data, q_start: &[f64], goal: &IsometryMatrix3<f64>, duration: f64, options: &LineOptions) -> Result<SampledPath> {
+pub fn cartesian_line(
+    model: &Model,
+    data: &mut Data,
+    q_start: &[f64],
+    goal: &IsometryMatrix3<f64>,
+    duration: f64,
+    options: &LineOptions,
+) -> Result<SampledPath> {
     let n = model.dof();
     model.check_q("q_start", q_start)?;
     if !(duration > 0.0 && duration.is_finite()) {
