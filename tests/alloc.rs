@@ -50,6 +50,7 @@ fn the_counter_sees_allocations() {
 #[test]
 fn dynamics_calls_never_allocate_in_air_water_with_payload_and_friction() {
     use bravo7::dynamics::*;
+    use bravo7::jacobian::tool_acceleration_bias;
     use bravo7::model::{Medium, Payload};
     use nalgebra::{Vector3, Vector6};
     for base in support::presets() {

@@ -7,8 +7,8 @@ use std::f64::consts::FRAC_PI_2;
 
 use bravo7::dynamics::{
     aba, aba_with_wrenches, coriolis_matrix, energy, gravity_torque, mass_matrix, nonlinear_effects, rnea, rnea_with_wrenches,
-    tool_acceleration_bias,
 };
+use bravo7::jacobian::tool_acceleration_bias;
 use bravo7::jacobian::tool_jacobian;
 use bravo7::model::Inertia;
 use bravo7::model::{Hydrodynamics, Medium, Payload};
@@ -298,7 +298,7 @@ fn bad_dynamics_inputs_are_named_errors() {
     let model = bravo7::model::presets::bravo7().unwrap();
     let mut data = Data::new(&model);
     let q = [0.0; 6];
-    assert!(matches!(rnea(&model, &mut data, &q, &[0.0; 5], &q), Err(bravo7::Error::SizeMismatch { what: "v", .. })));
+    assert!(matches!(rnea(&model, &mut data, &q, &[0.0; 5], &q), Err(bravo7::Error::SizeMismatch { what: "qd", .. })));
     assert!(matches!(aba(&model, &mut data, &q, &q, &[f64::NAN; 6]), Err(bravo7::Error::NonFinite { what: "tau", .. })));
     assert!(matches!(
         rnea_with_wrenches(&model, &mut data, &q, &q, &q, &[Vector6::zeros(); 6]),

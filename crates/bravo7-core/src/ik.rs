@@ -37,9 +37,9 @@ pub struct IkOptions {
     pub max_restarts: usize,
     /// When the attempt from the initial guess fails, restarts go on until this many converged
     /// solutions are found (or the restarts run out), and the one nearest the initial guess is
-    /// returned (default 2; 1 returns the first found and is faster: p99 521 µs against 847 µs on
-    /// the benchmark). The attempt from the guess itself, when it converges, is returned at once:
-    /// it is the solution the guess leads to.
+    /// returned (default 2; 1 returns the first found and is faster on hard targets: see
+    /// docs/ik.md). The attempt from the guess itself, when it converges, is returned at once: it is
+    /// the solution the guess leads to.
     pub candidates: usize,
     /// Which task axes count, `[x, y, z, rx, ry, rz]` in world axes (default all).
     pub mask: [bool; 6],
@@ -222,8 +222,8 @@ fn solve_with(model: &Model, ik: &mut IkWorkspace, target: &IsometryMatrix3<f64>
         if !cost.is_finite() {
             return Err(bad_argument("target", format!("too far from the arm for its error to be computed (position error {pos} m)")));
         }
-        // Initial damping ~ a tenth of the largest J Jᵀ entries of a 0.9 m arm (~1 m²), measured best on the benchmark
-        // (1e-3: 28 µs median; 0.1: 7.4 µs; success unchanged).
+        // Initial damping ~ a tenth of the largest J Jᵀ entries of a 0.9 m arm (~1 m²): the fastest of
+        // the values tried on the IK benchmark, with the same success (docs/ik.md).
         let mut lambda = 0.1;
         // The Jacobian is recomputed only after an accepted step: a rejected step retries the same q.
         let mut stale = true;

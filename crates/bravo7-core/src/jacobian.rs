@@ -6,12 +6,13 @@
 //!   Pinocchio `LOCAL_WORLD_ALIGNED`);
 //! - [`JacobianFrame::Tool`]: both in tool axes (`jacobe`, Pinocchio `LOCAL`).
 
-use nalgebra::{Matrix6xX, Vector3};
+use nalgebra::{Matrix6xX, Vector3, Vector6};
 
 use crate::data::Data;
 use crate::error::{Error, Result};
 use crate::kinematics::{batch_count, forward_kinematics};
 use crate::model::{JointKind, Model};
+use crate::spatial::{cross_motion, motion_subspace, point_velocity};
 
 /// The axes a Jacobian is expressed in.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -64,4 +65,25 @@ pub fn tool_jacobians_batch(model: &Model, data: &mut Data, qs: &[f64], frame: J
         }
     }
     Ok(())
+}
+
+/// `J̇(q, v) v`: the tool's acceleration at `q̈ = 0`, rows `[linear; angular]` in world axes at the tool
+/// origin (the derivative of [`crate::jacobian::tool_jacobian`]'s `World` Jacobian times `v`). No gravity.
+pub fn tool_acceleration_bias(model: &Model, data: &mut Data, q: &[f64], v: &[f64]) -> Result<Vector6<f64>> {
+    model.check_q("qd", v)?;
+    forward_kinematics(model, data, q)?;
+    let mut vel = Vector6::zeros();
+    let mut acc = Vector6::zeros();
+    for (i, joint) in model.joints().iter().enumerate() {
+        let sq = motion_subspace(joint.kind, &data.joint_frames[i]) * v[i];
+        vel += sq;
+        acc += cross_motion(&vel, &sq);
+    }
+    let x = data.tool.translation.vector;
+    let w: Vector3<f64> = vel.fixed_rows::<3>(3).into_owned();
+    let alpha: Vector3<f64> = acc.fixed_rows::<3>(3).into_owned();
+    let lin = acc.fixed_rows::<3>(0) + alpha.cross(&x) + w.cross(&point_velocity(&vel, &x));
+    let bias = Vector6::new(lin.x, lin.y, lin.z, alpha.x, alpha.y, alpha.z);
+    crate::error::check_result("tool_acceleration_bias", "q, qd", bias.as_slice())?;
+    Ok(bias)
 }

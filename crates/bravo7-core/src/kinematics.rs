@@ -26,6 +26,22 @@ fn sin_cos_first(len: usize, angles: &[f64; BLOCK], sin: &mut [f64; BLOCK], cos:
     }
 }
 
+/// Sines and cosines of the joint angles of joints `start..end` (at most [`BLOCK`] of them):
+/// `θ_i = q_i + offset_i` for revolute joints, the constant `offset_i` for prismatic ones (the angle
+/// offsets of the reduced chain). What forward kinematics and the joint-frame CRBA both start from.
+#[inline(always)]
+pub(crate) fn joint_sin_cos(model: &Model, q: &[f64], start: usize, end: usize) -> ([f64; BLOCK], [f64; BLOCK]) {
+    let (joints, steps) = (model.joints(), &model.chain().steps);
+    let mut angles = [0.0; BLOCK];
+    for i in start..end {
+        let motion = if joints[i].kind == JointKind::Revolute { q[i] } else { 0.0 };
+        angles[i - start] = motion + steps[i].theta_offset;
+    }
+    let (mut sin, mut cos) = ([0.0; BLOCK], [0.0; BLOCK]);
+    sin_cos_first(end - start, &angles, &mut sin, &mut cos);
+    (sin, cos)
+}
+
 /// `R ← R · Rx(angle)`, in place: only the last two columns change.
 #[inline(always)]
 fn post_rotate_x(r: &mut Matrix3<f64>, sin: f64, cos: f64) {
@@ -63,13 +79,7 @@ pub fn forward_kinematics<'d>(model: &Model, data: &'d mut Data, q: &[f64]) -> R
     // Sines and cosines a block of joints at a time (vectorised), then the chain product.
     for start in (0..q.len()).step_by(BLOCK) {
         let end = (start + BLOCK).min(q.len());
-        let mut angles = [0.0; BLOCK];
-        for i in start..end {
-            let motion = if joints[i].kind == JointKind::Revolute { q[i] } else { 0.0 };
-            angles[i - start] = motion + chain.steps[i].theta_offset;
-        }
-        let (mut sin, mut cos) = ([0.0; BLOCK], [0.0; BLOCK]);
-        sin_cos_first(end - start, &angles, &mut sin, &mut cos);
+        let (sin, cos) = joint_sin_cos(model, q, start, end);
         let frames = &mut data.joint_frames[start..end];
         let steps = &chain.steps[start..end];
         let kinds = &joints[start..end];

@@ -1,7 +1,7 @@
 //! Branch-free sine and cosine over small fixed-size blocks, which the compiler vectorises.
 //!
-//! Forward kinematics spends about half its time in `sin_cos` (~13 ns each through libm here, six
-//! per call, with data-dependent branches that mispredict on random inputs). Computing a block at
+//! Forward kinematics spends much of its time in `sin_cos` (six per call through libm, with
+//! data-dependent branches that mispredict on random inputs). Computing a block at
 //! once with straight-line, branch-free code lets LLVM use SIMD lanes and never mispredicts.
 //!
 //! Method: `j = round(x · 2/π)`, `r = x − j·π/2` with π/2 split in three parts (Cody & Waite) so that
@@ -102,11 +102,23 @@ mod tests {
 
     #[test]
     fn split_of_half_pi_is_exact_to_double_double_precision() {
-        // P1 + P2 + P3 must reproduce π/2 (to the last bit of the f64 constant, and beyond it the
-        // next 53 bits from the decimal expansion 1.5707963267948966192313216916397514...).
-        assert_eq!(P1 + P2 + P3, std::f64::consts::FRAC_PI_2);
+        // The reference: π/2 as a double-double, from π = 0x400921FB54442D18 + 0x3CA1A62633145C07
+        // (the digits of π, 3.14159265358979323846264338327950288…, split into two doubles), halved.
+        let (ref_hi, ref_lo) = (f64::from_bits(0x400921FB54442D18) / 2.0, f64::from_bits(0x3CA1A62633145C07) / 2.0);
+        // P1 and P2 have 20 trailing zero bits (so x · P1 and x · P2 are exact for the reduction's
+        // integers); sum P1 + P2 + P3 as a double-double with error-free transformations.
         assert_eq!(P1.to_bits() & 0xFFFFF, 0);
         assert_eq!(P2.to_bits() & 0xFFFFF, 0);
+        let two_sum = |a: f64, b: f64| {
+            let s = a + b;
+            let bb = s - a;
+            (s, (a - (s - bb)) + (b - bb))
+        };
+        let (s, e) = two_sum(P1, P2);
+        let (hi, lo) = two_sum(s, e + P3);
+        assert_eq!(hi, ref_hi);
+        // Both words equal π/2's: the split carries π/2 to double-double precision (~2^-106 relative).
+        assert_eq!(lo, ref_lo, "low word {lo:e} against {ref_lo:e}");
     }
 
     #[test]

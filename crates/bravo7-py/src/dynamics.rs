@@ -159,7 +159,7 @@ impl Robot {
     /// world axes at the tool origin (m/s², rad/s²); no gravity.
     fn tool_acceleration_bias<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, qd: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
         self.map_configurations(py, [("q", q), ("qd", qd)], &[6], |m, d, x, out| {
-            out.copy_from_slice(dynamics::tool_acceleration_bias(m, d, x[0], x[1])?.as_slice());
+            out.copy_from_slice(bravo7_core::jacobian::tool_acceleration_bias(m, d, x[0], x[1])?.as_slice());
             Ok(())
         })
     }

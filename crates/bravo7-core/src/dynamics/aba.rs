@@ -2,7 +2,8 @@
 
 use nalgebra::{DVector, Vector6};
 
-use super::world::{check, fluid_force, gravity_acceleration, rigid_bias, setup, subtract_external_forces, total_inertia};
+use super::fluid::fluid_force;
+use super::world::{check, gravity_acceleration, rigid_bias, setup, subtract_external_forces, total_inertia};
 use crate::data::Data;
 use crate::error::Result;
 use crate::model::Model;
@@ -49,7 +50,7 @@ fn aba_impl<'d>(
     tau: &[f64],
     fext: Option<&[Vector6<f64>]>,
 ) -> Result<&'d DVector<f64>> {
-    check(model, "v", v)?;
+    check(model, "qd", v)?;
     check(model, "tau", tau)?;
     setup(model, data, q)?;
     let n = model.dof();

@@ -2,11 +2,13 @@
 
 use nalgebra::{DMatrix, Matrix3, Matrix6, Vector3, Vector6};
 
-use crate::math::{sin_cos_block, BLOCK};
+use crate::kinematics::joint_sin_cos;
+use crate::math::BLOCK;
 use crate::model::chain::Placement;
 use crate::model::JointKind;
 
-use super::world::{added_inertia, check, setup, total_inertia};
+use super::fluid::added_inertia;
+use super::world::{check, setup, total_inertia};
 use crate::data::Data;
 use crate::error::Result;
 use crate::model::Model;
@@ -38,13 +40,7 @@ fn mass_matrix_local<'d>(model: &Model, data: &'d mut Data, q: &[f64]) -> Result
     // Placements X_i = P_i · Tz(q_i if prismatic) · Rz(θ_i), θ_i = q_i (revolute) + offset.
     for start in (0..n).step_by(BLOCK) {
         let end = (start + BLOCK).min(n);
-        let mut angles = [0.0; BLOCK];
-        for i in start..end {
-            let motion = if joints[i].kind == JointKind::Revolute { q[i] } else { 0.0 };
-            angles[i - start] = motion + chain.steps[i].theta_offset;
-        }
-        let (mut sin, mut cos) = ([0.0; BLOCK], [0.0; BLOCK]);
-        sin_cos_block(&angles, &mut sin, &mut cos);
+        let (sin, cos) = joint_sin_cos(model, q, start, end);
         for i in start.max(1)..end {
             let (s, c) = (sin[i - start], cos[i - start]);
             let (r, mut p) = match chain.steps[i].placement {
@@ -135,7 +131,7 @@ fn mass_matrix_world<'d>(model: &Model, data: &'d mut Data, q: &[f64]) -> Result
 /// mass; no current, drag or friction), such that `C v` is the velocity-product torque and
 /// `Ṁ − 2C` is skew-symmetric. Built as `C = Σᵢ Jᵢᵀ (Iᵢ J̇ᵢ + (vᵢ ×* Iᵢ) Jᵢ)`. No allocation.
 pub fn coriolis_matrix<'d>(model: &Model, data: &'d mut Data, q: &[f64], v: &[f64]) -> Result<&'d DMatrix<f64>> {
-    check(model, "v", v)?;
+    check(model, "qd", v)?;
     setup(model, data, q)?;
     let n = model.dof();
     // Body velocities and Ṡ_j = v_j × S_j (kept in `c`).

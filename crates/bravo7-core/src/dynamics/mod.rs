@@ -1,4 +1,5 @@
-//! Rigid-body dynamics in air and under water: RNEA, CRBA, Coriolis, gravity, ABA, energy.
+//! Rigid-body dynamics in air and under water: RNEA, CRBA, Coriolis, gravity, ABA, energy (one
+//! algorithm per file; the water's forces in `fluid`, the shared world-frame setup in `world`).
 //!
 //! The algorithms run in world coordinates (see [`crate::spatial`]) on the joint frames computed by
 //! forward kinematics — the mass matrix in air in the joint frames — and never allocate. Besides the rigid bodies they include what the model's
@@ -13,13 +14,16 @@
 
 mod aba;
 mod crba;
+mod energy;
+mod fluid;
 mod gravity;
 mod rnea;
 mod world;
 
 pub use aba::{aba, aba_with_wrenches};
 pub use crba::{coriolis_matrix, mass_matrix};
-pub use gravity::{energy, gravity_torque, tool_acceleration_bias, Energy};
+pub use energy::{energy, Energy};
+pub use gravity::gravity_torque;
 pub use rnea::{nonlinear_effects, rnea, rnea_with_wrenches};
 
 use crate::model::derived::JointDynamics;

@@ -2,7 +2,8 @@
 
 use nalgebra::{DVector, Vector6};
 
-use super::world::{check, fluid_force, gravity_acceleration, rigid_bias, setup, subtract_external_forces};
+use super::fluid::fluid_force;
+use super::world::{check, gravity_acceleration, rigid_bias, setup, subtract_external_forces};
 use crate::data::Data;
 use crate::error::{check_result, Result};
 use crate::model::Model;
@@ -53,8 +54,8 @@ fn rnea_impl<'d>(
     a: &[f64],
     fext: Option<&[Vector6<f64>]>,
 ) -> Result<&'d DVector<f64>> {
-    check(model, "v", v)?;
-    check(model, "a", a)?;
+    check(model, "qd", v)?;
+    check(model, "qdd", a)?;
     setup(model, data, q)?;
     let n = model.dof();
     let a_g = gravity_acceleration(model);

@@ -178,7 +178,7 @@ impl<'m> Simulator<'m> {
     pub fn new(model: &'m Model, q0: &[f64], v0: &[f64], options: SimOptions) -> Result<Self> {
         let n = model.dof();
         model.check_q("q0", q0)?;
-        crate::error::check_vector("v0", v0, n)?;
+        crate::error::check_vector("qd0", v0, n)?;
         validate(&options)?;
         if options.limits == LimitMode::HardStop {
             for (i, (x, j)) in q0.iter().zip(model.joints()).enumerate() {

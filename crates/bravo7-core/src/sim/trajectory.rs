@@ -5,9 +5,9 @@ use nalgebra::{IsometryMatrix3, Matrix6, Rotation3, SymmetricEigen, UnitQuaterni
 use serde::{Deserialize, Serialize};
 
 use crate::data::Data;
-use crate::dynamics::tool_acceleration_bias;
 use crate::error::{bad_argument, check_vector, Error, Result};
 use crate::ik::{self, IkOptions};
+use crate::jacobian::tool_acceleration_bias;
 use crate::jacobian::{tool_jacobian, JacobianFrame};
 use crate::kinematics::forward_kinematics;
 use crate::model::Model;
@@ -108,7 +108,7 @@ impl SampledPath {
         if dof == 0 || q.len() % dof != 0 || q.len() < 2 * dof {
             return Err(bad_argument("q", format!("expected at least 2 samples of {dof} values, got {} values", q.len())));
         }
-        for (what, x) in [("q", &q), ("v", &v), ("a", &a)] {
+        for (what, x) in [("q", &q), ("qd", &v), ("qdd", &a)] {
             if x.len() != q.len() {
                 return Err(bad_argument(what, format!("expected {} values (as q), got {}", q.len(), x.len())));
             }
