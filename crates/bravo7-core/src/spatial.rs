@@ -140,6 +140,21 @@ pub fn transform_inertia6(m: &Matrix6<f64>, r: &Matrix3<f64>, p: &Vector3<f64>) 
     x_force * m * x_force.transpose()
 }
 
+/// The world motion subspace of a joint whose joint frame is `frame` (world ← joint frame; the joint
+/// moves about or along the frame's `z`): revolute `[p × z; z]`, prismatic `[z; 0]`, a spatial motion
+/// about the world origin.
+#[inline(always)]
+pub fn motion_subspace(kind: crate::model::JointKind, frame: &nalgebra::IsometryMatrix3<f64>) -> Vector6<f64> {
+    let z: Vector3<f64> = frame.rotation.matrix().column(2).into_owned();
+    match kind {
+        crate::model::JointKind::Revolute => {
+            let l = frame.translation.vector.cross(&z);
+            Vector6::new(l.x, l.y, l.z, z.x, z.y, z.z)
+        }
+        crate::model::JointKind::Prismatic => Vector6::new(z.x, z.y, z.z, 0.0, 0.0, 0.0),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -179,20 +194,5 @@ mod tests {
         // The COM moves as a point.
         assert!((moved.h / moved.mass - (r * c + p)).amax() < 1e-15);
         let _ = rand6(&mut rng);
-    }
-}
-
-/// The world motion subspace of a joint whose joint frame is `frame` (world ← joint frame; the joint
-/// moves about or along the frame's `z`): revolute `[p × z; z]`, prismatic `[z; 0]`, a spatial motion
-/// about the world origin.
-#[inline(always)]
-pub fn motion_subspace(kind: crate::model::JointKind, frame: &nalgebra::IsometryMatrix3<f64>) -> Vector6<f64> {
-    let z: Vector3<f64> = frame.rotation.matrix().column(2).into_owned();
-    match kind {
-        crate::model::JointKind::Revolute => {
-            let l = frame.translation.vector.cross(&z);
-            Vector6::new(l.x, l.y, l.z, z.x, z.y, z.z)
-        }
-        crate::model::JointKind::Prismatic => Vector6::new(z.x, z.y, z.z, 0.0, 0.0, 0.0),
     }
 }
