@@ -53,7 +53,7 @@ fn dynamics_calls_never_allocate_in_air_water_with_payload_and_friction() {
     use bravo7::jacobian::tool_acceleration_bias;
     use bravo7::model::{Medium, Payload};
     use nalgebra::{Vector3, Vector6};
-    for base in support::presets() {
+    for base in support::presets().into_iter().chain(support::unusual_models()) {
         let mut wet = base.clone();
         wet = wet.with_medium(Medium { current: Vector3::new(0.2, 0.1, 0.0), ..Medium::sea_water() }).unwrap();
         wet = wet.with_payload(Some(Payload::point_mass(0.5, Vector3::new(0.0, 0.0, 0.05)))).unwrap();
@@ -87,7 +87,7 @@ fn dynamics_calls_never_allocate_in_air_water_with_payload_and_friction() {
 #[test]
 fn ik_solves_never_allocate() {
     use bravo7::ik::{solve, IkOptions};
-    for model in support::presets() {
+    for model in support::presets().into_iter().chain(support::unusual_models()) {
         let mut data = Data::new(&model);
         let mut ws = bravo7::ik::IkWorkspace::new(&model);
         let mut rng = Rng::new(3);
@@ -109,7 +109,7 @@ fn ik_solves_never_allocate() {
 
 #[test]
 fn kinematics_calls_never_allocate() {
-    for model in support::presets() {
+    for model in support::presets().into_iter().chain(support::unusual_models()) {
         let n = model.dof();
         let mut data = Data::new(&model);
         let mut rng = Rng::new(1);
@@ -146,14 +146,16 @@ fn kinematics_calls_never_allocate() {
 fn simulation_steps_never_allocate_with_any_integrator_or_law() {
     use bravo7::model::Medium;
     use bravo7::sim::*;
-    for base in support::presets() {
+    for base in support::presets().into_iter().chain(support::unusual_models()) {
         let mut wet = base.clone();
         wet = wet.with_medium(Medium::fresh_water()).unwrap();
         for model in [base.clone(), wet] {
             let n = model.dof();
             let q0 = model.mid_range();
-            let goal: Vec<f64> = q0.iter().map(|q| q + 0.2).collect();
-            let quintic = Reference::Quintic(Quintic::new(q0.clone(), goal, 0.5).unwrap());
+            let goal: Vec<f64> = q0.iter().map(|q| q + 0.02).collect();
+            let quintic = Reference::Quintic(Quintic::new(q0.clone(), goal.clone(), 0.5).unwrap());
+            let positions: Vec<f64> = (0..50).flat_map(|k| q0.iter().zip(&goal).map(move |(a, b)| a + (b - a) * k as f64 / 49.0)).collect();
+            let sampled = Reference::Sampled(SampledPath::from_positions(n, 1e-3, positions).unwrap());
             let gains = (vec![50.0; n], vec![5.0; n]);
             let laws = [
                 ControlLaw::Constant { torque: vec![0.1; n] },
@@ -167,12 +169,12 @@ fn simulation_steps_never_allocate_with_any_integrator_or_law() {
                 Integrator::ImplicitEuler,
                 Integrator::DormandPrince { rtol: 1e-6, atol: 1e-8 },
             ] {
-                for law in &laws {
-                    let mut controller = JointController::new(&model, law.clone(), quintic.clone()).unwrap();
+                for (law, reference) in laws.iter().flat_map(|l| [(l, &quintic), (l, &sampled)]) {
+                    let mut controller = JointController::new(&model, law.clone(), reference.clone()).unwrap();
                     // 0.1 ms: the mk2 joints' viscous friction (20.6 N·m·s/rad on light links, no armature) is stiff.
                     let options = SimOptions { integrator, dt: 1e-4, ..SimOptions::default() };
                     let mut sim = Simulator::new(&model, &q0, &vec![0.0; n], options).unwrap();
-                    sim.step(&mut controller).unwrap();
+                    // From the first step on: nothing is allocated lazily.
                     let used = allocations_during(|| {
                         for _ in 0..50 {
                             sim.step(&mut controller).unwrap();
@@ -182,5 +184,27 @@ fn simulation_steps_never_allocate_with_any_integrator_or_law() {
                 }
             }
         }
+    }
+}
+
+#[test]
+fn a_whole_simulation_allocates_its_output_only() {
+    use bravo7::sim::*;
+    // `simulate` allocates its result (time, states, torques) once, sized up front: the count does
+    // not grow with the number of steps.
+    for model in support::presets().into_iter().chain(support::unusual_models()) {
+        let n = model.dof();
+        let q0 = model.mid_range();
+        let count = |t_end: f64| {
+            let mut controller =
+                JointController::new(&model, ControlLaw::PdGravity { kp: vec![20.0; n], kd: vec![2.0; n] }, Reference::Hold(q0.clone()))
+                    .unwrap();
+            let options = SimOptions { integrator: Integrator::ImplicitEuler, dt: 1e-3, ..SimOptions::default() };
+            allocations_during(|| {
+                drop(std::hint::black_box(simulate(&model, &q0, &vec![0.0; n], t_end, &mut controller, &options).unwrap()))
+            })
+        };
+        let (short, long) = (count(0.01), count(0.5));
+        assert_eq!(short, long, "{}: {short} allocations for 10 steps, {long} for 500", model.name());
     }
 }

@@ -19,10 +19,11 @@ use support::random_q;
 
 const STATES: usize = 1000;
 
-/// Every preset in air and in fresh water with a 0.5 kg payload and a current in some cases.
+/// Every preset and the unusual models (a URDF with a general placement and a prismatic joint, 10
+/// joints) in air, in fresh water with a 0.5 kg payload, and in sea water with a current.
 fn scenarios() -> Vec<(String, Model)> {
     let mut out = Vec::new();
-    for model in support::presets() {
+    for model in support::presets().into_iter().chain(support::unusual_models()) {
         let name = model.name().to_string();
         out.push((format!("{name} in air"), model.clone()));
         let mut wet = model.clone();
@@ -190,7 +191,7 @@ fn gravity_torque_is_rnea_at_rest_and_the_gradient_of_the_potential() {
 fn tool_acceleration_bias_is_the_derivative_of_the_jacobian_along_the_motion() {
     let mut rng = Rng::new(36);
     let h = 1e-6;
-    for model in support::presets() {
+    for model in support::presets().into_iter().chain(support::unusual_models()) {
         let mut data = Data::new(&model);
         for _ in 0..200 {
             let (q, v, _) = random_state(&model, &mut rng);
@@ -374,7 +375,7 @@ fn urdf_export_loads_back_with_the_same_kinematics_and_dynamics() {
     use bravo7::kinematics::forward_kinematics;
     use bravo7::model::urdf::from_urdf_str;
     let mut rng = Rng::new(40);
-    for base in support::presets() {
+    for base in support::presets().into_iter().chain(support::unusual_models()) {
         let mut with_payload = base.clone();
         with_payload = with_payload
             .with_payload(Some(Payload {

@@ -139,3 +139,55 @@ pub fn reference_file(relative: &str) -> Option<std::path::PathBuf> {
 
 pub const MK1_URDF: &str = "urdf/reach_bravo_description/urdf/bravo_7_example.urdf";
 pub const MK2_URDF: &str = "urdf/reach_bravo_description_mk2/urdf/bravo_7_example.urdf";
+
+/// Models unlike the presets, for the tests that must hold for any chain: a URDF whose nearly
+/// parallel axes need a general placement, with a prismatic joint and inertials; and a 10-joint
+/// chain (more joints than one sine/cosine block) mixing revolute and prismatic joints, with bodies
+/// that carry buoyancy and hydrodynamic cylinders.
+pub fn unusual_models() -> Vec<Model> {
+    use bravo7::model::{Body, Hydrodynamics, Inertia, JointKind, JointLimits, JointSpec, ModelBuilder};
+    use nalgebra::{IsometryMatrix3, Matrix3, Translation3, UnitQuaternion, Vector3};
+    let inertial = |m: f64| {
+        format!("<inertial><origin xyz='0.02 0.01 0.05'/><mass value='{m}'/><inertia ixx='0.01' ixy='0.001' ixz='0' iyy='0.012' iyz='0' izz='0.008'/></inertial>")
+    };
+    let urdf = format!(
+        "<robot name='nearly_parallel'><link name='base'/>\
+         <link name='l1'>{}</link><link name='l2'>{}</link><link name='l3'>{}</link><link name='l4'>{}</link>\
+         <joint name='j1' type='revolute'><parent link='base'/><child link='l1'/><origin xyz='0 0 0.1'/><axis xyz='0 0 1'/><limit lower='-3' upper='3' effort='10' velocity='2'/></joint>\
+         <joint name='j2' type='revolute'><parent link='l1'/><child link='l2'/><origin xyz='0.2 0 0' rpy='0.001 0 0'/><axis xyz='0 0 1'/><limit lower='-3' upper='3' effort='10' velocity='2'/></joint>\
+         <joint name='j3' type='prismatic'><parent link='l2'/><child link='l3'/><origin xyz='0.1 0 0' rpy='0 1.5707963267948966 0'/><axis xyz='0 0 1'/><limit lower='-0.2' upper='0.2' effort='50' velocity='0.5'/></joint>\
+         <joint name='j4' type='revolute'><parent link='l3'/><child link='l4'/><origin xyz='0 0.1 0.05' rpy='0.3 -0.2 0.1'/><axis xyz='0 1 1'/><limit lower='-3' upper='3' effort='10' velocity='2'/></joint>\
+         </robot>",
+        inertial(1.0),
+        inertial(0.8),
+        inertial(0.6),
+        inertial(0.4)
+    );
+    let from_urdf = bravo7::model::urdf::from_urdf_str(&urdf, None, None).expect("the fixture URDF is valid");
+    let mut b = ModelBuilder::new("ten_joints");
+    for i in 0..10 {
+        let kind = if i % 4 == 3 { JointKind::Prismatic } else { JointKind::Revolute };
+        let limits = match kind {
+            JointKind::Revolute => JointLimits { lower: -2.5, upper: 2.5, velocity: 2.0, effort: 50.0 },
+            JointKind::Prismatic => JointLimits { lower: -0.1, upper: 0.1, velocity: 0.5, effort: 100.0 },
+        };
+        let axis = [Vector3::z(), Vector3::y(), Vector3::new(1.0, 0.0, 1.0)][i % 3];
+        let spec = JointSpec { name: format!("j{i}"), kind, axis, continuous: false, limits };
+        let post = IsometryMatrix3::from_parts(
+            Translation3::new(0.05 + 0.01 * i as f64, 0.02, 0.03),
+            UnitQuaternion::from_euler_angles(0.2 * i as f64, -0.1, 0.3).to_rotation_matrix(),
+        );
+        b = b.joint(spec, IsometryMatrix3::identity(), post);
+        let com = Vector3::new(0.02, -0.01, 0.03);
+        b = b.body(Body {
+            name: format!("b{i}"),
+            joint: Some(i),
+            inertia: Inertia::new(0.5 + 0.05 * i as f64, com, Matrix3::from_diagonal(&Vector3::new(2e-3, 3e-3, 2.5e-3))),
+            volume: 2e-4,
+            center_of_buoyancy: com * 0.5,
+            hydrodynamics: Some(Hydrodynamics::cylinder(com, Vector3::x(), 0.1, 0.025)),
+        });
+    }
+    let ten = b.build().expect("the 10-joint fixture is valid");
+    vec![from_urdf, ten]
+}
