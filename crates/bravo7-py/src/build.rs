@@ -97,13 +97,7 @@ impl Robot {
             "modified" => DhConvention::Modified,
             other => return Err(ArgumentError::new_err(format!("convention: expected \"standard\" or \"modified\", got {other:?}"))),
         };
-        let table_rows = (0..rows)
-            .map(|i| match kinds[i] {
-                RowKind::Revolute => DhRow::revolute(d[i], offset[i], a[i], alpha[i]),
-                RowKind::Prismatic => DhRow { d: d[i] + offset[i], ..DhRow::prismatic(0.0, 0.0, a[i], alpha[i]) },
-                RowKind::Fixed => DhRow::fixed(d[i], offset[i], a[i], alpha[i]),
-            })
-            .collect();
+        let table_rows = (0..rows).map(|i| DhRow::from_table(kinds[i], d[i], a[i], alpha[i], offset[i])).collect();
         let mut table = DhTable::new(name, convention, table_rows);
         let moving = table.dof();
         if let Some(b) = base {

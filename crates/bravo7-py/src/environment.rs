@@ -1,14 +1,14 @@
 //! The environment methods of `Robot`: medium, payload, friction, armature, hydrodynamics. Each
 //! swaps in a new model (the core's models never change once built).
 
-use bravo7_core::model::{Hydrodynamics, Inertia, JointFriction, Medium, Payload};
+use bravo7_core::model::{HydrodynamicsChange, Inertia, JointFriction, Medium, Payload};
 use nalgebra::Vector3;
 use numpy::{PyArray1, PyArray2, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::convert::{as_array, opt_vector, slice, vector};
-use crate::errors::{ArgumentError, ShapeError};
+use crate::errors::{core, ArgumentError, ShapeError};
 use crate::robot::Robot;
 
 #[pymethods]
@@ -169,41 +169,17 @@ impl Robot {
         if remove {
             return self.update(|m| m.with_hydrodynamics(index, None));
         }
-        let center = center.map(|c| vector(c, "center", 3)).transpose()?.map(Vector3::from_vec);
-        let axis = axis.map(|c| vector(c, "axis", 3)).transpose()?.map(Vector3::from_vec);
-        let mut h = match (body.hydrodynamics, center, axis, length, radius) {
-            (Some(h), ..) => h,
-            (None, Some(c), Some(a), Some(l), Some(r)) => Hydrodynamics::cylinder(c, a, l, r),
-            (None, ..) => {
-                return Err(ArgumentError::new_err(format!(
-                    "center, axis, length, radius: body {index} has no hydrodynamic cylinder: give center, axis, length and radius"
-                )))
-            }
+        let change = HydrodynamicsChange {
+            center: center.map(|c| vector(c, "center", 3)).transpose()?.map(Vector3::from_vec),
+            axis: axis.map(|c| vector(c, "axis", 3)).transpose()?.map(Vector3::from_vec),
+            length,
+            radius,
+            drag_normal,
+            drag_axial,
+            drag_linear,
+            added_mass,
         };
-        if let Some(c) = center {
-            h.center = c;
-        }
-        if let Some(a) = axis {
-            h.axis = a;
-        }
-        if let Some(l) = length {
-            h.length = l;
-        }
-        if let Some(r) = radius {
-            h.radius = r;
-        }
-        if let Some(x) = drag_normal {
-            h.drag_normal = x;
-        }
-        if let Some(x) = drag_axial {
-            h.drag_axial = x;
-        }
-        if let Some(x) = drag_linear {
-            h.drag_linear = x;
-        }
-        if let Some(x) = added_mass {
-            h.added_mass = x;
-        }
+        let h = change.applied_to(body.hydrodynamics).map_err(core)?;
         self.update(|m| m.with_hydrodynamics(index, Some(h)))
     }
 

@@ -97,3 +97,52 @@ impl Hydrodynamics {
         Ok(())
     }
 }
+
+/// Changes to a body's hydrodynamic cylinder: each `Some` replaces that value (link frame, SI).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct HydrodynamicsChange {
+    /// Centre of the cylinder, m.
+    pub center: Option<Vector3<f64>>,
+    /// Direction of its axis.
+    pub axis: Option<Vector3<f64>>,
+    /// Length, m.
+    pub length: Option<f64>,
+    /// Radius, m.
+    pub radius: Option<f64>,
+    /// `C_D` normal to the axis.
+    pub drag_normal: Option<f64>,
+    /// `C_ax` on the end face.
+    pub drag_axial: Option<f64>,
+    /// Linear drag per unit length, N·s/m².
+    pub drag_linear: Option<f64>,
+    /// `C_a` of the section.
+    pub added_mass: Option<f64>,
+}
+
+impl HydrodynamicsChange {
+    /// The cylinder `current` with these changes; a body without one (`None`) gets a new cylinder
+    /// with the textbook coefficients, for which `center`, `axis`, `length` and `radius` are needed.
+    /// The result is validated.
+    pub fn applied_to(&self, current: Option<Hydrodynamics>) -> Result<Hydrodynamics> {
+        let mut h = match (current, self.center, self.axis, self.length, self.radius) {
+            (Some(h), ..) => h,
+            (None, Some(c), Some(a), Some(l), Some(r)) => Hydrodynamics::cylinder(c, a, l, r),
+            (None, ..) => {
+                return Err(crate::error::bad_argument(
+                    "center, axis, length, radius",
+                    "the body has no hydrodynamic cylinder yet: give center, axis, length and radius",
+                ))
+            }
+        };
+        h.center = self.center.unwrap_or(h.center);
+        h.axis = self.axis.unwrap_or(h.axis);
+        h.length = self.length.unwrap_or(h.length);
+        h.radius = self.radius.unwrap_or(h.radius);
+        h.drag_normal = self.drag_normal.unwrap_or(h.drag_normal);
+        h.drag_axial = self.drag_axial.unwrap_or(h.drag_axial);
+        h.drag_linear = self.drag_linear.unwrap_or(h.drag_linear);
+        h.added_mass = self.added_mass.unwrap_or(h.added_mass);
+        h.validate("hydrodynamics")?;
+        Ok(h)
+    }
+}

@@ -49,6 +49,18 @@ pub struct DhRow {
 }
 
 impl DhRow {
+    /// A row as DH tables are usually written: the four numbers `d`, `a`, `α` (m, rad) and one
+    /// `offset` whose meaning follows the row's kind: the θ offset of a revolute row (`θ = q +
+    /// offset`), the d offset of a prismatic row (`d_row = q + d + offset`, θ = 0), the constant θ of
+    /// a fixed row.
+    pub const fn from_table(kind: RowKind, d: f64, a: f64, alpha: f64, offset: f64) -> Self {
+        match kind {
+            RowKind::Revolute => DhRow::revolute(d, offset, a, alpha),
+            RowKind::Prismatic => DhRow::prismatic(d + offset, 0.0, a, alpha),
+            RowKind::Fixed => DhRow::fixed(d, offset, a, alpha),
+        }
+    }
+
     /// A revolute row with joint offset `theta`.
     pub const fn revolute(d: f64, theta: f64, a: f64, alpha: f64) -> Self {
         DhRow { d, theta, a, alpha, kind: RowKind::Revolute }

@@ -35,7 +35,7 @@ pub mod urdf_export;
 use nalgebra::IsometryMatrix3;
 use serde::{Deserialize, Serialize};
 
-pub use body::{Body, Hydrodynamics};
+pub use body::{Body, Hydrodynamics, HydrodynamicsChange};
 pub use builder::ModelBuilder;
 pub use encoder::EncoderMap;
 pub use environment::{Environment, JointFriction, Medium, Payload, GRAVITY};
