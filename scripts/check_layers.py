@@ -4,7 +4,7 @@ module) edge between the top-level modules of crates/bravo7-core, against the fl
 may only point down (or stay on its floor); a circle or an arrow up fails. Prints the picture.
 
 Floors, bottom to top (utilities first):
-  error, math, random  <  model  <  spatial  <  data  <  kinematics  <  jacobian  <  dynamics  <  ik  <  sim
+  error, math, random  <  model  <  spatial  <  data, batch  <  kinematics  <  jacobian  <  dynamics  <  ik  <  sim
 Test-only imports (inside `#[cfg(test)]` modules) are left out.
 """
 import pathlib
@@ -12,7 +12,7 @@ import re
 import sys
 
 ROOT = pathlib.Path(__file__).resolve().parents[1] / "crates" / "bravo7-core" / "src"
-FLOORS = [["error", "math", "random"], ["model"], ["spatial"], ["data"], ["kinematics"], ["jacobian"], ["dynamics"], ["ik"], ["sim"]]
+FLOORS = [["error", "math", "random"], ["model"], ["spatial"], ["data", "batch"], ["kinematics"], ["jacobian"], ["dynamics"], ["ik"], ["sim"]]
 FLOOR = {m: k for k, ms in enumerate(FLOORS) for m in ms}
 
 

@@ -8,6 +8,7 @@
 
 use nalgebra::{Matrix6xX, Vector3, Vector6};
 
+use crate::batch::for_each_item;
 use crate::data::Data;
 use crate::error::{Error, Result};
 use crate::kinematics::{batch_count, forward_kinematics};
@@ -56,15 +57,16 @@ pub fn tool_jacobians_batch(model: &Model, data: &mut Data, qs: &[f64], frame: J
     if out.len() != count * 6 * n {
         return Err(Error::SizeMismatch { what: "out (N × 6 × dof)", expected: count * 6 * n, got: out.len() });
     }
-    for (q, o) in qs.chunks_exact(n).zip(out.chunks_exact_mut(6 * n)) {
-        let j = tool_jacobian(model, data, q, frame)?;
+    for_each_item(model, data, 0, count, 6 * n, out, 1, |m, d, k, o| {
+        let j = tool_jacobian(m, d, &qs[k * n..(k + 1) * n], frame)?;
         for r in 0..6 {
             for c in 0..n {
                 o[r * n + c] = j[(r, c)];
             }
         }
-    }
-    Ok(())
+        Ok(())
+    })
+    .map_err(|(_, e)| e)
 }
 
 /// `J̇(q, v) v`: the tool's acceleration at `q̈ = 0`, rows `[linear; angular]` in world axes at the tool

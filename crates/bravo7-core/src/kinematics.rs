@@ -2,6 +2,7 @@
 
 use nalgebra::{IsometryMatrix3, Matrix3, Rotation3};
 
+use crate::batch::for_each_item;
 use crate::data::Data;
 use crate::error::{Error, Result};
 use crate::math::{sin_cos_block, BLOCK};
@@ -160,11 +161,11 @@ pub fn tool_poses_batch(model: &Model, data: &mut Data, qs: &[f64], out: &mut [f
     if out.len() != count * 16 {
         return Err(Error::SizeMismatch { what: "out (N × 4 × 4)", expected: count * 16, got: out.len() });
     }
-    for (q, o) in qs.chunks_exact(n).zip(out.chunks_exact_mut(16)) {
-        let pose = forward_kinematics(model, data, q)?;
-        write_homogeneous(pose, o);
-    }
-    Ok(())
+    for_each_item(model, data, 0, count, 16, out, 1, |m, d, k, o| {
+        write_homogeneous(forward_kinematics(m, d, &qs[k * n..(k + 1) * n])?, o);
+        Ok(())
+    })
+    .map_err(|(_, e)| e)
 }
 
 /// FK of every frame for one configuration, written flat: `out` receives `frame_count × 16` values
@@ -194,10 +195,8 @@ pub fn all_frame_poses_batch(model: &Model, data: &mut Data, qs: &[f64], out: &m
     if out.len() != count * frames * 16 {
         return Err(Error::SizeMismatch { what: "out (N × frames × 4 × 4)", expected: count * frames * 16, got: out.len() });
     }
-    for (q, o) in qs.chunks_exact(n).zip(out.chunks_exact_mut(frames * 16)) {
-        all_frame_poses_flat(model, data, q, o)?;
-    }
-    Ok(())
+    for_each_item(model, data, 0, count, frames * 16, out, 1, |m, d, k, o| all_frame_poses_flat(m, d, &qs[k * n..(k + 1) * n], o))
+        .map_err(|(_, e)| e)
 }
 
 /// Number of configurations in a flat batch of length `len`, or an error if it is not a multiple of `dof`.

@@ -35,6 +35,7 @@
 // The recursive algorithms index several per-joint arrays by the joint number, as the literature does.
 #![allow(clippy::needless_range_loop)]
 
+pub mod batch;
 pub mod data;
 pub mod dynamics;
 pub mod error;

@@ -7,6 +7,7 @@
 
 use std::sync::{Arc, Mutex, RwLock};
 
+use bravo7_core::batch::for_each_item;
 use bravo7_core::ik::IkWorkspace;
 use bravo7_core::model::dh::{DhConvention, RowKind};
 use bravo7_core::model::Model;
@@ -187,12 +188,10 @@ impl Robot {
                     let chunk = &mut buf[first * item..last * item];
                     py.detach(|| {
                         self.with_model_data(|model, data| {
-                            for (i, o) in chunk.chunks_exact_mut(item).enumerate() {
-                                let row = first + i;
+                            for_each_item(model, data, first, last - first, item, chunk, 1, |m, d, row, o| {
                                 let x: [&[f64]; K] = std::array::from_fn(|k| &slices[k][row * lengths[k]..(row + 1) * lengths[k]]);
-                                kernel(model, data, &x, o).map_err(|e| (row, e))?;
-                            }
-                            Ok(())
+                                kernel(m, d, &x, o)
+                            })
                         })
                     })
                     .map_err(|(row, e)| to_py(e, Some(row)))?;
