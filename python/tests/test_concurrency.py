@@ -1,0 +1,143 @@
+"""One Robot shared by many threads while another keeps changing its environment: no crash, no
+deadlock, and every batch computed under a single environment (never a mix inside a batch)."""
+
+import threading
+
+import numpy as np
+
+import bravo7
+from conftest import random_q
+
+WORKERS = 8
+ITERATIONS = 30  # batches per worker
+STATES = 2000
+SWITCHES = 1_000_000  # upper bound on the environment changes (a few seconds)
+JOIN_TIMEOUT = 120.0
+PAYLOAD = dict(mass=0.8, com=[0.0, 0.0, 0.05], volume=3e-4)
+
+
+def set_environment(robot, medium, payload):
+    robot.set_medium(medium)
+    if payload:
+        robot.set_payload(**PAYLOAD)
+    else:
+        robot.clear_payload()
+
+
+def test_batches_under_concurrent_environment_switches_each_see_one_environment():
+    robot = bravo7.Robot.bravo7()
+    rng = np.random.default_rng(11)
+    q = random_q(robot, rng, STATES)
+    qd = rng.uniform(-1, 1, q.shape)
+    qdd = rng.uniform(-2, 2, q.shape)
+
+    # The results under each environment the switching thread can leave the robot in.
+    environments = [(m, p) for m in ("air", "fresh_water") for p in (False, True)]
+    expected = {"rnea": [], "mass_matrix": []}
+    for medium, payload in environments:
+        set_environment(robot, medium, payload)
+        expected["rnea"].append(robot.rnea(q, qd, qdd))
+        expected["mass_matrix"].append(robot.mass_matrix(q))
+    set_environment(robot, "air", False)
+    fk = robot.fk(q)
+    for kind, results in expected.items():
+        for i in range(len(results)):
+            for j in range(i):
+                assert not np.array_equal(results[i], results[j]), f"{kind}: environments {i} and {j} agree; the test cannot tell them apart"
+
+    calls = {
+        "rnea": lambda: robot.rnea(q, qd, qdd),
+        "mass_matrix": lambda: robot.mass_matrix(q),
+        "fk": lambda: robot.fk(q),
+    }
+    failures = []
+    seen = set()  # the environments the batches were computed under
+    done = threading.Event()
+    counts = {"switches": 0}
+
+    def worker(index):
+        try:
+            for k in range(ITERATIONS):
+                kind = ("rnea", "mass_matrix", "fk")[(index + k) % 3]
+                result = calls[kind]()
+                if kind == "fk":
+                    if not np.array_equal(result, fk):
+                        failures.append(f"worker {index}: fk changed with the environment")
+                    continue
+                matches = [i for i, r in enumerate(expected[kind]) if np.array_equal(result, r)]
+                seen.update(matches)
+                if len(matches) != 1:
+                    closest = min(np.abs(result - r).max() for r in expected[kind])
+                    failures.append(f"worker {index}, batch {k} ({kind}): matches {len(matches)} environments (closest differs by {closest:.3e})")
+        except BaseException as e:  # noqa: BLE001 - PanicException included
+            failures.append(f"worker {index}: {type(e).__module__}.{type(e).__qualname__}: {e}")
+
+    def switcher():
+        try:
+            k = 0
+            while not done.is_set() and k < SWITCHES:
+                medium, payload = environments[k % len(environments)]
+                if k % 2:
+                    robot.set_medium(medium)
+                else:
+                    robot.set_payload(**PAYLOAD) if payload else robot.clear_payload()
+                k += 1
+            counts["switches"] = k
+        except BaseException as e:  # noqa: BLE001
+            failures.append(f"switcher: {type(e).__module__}.{type(e).__qualname__}: {e}")
+
+    threads = [threading.Thread(target=worker, args=(i,), daemon=True) for i in range(WORKERS)]
+    changer = threading.Thread(target=switcher, daemon=True)
+    changer.start()
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join(JOIN_TIMEOUT)
+    done.set()
+    changer.join(JOIN_TIMEOUT)
+    stuck = [t.name for t in threads + [changer] if t.is_alive()]
+    assert not stuck, f"deadlock: {stuck} still running after {JOIN_TIMEOUT} s"
+    assert not failures, f"{len(failures)} failures, e.g. {failures[:5]}"
+    assert counts["switches"] > 0 and len(seen) >= 2, f"the environment did not change while the batches ran ({counts}, {seen})"
+
+
+def test_single_calls_under_concurrent_environment_switches_each_see_one_environment():
+    """The same with one state per call (the workspace lock path rather than the batch one)."""
+    robot = bravo7.Robot.bravo7()
+    q = np.array([-1.0, 0.5, 1.0, -0.5, 1.5, 0.0])
+    qd, qdd = np.full(6, 0.3), np.full(6, -0.2)
+    environments = [(m, p) for m in ("air", "fresh_water") for p in (False, True)]
+    expected = []
+    for medium, payload in environments:
+        set_environment(robot, medium, payload)
+        expected.append(robot.rnea(q, qd, qdd))
+    set_environment(robot, "air", False)
+    failures = []
+    done = threading.Event()
+
+    def worker(index):
+        try:
+            for k in range(400):
+                tau = robot.rnea(q, qd, qdd)
+                if sum(np.array_equal(tau, e) for e in expected) != 1:
+                    failures.append(f"worker {index}, call {k}: {tau}")
+        except BaseException as e:  # noqa: BLE001
+            failures.append(f"worker {index}: {type(e).__qualname__}: {e}")
+
+    def switcher():
+        k = 0
+        while not done.is_set() and k < SWITCHES:
+            set_environment(robot, *environments[k % len(environments)])
+            k += 1
+
+    threads = [threading.Thread(target=worker, args=(i,), daemon=True) for i in range(WORKERS)]
+    changer = threading.Thread(target=switcher, daemon=True)
+    changer.start()
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join(JOIN_TIMEOUT)
+    done.set()
+    changer.join(JOIN_TIMEOUT)
+    assert not [t for t in threads + [changer] if t.is_alive()], "deadlock"
+    assert not failures, f"{len(failures)} failures, e.g. {failures[:5]}"
