@@ -160,7 +160,7 @@ fn validate_options(o: &IkOptions) -> Result<()> {
 }
 
 fn check_iterations(what: &str, runs: usize, max_iterations: usize) -> Result<()> {
-    if max_iterations == 0 || runs.saturating_mul(max_iterations) > MAX_TOTAL_ITERATIONS {
+    if runs.saturating_mul(max_iterations) > MAX_TOTAL_ITERATIONS {
         return Err(bad_argument(
             "max_iterations",
             format!(
@@ -394,7 +394,7 @@ pub fn solve_batch(
         for (i, (q, r)) in qs.chunks_exact_mut(n).zip(rs.iter_mut()).enumerate() {
             let k = start + i;
             let opts = IkOptions { seed: options.seed.wrapping_add(k as u64), ..*options };
-            *r = solve(model, &mut ws, &targets[k], guess(k), q, &opts)?;
+            *r = solve(model, &mut ws, &targets[k], guess(k), q, &opts).map_err(|e| name_target(e, k))?;
         }
         Ok(())
     };
@@ -405,7 +405,7 @@ pub fn solve_batch(
             let opts = IkOptions { seed: options.seed.wrapping_add(k as u64), ..*options };
             let (done, rest) = q_out.split_at_mut(k * n);
             let start: &[f64] = if k == 0 { guess(0) } else { &done[(k - 1) * n..] };
-            reports[k] = solve(model, &mut ws, &targets[k], start, &mut rest[..n], &opts)?;
+            reports[k] = solve(model, &mut ws, &targets[k], start, &mut rest[..n], &opts).map_err(|e| name_target(e, k))?;
         }
         return Ok(());
     }
@@ -420,6 +420,14 @@ pub fn solve_batch(
             .collect();
         handles.into_iter().try_for_each(|h| h.join().unwrap_or_else(|_| Err(bad_argument("ik batch", "a worker thread panicked"))))
     })
+}
+
+/// An error about "target" in a batch names the target: `targets[k]`.
+fn name_target(e: Error, k: usize) -> Error {
+    match e {
+        Error::InvalidArgument { what, reason } if what == "target" => Error::InvalidArgument { what: format!("targets[{k}]"), reason },
+        other => other,
+    }
 }
 
 /// Distinct solutions for one target: `attempts` solves from seeded random configurations within the

@@ -137,8 +137,14 @@ impl Robot {
             s
         } else {
             // os.PathLike
-            let fspath = py.import("os")?.getattr("fspath")?.call1((source,))?;
-            fspath.extract::<String>()?
+            let not_a_source = || {
+                crate::errors::InputTypeError::new_err(format!(
+                    "source: expected a file path (str or os.PathLike) or URDF text, got {}",
+                    source.get_type().name().map(|n| n.to_string()).unwrap_or_default()
+                ))
+            };
+            let fspath = py.import("os")?.getattr("fspath")?.call1((source,)).map_err(|_| not_a_source())?;
+            fspath.extract::<String>().map_err(|_| not_a_source())?
         };
         let import = if text.trim_start().starts_with('<') {
             urdf::import_urdf_str(&text, base_link, tip_link)

@@ -48,6 +48,14 @@ pub fn as_array<'py>(obj: &Bound<'py, PyAny>, what: &str) -> PyResult<Bound<'py,
             type_name()
         )));
     }
+    // Refuse what is too large to copy before NumPy tries (a broadcast view can claim terabytes).
+    let size: usize = as_is.getattr("size")?.extract()?;
+    if size > crate::robot::MAX_RESULT_ELEMENTS {
+        return Err(crate::errors::ArgumentError::new_err(format!(
+            "{what}: {size} values, more than the {} one call accepts",
+            crate::robot::MAX_RESULT_ELEMENTS
+        )));
+    }
     let kwargs = pyo3::types::PyDict::new(py);
     kwargs.set_item("dtype", dtype)?;
     kwargs.set_item("order", "C")?;
@@ -158,4 +166,42 @@ pub fn finite(v: &[f64], what: &str) -> PyResult<()> {
 /// An optional `(len,)` vector argument.
 pub(crate) fn opt_vector(obj: Option<&Bound<'_, PyAny>>, what: &str, len: usize) -> PyResult<Option<Vec<f64>>> {
     obj.map(|o| vector(o, what, len)).transpose()
+}
+
+/// A non-negative integer argument `what`, with errors that name it: PyO3's own conversion raises
+/// `OverflowError` for a negative number and a `TypeError` whose message leaves the name out.
+pub fn count_arg(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<u64> {
+    let type_name = || obj.get_type().name().map(|n| n.to_string()).unwrap_or_else(|_| "?".into());
+    if obj.is_instance_of::<pyo3::types::PyBool>() || !obj.hasattr("__index__")? {
+        return Err(InputTypeError::new_err(format!("{what}: expected a non-negative integer, got {}", type_name())));
+    }
+    let value: i128 = obj.call_method0("__index__")?.extract().map_err(|_| {
+        crate::errors::ArgumentError::new_err(format!(
+            "{what}: expected a non-negative integer below 2^64, got {}",
+            obj.str().map(|s| s.to_string()).unwrap_or_default()
+        ))
+    })?;
+    u64::try_from(value)
+        .map_err(|_| crate::errors::ArgumentError::new_err(format!("{what}: expected a non-negative integer below 2^64, got {value}")))
+}
+
+/// Named extractors for `#[pyo3(from_py_with = ...)]`, one per integer argument of the API.
+pub mod counts {
+    use pyo3::prelude::*;
+
+    macro_rules! named_counts {
+        ($($name:ident),*) => {$(
+            #[doc = concat!("`", stringify!($name), "`: a non-negative integer.")]
+            pub fn $name(obj: &Bound<'_, PyAny>) -> PyResult<usize> {
+                let v = super::count_arg(obj, stringify!($name))?;
+                usize::try_from(v).map_err(|_| crate::errors::ArgumentError::new_err(format!("{}: {v} is too large", stringify!($name))))
+            }
+        )*};
+    }
+    named_counts!(max_iterations, max_restarts, candidates, threads, attempts, i, index);
+
+    /// `seed`: a non-negative integer below 2^64.
+    pub fn seed(obj: &Bound<'_, PyAny>) -> PyResult<u64> {
+        super::count_arg(obj, "seed")
+    }
 }

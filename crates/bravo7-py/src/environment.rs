@@ -151,7 +151,7 @@ impl Robot {
     #[allow(clippy::too_many_arguments)]
     fn set_hydrodynamics(
         &self,
-        index: usize,
+        #[pyo3(from_py_with = crate::convert::counts::index)] index: usize,
         center: Option<&Bound<'_, PyAny>>,
         axis: Option<&Bound<'_, PyAny>>,
         length: Option<f64>,

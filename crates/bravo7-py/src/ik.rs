@@ -26,12 +26,12 @@ impl Robot {
         q0: Option<&Bound<'_, PyAny>>,
         position_tolerance: f64,
         orientation_tolerance: f64,
-        max_iterations: usize,
-        max_restarts: usize,
-        candidates: usize,
+        #[pyo3(from_py_with = crate::convert::counts::max_iterations)] max_iterations: usize,
+        #[pyo3(from_py_with = crate::convert::counts::max_restarts)] max_restarts: usize,
+        #[pyo3(from_py_with = crate::convert::counts::candidates)] candidates: usize,
         mask: Option<Vec<bool>>,
         weights: Option<&Bound<'_, PyAny>>,
-        seed: u64,
+        #[pyo3(from_py_with = crate::convert::counts::seed)] seed: u64,
     ) -> PyResult<IkResult> {
         let model = self.model();
         let n = self.dof;
@@ -69,15 +69,15 @@ impl Robot {
         targets: &Bound<'py, PyAny>,
         q0: Option<&Bound<'py, PyAny>>,
         warm_start: bool,
-        threads: usize,
+        #[pyo3(from_py_with = crate::convert::counts::threads)] threads: usize,
         position_tolerance: f64,
         orientation_tolerance: f64,
-        max_iterations: usize,
-        max_restarts: usize,
-        candidates: usize,
+        #[pyo3(from_py_with = crate::convert::counts::max_iterations)] max_iterations: usize,
+        #[pyo3(from_py_with = crate::convert::counts::max_restarts)] max_restarts: usize,
+        #[pyo3(from_py_with = crate::convert::counts::candidates)] candidates: usize,
         mask: Option<Vec<bool>>,
         weights: Option<&Bound<'py, PyAny>>,
-        seed: u64,
+        #[pyo3(from_py_with = crate::convert::counts::seed)] seed: u64,
     ) -> PyResult<IkBatch<'py>> {
         let model = self.model();
         let n = self.dof;
@@ -104,7 +104,21 @@ impl Robot {
         let mut q = vec![0.0; count * n];
         let empty = ik::IkReport { converged: false, iterations: 0, restarts: 0, position_error: 0.0, orientation_error: 0.0 };
         let mut reports = vec![empty; count];
-        py.detach(|| ik::solve_batch(&model, &targets, &q0, warm_start, &options, threads, &mut q, &mut reports)).map_err(core)?;
+        // Chunks with the GIL released and Ctrl-C checked between them. Target k keeps seed
+        // `seed + k` and, warm-started, the previous target's solution, so chunking changes nothing.
+        for first in (0..count).step_by(IK_CHUNK) {
+            let last = (first + IK_CHUNK).min(count);
+            let start: Vec<f64> = match (warm_start, first) {
+                (true, f) if f > 0 => q[(f - 1) * n..f * n].to_vec(),
+                _ if q0.len() == n => q0.clone(),
+                _ => q0[first * n..last * n].to_vec(),
+            };
+            let opts = ik::IkOptions { seed: seed.wrapping_add(first as u64), ..options };
+            let (qs, rs) = (&mut q[first * n..last * n], &mut reports[first..last]);
+            py.detach(|| ik::solve_batch(&model, &targets[first..last], &start, warm_start, &opts, threads, qs, rs))
+                .map_err(|e| core(renumber_target(e, first)))?;
+            py.check_signals()?;
+        }
         let q = PyArray1::from_vec(py, q).reshape([count, n])?;
         let converged = PyArray1::from_vec(py, reports.iter().map(|r| r.converged).collect::<Vec<bool>>());
         let pos = PyArray1::from_vec(py, reports.iter().map(|r| r.position_error).collect::<Vec<f64>>());
@@ -123,14 +137,14 @@ impl Robot {
         py: Python<'py>,
         target: &Bound<'py, PyAny>,
         q0: Option<&Bound<'py, PyAny>>,
-        attempts: usize,
+        #[pyo3(from_py_with = crate::convert::counts::attempts)] attempts: usize,
         min_distance: f64,
         position_tolerance: f64,
         orientation_tolerance: f64,
-        max_iterations: usize,
+        #[pyo3(from_py_with = crate::convert::counts::max_iterations)] max_iterations: usize,
         mask: Option<Vec<bool>>,
         weights: Option<&Bound<'py, PyAny>>,
-        seed: u64,
+        #[pyo3(from_py_with = crate::convert::counts::seed)] seed: u64,
     ) -> PyResult<Bound<'py, PyAny>> {
         let model = self.model();
         let n = self.dof;
@@ -144,6 +158,24 @@ impl Robot {
             py.detach(|| self.with_model_ik(|m, ws| ik::solve_all(m, ws, &target, &q0, attempts, min_distance, &options))).map_err(core)?;
         let flat: Vec<f64> = sols.iter().flatten().copied().collect();
         Ok(PyArray1::from_vec(py, flat).reshape([sols.len(), n])?.into_any())
+    }
+}
+
+/// Targets solved between two checks for Ctrl-C (tens of milliseconds at the slowest).
+const IK_CHUNK: usize = 256;
+
+/// A chunk's error about `targets[k]` renamed to the whole batch's index `first + k`.
+fn renumber_target(e: bravo7_core::Error, first: usize) -> bravo7_core::Error {
+    match e {
+        bravo7_core::Error::InvalidArgument { what, reason } => {
+            let renamed = what
+                .strip_prefix("targets[")
+                .and_then(|rest| rest.strip_suffix(']'))
+                .and_then(|k| k.parse::<usize>().ok())
+                .map_or(what.clone(), |k| format!("targets[{}]", first + k));
+            bravo7_core::Error::InvalidArgument { what: renamed, reason }
+        }
+        other => other,
     }
 }
 

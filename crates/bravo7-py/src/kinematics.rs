@@ -64,7 +64,12 @@ impl Robot {
     }
 
     /// World pose of link frame ``i`` (1..dof), 0 for the base frame, or dof + 1 for the tool, at ``q``.
-    fn frame_pose<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, i: usize) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    fn frame_pose<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        #[pyo3(from_py_with = crate::convert::counts::i)] i: usize,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let model = self.model();
         let n = model.dof();
         let q = vector(q, "q", n)?;

@@ -388,7 +388,14 @@ const PICKLE_MAGIC: &[u8] = b"bravo7-model/1\n";
 /// Rebuilds a pickled Robot (validating the model again). `data` is the pickled payload (bytes,
 /// bytearray or memoryview).
 #[pyfunction]
-pub fn _robot_from_bytes(data: &Bound<'_, PyAny>, notes: Vec<String>) -> PyResult<Robot> {
+pub fn _robot_from_bytes(data: &Bound<'_, PyAny>, notes: &Bound<'_, PyAny>) -> PyResult<Robot> {
+    let notes: Vec<String> =
+        if notes.is_instance_of::<pyo3::types::PyString>() { None } else { notes.extract().ok() }.ok_or_else(|| {
+            crate::errors::InputTypeError::new_err(format!(
+                "notes: expected a list of str, got {}",
+                notes.get_type().name().map(|n| n.to_string()).unwrap_or_default()
+            ))
+        })?;
     let bytes: Vec<u8> = if let Ok(b) = data.cast::<PyBytes>() {
         b.as_bytes().to_vec()
     } else {

@@ -259,6 +259,13 @@ pub(crate) fn validate_parts(m: &Model) -> Result<()> {
             }
         }
         b.inertia.validate(&what)?;
+        // Finite but absurd values (a tampered file or pickle) would overflow the dynamics.
+        use super::environment::check_magnitude;
+        check_magnitude(&format!("{what} mass"), "kg", &[b.inertia.mass], true)?;
+        check_magnitude(&format!("{what} com"), "m", b.inertia.com.as_slice(), false)?;
+        check_magnitude(&format!("{what} inertia"), "kg·m²", b.inertia.inertia_com.as_slice(), false)?;
+        check_magnitude(&format!("{what} volume"), "m³", &[b.volume], true)?;
+        check_magnitude(&format!("{what} centre of buoyancy"), "m", b.center_of_buoyancy.as_slice(), false)?;
         if !(b.volume.is_finite() && b.volume >= 0.0) {
             return Err(invalid(what, format!("volume must be finite and >= 0 m³, got {}", b.volume)));
         }

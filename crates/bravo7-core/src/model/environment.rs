@@ -52,17 +52,29 @@ impl Medium {
         Medium { density, ..Self::air() }
     }
     pub(crate) fn validate(&self) -> Result<()> {
-        if !(self.density.is_finite() && self.density >= 0.0) {
-            return Err(invalid("medium density", format!("must be finite and >= 0 kg/m³, got {}", self.density)));
-        }
-        if !self.gravity.iter().chain(self.current.iter()).all(|v| v.is_finite()) {
+        check_magnitude("medium density", "kg/m³", &[self.density], true)?;
+        check_magnitude("medium gravity", "m/s²", self.gravity.as_slice(), false)?;
+        check_magnitude("medium current", "m/s", self.current.as_slice(), false)
+    }
+}
+
+/// The largest magnitude any environment value may have (in its SI unit). No arm, payload or sea
+/// comes near it, and below it every product the dynamics forms stays finite: larger values are
+/// refused when set rather than turned into NaN torques later.
+pub const MAX_MAGNITUDE: f64 = 1e12;
+
+/// Checks that every value is finite with `|x| <= MAX_MAGNITUDE` (and `>= 0` when `non_negative`).
+pub(crate) fn check_magnitude(what: &str, unit: &str, values: &[f64], non_negative: bool) -> Result<()> {
+    for &x in values {
+        if !(x.is_finite() && x.abs() <= MAX_MAGNITUDE) || (non_negative && x < 0.0) {
+            let sign = if non_negative { ">= 0 and " } else { "" };
             return Err(invalid(
-                "medium",
-                format!("gravity and current must be finite, got {:?} and {:?}", self.gravity.as_slice(), self.current.as_slice()),
+                what,
+                format!("must be finite, {sign}at most {MAX_MAGNITUDE:e} {unit} in magnitude (MAX_MAGNITUDE), got {x}"),
             ));
         }
-        Ok(())
     }
+    Ok(())
 }
 
 impl Default for Medium {
@@ -165,35 +177,27 @@ impl Environment {
             ));
         }
         for (i, f) in self.friction.iter().enumerate() {
-            if !(f.coulomb.is_finite()
-                && f.coulomb >= 0.0
-                && f.viscous.is_finite()
-                && f.viscous >= 0.0
-                && f.smoothing_velocity.is_finite()
-                && f.smoothing_velocity > 0.0)
-            {
+            let joint = i + 1;
+            check_magnitude(&format!("joint {joint} friction coulomb"), "N·m", &[f.coulomb], true)?;
+            check_magnitude(&format!("joint {joint} friction viscous"), "N·m·s/rad", &[f.viscous], true)?;
+            check_magnitude(&format!("joint {joint} friction smoothing_velocity"), "rad/s", &[f.smoothing_velocity], true)?;
+            if !(f.smoothing_velocity > 0.0) {
                 return Err(invalid(
-                    format!("joint {} friction", i + 1),
-                    format!("needs coulomb >= 0, viscous >= 0, smoothing_velocity > 0 (all finite), got {f:?}"),
+                    format!("joint {joint} friction smoothing_velocity"),
+                    format!("must be > 0, got {}", f.smoothing_velocity),
                 ));
             }
         }
         for (i, a) in self.armature.iter().enumerate() {
-            if !(a.is_finite() && *a >= 0.0) {
-                return Err(invalid(format!("joint {} armature", i + 1), format!("must be finite and >= 0, got {a}")));
-            }
+            check_magnitude(&format!("joint {} armature", i + 1), "kg·m²", &[*a], true)?;
         }
         if let Some(p) = &self.payload {
             // A payload may be a point mass (zero tensor), so check it as a mass, not as a body.
-            let ok = p.inertia.mass.is_finite()
-                && p.inertia.mass >= 0.0
-                && p.volume.is_finite()
-                && p.volume >= 0.0
-                && p.inertia.com.iter().chain(p.center_of_buoyancy.iter()).all(|v| v.is_finite())
-                && p.inertia.inertia_com.iter().all(|v| v.is_finite());
-            if !ok {
-                return Err(invalid("payload", format!("mass and volume must be finite and >= 0, positions finite, got {p:?}")));
-            }
+            check_magnitude("payload mass", "kg", &[p.inertia.mass], true)?;
+            check_magnitude("payload volume", "m³", &[p.volume], true)?;
+            check_magnitude("payload com", "m", p.inertia.com.as_slice(), false)?;
+            check_magnitude("payload center_of_buoyancy", "m", p.center_of_buoyancy.as_slice(), false)?;
+            check_magnitude("payload inertia", "kg·m²", p.inertia.inertia_com.as_slice(), false)?;
             let i = &p.inertia.inertia_com;
             if (i - i.transpose()).amax() > 1e-12 || i.symmetric_eigenvalues().min() < -1e-12 {
                 return Err(invalid("payload", format!("inertia about the COM must be symmetric positive semi-definite, got {i}")));

@@ -38,7 +38,7 @@ use serde::{Deserialize, Serialize};
 pub use body::{Body, Hydrodynamics, HydrodynamicsChange};
 pub use builder::ModelBuilder;
 pub use encoder::EncoderMap;
-pub use environment::{Environment, JointFriction, Medium, Payload, GRAVITY};
+pub use environment::{Environment, JointFriction, Medium, Payload, GRAVITY, MAX_MAGNITUDE};
 pub use inertia::Inertia;
 pub use joint::{Joint, JointKind, JointLimits, JointSpec, MAX_DOF};
 

@@ -269,6 +269,9 @@ pub fn cartesian_line(
             format!("duration / dt + 1 = {samples:.3e} samples, more than the {MAX_PATH_SAMPLES} (MAX_PATH_SAMPLES) a sampled path may hold: lengthen dt"),
         ));
     }
+    if !(options.min_singular_value.is_finite() && options.min_singular_value >= 0.0) {
+        return Err(bad_argument("min_singular_value", format!("expected a finite number >= 0, got {}", options.min_singular_value)));
+    }
     if let Some(problem) = crate::model::transform::rigid_transform_problem(goal) {
         return Err(bad_argument("goal", format!("expected a rigid transform, got one whose {problem}")));
     }
