@@ -164,5 +164,175 @@ fn bad_urdfs_are_clear_errors() {
     assert!(urdf_error(&bad_limits, None).contains("upper"), "{}", urdf_error(&bad_limits, None));
     let missing_link = "<robot name='x'><link name='a'/><joint name='j' type='revolute'><parent link='a'/><child link='zz'/><limit lower='-1' upper='1' effort='1' velocity='1'/></joint></robot>";
     assert!(urdf_error(missing_link, None).contains("refers to link 'zz'"));
-    
+}
+
+/// `two(extra in link b, joint body)`: links a, b and a revolute joint j between them.
+fn two_links(link_b: &str, joint: &str) -> String {
+    format!("<robot name='x'><link name='a'/><link name='b'>{link_b}</link><joint name='j' type='revolute'><parent link='a'/><child link='b'/>{joint}</joint></robot>")
+}
+
+const LIMIT: &str = "<limit lower='-1' upper='1' effort='1' velocity='1'/>";
+const INERTIA: &str = "<inertia ixx='1' ixy='0' ixz='0' iyy='1' iyz='0' izz='1'/>";
+
+#[test]
+fn non_finite_absurd_and_malformed_numbers_are_refused_where_they_stand() {
+    let origin = |xyz: &str| two_links("", &format!("<origin xyz='{xyz}'/>{LIMIT}"));
+    let cases = [
+        (origin("0 0 nan"), "joint 'j' <origin xyz=\"0 0 nan\">: nan is not a finite number"),
+        (origin("0 0 inf"), "joint 'j' <origin xyz=\"0 0 inf\">: inf is not a finite number"),
+        (origin("0 0 1e400"), "joint 'j' <origin xyz=\"0 0 1e400\">: 1e400 is not a finite number"),
+        (origin("0 0 1e308"), "joint 'j' <origin xyz=\"0 0 1e308\">: 1e308 is out of range: every number must be within ±1e9 (MAX_MAGNITUDE)"),
+        // urdf-rs itself drops words silently ("0 foo 0 0" would read as 0 0 0).
+        (origin("0 foo 0 0"), "joint 'j' <origin xyz=\"0 foo 0 0\">: 'foo' is not a number"),
+        (origin("0 0"), "joint 'j' <origin xyz=\"0 0\">: expected 3 numbers, got 2"),
+        (origin("1,2,3"), "joint 'j' <origin xyz=\"1,2,3\">: '1,2,3' is not a number"),
+        (two_links("", &format!("<origin rpy='0 0 0 0'/>{LIMIT}")), "joint 'j' <origin rpy=\"0 0 0 0\">: expected 3 numbers, got more"),
+        (two_links("", &format!("<axis xyz='0 NaN 1'/>{LIMIT}")), "joint 'j' <axis xyz=\"0 NaN 1\">: NaN is not a finite number"),
+        (two_links("", &format!("<axis xyz='0 0 0'/>{LIMIT}")), "joint 'j': <axis xyz=\"0 0 0\"> must be a non-zero vector"),
+        (two_links("", "<limit lower='-1' upper='nan' effort='1' velocity='1'/>"), "joint 'j' <limit upper=\"nan\">: nan is not a finite number"),
+        (two_links("", "<limit lower='-1e308' upper='1' effort='1' velocity='1'/>"), "joint 'j' <limit lower=\"-1e308\">: -1e308 is out of range: every number must be within ±1e9 (MAX_MAGNITUDE)"),
+        (two_links("", "<limit lower='-1' upper='1' effort='1' velocity='inf'/>"), "joint 'j' <limit velocity=\"inf\">: inf is not a finite number"),
+        (
+            two_links(&format!("<inertial><mass value='NaN'/>{INERTIA}</inertial>"), LIMIT),
+            "link 'b' <inertial> <mass value=\"NaN\">: NaN is not a finite number",
+        ),
+        (
+            two_links("<inertial><mass value='1'/><inertia ixx='1' ixy='0' ixz='0' iyy='1' iyz='0' izz='1e300'/></inertial>", LIMIT),
+            "link 'b' <inertial> <inertia izz=\"1e300\">: 1e300 is out of range: every number must be within ±1e9 (MAX_MAGNITUDE)",
+        ),
+        (
+            two_links(&format!("<inertial><origin xyz='0 0 0' rpy='0 -inf 0'/><mass value='1'/>{INERTIA}</inertial>"), LIMIT),
+            "link 'b' <inertial> <origin rpy=\"0 -inf 0\">: -inf is not a finite number",
+        ),
+    ];
+    for (xml, expected) in cases {
+        assert_eq!(urdf_error(&xml, None), format!("URDF: {expected}"), "{xml}");
+    }
+    // The same numbers within range are read.
+    assert!(from_urdf_str(&origin("0 0 1e9"), None, None).is_ok());
+}
+
+#[test]
+fn missing_and_repeated_elements_and_attributes_are_refused_by_name() {
+    let fixed = |body: &str| format!("<robot name='x'><link name='a'/><link name='b'/><joint name='j' type='fixed'>{body}</joint></robot>");
+    let cases = [
+        (two_links("", ""), "joint 'j' is revolute and has no <limit> element (URDF requires one for revolute and prismatic joints)"),
+        (two_links("", "<limit lower='-1' upper='1' effort='1'/>"), "joint 'j' <limit> has no velocity attribute"),
+        (two_links("", "<limit lower='-1' upper='1' velocity='1'/>"), "joint 'j' <limit> has no effort attribute"),
+        (two_links("", &format!("<axis/>{LIMIT}")), "joint 'j' <axis> has no xyz attribute"),
+        (two_links("", &format!("{LIMIT}{LIMIT}")), "joint 'j' has 2 <limit> elements, expected at most one"),
+        (two_links("<inertial><mass value='1'/></inertial>", LIMIT), "link 'b' <inertial> has no <inertia> element"),
+        (two_links(&format!("<inertial>{INERTIA}</inertial>"), LIMIT), "link 'b' <inertial> has no <mass> element"),
+        (two_links("<inertial><mass value='1'/><inertia ixx='1' ixy='0' ixz='0' iyy='1' iyz='0'/></inertial>", LIMIT), "link 'b' <inertial> <inertia> has no izz attribute"),
+        (two_links(&format!("<inertial><mass/>{INERTIA}</inertial>"), LIMIT), "link 'b' <inertial> <mass> has no value attribute"),
+        (
+            two_links(&format!("<inertial><mass value='1'/>{INERTIA}</inertial><inertial><mass value='1'/>{INERTIA}</inertial>"), LIMIT),
+            "link 'b' has 2 <inertial> elements, expected at most one",
+        ),
+        (fixed("<parent link='a'/>"), "joint 'j' has no <child> element"),
+        (fixed("<parent link='a'/><child link='b'/><child link='b'/>"), "joint 'j' has 2 <child> elements, expected one"),
+        (fixed("<parent/><child link='b'/>"), "joint 'j' <parent> has no link attribute"),
+        (fixed("<parent link=''/><child link='b'/>"), "joint 'j' <parent> has an empty link"),
+        ("<robot name='x'><link name='a'/><link name='b'/><joint name='j'><parent link='a'/><child link='b'/></joint></robot>".into(), "joint 'j' has no type attribute"),
+        (
+            "<robot name='x'><link name='a'/><link name='b'/><joint name='j' type='Revolute'><parent link='a'/><child link='b'/></joint></robot>".into(),
+            "joint 'j' has type 'Revolute'; expected one of revolute, continuous, prismatic, fixed, floating, planar, spherical",
+        ),
+        ("<robot><link name='a'/></robot>".into(), "<robot> has no name attribute"),
+        ("<robot name='x'><link/></robot>".into(), "<link> #1 has no name attribute"),
+        ("<urdf name='x'><link name='a'/></urdf>".into(), "the root element is <urdf>, expected <robot>"),
+        ("<robot name='x' version='2.0'><link name='a'/></robot>".into(), "<robot version=\"2.0\">: expected URDF version 1.0, 1.1 or 1.2"),
+        ("<robot name='x' version='one'><link name='a'/></robot>".into(), "<robot version=\"one\">: expected URDF version 1.0, 1.1 or 1.2"),
+        (
+            fixed("<parent link='a'/><child link='b'/><origin quat_xyzw='0 0 0 1'/>"),
+            "joint 'j' <origin quat_xyzw>: quaternions need <robot version=\"1.1\"> or later (URDF 1.0 readers ignore them)",
+        ),
+        (
+            fixed("<parent link='a'/><child link='b'/><origin quat_xyzw='0 0 0 0'/>").replace("name='x'", "name='x' version='1.1'"),
+            "joint 'j' <origin quat_xyzw=\"0 0 0 0\">: the quaternion must be non-zero",
+        ),
+    ];
+    for (xml, expected) in cases {
+        assert_eq!(urdf_error(&xml, None), format!("URDF: {expected}"), "{xml}");
+    }
+}
+
+#[test]
+fn documents_that_other_readers_would_read_differently_are_refused() {
+    let ok = "<robot name='x'><link name='a'/><link name='b'/><joint name='j' type='continuous'><parent link='a'/><child link='b'/></joint></robot>";
+    assert_eq!(from_urdf_str(ok, None, None).unwrap().dof(), 1);
+    let cases = [
+        // RustyXML stops after the first root element and skips stray text: both are refused.
+        (format!("{ok}<robot name='y'/>"), "malformed XML: a second top-level element at line 1; a URDF document has one <robot> element"),
+        (format!("{ok}\ntrailing"), "malformed XML: text outside the root element at line 2"),
+        (format!("junk{ok}"), "malformed XML: text outside the root element at line 1"),
+        // Names RustyXML accepts but another XML parser would split into other elements.
+        (ok.replace("<link name='a'/>", "<link name='a' b>c='1'/>"), "malformed XML: <link b>c=...> is not a valid attribute name"),
+        // Namespaced elements are not URDF: an unexpanded xacro file says so.
+        (
+            ok.replace("<robot name='x'>", "<robot name='x' xmlns:xacro='http://ros.org/wiki/xacro'><xacro:include filename='arm.xacro'/>"),
+            "element <include> is in the XML namespace 'http://ros.org/wiki/xacro'; URDF elements have none (is this an unexpanded xacro file?)",
+        ),
+        // More than 250 ']' in a row in CDATA overflow RustyXML's counter (a panic in debug builds).
+        (ok.replace("<link name='a'/>", &format!("<link name='a'><![CDATA[{}]]></link>", "]".repeat(300))), "malformed XML: more than 250 ']' in a row inside CDATA at line 1"),
+    ];
+    for (xml, expected) in cases {
+        assert_eq!(urdf_error(&xml, None), format!("URDF: {expected}"), "{xml}");
+    }
+    // A namespace declaration that makes urdf-rs's own printer panic ("No namespace prefix bound")
+    // is dropped with the other namespace declarations, as are foreign attributes.
+    let rebinds = ok.replace("<robot name='x'>", "<robot name='x' xmlns:xmlns='v' xmlns:p='u' p:name='other'>");
+    assert_eq!(from_urdf_str(&rebinds, None, None).unwrap().name(), "x");
+    // Elements URDF does not define are not read, not even one that serde would take for the
+    // joint's name attribute.
+    let shadow = ok.replace("<parent link='a'/>", "<parent link='a'/><name>other</name>");
+    assert_eq!(from_urdf_str(&shadow, None, None).unwrap().joints()[0].name, "j");
+    // Visuals, collisions and extensions are not read, so their content cannot make it fail.
+    let decorated = ok.replace("<link name='b'/>", "<link name='b'><visual><geometry><box size='1 2'/></geometry></visual></link><gazebo reference='b'><x/></gazebo>");
+    assert_eq!(from_urdf_str(&decorated, None, None).unwrap().dof(), 1);
+}
+
+#[test]
+fn the_hand_written_fixtures_read_as_written() {
+    // planar_2r: the tip at (0.5 c1 + 0.4 c12, 0.5 s1 + 0.4 s12, 0.1), per its header comment.
+    let planar = from_urdf_str(include_str!("fixtures/planar_2r.urdf"), None, None).unwrap();
+    assert_eq!(planar.joints().iter().map(|j| j.name.as_str()).collect::<Vec<_>>(), ["shoulder", "elbow"]);
+    assert_eq!((planar.joints()[1].limits.lower, planar.joints()[1].limits.effort), (-2.8, 20.0));
+    assert_eq!(planar.bodies().len(), 2);
+    assert_eq!(planar.total_mass(), 3.5);
+    let mut data = Data::new(&planar);
+    let mut rng = Rng::new(5);
+    for _ in 0..100 {
+        let q = random_q(&planar, &mut rng);
+        let tip = forward_kinematics(&planar, &mut data, &q).unwrap().translation.vector;
+        let expected = Vector3::new(0.5 * q[0].cos() + 0.4 * (q[0] + q[1]).cos(), 0.5 * q[0].sin() + 0.4 * (q[0] + q[1]).sin(), 0.1);
+        assert!((tip - expected).amax() < 1e-14, "{tip} vs {expected}");
+    }
+    // mixed_joints: four moving joints; the fingers hang off the chain; the repeated origin noted.
+    let mixed = import_urdf_str(include_str!("fixtures/mixed_joints.urdf"), None, Some("tool")).unwrap();
+    let names: Vec<&str> = mixed.model.joints().iter().map(|j| j.name.as_str()).collect();
+    assert_eq!(names, ["turret_joint", "lift", "shoulder", "wrist_joint"]);
+    assert!(mixed.model.joints()[0].continuous);
+    assert_eq!(mixed.model.bodies().len(), 4, "the fingers' inertials are not on the chain");
+    assert!(mixed.notes.iter().any(|n| n.contains("mount_joint") && n.contains("repeated identical <origin>")), "{:?}", mixed.notes);
+    assert!(mixed.notes.iter().any(|n| n.contains("finger_left") && n.contains("not part of the model")), "{:?}", mixed.notes);
+    // The tool frame at q = 0: mount (0 0 0.1, yaw 90°), lift origin (0 0 0.1), shoulder
+    // (0.05 0 0.3), wrist (0.3 0 0, rpy 0.3 -0.2 0.1), flange (0.05 0 0, 45° about y), tool (0 0 0.08).
+    let mut data = Data::new(&mixed.model);
+    let tool = *forward_kinematics(&mixed.model, &mut data, &[0.0; 4]).unwrap();
+    let rpy = |r: f64, p: f64, y: f64| Rotation3::from_axis_angle(&Vector3::z_axis(), y) * Rotation3::from_axis_angle(&Vector3::y_axis(), p) * Rotation3::from_axis_angle(&Vector3::x_axis(), r);
+    let iso = |t: [f64; 3], r: Rotation3<f64>| IsometryMatrix3::from_parts(Vector3::from(t).into(), r);
+    let expected = iso([0.0, 0.0, 0.1], rpy(0.0, 0.0, std::f64::consts::FRAC_PI_2))
+        * iso([0.0, 0.0, 0.1], Rotation3::identity())
+        * iso([0.05, 0.0, 0.3], Rotation3::identity())
+        * iso([0.3, 0.0, 0.0], rpy(0.3, -0.2, 0.1))
+        * iso([0.05, 0.0, 0.0], Rotation3::from_axis_angle(&Vector3::y_axis(), std::f64::consts::FRAC_PI_4))
+        * iso([0.0, 0.0, 0.08], Rotation3::identity());
+    assert!(max_abs_diff(&from_iso(&tool), &from_iso(&expected)) < 1e-12);
+    // unlimited_1_2: URDF 1.2 reads left-out limits as none.
+    let unlimited = from_urdf_str(include_str!("fixtures/unlimited_1_2.urdf"), None, None).unwrap();
+    let l = unlimited.joints()[0].limits;
+    assert!(l.lower == f64::NEG_INFINITY && l.upper == f64::INFINITY && l.velocity == f64::INFINITY && l.effort == 12.0, "{l:?}");
+    let l = unlimited.joints()[1].limits;
+    assert!(l.lower == -0.2 && l.upper == 0.2 && l.velocity == f64::INFINITY && l.effort == f64::INFINITY, "{l:?}");
 }
