@@ -336,3 +336,53 @@ fn the_hand_written_fixtures_read_as_written() {
     let l = unlimited.joints()[1].limits;
     assert!(l.lower == -0.2 && l.upper == 0.2 && l.velocity == f64::INFINITY && l.effort == f64::INFINITY, "{l:?}");
 }
+
+#[test]
+fn names_with_markup_characters_survive_to_urdf_and_back() {
+    use bravo7::model::{Body, Inertia, JointKind, JointLimits, JointSpec, ModelBuilder};
+    use nalgebra::{Matrix3, Translation3, Unit};
+    let model_name = "arm \"one\" <two> & 'three' -- --> <!-- end";
+    let joint_names = [
+        "j\"1\"",
+        "<j2>",
+        "j&3;&amp;",
+        "j'4'",
+        "--j5-->",
+        "tool_fixed",
+        "frame1_fixed",
+        "tab\tand\nnew line",
+        "θ₁ <![CDATA[x]]>",
+    ];
+    let mut rng = Rng::new(77);
+    let mut b = ModelBuilder::new(model_name);
+    for (i, name) in joint_names.iter().enumerate() {
+        let axis = Vector3::new(rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0));
+        let turn = Unit::new_normalize(Vector3::new(rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0)));
+        let pre = IsometryMatrix3::from_parts(Translation3::new(rng.uniform(-0.2, 0.2), rng.uniform(-0.2, 0.2), rng.uniform(-0.2, 0.2)), Rotation3::from_axis_angle(&turn, rng.uniform(-3.0, 3.0)));
+        let kind = if i % 3 == 2 { JointKind::Prismatic } else { JointKind::Revolute };
+        let limits = JointLimits { lower: -1.5, upper: 1.5, velocity: 2.0, effort: 10.0 };
+        b = b.joint(JointSpec { name: name.to_string(), kind, axis, continuous: false, limits }, pre, IsometryMatrix3::identity());
+        let inertia = Inertia::new(1.0, Vector3::new(0.01, 0.02, 0.03), Matrix3::from_diagonal(&Vector3::new(0.01, 0.012, 0.015)));
+        b = b.body(Body { name: format!("body <{i}> & \"{name}\" --"), joint: Some(i), inertia, volume: 0.0, center_of_buoyancy: Vector3::zeros(), hydrodynamics: None });
+    }
+    let model = b.tool(IsometryMatrix3::translation(0.0, 0.0, 0.1)).build().unwrap();
+    let xml = model.to_urdf();
+    // No name leaks into a comment, and the markup of the names is escaped.
+    assert!(!xml.contains("<!-- end") && !xml.contains("<j2>") && !xml.contains("--j5-->"), "{xml}");
+    let back = from_urdf_str(&xml, Some("base_link"), Some("tool")).unwrap_or_else(|e| panic!("{e}\n{xml}"));
+    assert_eq!(back.name(), model_name);
+    let names: Vec<&str> = back.joints().iter().map(|j| j.name.as_str()).collect();
+    assert_eq!(names, joint_names);
+    let (mut d1, mut d2) = (Data::new(&model), Data::new(&back));
+    let mut worst: f64 = 0.0;
+    for _ in 0..500 {
+        let q = random_q(&model, &mut rng);
+        let t1 = *forward_kinematics(&model, &mut d1, &q).unwrap();
+        let t2 = *forward_kinematics(&back, &mut d2, &q).unwrap();
+        worst = worst.max(max_abs_diff(&from_iso(&t1), &from_iso(&t2)));
+    }
+    assert!(worst < 1e-12, "max |FK - FK(to_urdf)| = {worst:e}");
+    // A model without a name is written as "unnamed" (a URDF robot needs a name).
+    let unnamed = model.clone().with_name("");
+    assert_eq!(from_urdf_str(&unnamed.to_urdf(), Some("base_link"), Some("tool")).unwrap().name(), "unnamed");
+}

@@ -8,7 +8,15 @@
 //! a payload, when set, is folded into the last link's inertial. Infinite speed and effort limits are
 //! written as 0 (URDF's "not specified", read back as none); a revolute joint without position
 //! limits is `continuous`. Buoyancy, drag and friction have no URDF element and are not written.
+//!
+//! Names: the model's and the joints' names are written as attribute values, escaped (`&`, `<`,
+//! `>`, `"`, `'` and control characters as character references), so that any name reads back
+//! unchanged; no name is written into a comment. The fixed joints get the names `frame{i}_fixed` and
+//! `tool_fixed`, with `_` appended while a model joint already has the name. A model without a name
+//! is written as `unnamed` (a URDF robot needs one). The importer's limits apply to what it reads
+//! back: names of at most 1024 bytes, numbers of magnitude at most 1e9.
 
+use std::collections::HashSet;
 use std::fmt::Write;
 
 use nalgebra::{IsometryMatrix3, Matrix3, Vector3};
@@ -42,6 +50,35 @@ fn inertial(parts: &[Inertia]) -> String {
     )
 }
 
+/// `text` as an XML attribute value (without the quotes).
+fn escaped(text: &str) -> String {
+    let mut out = String::with_capacity(text.len());
+    for c in text.chars() {
+        match c {
+            '&' => out.push_str("&amp;"),
+            '<' => out.push_str("&lt;"),
+            '>' => out.push_str("&gt;"),
+            '"' => out.push_str("&quot;"),
+            '\'' => out.push_str("&apos;"),
+            // Attribute-value normalisation would turn raw tabs and line breaks into spaces.
+            c if (c as u32) < 0x20 => {
+                let _ = write!(out, "&#{};", c as u32);
+            }
+            c => out.push(c),
+        }
+    }
+    out
+}
+
+/// `base`, or `base` with `_` appended until no name in `taken` is the same.
+fn unused_name(base: String, taken: &HashSet<&str>) -> String {
+    let mut name = base;
+    while taken.contains(name.as_str()) {
+        name.push('_');
+    }
+    name
+}
+
 fn limit_value(x: f64) -> f64 {
     if x.is_finite() {
         x
@@ -55,11 +92,19 @@ pub fn to_urdf(model: &Model) -> String {
     let mut s = String::new();
     let n = model.dof();
     let chain = model.chain();
-    let _ = writeln!(s, "<?xml version=\"1.0\"?>\n<!-- Written by bravo7 {}: model {:?}. SI units. -->", env!("CARGO_PKG_VERSION"), model.name());
-    let _ = writeln!(s, "<robot name=\"{}\">", model.name());
+    let taken: HashSet<&str> = model.joints().iter().map(|j| j.name.as_str()).collect();
+    let fixed_name = |base: String| escaped(&unused_name(base, &taken));
+    let name = if model.name().is_empty() { "unnamed" } else { model.name() };
+    let _ = writeln!(s, "<?xml version=\"1.0\"?>\n<!-- Written by bravo7 {}. SI units. -->", env!("CARGO_PKG_VERSION"));
+    let _ = writeln!(s, "<robot name=\"{}\">", escaped(name));
     let base_parts: Vec<Inertia> = model.bodies().iter().filter(|b| b.joint.is_none()).map(|b| b.inertia.expressed_in(model.base())).collect();
     let _ = writeln!(s, "  <link name=\"base_link\">{}</link>", inertial(&base_parts));
-    let _ = writeln!(s, "  <link name=\"frame0\"/>\n  <joint name=\"frame0_fixed\" type=\"fixed\"><parent link=\"base_link\"/><child link=\"frame0\"/>{}</joint>", origin(model.base()));
+    let _ = writeln!(
+        s,
+        "  <link name=\"frame0\"/>\n  <joint name=\"{}\" type=\"fixed\"><parent link=\"base_link\"/><child link=\"frame0\"/>{}</joint>",
+        fixed_name("frame0_fixed".into()),
+        origin(model.base())
+    );
     for (i, joint) in model.joints().iter().enumerate() {
         let parts: Vec<Inertia> = model.bodies().iter().filter(|b| b.joint == Some(i)).map(|b| b.inertia.expressed_in(model.link_offset(i))).collect();
         let mut parts = parts;
@@ -81,15 +126,28 @@ pub fn to_urdf(model: &Model) -> String {
         let _ = writeln!(
             s,
             "  <joint name=\"{}\" type=\"{kind}\"><parent link=\"{parent}\"/><child link=\"link{}\"/>{}<axis xyz=\"0 0 1\"/><limit{position} effort=\"{}\" velocity=\"{}\"/></joint>",
-            joint.name,
+            escaped(&joint.name),
             i + 1,
             origin(&joint_origin),
             limit_value(l.effort),
             limit_value(l.velocity)
         );
-        let _ = writeln!(s, "  <link name=\"frame{}\"/>\n  <joint name=\"frame{}_fixed\" type=\"fixed\"><parent link=\"link{}\"/><child link=\"frame{}\"/>{}</joint>", i + 1, i + 1, i + 1, i + 1, origin(model.link_offset(i)));
+        let _ = writeln!(
+            s,
+            "  <link name=\"frame{}\"/>\n  <joint name=\"{}\" type=\"fixed\"><parent link=\"link{}\"/><child link=\"frame{}\"/>{}</joint>",
+            i + 1,
+            fixed_name(format!("frame{}_fixed", i + 1)),
+            i + 1,
+            i + 1,
+            origin(model.link_offset(i))
+        );
     }
-    let _ = writeln!(s, "  <link name=\"tool\"/>\n  <joint name=\"tool_fixed\" type=\"fixed\"><parent link=\"link{n}\"/><child link=\"tool\"/>{}</joint>", origin(model.tool_offset()));
+    let _ = writeln!(
+        s,
+        "  <link name=\"tool\"/>\n  <joint name=\"{}\" type=\"fixed\"><parent link=\"link{n}\"/><child link=\"tool\"/>{}</joint>",
+        fixed_name("tool_fixed".into()),
+        origin(model.tool_offset())
+    );
     s.push_str("</robot>\n");
     s
 }
