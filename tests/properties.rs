@@ -15,11 +15,11 @@
 //! The runs are seeded (the same cases every run); the case counts keep the file under 30 s in
 //! the dev profile.
 
-use bravo7::dynamics::params::{Hydrodynamics, Medium};
 use bravo7::dynamics::{aba, coriolis_matrix, energy, gravity_torque, mass_matrix, rnea};
 use bravo7::kinematics::forward_kinematics;
 use bravo7::model::dh::{DhConvention, DhRow, DhTable};
 use bravo7::model::{Body, Inertia};
+use bravo7::model::{Hydrodynamics, Medium};
 use bravo7::{Data, Model};
 use nalgebra::{DVector, Matrix3, Rotation3, Unit, Vector3};
 use proptest::prelude::*;
@@ -175,7 +175,7 @@ fn build(arm: &Arm, medium: Fluid) -> Model {
     }
     let mut model = b.build().unwrap();
     if wet {
-        model.set_medium(Medium::fresh_water()).unwrap();
+        model = model.with_medium(Medium::fresh_water()).unwrap();
     }
     model
 }

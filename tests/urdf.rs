@@ -234,8 +234,11 @@ fn non_finite_absurd_and_malformed_numbers_are_refused_where_they_stand() {
     for (xml, expected) in cases {
         assert_eq!(urdf_error(&xml, None), format!("URDF: {expected}"), "{xml}");
     }
-    // The same numbers within range are read.
-    assert!(from_urdf_str(&origin("0 0 1e9"), None, None).is_ok());
+    // Numbers within range are read; a model's translations are bounded further by the model's own
+    // check (transform::MAX_TRANSLATION, 1 km).
+    assert!(from_urdf_str(&origin("0 0 100"), None, None).is_ok());
+    let far = urdf_error(&origin("0 0 1e9"), None);
+    assert!(far.contains("MAX_TRANSLATION"), "{far}");
 }
 
 #[test]

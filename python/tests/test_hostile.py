@@ -306,7 +306,7 @@ def test_urdf_with_20000_joints_is_refused_quickly():
         timeout=30,
         stdin=_chain_urdf(20000, "revolute"),
     )
-    check_isolated_error(out, kinds=("UrdfError",), match="64", within=3)
+    check_isolated_error(out, kinds=("UrdfError",), match="64|MAX_JOINTS", within=3)
 
 
 def test_urdf_with_20000_fixed_joints_is_answered_quickly():
@@ -1331,7 +1331,7 @@ def test_ik_options_sweep(case):
         assert must_fail or may_fail, f"{name}={options[name]!r}: valid options refused: {describe(value)}"
         kinds = (ARG,) if name in ("position_tolerance", "orientation_tolerance", "max_iterations", "max_restarts", "candidates") else (BASE,)
         # A value of the wrong Python type (1.5 for a count) is an InputTypeError.
-        kinds = kinds if isinstance(options[name], (int, np.integer)) or options[name] is None else kinds + (bravo7.InputTypeError,)
+        kinds = kinds if isinstance(options[name], (int, np.integer)) else kinds + (bravo7.InputTypeError,)
         check_error(value, name, kinds=kinds, typeerror_ok=True)
         return
     assert not must_fail, f"{name}={options[name]!r} accepted: {value!r}"

@@ -150,8 +150,9 @@ fn validate_options(o: &IkOptions) -> Result<()> {
     if o.candidates == 0 {
         return Err(bad_argument("candidates", "expected at least 1, got 0"));
     }
-    if let Some(w) = o.weights.iter().find(|w| !(w.is_finite() && **w > 0.0)) {
-        return Err(bad_argument("weights", format!("expected finite numbers > 0, got {w}")));
+    // Bounded so that the weighted error of any target within the model's reach stays finite.
+    if let Some(w) = o.weights.iter().find(|w| !(**w > 0.0 && **w <= crate::model::MAX_MAGNITUDE)) {
+        return Err(bad_argument("weights", format!("expected numbers in (0, {:e}], got {w}", crate::model::MAX_MAGNITUDE)));
     }
     if !o.mask.iter().any(|&m| m) {
         return Err(bad_argument("mask", "expected at least one task axis, got none"));

@@ -201,7 +201,7 @@ pub fn all_frame_poses_batch(model: &Model, data: &mut Data, qs: &[f64], out: &m
 
 /// Number of configurations in a flat batch of length `len`, or an error if it is not a multiple of `dof`.
 pub(crate) fn batch_count(what: &'static str, len: usize, dof: usize) -> Result<usize> {
-    if len % dof != 0 {
+    if !len.is_multiple_of(dof) {
         return Err(Error::SizeMismatch { what, expected: (len / dof + 1) * dof, got: len });
     }
     Ok(len / dof)

@@ -105,7 +105,7 @@ impl SampledPath {
         if !(dt > 0.0 && dt.is_finite()) {
             return Err(bad_argument("dt", format!("expected a finite step > 0 s, got {dt}")));
         }
-        if dof == 0 || q.len() % dof != 0 || q.len() < 2 * dof {
+        if dof == 0 || !q.len().is_multiple_of(dof) || q.len() < 2 * dof {
             return Err(bad_argument("q", format!("expected at least 2 samples of {dof} values, got {} values", q.len())));
         }
         for (what, x) in [("q", &q), ("qd", &v), ("qdd", &a)] {
