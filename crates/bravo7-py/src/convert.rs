@@ -60,7 +60,11 @@ pub fn as_array<'py>(obj: &Bound<'py, PyAny>, what: &str) -> PyResult<Bound<'py,
     kwargs.set_item("dtype", dtype)?;
     kwargs.set_item("order", "C")?;
     let converted = asarray.call((as_is,), Some(&kwargs)).map_err(|e| {
-        InputTypeError::new_err(format!("{what}: expected an array-like of real numbers, got {} ({})", type_name(), e.value(py)))
+        if e.is_instance_of::<pyo3::exceptions::PyMemoryError>(py) {
+            crate::errors::ArgumentError::new_err(format!("{what}: too large to convert to float64 ({})", e.value(py)))
+        } else {
+            InputTypeError::new_err(format!("{what}: expected an array-like of real numbers, got {} ({})", type_name(), e.value(py)))
+        }
     })?;
     Ok(converted.cast_into::<PyArrayDyn<f64>>()?)
 }

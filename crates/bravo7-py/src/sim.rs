@@ -407,14 +407,7 @@ pub(crate) fn run(
                         py.detach(|| sim::simulate(model, q0, v0, t_end, &mut controller, options)).map_err(core)
                     }
                     Some(own) => {
-                        if own.dof() != model.dof() {
-                            return Err(ArgumentError::new_err(format!(
-                                "controller's model: expected {} joints (the plant's), got {}",
-                                model.dof(),
-                                own.dof()
-                            )));
-                        }
-                        let mut controller = sim::WithModel::new(Model::clone(&own), b.build(&own)?);
+                        let mut controller = sim::WithModel::for_plant(model, Model::clone(&own), b.build(&own)?).map_err(core)?;
                         py.detach(|| sim::simulate(model, q0, v0, t_end, &mut controller, options)).map_err(core)
                     }
                 };

@@ -163,6 +163,14 @@ impl<C: Controller> WithModel<C> {
         WithModel { model, data, inner }
     }
 
+    /// `inner` computing with `model`, to drive `plant`: an error unless both have the same joints.
+    pub fn for_plant(plant: &Model, model: Model, inner: C) -> Result<Self> {
+        if model.dof() != plant.dof() {
+            return Err(bad_argument("controller's model", format!("expected {} joints (the plant's), got {}", plant.dof(), model.dof())));
+        }
+        Ok(WithModel::new(model, inner))
+    }
+
     /// The controller's model.
     pub fn model(&self) -> &Model {
         &self.model
