@@ -209,3 +209,9 @@ pub mod counts {
         super::count_arg(obj, "seed")
     }
 }
+
+/// `(rows, cols)` float64 array from a flat row-major vector.
+pub fn matrix<'py>(py: Python<'py>, flat: &[f64], cols: usize) -> PyResult<Bound<'py, PyAny>> {
+    let rows = flat.len().checked_div(cols).unwrap_or(0);
+    Ok(numpy::PyArray1::from_slice(py, flat).reshape([rows, cols])?.into_any())
+}

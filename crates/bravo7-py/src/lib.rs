@@ -2,17 +2,20 @@
 //!
 //! Thin by design: argument conversion and checks (`convert`), GIL release around batch work, error
 //! mapping (`errors`), the `Robot` class (`robot`, with its methods by topic in `build`,
-//! `kinematics`, `dynamics`, `environment`, `ik` and `sim`) and the simulation classes (`sim`).
+//! `kinematics`, `dynamics`, `environment`, `ik` and `sim`), the references and results of
+//! simulations (`sim`) and the built-in controllers (`controllers`).
 //! Every algorithm lives in bravo7-core.
 #![forbid(unsafe_code)]
 
 mod build;
+mod controllers;
 mod convert;
 mod dynamics;
 mod environment;
 mod errors;
 mod ik;
 mod kinematics;
+mod references;
 mod robot;
 mod sim;
 
@@ -33,13 +36,13 @@ fn _bravo7(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("TrajectoryError", py.get_type::<errors::TrajectoryError>())?;
     m.add_class::<robot::Robot>()?;
     m.add_class::<ik::IkResult>()?;
-    m.add_class::<sim::Quintic>()?;
-    m.add_class::<sim::SampledPath>()?;
-    m.add_class::<sim::BuiltinController>()?;
-    m.add_class::<sim::ConstantTorque>()?;
-    m.add_class::<sim::PDGravity>()?;
-    m.add_class::<sim::ComputedTorque>()?;
-    m.add_class::<sim::JointImpedance>()?;
+    m.add_class::<references::Quintic>()?;
+    m.add_class::<references::SampledPath>()?;
+    m.add_class::<controllers::BuiltinController>()?;
+    m.add_class::<controllers::ConstantTorque>()?;
+    m.add_class::<controllers::PDGravity>()?;
+    m.add_class::<controllers::ComputedTorque>()?;
+    m.add_class::<controllers::JointImpedance>()?;
     m.add_class::<sim::Simulation>()?;
     m.add_function(wrap_pyfunction!(robot::_robot_from_bytes, m)?)?;
     m.add("PRESETS", bravo7_core::model::presets::PRESET_NAMES.to_vec())?;
