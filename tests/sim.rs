@@ -366,3 +366,30 @@ fn implicit_euler_is_stable_under_stiff_friction_and_converges() {
     }
     assert!(errors[1] < 1e-2 && errors[2] < 1e-3, "{errors:?}");
 }
+
+#[test]
+fn an_interrupted_run_stops_at_the_next_check_with_an_error() {
+    use bravo7::sim::{simulate_interruptible, ControlLaw, JointController, Reference, SimOptions, INTERRUPT_PERIODS};
+    let model = bravo7::model::presets::bravo7().unwrap();
+    let q0 = model.mid_range();
+    let mut controller = JointController::new(&model, ControlLaw::Constant { torque: vec![0.0; 6] }, Reference::Hold(q0.clone())).unwrap();
+    let options = SimOptions { limits: bravo7::sim::LimitMode::Ignore, ..SimOptions::default() };
+    let mut asked = 0;
+    let mut stop_on_third = || {
+        asked += 1;
+        asked == 3
+    };
+    // 100 s at 1 kHz: far longer than three checks.
+    let result = simulate_interruptible(&model, &q0, &[0.0; 6], 100.0, &mut controller, &options, &mut stop_on_third);
+    assert!(matches!(result, Err(bravo7::Error::Interrupted)), "{result:?}");
+    assert_eq!(asked, 3);
+    // Never interrupted, it runs to the end and asks once per INTERRUPT_PERIODS periods.
+    let mut asked = 0;
+    let run = simulate_interruptible(&model, &q0, &[0.0; 6], 5.0, &mut controller, &options, &mut || {
+        asked += 1;
+        false
+    })
+    .unwrap();
+    assert_eq!(run.t.len(), 5001);
+    assert_eq!(asked, 5001 / INTERRUPT_PERIODS);
+}

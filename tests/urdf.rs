@@ -238,7 +238,7 @@ fn non_finite_absurd_and_malformed_numbers_are_refused_where_they_stand() {
     // check (transform::MAX_TRANSLATION, 1 km).
     assert!(from_urdf_str(&origin("0 0 100"), None, None).is_ok());
     let far = urdf_error(&origin("0 0 1e9"), None);
-    assert!(far.contains("MAX_TRANSLATION"), "{far}");
+    assert!(far.contains("MAX_TRANSLATION") || far.contains("MAX_BASE_TRANSLATION"), "{far}");
 }
 
 #[test]

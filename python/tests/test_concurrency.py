@@ -9,8 +9,8 @@ import bravo7
 from conftest import random_q
 
 WORKERS = 8
-ITERATIONS = 30  # batches per worker
-STATES = 2000
+ITERATIONS = 10  # batches per worker
+STATES = 10_000  # more than two of the binding's 4096-row chunks: a batch spans chunks
 SWITCHES = 1_000_000  # upper bound on the environment changes (a few seconds)
 JOIN_TIMEOUT = 120.0
 PAYLOAD = dict(mass=0.8, com=[0.0, 0.0, 0.05], volume=3e-4)

@@ -331,7 +331,7 @@ def test_from_dh_with_20000_rows_is_a_clear_error():
         """,
         timeout=30,
     )
-    check_isolated_error(out, match=r"\b64\b", within=2)
+    check_isolated_error(out, match=r"\b(64|1024)\b", within=2)
 
 
 @pytest.mark.parametrize("duration, dt", [(100.0, 1e-6), (1e300, 1e-300)])
@@ -593,18 +593,37 @@ def test_ik_with_huge_candidates_and_restarts_is_refused_or_bounded():
         assert named(out["message"], "candidates") or named(out["message"], "max_restarts"), out["message"]
 
 
-def test_a_long_batch_answers_ctrl_c():
-    """SIGINT during a long (legal) ik_batch ends the process with KeyboardInterrupt within 5 s."""
+LONG_CALLS = {
+    "ik_batch": """
+        far = np.eye(4); far[:3, 3] = [1.5, 0.2, 0.1]
+        robot.ik_batch(np.repeat(far[None], 50000, axis=0), threads=1)
+    """,
+    "simulate": """
+        robot.simulate(np.zeros(6), np.zeros(6), 2000.0, controller=bravo7.PDGravity(kp=20.0, kd=2.0, reference=np.zeros(6)), joint_limits="ignore")
+    """,
+    "cartesian_line": """
+        start = robot.mid_range if hasattr(robot, "mid_range") else (np.maximum(robot.lower, -np.pi) + np.minimum(robot.upper, np.pi)) / 2
+        goal = robot.fk(start); goal[:3, 3] += [0.0, 0.0, 0.01]
+        robot.cartesian_line(start, goal, 150.0, dt=2e-4)
+    """,
+    "fk batch": """
+        robot.fk(np.zeros((2_000_000, 6)) + 0.1)
+        robot.fk(np.zeros((2_000_000, 6)) + 0.2)
+        robot.fk(np.zeros((2_000_000, 6)) + 0.3)
+        robot.fk(np.zeros((2_000_000, 6)) + 0.4)
+    """,
+}
+
+
+@pytest.mark.parametrize("call_name", sorted(LONG_CALLS))
+def test_a_long_call_answers_ctrl_c(call_name):
+    """SIGINT during a long (legal) call ends the process with KeyboardInterrupt within 5 s."""
     code = PRELUDE + textwrap.dedent(
         """
         robot = bravo7.Robot.bravo7()
-        far = np.eye(4); far[:3, 3] = [1.5, 0.2, 0.1]
-        targets = np.repeat(far[None], 50000, axis=0)
         print("started", flush=True)
-        robot.ik_batch(targets, threads=1)
-        print("finished", flush=True)
         """
-    )
+    ) + textwrap.dedent(LONG_CALLS[call_name]) + 'print("finished", flush=True)\n'
     p = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=_env(), preexec_fn=_limit_memory)
     try:
         ready, _, _ = select.select([p.stdout], [], [], 30)
@@ -614,12 +633,12 @@ def test_a_long_batch_answers_ctrl_c():
         try:
             out, err = p.communicate(timeout=5)
         except subprocess.TimeoutExpired:
-            pytest.fail("still running 5 s after SIGINT: ik_batch does not answer Ctrl-C")
+            pytest.fail(f"still running 5 s after SIGINT: {call_name} does not answer Ctrl-C")
     finally:
         if p.poll() is None:
             p.kill()
             p.communicate()
-    assert "finished" not in out, "the batch ran to completion instead of being interrupted"
+    assert "finished" not in out, f"{call_name} ran to completion instead of being interrupted"
     assert p.returncode != 0 and "KeyboardInterrupt" in err, f"exit status {p.returncode}, stderr tail {err[-500:]!r}"
 
 

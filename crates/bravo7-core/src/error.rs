@@ -67,6 +67,9 @@ pub enum Error {
         /// That element.
         value: f64,
     },
+    /// A long call was stopped by its caller (e.g. Ctrl-C in Python) before it finished.
+    #[error("interrupted")]
+    Interrupted,
     /// A trajectory cannot be followed: it leaves the workspace or the limits, or crosses a singularity.
     #[error("trajectory: {0}")]
     Trajectory(String),

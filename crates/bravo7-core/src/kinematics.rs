@@ -109,6 +109,8 @@ pub fn forward_kinematics<'d>(model: &Model, data: &'d mut Data, q: &[f64]) -> R
     }
     let parent = data.joint_frames[q.len() - 1];
     data.tool = parent * model.tool_offset();
+    // Huge prismatic positions can overflow; what depends on any frame depends on the tool's chain.
+    crate::error::check_result("forward_kinematics", "q", data.tool.translation.vector.as_slice())?;
     Ok(&data.tool)
 }
 

@@ -8,6 +8,9 @@ use crate::convert::{any_vector, opt_vector, transform, vector};
 use crate::errors::{core, ArgumentError, ShapeError};
 use crate::robot::Robot;
 
+/// The most rows a DH table may have (moving rows are bounded further by the core's MAX_DOF).
+const MAX_DH_ROWS: usize = 1024;
+
 #[pymethods]
 impl Robot {
     /// The thesis's model (Table 6.2 and Appendix D), in SI, to reproduce its published numbers.
@@ -67,6 +70,10 @@ impl Robot {
     ) -> PyResult<Self> {
         let d = any_vector(d, "d")?;
         let rows = d.len();
+        // Fixed rows do not count towards MAX_DOF; bound the table before anything is built from it.
+        if rows > MAX_DH_ROWS {
+            return Err(ArgumentError::new_err(format!("d: a DH table has at most {MAX_DH_ROWS} rows, got {rows}")));
+        }
         crate::convert::finite(&d, "d")?;
         let a = vector(a, "a", rows)?;
         let alpha = vector(alpha, "alpha", rows)?;

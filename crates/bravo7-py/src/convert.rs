@@ -10,6 +10,10 @@ use crate::errors::{InputTypeError, NonFiniteError, ShapeError};
 static ASARRAY: PyOnceLock<Py<PyAny>> = PyOnceLock::new();
 static FLOAT64: PyOnceLock<Py<PyAny>> = PyOnceLock::new();
 
+/// The largest array a call reads or writes (float64 values: 2 GB); larger requests are refused
+/// before anything is allocated.
+pub const MAX_RESULT_ELEMENTS: usize = 1 << 28;
+
 /// NumPy dtype kinds that are real numbers: signed and unsigned integers, floats. Booleans,
 /// complex, strings (which NumPy would parse), datetimes, timedeltas, structured and object arrays
 /// of anything else are refused.
@@ -33,9 +37,7 @@ pub fn as_array<'py>(obj: &Bound<'py, PyAny>, what: &str) -> PyResult<Bound<'py,
     let asarray = ASARRAY.get_or_try_init(py, || numpy()?.getattr("asarray").map(Bound::unbind))?.bind(py);
     let dtype = FLOAT64.get_or_try_init(py, || numpy()?.getattr("float64").map(Bound::unbind))?.bind(py);
     // Read the array-like as it is first, to refuse what is not real numbers by its kind.
-    let as_is = asarray.call1((obj,)).map_err(|e| {
-        InputTypeError::new_err(format!("{what}: expected an array-like of real numbers, got {} ({})", type_name(), e.value(py)))
-    })?;
+    let as_is = asarray.call1((obj,)).map_err(|e| conversion_error(py, e, what, &type_name()))?;
     let dtype_of = as_is.getattr("dtype")?;
     let kind: String = dtype_of.getattr("kind")?.extract()?;
     if !REAL_KINDS.contains(&kind.as_str()) {
@@ -50,23 +52,30 @@ pub fn as_array<'py>(obj: &Bound<'py, PyAny>, what: &str) -> PyResult<Bound<'py,
     }
     // Refuse what is too large to copy before NumPy tries (a broadcast view can claim terabytes).
     let size: usize = as_is.getattr("size")?.extract()?;
-    if size > crate::robot::MAX_RESULT_ELEMENTS {
+    if size > MAX_RESULT_ELEMENTS {
         return Err(crate::errors::ArgumentError::new_err(format!(
             "{what}: {size} values, more than the {} one call accepts",
-            crate::robot::MAX_RESULT_ELEMENTS
+            MAX_RESULT_ELEMENTS
         )));
     }
     let kwargs = pyo3::types::PyDict::new(py);
     kwargs.set_item("dtype", dtype)?;
     kwargs.set_item("order", "C")?;
-    let converted = asarray.call((as_is,), Some(&kwargs)).map_err(|e| {
-        if e.is_instance_of::<pyo3::exceptions::PyMemoryError>(py) {
-            crate::errors::ArgumentError::new_err(format!("{what}: too large to convert to float64 ({})", e.value(py)))
-        } else {
-            InputTypeError::new_err(format!("{what}: expected an array-like of real numbers, got {} ({})", type_name(), e.value(py)))
-        }
-    })?;
+    let converted = asarray.call((as_is,), Some(&kwargs)).map_err(|e| conversion_error(py, e, what, &type_name()))?;
     Ok(converted.cast_into::<PyArrayDyn<f64>>()?)
+}
+
+/// What NumPy's failure to read argument `what` means: too large (MemoryError) is an
+/// `ArgumentError`, not numbers (TypeError, ValueError) an `InputTypeError`; anything else (Ctrl-C
+/// during a conversion, ...) is raised as it is.
+fn conversion_error(py: Python<'_>, e: PyErr, what: &str, type_name: &str) -> PyErr {
+    if e.is_instance_of::<pyo3::exceptions::PyMemoryError>(py) {
+        crate::errors::ArgumentError::new_err(format!("{what}: too large to convert to float64 ({})", e.value(py)))
+    } else if e.is_instance_of::<pyo3::exceptions::PyTypeError>(py) || e.is_instance_of::<pyo3::exceptions::PyValueError>(py) {
+        InputTypeError::new_err(format!("{what}: expected an array-like of real numbers, got {type_name} ({})", e.value(py)))
+    } else {
+        e
+    }
 }
 
 /// A readable view of a contiguous float64 array (no copy).

@@ -57,7 +57,8 @@ impl Robot {
 
     /// Sets the payload held at the tool: ``mass`` (kg), ``com`` (m, tool frame), ``inertia`` (3 × 3
     /// about the COM, tool axes, kg·m², default 0), ``volume`` (m³, default 0) and
-    /// ``center_of_buoyancy`` (m, tool frame, default the COM). Changes the model in place.
+    /// ``center_of_buoyancy`` (m, tool frame, default the COM). The robot's model is replaced by one
+    /// holding the payload.
     #[pyo3(signature = (mass, com=None, inertia=None, volume=0.0, center_of_buoyancy=None))]
     fn set_payload(
         &self,

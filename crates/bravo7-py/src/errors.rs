@@ -52,3 +52,29 @@ pub fn to_py(e: Error, row: Option<usize>) -> PyErr {
 pub fn core(e: Error) -> PyErr {
     to_py(e, None)
 }
+
+/// Runs `f` with the GIL released, handing it a callback that says whether a Python signal handler
+/// has raised (Ctrl-C) since; the core's long calls ask it now and then and stop with
+/// `Error::Interrupted`, which becomes that exception here.
+pub fn detach_interruptible<T: Send>(
+    py: pyo3::Python<'_>,
+    f: impl FnOnce(&mut dyn FnMut() -> bool) -> bravo7_core::Result<T> + Send,
+) -> pyo3::PyResult<T> {
+    let mut pending: Option<PyErr> = None;
+    let result = py.detach(|| {
+        let mut interrupted = || {
+            pyo3::Python::attach(|py| match py.check_signals() {
+                Ok(()) => false,
+                Err(e) => {
+                    pending = Some(e);
+                    true
+                }
+            })
+        };
+        f(&mut interrupted)
+    });
+    match result {
+        Err(Error::Interrupted) => Err(pending.unwrap_or_else(|| pyo3::exceptions::PyKeyboardInterrupt::new_err("interrupted"))),
+        other => other.map_err(core),
+    }
+}

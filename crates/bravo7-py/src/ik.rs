@@ -91,7 +91,18 @@ impl Robot {
                     Batch::Single => vector(q, "q0", n)?,
                     Batch::Many(m) if m == count => {
                         let r = a.readonly();
-                        slice(&r).to_vec()
+                        let flat = slice(&r);
+                        // Checked here, before the batch is solved in chunks, so that a bad entry
+                        // is named by its place in the whole array.
+                        if let Some(i) = flat.iter().position(|x| !x.is_finite()) {
+                            return Err(crate::errors::NonFiniteError::new_err(format!(
+                                "q0: element [{}, {}] is {}, expected a finite number",
+                                i / n,
+                                i % n,
+                                flat[i]
+                            )));
+                        }
+                        flat.to_vec()
                     }
                     Batch::Many(m) => return Err(ShapeError::new_err(format!("q0: expected ({n},) or ({count}, {n}), got ({m}, {n})"))),
                 }

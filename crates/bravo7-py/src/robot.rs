@@ -16,16 +16,14 @@ use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArr
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict, PyList};
 
-use crate::convert::{as_array, batch_shape, slice, Batch};
+use crate::convert::{as_array, batch_shape, slice, Batch, MAX_RESULT_ELEMENTS};
 use crate::errors::{core, to_py, ModelError, ShapeError};
 
 pub(crate) type Array1<'py> = Bound<'py, PyArray1<f64>>;
 
 /// Batch rows computed between two checks for Ctrl-C (a few milliseconds of the slowest kernel).
 const BATCH_CHUNK: usize = 4096;
-/// The largest result a batch call allocates (float64 values: 2 GB); larger requests are refused
-/// before anything is allocated.
-pub(crate) const MAX_RESULT_ELEMENTS: usize = 1 << 28;
+
 /// What `__reduce__` returns: the rebuilding function and its arguments.
 type Reduced<'py> = (Bound<'py, PyAny>, (Bound<'py, PyBytes>, Vec<String>));
 
@@ -181,18 +179,26 @@ impl Robot {
             None => self.with_model_data(|model, data| kernel(model, data, &slices, &mut buf)).map_err(|e| to_py(e, None))?,
             Some(m) => {
                 let item = item_shape.iter().product::<usize>().max(1);
+                // One model for the whole batch, even if the environment is changed meanwhile: the
+                // robot's workspace is used only while it still belongs to that model.
+                let model = self.model();
+                let mut own: Option<Data> = None;
                 // Chunks with the GIL released, and Python's signal handlers run between them, so
                 // that Ctrl-C interrupts a long batch.
                 for first in (0..m).step_by(BATCH_CHUNK) {
                     let last = (first + BATCH_CHUNK).min(m);
                     let chunk = &mut buf[first * item..last * item];
                     py.detach(|| {
-                        self.with_model_data(|model, data| {
-                            for_each_item(model, data, first, last - first, item, chunk, 1, |m, d, row, o| {
+                        let mut run = |data: &mut Data| {
+                            for_each_item(&model, data, first, last - first, item, chunk, 1, |m, d, row, o| {
                                 let x: [&[f64]; K] = std::array::from_fn(|k| &slices[k][row * lengths[k]..(row + 1) * lengths[k]]);
                                 kernel(m, d, &x, o)
                             })
-                        })
+                        };
+                        match self.slot.try_lock() {
+                            Ok(mut slot) if Arc::ptr_eq(&slot.model, &model) => run(&mut slot.data),
+                            _ => run(own.get_or_insert_with(|| Data::new(&model))),
+                        }
                     })
                     .map_err(|(row, e)| to_py(e, Some(row)))?;
                     py.check_signals()?;
@@ -398,13 +404,14 @@ pub fn _robot_from_bytes(data: &Bound<'_, PyAny>, notes: &Bound<'_, PyAny>) -> P
         })?;
     let bytes: Vec<u8> = if let Ok(b) = data.cast::<PyBytes>() {
         b.as_bytes().to_vec()
+    } else if data.is_instance_of::<pyo3::types::PyByteArray>() || data.is_instance_of::<pyo3::types::PyMemoryView>() {
+        // Buffers only: `bytes(n)` of an int would allocate n bytes.
+        data.py().import("builtins")?.getattr("bytes")?.call1((data,))?.extract::<Vec<u8>>()?
     } else {
-        data.py().import("builtins")?.getattr("bytes")?.call1((data,)).and_then(|b| b.extract::<Vec<u8>>()).map_err(|_| {
-            ModelError::new_err(format!(
-                "data: expected the bytes of a pickled Robot, got {}",
-                data.get_type().name().map(|n| n.to_string()).unwrap_or_default()
-            ))
-        })?
+        return Err(crate::errors::InputTypeError::new_err(format!(
+            "data: expected the bytes of a pickled Robot (bytes, bytearray or memoryview), got {}",
+            data.get_type().name().map(|n| n.to_string()).unwrap_or_default()
+        )));
     };
     let Some(body) = bytes.strip_prefix(PICKLE_MAGIC) else {
         return Err(ModelError::new_err("data: not a pickled bravo7 Robot of this version (its header is missing or different)"));

@@ -13,7 +13,7 @@ use bravo7_core::ik;
 use crate::controllers::BuiltinController;
 use crate::convert::matrix;
 use crate::convert::{transform, vector};
-use crate::errors::{core, ArgumentError, InputTypeError};
+use crate::errors::{core, detach_interruptible, ArgumentError, InputTypeError};
 use crate::references::SampledPath;
 use crate::robot::Robot;
 
@@ -93,7 +93,7 @@ pub(crate) fn run(
     match controller {
         None => {
             let mut zero = JointController::constant(model, vec![0.0; model.dof()]).map_err(core)?;
-            py.detach(|| sim::simulate(model, q0, v0, t_end, &mut zero, options)).map_err(core)
+            detach_interruptible(py, |stop| sim::simulate_interruptible(model, q0, v0, t_end, &mut zero, options, stop))
         }
         Some(c) => {
             if let Ok(b) = c.cast::<BuiltinController>() {
@@ -101,11 +101,11 @@ pub(crate) fn run(
                 return match b.own_model(py) {
                     None => {
                         let mut controller = b.build(model)?;
-                        py.detach(|| sim::simulate(model, q0, v0, t_end, &mut controller, options)).map_err(core)
+                        detach_interruptible(py, |stop| sim::simulate_interruptible(model, q0, v0, t_end, &mut controller, options, stop))
                     }
                     Some(own) => {
                         let mut controller = sim::WithModel::for_plant(model, Model::clone(&own), b.build(&own)?).map_err(core)?;
-                        py.detach(|| sim::simulate(model, q0, v0, t_end, &mut controller, options)).map_err(core)
+                        detach_interruptible(py, |stop| sim::simulate_interruptible(model, q0, v0, t_end, &mut controller, options, stop))
                     }
                 };
             }
@@ -266,12 +266,10 @@ impl Robot {
         let goal = transform(goal, "goal")?;
         let ik = ik::IkOptions { position_tolerance, orientation_tolerance, ..Default::default() };
         let options = bravo7_core::sim::LineOptions { dt, min_singular_value, ik };
-        let inner = py
-            .detach(|| {
-                let mut data = Data::new(&model);
-                bravo7_core::sim::cartesian_line(&model, &mut data, &q_start, &goal, duration, &options)
-            })
-            .map_err(core)?;
+        let inner = detach_interruptible(py, |stop| {
+            let mut data = Data::new(&model);
+            bravo7_core::sim::cartesian_line_interruptible(&model, &mut data, &q_start, &goal, duration, &options, stop)
+        })?;
         Ok(crate::sim::SampledPath { inner })
     }
 }

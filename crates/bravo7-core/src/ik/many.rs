@@ -3,7 +3,7 @@
 
 use nalgebra::IsometryMatrix3;
 
-use super::{check_iterations, joint_difference, solve, validate, IkOptions, IkReport, IkWorkspace};
+use super::{check_work, joint_difference, solve, validate, IkOptions, IkReport, IkWorkspace, MAX_SOLUTIONS};
 use crate::error::{bad_argument, Error, Result};
 use crate::model::Model;
 use crate::random::Rng;
@@ -37,8 +37,8 @@ pub fn solve_batch(
     if reports.len() != count {
         return Err(Error::SizeMismatch { what: "reports (N)", expected: count, got: reports.len() });
     }
-    for t in targets {
-        validate(t, options)?;
+    for (k, t) in targets.iter().enumerate() {
+        validate(t, options).map_err(|e| name_target(e, k))?;
     }
     let guess = |k: usize| if q0.len() == n { q0 } else { &q0[k * n..(k + 1) * n] };
     let solve_range = |start: usize, qs: &mut [f64], rs: &mut [IkReport]| -> Result<()> {
@@ -82,7 +82,7 @@ fn name_target(e: Error, k: usize) -> Error {
     }
 }
 
-/// Distinct solutions for one target: `attempts` solves from seeded random configurations within the
+/// Distinct solutions for one target (at most [`MAX_SOLUTIONS`]): `attempts` solves from seeded random configurations within the
 /// limits (no restarts each), kept when converged and more than `min_distance` rad (or m) away from
 /// every solution kept so far (continuous joints compared modulo 2π). Sorted by distance from `q0`.
 pub fn solve_all(
@@ -101,7 +101,7 @@ pub fn solve_all(
     if attempts == 0 {
         return Err(bad_argument("attempts", "expected at least 1, got 0"));
     }
-    check_iterations("attempts", attempts, options.max_iterations)?;
+    check_work("attempts, max_iterations", attempts, options.max_iterations, n)?;
     if !(min_distance.is_finite() && min_distance >= 0.0) {
         return Err(bad_argument("min_distance", format!("expected a finite number >= 0 (rad or m), got {min_distance}")));
     }
@@ -120,6 +120,9 @@ pub fn solve_all(
         }
         if solve(model, ws, target, &guess, &mut q, &single)?.converged && found.iter().all(|s| distance(s, &q) > min_distance) {
             found.push(q.clone());
+            if found.len() == MAX_SOLUTIONS {
+                break;
+            }
         }
     }
     found.sort_by(|a, b| distance(a, q0).total_cmp(&distance(b, q0)));

@@ -109,10 +109,15 @@ impl IkWorkspace {
     }
 }
 
-/// The most solver iterations one call may ask for: `(max_restarts + 1) × max_iterations` for
-/// [`solve`], `attempts × max_iterations` for [`solve_all`]. An iteration costs about a microsecond,
-/// so a call is bounded to about a second (the Python binding cannot interrupt a single solve).
-pub const MAX_TOTAL_ITERATIONS: usize = 1_000_000;
+/// The most work one call may ask for, in iterations × dof² (an iteration's cost grows with the
+/// square of the joints): `(max_restarts + 1) × (max_iterations + 1) × dof²` for [`solve`],
+/// `attempts × (max_iterations + 1) × dof²` for [`solve_all`]. For a six-joint arm that is a
+/// million iterations, about a second; a single solve cannot be interrupted, so it is bounded.
+pub const MAX_IK_WORK: usize = 36_000_000;
+
+/// The most distinct solutions [`solve_all`] keeps (a 6R arm has at most 16; the bound keeps the
+/// comparison of each new solution with the kept ones cheap).
+pub const MAX_SOLUTIONS: usize = 256;
 
 /// Weighted, masked task error at the current FK pose.
 fn task_error(tool: &IsometryMatrix3<f64>, target: &IsometryMatrix3<f64>, o: &IkOptions) -> (Vector6<f64>, f64, f64) {
@@ -135,7 +140,11 @@ fn task_error(tool: &IsometryMatrix3<f64>, target: &IsometryMatrix3<f64>, o: &Ik
 
 pub(crate) fn validate(target: &IsometryMatrix3<f64>, o: &IkOptions) -> Result<()> {
     validate_options(o)?;
-    if let Some(problem) = crate::model::transform::rigid_transform_problem(target) {
+    // A far target is unreachable (reported as not converged), not invalid; only one so far that its
+    // error cannot be computed in floating point is refused.
+    let problem = crate::model::transform::rigid_transform_problem(target)
+        .or_else(|| crate::model::transform::translation_problem(target, crate::model::MAX_MAGNITUDE, "MAX_MAGNITUDE"));
+    if let Some(problem) = problem {
         return Err(bad_argument("target", format!("expected a rigid transform, got one whose {problem}")));
     }
     Ok(())
@@ -157,15 +166,19 @@ fn validate_options(o: &IkOptions) -> Result<()> {
     if !o.mask.iter().any(|&m| m) {
         return Err(bad_argument("mask", "expected at least one task axis, got none"));
     }
-    check_iterations("max_restarts + 1", o.max_restarts.saturating_add(1), o.max_iterations)
+    Ok(())
 }
 
-pub(crate) fn check_iterations(what: &str, runs: usize, max_iterations: usize) -> Result<()> {
-    if runs.saturating_mul(max_iterations) > MAX_TOTAL_ITERATIONS {
+/// Errors unless `runs` solver runs of `max_iterations` fit [`MAX_IK_WORK`] on a model of `dof`
+/// joints. `what` names the arguments that set `runs` and `max_iterations`.
+pub(crate) fn check_work(what: &str, runs: usize, max_iterations: usize, dof: usize) -> Result<()> {
+    let work = runs.saturating_mul(max_iterations.saturating_add(1)).saturating_mul(dof * dof);
+    if work > MAX_IK_WORK {
         return Err(bad_argument(
-            "max_iterations",
+            what,
             format!(
-                "expected 1 <= ({what}) × max_iterations <= {MAX_TOTAL_ITERATIONS} (MAX_TOTAL_ITERATIONS), got {runs} × {max_iterations}"
+                "expected runs × (max_iterations + 1) × dof² <= {MAX_IK_WORK} (MAX_IK_WORK), got {runs} × {} × {dof}²",
+                max_iterations.saturating_add(1)
             ),
         ));
     }
@@ -191,6 +204,7 @@ pub fn solve(
         return Err(Error::SizeMismatch { what: "q_out", expected: n, got: q_out.len() });
     }
     validate(target, options)?;
+    check_work("max_restarts, max_iterations", options.max_restarts.saturating_add(1), options.max_iterations, n)?;
     let report = solve_with(model, ws, target, q0, options)?;
     q_out.copy_from_slice(if report.converged { &ws.nearest } else { &ws.best });
     Ok(report)

@@ -4,6 +4,7 @@
 use nalgebra::{IsometryMatrix3, Rotation3, Unit, Vector3};
 
 use super::encoder::validate_encoder;
+use super::transform::{self, MAX_BASE_TRANSLATION, MAX_TRANSLATION};
 use super::{chain, derived, dh, Body, EncoderMap, Environment, Joint, JointFriction, JointSpec, Model, MAX_DOF};
 use crate::error::{invalid, Error, Result};
 
@@ -152,7 +153,12 @@ impl ModelBuilder {
             return Err(invalid("chain", "a model needs at least one moving joint"));
         }
         for (i, p) in self.placements.iter().chain(&self.link_offsets).enumerate() {
-            validate_transform(&format!("segment {i}"), p)?;
+            // Segment 0 holds the base.
+            if i == 0 {
+                validate_world_transform("segment 0 (with the base)", p)?;
+            } else {
+                validate_transform(&format!("segment {i}"), p)?;
+            }
         }
         let (chain, link_offsets, tool_offset) = chain::reduce(&self.placements, &self.link_offsets, &(self.pending * self.tool))?;
         let n = self.joints.len();
@@ -201,7 +207,17 @@ fn align_z_with(axis: &Unit<Vector3<f64>>) -> Rotation3<f64> {
 }
 
 pub(crate) fn validate_transform(what: &str, t: &IsometryMatrix3<f64>) -> Result<()> {
-    match super::transform::rigid_transform_problem(t) {
+    check_transform(what, t, MAX_TRANSLATION, "MAX_TRANSLATION")
+}
+
+/// [`validate_transform`] for what places the model in the world (its base, its first joint).
+fn validate_world_transform(what: &str, t: &IsometryMatrix3<f64>) -> Result<()> {
+    check_transform(what, t, MAX_BASE_TRANSLATION, "MAX_BASE_TRANSLATION")
+}
+
+fn check_transform(what: &str, t: &IsometryMatrix3<f64>, limit: f64, name: &str) -> Result<()> {
+    let problem = transform::rigid_transform_problem(t).or_else(|| transform::translation_problem(t, limit, name));
+    match problem {
         None => Ok(()),
         Some(problem) => Err(invalid(what, format!("expected a rigid transform, got one whose {problem}"))),
     }
@@ -215,8 +231,8 @@ pub(crate) fn validate_parts(m: &Model) -> Result<()> {
     if m.chain.steps.len() != n || m.link_offsets.len() != n {
         return Err(invalid("chain", "placements and link offsets must have one entry per joint"));
     }
-    validate_transform("first joint placement", &m.chain.first)?;
-    validate_transform("base", &m.base)?;
+    validate_world_transform("first joint placement", &m.chain.first)?;
+    validate_world_transform("base", &m.base)?;
     validate_transform("tool", &m.tool_offset)?;
     for (i, j) in m.joints.iter().enumerate() {
         let what = format!("joint {} ({})", i + 1, j.name);

@@ -181,10 +181,11 @@ impl Environment {
             check_magnitude(&format!("joint {joint} friction coulomb"), "N·m", &[f.coulomb], true)?;
             check_magnitude(&format!("joint {joint} friction viscous"), "N·m·s/rad", &[f.viscous], true)?;
             check_magnitude(&format!("joint {joint} friction smoothing_velocity"), "rad/s", &[f.smoothing_velocity], true)?;
-            if !(f.smoothing_velocity > 0.0) {
+            // Its inverse is the friction's slope at rest: bounded like every other value.
+            if !(f.smoothing_velocity >= 1.0 / MAX_MAGNITUDE) {
                 return Err(invalid(
                     format!("joint {joint} friction smoothing_velocity"),
-                    format!("must be > 0, got {}", f.smoothing_velocity),
+                    format!("must be at least {:e} rad/s (1 / MAX_MAGNITUDE), got {}", 1.0 / MAX_MAGNITUDE, f.smoothing_velocity),
                 ));
             }
         }

@@ -6,9 +6,18 @@ use nalgebra::{IsometryMatrix3, Matrix3, Rotation3, Translation3};
 /// orthonormality cannot be asked for; 1e-9 still keeps every result to ~1e-9 relative.
 pub const ORTHONORMAL_TOLERANCE: f64 = 1e-9;
 
-/// The largest translation a transform of a model may have, m: no arm is a kilometre long, and
-/// beyond it products in the kinematics and dynamics lose all precision or overflow.
+/// The largest translation of a segment of a model (joint placements, link and tool offsets), m: no
+/// arm is a kilometre long, and absurd lengths (a tampered file) would overflow the dynamics.
 pub const MAX_TRANSLATION: f64 = 1e3;
+
+/// The largest translation of a model's base in the world, m: room for a site or UTM world frame.
+pub const MAX_BASE_TRANSLATION: f64 = 1e7;
+
+/// What is wrong with `t`'s translation against `limit` (m, per coordinate), or `None`; the text
+/// reads after "expected a rigid transform, got one whose ...", as [`rigid_transform_problem`]'s.
+pub fn translation_problem(t: &IsometryMatrix3<f64>, limit: f64, name: &str) -> Option<String> {
+    t.translation.vector.iter().find(|x| !(x.abs() <= limit)).map(|x| format!("translation {x} m is beyond {limit:e} m ({name})"))
+}
 
 /// What is wrong with `t` as a rigid transform (non-finite entries, a rotation that is not
 /// orthonormal and right-handed), or `None` when it is one. The text reads after "expected a rigid
@@ -17,9 +26,6 @@ pub fn rigid_transform_problem(t: &IsometryMatrix3<f64>) -> Option<String> {
     let r = t.rotation.matrix();
     if !(r.iter().all(|v| v.is_finite()) && t.translation.vector.iter().all(|v| v.is_finite())) {
         return Some(format!("entries are not all finite: {}", t.to_homogeneous()));
-    }
-    if let Some(x) = t.translation.vector.iter().find(|x| x.abs() > MAX_TRANSLATION) {
-        return Some(format!("translation {x} m is beyond {MAX_TRANSLATION:e} m (MAX_TRANSLATION)"));
     }
     let err = (r.transpose() * r - Matrix3::identity()).amax();
     if err > ORTHONORMAL_TOLERANCE || r.determinant() < 0.0 {

@@ -37,7 +37,7 @@ use crate::error::{bad_argument, Error, Result};
 use crate::model::Model;
 
 pub use control::{ControlLaw, Controller, JointController, WithModel};
-pub use trajectory::{cartesian_line, LineOptions, Quintic, Reference, SampledPath};
+pub use trajectory::{cartesian_line, cartesian_line_interruptible, LineOptions, Quintic, Reference, SampledPath};
 
 /// How the state is advanced over a control period.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -326,6 +326,25 @@ pub fn simulate(
     controller: &mut dyn Controller,
     options: &SimOptions,
 ) -> Result<SimResult> {
+    simulate_interruptible(model, q0, v0, t_end, controller, options, &mut || false)
+}
+
+/// Control periods between two calls of the `interrupted` callback of the interruptible calls
+/// (a few milliseconds of simulation).
+pub const INTERRUPT_PERIODS: usize = 1024;
+
+/// [`simulate`], asking `interrupted` every [`INTERRUPT_PERIODS`] periods whether to stop; when
+/// it answers true the run ends with [`Error::Interrupted`]. (How the Python binding lets Ctrl-C
+/// stop a long run.)
+pub fn simulate_interruptible(
+    model: &Model,
+    q0: &[f64],
+    v0: &[f64],
+    t_end: f64,
+    controller: &mut dyn Controller,
+    options: &SimOptions,
+    interrupted: &mut dyn FnMut() -> bool,
+) -> Result<SimResult> {
     if !(t_end >= 0.0 && t_end.is_finite()) {
         return Err(bad_argument("t_end", format!("expected a finite duration ≥ 0 s, got {t_end}")));
     }
@@ -354,6 +373,9 @@ pub fn simulate(
     }
     out.energy.try_reserve_exact(energy_samples).map_err(|_| too_long())?;
     for k in 0..samples {
+        if k % INTERRUPT_PERIODS == INTERRUPT_PERIODS - 1 && interrupted() {
+            return Err(Error::Interrupted);
+        }
         if k < steps {
             sim.step(controller)?;
         } else {

@@ -37,8 +37,9 @@ impl Quintic {
     pub fn new(start: Vec<f64>, goal: Vec<f64>, duration: f64) -> Result<Self> {
         check_vector("goal", &goal, start.len())?;
         crate::error::check_finite("start", &start)?;
-        if !(duration >= 0.0 && duration.is_finite()) {
-            return Err(bad_argument("duration", format!("expected a finite duration ≥ 0 s, got {duration}")));
+        // Between 0 (the goal at once) and a nanosecond, the accelerations (1/T²) overflow.
+        if !(duration == 0.0 || (duration >= 1e-9 && duration.is_finite())) {
+            return Err(bad_argument("duration", format!("expected 0 or a finite duration ≥ 1e-9 s, got {duration}")));
         }
         Ok(Quintic { start, goal, duration })
     }
@@ -254,6 +255,20 @@ pub fn cartesian_line(
     duration: f64,
     options: &LineOptions,
 ) -> Result<SampledPath> {
+    cartesian_line_interruptible(model, data, q_start, goal, duration, options, &mut || false)
+}
+
+/// [`cartesian_line`], asking `interrupted` every 1024 samples whether to stop (then
+/// [`Error::Interrupted`]).
+pub fn cartesian_line_interruptible(
+    model: &Model,
+    data: &mut Data,
+    q_start: &[f64],
+    goal: &IsometryMatrix3<f64>,
+    duration: f64,
+    options: &LineOptions,
+    interrupted: &mut dyn FnMut() -> bool,
+) -> Result<SampledPath> {
     let n = model.dof();
     model.check_q("q_start", q_start)?;
     if !(duration > 0.0 && duration.is_finite()) {
@@ -272,7 +287,11 @@ pub fn cartesian_line(
     if !(options.min_singular_value.is_finite() && options.min_singular_value >= 0.0) {
         return Err(bad_argument("min_singular_value", format!("expected a finite number >= 0, got {}", options.min_singular_value)));
     }
-    if let Some(problem) = crate::model::transform::rigid_transform_problem(goal) {
+    // A far target is unreachable (reported as not converged), not invalid; only one so far that its
+    // error cannot be computed in floating point is refused.
+    let problem = crate::model::transform::rigid_transform_problem(goal)
+        .or_else(|| crate::model::transform::translation_problem(goal, crate::model::MAX_MAGNITUDE, "MAX_MAGNITUDE"));
+    if let Some(problem) = problem {
         return Err(bad_argument("goal", format!("expected a rigid transform, got one whose {problem}")));
     }
     let start = *forward_kinematics(model, data, q_start)?;
@@ -304,6 +323,9 @@ pub fn cartesian_line(
     derivatives(q_start, 0.0, data, &mut v, &mut a)?;
     let mut sol = vec![0.0; n];
     for k in 1..=steps {
+        if k % 1024 == 0 && interrupted() {
+            return Err(Error::Interrupted);
+        }
         let t = k as f64 * dt;
         let (s, _, _) = quintic_scaling(t / duration);
         let pose = IsometryMatrix3::from_parts(
