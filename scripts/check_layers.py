@@ -1,44 +1,56 @@
 #!/usr/bin/env python3
-"""The core's picture of its imports, checked: every `crate::X` (and `super::` inside a folder
-module) edge between the top-level modules of crates/bravo7-core, against the floors below. An arrow
-may only point down (or stay on its floor); a circle or an arrow up fails. Prints the picture.
+"""The picture of the imports of the core and of the binding, checked: every `crate::X` edge
+between the top-level modules of crates/bravo7-core and of crates/bravo7-py, against the floors
+below. An arrow may only point down (or stay on its floor, without a circle); an arrow up fails.
+Prints the picture.
 
-Floors, bottom to top (utilities first):
-  error, math, random  <  model  <  spatial  <  data, batch  <  kinematics  <  jacobian  <  dynamics  <  ik  <  sim
-Test-only imports (inside `#[cfg(test)]` modules) are left out.
+Floors, bottom to top:
+  core:    error, math, random  <  model  <  spatial  <  data, batch  <  kinematics  <  jacobian
+           <  dynamics  <  ik  <  sim
+  binding: errors  <  convert  <  robot  <  build, kinematics, dynamics, environment, ik,
+           references  <  controllers  <  sim
+Test-only imports (after the first `#[cfg(test)]` of a file) are left out.
 """
 import pathlib
 import re
 import sys
 
-ROOT = pathlib.Path(__file__).resolve().parents[1] / "crates" / "bravo7-core" / "src"
-FLOORS = [["error", "math", "random"], ["model"], ["spatial"], ["data", "batch"], ["kinematics"], ["jacobian"], ["dynamics"], ["ik"], ["sim"]]
+CRATES = pathlib.Path(__file__).resolve().parents[1] / "crates"
+PICTURES = {
+    "bravo7-core": [["error", "math", "random"], ["model"], ["spatial"], ["data", "batch"], ["kinematics"], ["jacobian"], ["dynamics"], ["ik"], ["sim"]],
+    "bravo7-py": [["errors"], ["convert"], ["robot"], ["build", "kinematics", "dynamics", "environment", "ik", "references"], ["controllers"], ["sim"]],
+}
+ROOT = CRATES / "bravo7-core" / "src"
+FLOORS = PICTURES["bravo7-core"]
 FLOOR = {m: k for k, ms in enumerate(FLOORS) for m in ms}
 
 
-def module_of(path):
-    rel = path.relative_to(ROOT)
+def module_of(path, root):
+    rel = path.relative_to(root)
     return rel.parts[0].removesuffix(".rs")
 
 
-def edges():
+def edges(root=None):
+    root = root or ROOT
     found = {}
-    for path in ROOT.rglob("*.rs"):
+    for path in root.rglob("*.rs"):
         if path.name == "lib.rs":
             continue
         src = path.read_text()
         cut = src.find("#[cfg(test)]")
         if cut >= 0:
             src = src[:cut]
-        here = module_of(path)
-        for target in re.findall(r"\bcrate::([a-z_]+)", src):
+        here = module_of(path, root)
+        grouped = [name.strip().split("::")[0] for group in re.findall(r"\bcrate::\{([^}]*)\}", src) for name in group.split(",")]
+        for target in re.findall(r"\bcrate::([a-z_]+)", src) + [g for g in grouped if g]:
             if target != here:
-                found.setdefault((here, target), path.relative_to(ROOT))
+                found.setdefault((here, target), path.relative_to(root))
     return found
 
 
-def violations(found):
+def violations(found, floors=None):
     """The edges that point up a floor or leave the floors."""
+    FLOOR = {m: k for k, ms in enumerate(floors or FLOORS) for m in ms}
     bad = []
     for (a, b), where in sorted(found.items()):
         if a not in FLOOR or b not in FLOOR:
@@ -51,15 +63,19 @@ def violations(found):
 
 
 def main():
-    found = edges()
-    bad = violations(found)
-    print("imports of bravo7-core, by floor (bottom first):")
-    for k, ms in enumerate(FLOORS):
-        for m in ms:
-            targets = sorted(b for (a, b) in found if a == m)
-            print(f"  {k} {m:<11} -> {', '.join(targets) if targets else '(nothing)'}")
-    if bad:
-        print("layering violations:\n  " + "\n  ".join(bad))
+    failed = False
+    for crate, floors in PICTURES.items():
+        found = edges(CRATES / crate / "src")
+        bad = violations(found, floors)
+        print(f"imports of {crate}, by floor (bottom first):")
+        for k, ms in enumerate(floors):
+            for m in ms:
+                targets = sorted(b for (a, b) in found if a == m)
+                print(f"  {k} {m:<11} -> {', '.join(targets) if targets else '(nothing)'}")
+        if bad:
+            print("layering violations:\n  " + "\n  ".join(bad))
+            failed = True
+    if failed:
         return 1
     print("no circle, no arrow up")
     return 0
