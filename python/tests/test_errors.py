@@ -95,3 +95,21 @@ def test_robots_ship_to_worker_processes():
 
 def _fk_in_worker(robot, q):
     return robot.fk(q)
+
+
+def test_pickles_written_by_format_1_still_load():
+    """Pickles stored with format bravo7-model/1 (python/tests/fixtures, written when the format was
+    introduced) load into the models built today: a change of the stored form is caught here, and
+    needs a new format version (and these fixtures kept for the old one)."""
+    import pathlib
+
+    fixtures = pathlib.Path(__file__).with_name("fixtures")
+    thesis = pickle.loads((fixtures / "thesis-v1.pickle").read_bytes())
+    assert thesis == bravo7.Robot.thesis()
+    mk2 = pickle.loads((fixtures / "bravo7_mk2-v1.pickle").read_bytes())
+    expected = bravo7.Robot.bravo7_mk2()
+    expected.set_medium("sea_water", current=[0.1, 0.0, 0.0])
+    expected.set_payload(0.5, com=[0, 0, 0.03], volume=4e-4)
+    assert mk2 == expected and mk2 != bravo7.Robot.bravo7_mk2()
+    q = random_q(mk2, np.random.default_rng(5), 10)
+    assert np.array_equal(mk2.rnea(q, q, q), expected.rnea(q, q, q))

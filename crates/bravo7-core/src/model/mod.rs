@@ -45,6 +45,42 @@ pub use joint::{Joint, JointKind, JointLimits, JointSpec, MAX_DOF};
 use crate::error::{invalid, Result};
 use derived::DynamicsCache;
 
+/// A [`Model`] as stored (serde), before it is validated: the same fields, read as they are.
+#[derive(Deserialize)]
+struct StoredModel {
+    name: String,
+    joints: Vec<Joint>,
+    base: IsometryMatrix3<f64>,
+    chain: chain::Chain,
+    link_offsets: Vec<IsometryMatrix3<f64>>,
+    tool_offset: IsometryMatrix3<f64>,
+    bodies: Vec<Body>,
+    encoder: Option<EncoderMap>,
+    dh_table: Option<dh::DhTable>,
+    environment: Environment,
+}
+
+impl TryFrom<StoredModel> for Model {
+    type Error = crate::error::Error;
+
+    fn try_from(m: StoredModel) -> Result<Model> {
+        Model {
+            name: m.name,
+            joints: m.joints,
+            base: m.base,
+            chain: m.chain,
+            link_offsets: m.link_offsets,
+            tool_offset: m.tool_offset,
+            bodies: m.bodies,
+            encoder: m.encoder,
+            dh_table: m.dh_table,
+            environment: m.environment,
+            dynamics: DynamicsCache::default(),
+        }
+        .validated()
+    }
+}
+
 /// A named frame of the model, for [`crate::Data::frame_pose`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Frame {
@@ -57,8 +93,10 @@ pub enum Frame {
 }
 
 /// An immutable, validated robot model. Build it with [`ModelBuilder`], [`dh::DhTable`],
-/// [`urdf::from_urdf_str`] or a preset in [`presets`].
+/// [`urdf::from_urdf_str`] or a preset in [`presets`]. Deserialising one (serde) validates it and
+/// rebuilds its derived parameters, so a model read from anywhere is as checked as a built one.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "StoredModel")]
 pub struct Model {
     name: String,
     joints: Vec<Joint>,
