@@ -50,23 +50,10 @@ fn inertial(parts: &[Inertia]) -> String {
     )
 }
 
-/// `text` as an XML attribute value (without the quotes).
+/// `text` as an XML attribute value (without the quotes), escaped as the URDF reader writes it.
 fn escaped(text: &str) -> String {
     let mut out = String::with_capacity(text.len());
-    for c in text.chars() {
-        match c {
-            '&' => out.push_str("&amp;"),
-            '<' => out.push_str("&lt;"),
-            '>' => out.push_str("&gt;"),
-            '"' => out.push_str("&quot;"),
-            '\'' => out.push_str("&apos;"),
-            // Attribute-value normalisation would turn raw tabs and line breaks into spaces.
-            c if (c as u32) < 0x20 => {
-                let _ = write!(out, "&#{};", c as u32);
-            }
-            c => out.push(c),
-        }
-    }
+    super::urdf::write_escaped(&mut out, text);
     out
 }
 

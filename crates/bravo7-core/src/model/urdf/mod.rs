@@ -402,4 +402,5 @@ mod write;
 
 use scan::check_text;
 use tree::{check_urdf_tree, check_xml_names, drop_identical_duplicate_origins, Tree};
+pub(crate) use write::write_escaped;
 use write::write_kinematic_urdf;

@@ -2,7 +2,8 @@
 
 use super::tree::child_elements;
 
-pub(super) fn write_escaped(out: &mut String, text: &str) {
+/// Appends `text` escaped for an XML attribute value or text (`& < > " '` and control characters).
+pub(crate) fn write_escaped(out: &mut String, text: &str) {
     for c in text.chars() {
         match c {
             '&' => out.push_str("&amp;"),
