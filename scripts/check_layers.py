@@ -5,10 +5,10 @@ below. An arrow may only point down (or stay on its floor, without a circle); an
 Prints the picture.
 
 Floors, bottom to top:
-  core:    error, math, random  <  model  <  spatial  <  data, batch  <  kinematics  <  jacobian
+  core:    error, math, random, reach  <  model  <  spatial  <  data, batch  <  kinematics  <  jacobian
            <  dynamics  <  ik  <  sim
   binding: errors  <  convert  <  robot  <  build, kinematics, dynamics, environment, ik,
-           references  <  controllers  <  sim
+           references, reach  <  controllers  <  sim
 Test-only imports (after the first `#[cfg(test)]` of a file) are left out.
 """
 import pathlib
@@ -17,8 +17,8 @@ import sys
 
 CRATES = pathlib.Path(__file__).resolve().parents[1] / "crates"
 PICTURES = {
-    "bravo7-core": [["error", "math", "random"], ["model"], ["spatial"], ["data", "batch"], ["kinematics"], ["jacobian"], ["dynamics"], ["ik"], ["sim"]],
-    "bravo7-py": [["errors"], ["convert"], ["robot"], ["build", "kinematics", "dynamics", "environment", "ik", "references"], ["controllers"], ["sim"]],
+    "bravo7-core": [["error", "math", "random", "reach"], ["model"], ["spatial"], ["data", "batch"], ["kinematics"], ["jacobian"], ["dynamics"], ["ik"], ["sim"]],
+    "bravo7-py": [["errors"], ["convert"], ["robot"], ["build", "kinematics", "dynamics", "environment", "ik", "references", "reach"], ["controllers"], ["sim"]],
 }
 ROOT = CRATES / "bravo7-core" / "src"
 FLOORS = PICTURES["bravo7-core"]

@@ -45,6 +45,7 @@ pub mod kinematics;
 pub mod math;
 pub mod model;
 pub mod random;
+pub mod reach;
 pub mod sim;
 pub mod spatial;
 

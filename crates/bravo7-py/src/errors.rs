@@ -13,6 +13,12 @@ create_exception!(bravo7, NonFiniteError, Bravo7Error, "An array argument contai
 create_exception!(bravo7, InputTypeError, Bravo7Error, "An argument is not a real number or array of real numbers.");
 create_exception!(bravo7, ArgumentError, Bravo7Error, "An option, name, count or range argument is out of what the call accepts.");
 create_exception!(bravo7, ModelError, Bravo7Error, "A model description is invalid.");
+create_exception!(
+    bravo7,
+    ProtocolError,
+    Bravo7Error,
+    "Bytes that are not a packet of the Reach serial protocol (size, COBS, length or CRC)."
+);
 create_exception!(bravo7, UrdfError, ModelError, "A URDF document cannot be read or does not describe a usable chain.");
 create_exception!(
     bravo7,

@@ -15,6 +15,7 @@ mod environment;
 mod errors;
 mod ik;
 mod kinematics;
+mod reach;
 mod references;
 mod robot;
 mod sim;
@@ -31,6 +32,7 @@ fn _bravo7(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("InputTypeError", py.get_type::<errors::InputTypeError>())?;
     m.add("ArgumentError", py.get_type::<errors::ArgumentError>())?;
     m.add("ModelError", py.get_type::<errors::ModelError>())?;
+    m.add("ProtocolError", py.get_type::<errors::ProtocolError>())?;
     m.add("UrdfError", py.get_type::<errors::UrdfError>())?;
     m.add("DivergenceError", py.get_type::<errors::DivergenceError>())?;
     m.add("TrajectoryError", py.get_type::<errors::TrajectoryError>())?;
@@ -45,6 +47,9 @@ fn _bravo7(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<controllers::JointImpedance>()?;
     m.add_class::<sim::Simulation>()?;
     m.add_function(wrap_pyfunction!(robot::_robot_from_bytes, m)?)?;
+    m.add_function(wrap_pyfunction!(reach::_reach_encode, m)?)?;
+    m.add_function(wrap_pyfunction!(reach::_reach_decode, m)?)?;
+    m.add_class::<reach::FrameReader>()?;
     m.add("PRESETS", bravo7_core::model::presets::PRESET_NAMES.to_vec())?;
     Ok(())
 }

@@ -1,0 +1,59 @@
+//! The Reach serial protocol's codec for Python (`bravo7.reach` wraps it): frames to packets and
+//! back, and a stream splitter. The codec itself is `bravo7_core::reach`.
+
+use bravo7_core::reach::{FrameReader as CoreReader, Packet, MAX_FRAME};
+use pyo3::prelude::*;
+use pyo3::types::PyBytes;
+
+use crate::errors::ProtocolError;
+
+fn byte(value: i64, what: &str) -> PyResult<u8> {
+    u8::try_from(value).map_err(|_| crate::errors::ArgumentError::new_err(format!("{what}: expected an integer in 0..=255, got {value}")))
+}
+
+/// The frame of one packet: ``data`` (at most 60 bytes) for ``device_id`` and ``packet_id``
+/// (0..=255), COBS-encoded and ended by ``0x00``.
+#[pyfunction]
+pub fn _reach_encode<'py>(py: Python<'py>, device_id: i64, packet_id: i64, data: &[u8]) -> PyResult<Bound<'py, PyBytes>> {
+    let packet = Packet::new(byte(device_id, "device_id")?, byte(packet_id, "packet_id")?, data)
+        .map_err(|e| crate::errors::ArgumentError::new_err(format!("data: {e}")))?;
+    let mut frame = [0u8; MAX_FRAME];
+    let n = packet.encode(&mut frame);
+    Ok(PyBytes::new(py, &frame[..n]))
+}
+
+/// ``(device_id, packet_id, data)`` of one frame (with or without its ``0x00``); a bad frame (size,
+/// COBS, length, CRC) is a ``ProtocolError`` saying which.
+#[pyfunction]
+pub fn _reach_decode<'py>(py: Python<'py>, frame: &[u8]) -> PyResult<(u8, u8, Bound<'py, PyBytes>)> {
+    let packet = Packet::decode(frame).map_err(|e| ProtocolError::new_err(format!("frame: {e}")))?;
+    Ok((packet.device_id, packet.packet_id, PyBytes::new(py, packet.data())))
+}
+
+/// Splits a byte stream into frames at each ``0x00``, keeping a partial frame for the next bytes.
+#[pyclass(module = "bravo7._bravo7")]
+#[derive(Default)]
+pub struct FrameReader {
+    inner: CoreReader,
+}
+
+#[pymethods]
+impl FrameReader {
+    #[new]
+    fn new() -> Self {
+        FrameReader::default()
+    }
+
+    /// The complete frames in what has arrived so far (without their terminators).
+    fn feed<'py>(&mut self, py: Python<'py>, data: &[u8]) -> Vec<Bound<'py, PyBytes>> {
+        let mut frames = Vec::new();
+        self.inner.feed(data, |f| frames.push(PyBytes::new(py, f)));
+        frames
+    }
+
+    /// Frames dropped because they were longer than a packet can be.
+    #[getter]
+    fn oversized(&self) -> usize {
+        self.inner.oversized
+    }
+}

@@ -1,0 +1,67 @@
+"""The Reach protocol codec from Python, against the protocol document's example frame and against
+a client written by someone else (pybravo, installed by the test setup): the same bytes for the
+same packets, and each reads the other's frames."""
+
+import numpy as np
+import pytest
+
+import bravo7
+from bravo7 import reach
+
+pybravo_packet = pytest.importorskip("pybravo.protocol.packet")
+from pybravo.protocol.device_id import DeviceID  # noqa: E402
+from pybravo.protocol.packet_id import PacketID  # noqa: E402
+
+DOCUMENT_EXAMPLE = bytes([0x09, 0x9E, 0xEF, 0x83, 0x40, 0x03, 0x01, 0x08, 0xB8, 0x00])
+
+
+def test_the_documents_example_frame():
+    packet = reach.decode(DOCUMENT_EXAMPLE)
+    assert (packet.device_id, packet.packet_id) == (0x01, reach.POSITION)
+    assert packet.floats()[0] == pytest.approx(4.123, abs=1e-6)
+    assert reach.encode(reach.Packet.from_floats(0x01, reach.POSITION, [4.123])) == DOCUMENT_EXAMPLE
+
+
+def random_packets(count, seed):
+    rng = np.random.default_rng(seed)
+    devices, packets = list(DeviceID), list(PacketID)
+    for _ in range(count):
+        device = devices[rng.integers(len(devices))]
+        packet = packets[rng.integers(len(packets))]
+        data = bytes(rng.integers(0, 256, rng.integers(0, 61), dtype=np.uint8))
+        yield device, packet, data
+
+
+def test_pybravo_encodes_10000_random_packets_to_the_same_bytes_and_each_reads_the_other():
+    for device, packet, data in random_packets(10_000, 3):
+        theirs = pybravo_packet.Packet(device, packet, data).encode()
+        ours = reach.encode(reach.Packet(device.value, packet.value, data))
+        assert ours == theirs, (device, packet, data.hex())
+        assert reach.decode(theirs) == reach.Packet(device.value, packet.value, data)
+        back = pybravo_packet.Packet.decode(ours)
+        assert (back.device_id, back.packet_id, back.data) == (device, packet, data)
+
+
+def test_bad_frames_are_protocol_errors_saying_why():
+    frame = bytearray(DOCUMENT_EXAMPLE)
+    frame[3] ^= 0x01
+    with pytest.raises(bravo7.ProtocolError, match="CRC"):
+        reach.decode(bytes(frame))
+    with pytest.raises(bravo7.ProtocolError, match="frame of 2 bytes"):
+        reach.decode(b"\x01\x00")
+    with pytest.raises(bravo7.ProtocolError, match="COBS"):
+        reach.decode(b"\x09\x00\xef\x83\x40\x03\x01\x08\xb8\x00")
+    with pytest.raises(bravo7.ArgumentError, match="data: 61 data bytes"):
+        reach.encode(reach.Packet(1, 2, bytes(61)))
+    with pytest.raises(bravo7.ArgumentError, match="device_id: expected an integer in 0..=255, got 256"):
+        reach.encode(reach.Packet(256, 2, b""))
+    assert issubclass(bravo7.ProtocolError, ValueError)
+
+
+def test_a_stream_of_several_frames_is_split_across_reads():
+    frames = [reach.encode(reach.Packet.from_floats(d, reach.POSITION, [0.25 * d])) for d in (1, 2, 3)]
+    stream = b"".join(frames)
+    reader = reach.FrameReader()
+    got = reader.feed(stream[:13]) + reader.feed(stream[13:])
+    assert [reach.decode(f).device_id for f in got] == [1, 2, 3]
+    assert reader.feed(b"\x55" * 200 + b"\x00") == [] and reader.oversized == 1
