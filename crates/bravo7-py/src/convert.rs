@@ -146,12 +146,10 @@ pub fn transform(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<nalgebra::Isome
         return Err(ShapeError::new_err(format!("{what}: expected shape (4, 4), got {}", fmt_shape(&shape))));
     }
     let r = a.readonly();
-    finite(slice(&r), what)?;
-    bravo7_core::model::transform::from_row_major(slice(&r))
-        .map_err(|problem| crate::errors::ArgumentError::new_err(format!("{what}: expected a rigid transform, got one whose {problem}")))
+    rigid(slice(&r), what)
 }
 
-/// `(N, 4, 4)` rigid transforms.
+/// `(N, 4, 4)` rigid transforms; an error names the element, `what[k]`.
 pub fn transforms(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<nalgebra::IsometryMatrix3<f64>>> {
     let a = as_array(obj, what)?;
     let shape = a.shape().to_vec();
@@ -159,14 +157,14 @@ pub fn transforms(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<nalgebra::
         return Err(ShapeError::new_err(format!("{what}: expected shape (N, 4, 4), got {}", fmt_shape(&shape))));
     }
     let r = a.readonly();
-    let flat = slice(&r);
-    let py = obj.py();
-    (0..shape[0])
-        .map(|k| {
-            let one = numpy::PyArray1::from_slice(py, &flat[16 * k..16 * (k + 1)]).reshape([4, 4])?;
-            transform(one.as_any(), &format!("{what}[{k}]"))
-        })
-        .collect()
+    slice(&r).chunks_exact(16).enumerate().map(|(k, m)| rigid(m, &format!("{what}[{k}]"))).collect()
+}
+
+/// 16 row-major values as a rigid transform: NaN or ±inf is a `NonFiniteError`, anything else that
+/// is not a rigid transform an `ArgumentError`, both naming `what`.
+fn rigid(m: &[f64], what: &str) -> PyResult<nalgebra::IsometryMatrix3<f64>> {
+    finite(m, what)?;
+    bravo7_core::model::transform::from_row_major(m).map_err(|message| crate::errors::ArgumentError::new_err(format!("{what}: {message}")))
 }
 
 pub fn finite(v: &[f64], what: &str) -> PyResult<()> {

@@ -1,5 +1,4 @@
 //! The `Robot` class: a model plus its workspace, with NumPy in and out.
-
 //!
 //! The methods are grouped by topic in the modules `build`, `kinematics`, `dynamics`,
 //! `environment`, `ik` and `sim` (one `#[pymethods]` block each); this module holds the class, its

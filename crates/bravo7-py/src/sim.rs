@@ -90,23 +90,18 @@ pub(crate) fn run(
     controller: Option<&Bound<'_, PyAny>>,
     options: &SimOptions,
 ) -> PyResult<sim::SimResult> {
+    // A controller in Rust runs with the GIL released, Ctrl-C checked now and then.
+    let detached = |controller: &mut (dyn Controller + Send)| {
+        detach_interruptible(py, |stop| sim::simulate_interruptible(model, q0, v0, t_end, controller, options, stop))
+    };
     match controller {
-        None => {
-            let mut zero = JointController::constant(model, vec![0.0; model.dof()]).map_err(core)?;
-            detach_interruptible(py, |stop| sim::simulate_interruptible(model, q0, v0, t_end, &mut zero, options, stop))
-        }
+        None => detached(&mut JointController::constant(model, vec![0.0; model.dof()]).map_err(core)?),
         Some(c) => {
             if let Ok(b) = c.cast::<BuiltinController>() {
                 let b = b.get();
                 return match b.own_model(py) {
-                    None => {
-                        let mut controller = b.build(model)?;
-                        detach_interruptible(py, |stop| sim::simulate_interruptible(model, q0, v0, t_end, &mut controller, options, stop))
-                    }
-                    Some(own) => {
-                        let mut controller = sim::WithModel::for_plant(model, Model::clone(&own), b.build(&own)?).map_err(core)?;
-                        detach_interruptible(py, |stop| sim::simulate_interruptible(model, q0, v0, t_end, &mut controller, options, stop))
-                    }
+                    None => detached(&mut b.build(model)?),
+                    Some(own) => detached(&mut sim::WithModel::for_plant(model, Model::clone(&own), b.build(&own)?).map_err(core)?),
                 };
             }
             if !c.is_callable() {

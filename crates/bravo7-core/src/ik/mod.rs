@@ -140,13 +140,7 @@ fn task_error(tool: &IsometryMatrix3<f64>, target: &IsometryMatrix3<f64>, o: &Ik
 
 pub(crate) fn validate(target: &IsometryMatrix3<f64>, o: &IkOptions) -> Result<()> {
     validate_options(o)?;
-    // A far target is unreachable (reported as not converged), not invalid; only one so far that its
-    // error cannot be computed in floating point is refused.
-    let problem = crate::model::transform::rigid_transform_problem(target)
-        .or_else(|| crate::model::transform::translation_problem(target, crate::model::MAX_MAGNITUDE, "MAX_MAGNITUDE"));
-    if let Some(problem) = problem {
-        return Err(bad_argument("target", format!("expected a rigid transform, got one whose {problem}")));
-    }
+    crate::model::transform::check_tool_target(target).map_err(|message| bad_argument("target", message))?;
     Ok(())
 }
 

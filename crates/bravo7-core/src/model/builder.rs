@@ -216,11 +216,7 @@ fn validate_world_transform(what: &str, t: &IsometryMatrix3<f64>) -> Result<()> 
 }
 
 fn check_transform(what: &str, t: &IsometryMatrix3<f64>, limit: f64, name: &str) -> Result<()> {
-    let problem = transform::rigid_transform_problem(t).or_else(|| transform::translation_problem(t, limit, name));
-    match problem {
-        None => Ok(()),
-        Some(problem) => Err(invalid(what, format!("expected a rigid transform, got one whose {problem}"))),
-    }
+    transform::check(t, limit, name).map_err(|message| invalid(what, message))
 }
 
 pub(crate) fn validate_parts(m: &Model) -> Result<()> {

@@ -258,8 +258,8 @@ pub fn cartesian_line(
     cartesian_line_interruptible(model, data, q_start, goal, duration, options, &mut || false)
 }
 
-/// [`cartesian_line`], asking `interrupted` every 1024 samples whether to stop (then
-/// [`Error::Interrupted`]).
+/// [`cartesian_line`], asking `interrupted` every [`super::INTERRUPT_PERIODS`] samples whether to
+/// stop (then [`Error::Interrupted`]).
 pub fn cartesian_line_interruptible(
     model: &Model,
     data: &mut Data,
@@ -287,13 +287,7 @@ pub fn cartesian_line_interruptible(
     if !(options.min_singular_value.is_finite() && options.min_singular_value >= 0.0) {
         return Err(bad_argument("min_singular_value", format!("expected a finite number >= 0, got {}", options.min_singular_value)));
     }
-    // A far target is unreachable (reported as not converged), not invalid; only one so far that its
-    // error cannot be computed in floating point is refused.
-    let problem = crate::model::transform::rigid_transform_problem(goal)
-        .or_else(|| crate::model::transform::translation_problem(goal, crate::model::MAX_MAGNITUDE, "MAX_MAGNITUDE"));
-    if let Some(problem) = problem {
-        return Err(bad_argument("goal", format!("expected a rigid transform, got one whose {problem}")));
-    }
+    crate::model::transform::check_tool_target(goal).map_err(|message| bad_argument("goal", message))?;
     let start = *forward_kinematics(model, data, q_start)?;
     let turn = UnitQuaternion::from_rotation_matrix(&(start.rotation.inverse() * goal.rotation)).scaled_axis();
     let steps = (duration / options.dt).round().max(1.0) as usize;
@@ -323,7 +317,7 @@ pub fn cartesian_line_interruptible(
     derivatives(q_start, 0.0, data, &mut v, &mut a)?;
     let mut sol = vec![0.0; n];
     for k in 1..=steps {
-        if k % 1024 == 0 && interrupted() {
+        if k % super::INTERRUPT_PERIODS == 0 && interrupted() {
             return Err(Error::Interrupted);
         }
         let t = k as f64 * dt;
