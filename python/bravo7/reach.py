@@ -1,5 +1,7 @@
 """The Reach serial protocol (Reach System communication protocol v1.12.5): packets, their frames
-on the wire, and a stream reader. The codec is bravo7's Rust core (``bravo7_core::reach``).
+on the wire, a stream reader, a virtual Bravo 7 that speaks it (``VirtualArm``) and a client for
+the real arm or the virtual one (``Arm``). The codec is bravo7's Rust core (``bravo7_core::reach``),
+the virtual arm the ``bravo7-virtual-arm`` crate.
 
 A packet is ``[data][packet id][device id][length][crc8]``, COBS-encoded and ended by ``0x00``;
 floats are little-endian ``f32``; a packet holds at most 60 data bytes. See docs/protocol.md.
@@ -14,20 +16,51 @@ floats are little-endian ``f32``; a packet holds at most 60 data bytes. See docs
 
 from __future__ import annotations
 
+import enum
 import struct
 from dataclasses import dataclass
 from typing import Sequence
 
-from bravo7._bravo7 import FrameReader, ProtocolError, _reach_decode, _reach_encode
+from bravo7._bravo7 import FrameReader, ProtocolError, _reach_constants, _reach_decode, _reach_encode
 
-__all__ = ["Packet", "encode", "decode", "FrameReader", "ProtocolError", "POSITION", "VELOCITY", "CURRENT", "REQUEST", "MODE"]
+__all__ = [
+    "Packet",
+    "encode",
+    "decode",
+    "FrameReader",
+    "ProtocolError",
+    "PacketId",
+    "Mode",
+    "Device",
+    "JOINT_DEVICES",
+    "VirtualArm",
+    "Arm",
+    "ArmState",
+    "ArmLog",
+    "ArmTimeout",
+    "POSITION",
+    "VELOCITY",
+    "CURRENT",
+    "REQUEST",
+    "MODE",
+]
 
-# Packet ids used most (the document's section 5 lists them all).
-MODE = 0x01
-VELOCITY = 0x02
-POSITION = 0x03
-CURRENT = 0x05
-REQUEST = 0x60
+_CONSTANTS = _reach_constants()
+#: Packet ids (``bravo7_core::reach::packet_id``; docs/protocol.md lists them with their payloads).
+PacketId = enum.IntEnum("PacketId", _CONSTANTS["packet_ids"])  # type: ignore[misc]
+#: Operating modes, the MODE packet's byte.
+Mode = enum.IntEnum("Mode", _CONSTANTS["modes"])  # type: ignore[misc]
+#: Device ids of the Bravo 7 (0x01 jaws … 0x07 base, 0x0D router, 0x0E base computer, 0xFF all).
+Device = enum.IntEnum("Device", _CONSTANTS["devices"])  # type: ignore[misc]
+#: The device of each model joint, base to wrist: joint i (0-based) is device 0x07 − i.
+JOINT_DEVICES: tuple[int, ...] = tuple(_CONSTANTS["joint_devices"])
+
+# Packet ids used most, as plain names.
+MODE = int(PacketId.MODE)
+VELOCITY = int(PacketId.VELOCITY)
+POSITION = int(PacketId.POSITION)
+CURRENT = int(PacketId.CURRENT)
+REQUEST = int(PacketId.REQUEST)
 
 
 @dataclass(frozen=True)
@@ -58,3 +91,7 @@ def decode(frame: bytes) -> Packet:
     """The packet of one frame (with or without its ``0x00``); a bad frame is a ``ProtocolError``."""
     device_id, packet_id, data = _reach_decode(bytes(frame))
     return Packet(device_id, packet_id, data)
+
+
+from bravo7._client import Arm, ArmLog, ArmState, ArmTimeout  # noqa: E402  (they use the names above)
+from bravo7._virtual_arm import VirtualArm  # noqa: E402

@@ -1,7 +1,8 @@
 //! `bravo7._bravo7`: the Python binding of bravo7-core.
 //!
 //! Thin by design: argument conversion and checks (`convert`), GIL release around batch work, error
-//! mapping (`errors`), the `Robot` class (`robot`, with its methods by topic in `build`,
+//! mapping (`errors`), the Reach protocol's codec (`reach`) and the virtual arm's server
+//! (`virtual_arm`, from bravo7-virtual-arm), the `Robot` class (`robot`, with its methods by topic in `build`,
 //! `kinematics`, `dynamics`, `environment`, `ik` and `sim`), the references and results of
 //! simulations (`sim`) and the built-in controllers (`controllers`).
 //! Every algorithm lives in bravo7-core.
@@ -19,6 +20,7 @@ mod reach;
 mod references;
 mod robot;
 mod sim;
+mod virtual_arm;
 
 use pyo3::prelude::*;
 
@@ -50,6 +52,9 @@ fn _bravo7(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(reach::_reach_encode, m)?)?;
     m.add_function(wrap_pyfunction!(reach::_reach_decode, m)?)?;
     m.add_class::<reach::FrameReader>()?;
+    m.add_function(wrap_pyfunction!(reach::_reach_constants, m)?)?;
+    m.add_class::<virtual_arm::VirtualArmHandle>()?;
+    m.add_function(wrap_pyfunction!(virtual_arm::_virtual_arm_constants, m)?)?;
     m.add("PRESETS", bravo7_core::model::presets::PRESET_NAMES.to_vec())?;
     Ok(())
 }

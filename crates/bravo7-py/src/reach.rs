@@ -57,3 +57,68 @@ impl FrameReader {
         self.inner.oversized
     }
 }
+
+/// The protocol's named ids, from the core: ``{"packet_ids": {...}, "modes": {...}, "devices": {...}}``.
+#[pyfunction]
+pub fn _reach_constants(py: Python<'_>) -> PyResult<Bound<'_, pyo3::types::PyDict>> {
+    use bravo7_core::reach::{device as d, mode as m, packet_id as p};
+    let packet_ids: &[(&str, u8)] = &[
+        ("MODE", p::MODE),
+        ("VELOCITY", p::VELOCITY),
+        ("POSITION", p::POSITION),
+        ("CURRENT", p::CURRENT),
+        ("TORQUE", p::TORQUE),
+        ("INDEXED_POSITION", p::INDEXED_POSITION),
+        ("RELATIVE_POSITION", p::RELATIVE_POSITION),
+        ("POSITION_LIMITS", p::POSITION_LIMITS),
+        ("VELOCITY_LIMITS", p::VELOCITY_LIMITS),
+        ("CURRENT_LIMITS", p::CURRENT_LIMITS),
+        ("SAVE", p::SAVE),
+        ("REQUEST", p::REQUEST),
+        ("SERIAL_NUMBER", p::SERIAL_NUMBER),
+        ("MODEL_NUMBER", p::MODEL_NUMBER),
+        ("HUMIDITY", p::HUMIDITY),
+        ("TEMPERATURE", p::TEMPERATURE),
+        ("HARDWARE_STATUS", p::HARDWARE_STATUS),
+        ("SOFTWARE_VERSION", p::SOFTWARE_VERSION),
+        ("PRESSURE", p::PRESSURE),
+        ("VOLTAGE", p::VOLTAGE),
+        ("HEARTBEAT_PACKETS", p::HEARTBEAT_PACKETS),
+        ("HEARTBEAT_FREQUENCY", p::HEARTBEAT_FREQUENCY),
+        ("KM_END_POS", p::KM_END_POS),
+        ("KM_END_VEL", p::KM_END_VEL),
+        ("KM_END_VEL_LOCAL", p::KM_END_VEL_LOCAL),
+        ("FORCE_TORQUE", p::FORCE_TORQUE),
+    ];
+    let modes: &[(&str, u8)] = &[
+        ("STANDBY", m::STANDBY),
+        ("DISABLE", m::DISABLE),
+        ("POSITION", m::POSITION),
+        ("VELOCITY", m::VELOCITY),
+        ("CURRENT", m::CURRENT),
+        ("INDEXED_RELATIVE_POSITION", m::INDEXED_RELATIVE_POSITION),
+        ("KINEMATIC_POSITION", m::KINEMATIC_POSITION),
+        ("KINEMATIC_VELOCITY", m::KINEMATIC_VELOCITY),
+        ("KINEMATIC_VELOCITY_END_EFFECTOR", m::KINEMATIC_VELOCITY_END_EFFECTOR),
+        ("POSITION_HOLD", m::POSITION_HOLD),
+        ("PASSIVE", m::PASSIVE),
+    ];
+    let devices: &[(&str, u8)] = &[
+        ("JAWS", d::JAWS),
+        ("WRIST_ROTATE", d::WRIST_ROTATE),
+        ("BASE_ROTATE", d::BASE_ROTATE),
+        ("ROUTER", d::ROUTER),
+        ("COMPUTER", d::COMPUTER),
+        ("ALL", d::ALL),
+    ];
+    let out = pyo3::types::PyDict::new(py);
+    for (key, table) in [("packet_ids", packet_ids), ("modes", modes), ("devices", devices)] {
+        let t = pyo3::types::PyDict::new(py);
+        for (name, value) in table {
+            t.set_item(*name, *value)?;
+        }
+        out.set_item(key, t)?;
+    }
+    out.set_item("joint_devices", d::JOINTS.to_vec())?;
+    Ok(out)
+}

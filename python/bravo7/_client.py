@@ -1,0 +1,354 @@
+"""``bravo7.reach.Arm``: a client of the Reach protocol for the real Bravo 7 and the virtual one.
+
+Units at this interface are the model's: joint positions are the model's ``q`` (rad), converted
+to and from the arm's own readings through the model's encoder map; the jaws in m; currents in A;
+torques in N·m in the model's joint sign. The wire's mm and mA are converted here, once.
+"""
+
+from __future__ import annotations
+
+import socket
+import threading
+import time
+from dataclasses import dataclass
+from typing import Any, Callable, Iterable, Optional, Sequence
+from urllib.parse import urlparse
+
+import numpy as np
+
+from bravo7._bravo7 import FrameReader, Robot, _virtual_arm_constants
+from bravo7.reach import JOINT_DEVICES, Mode, Packet, PacketId, decode, encode
+
+_JAWS = 0x01
+_AXES = (_JAWS,) + JOINT_DEVICES
+#: Joint torque per motor current, N·m/A (V2.0 actuator table: torque constant × gear ratio 120).
+TORQUE_PER_AMP = np.array(_virtual_arm_constants()["torque_per_amp"])
+
+
+class ArmTimeout(TimeoutError):
+    """No reply in time: the message names the devices and packets that did not answer."""
+
+
+@dataclass(frozen=True)
+class ArmState:
+    """One reading of the arm. ``t``: host monotonic time, s; ``q``, ``qd`` (6,): model joints,
+    rad and rad/s; ``current`` (6,): motor currents, A; ``torque`` (6,): the joint torque the
+    currents give (× torque per amp, model sign), N·m; ``jaw``: opening, m; ``jaw_velocity``: m/s."""
+
+    t: float
+    q: np.ndarray
+    qd: np.ndarray
+    current: np.ndarray
+    torque: np.ndarray
+    jaw: float
+    jaw_velocity: float
+
+
+@dataclass
+class ArmLog:
+    """A recording: host time ``t`` (N,) s; readings ``q``, ``qd`` (N, 6) rad, rad/s; ``current``
+    (N, 6) A; ``torque`` (N, 6) N·m; ``jaw`` (N,) m; the last commanded ``q_command`` (N, 6) rad (NaN
+    before the first command)."""
+
+    t: np.ndarray
+    q: np.ndarray
+    qd: np.ndarray
+    current: np.ndarray
+    torque: np.ndarray
+    jaw: np.ndarray
+    q_command: np.ndarray
+
+    def to_csv(self, path: str) -> None:
+        """Writes the log as CSV, one row per sample, units in the header."""
+        header = ["t [s]"]
+        for name, unit in (("q", "rad"), ("qd", "rad/s"), ("current", "A"), ("torque", "N*m"), ("q_command", "rad")):
+            header += [f"{name}{i + 1} [{unit}]" for i in range(6)]
+        header.append("jaw [m]")
+        table = np.column_stack([self.t, self.q, self.qd, self.current, self.torque, self.q_command, self.jaw])
+        np.savetxt(path, table, delimiter=",", header=",".join(header), comments="", fmt="%.9g")
+
+
+class _Udp:
+    def __init__(self, host: str, port: int) -> None:
+        self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        self.sock.connect((host, port))
+        self.sock.settimeout(0.05)
+
+    def write(self, frame: bytes) -> None:
+        self.sock.send(frame)
+
+    def read(self) -> bytes:
+        try:
+            return self.sock.recv(4096)
+        except (socket.timeout, ConnectionRefusedError):
+            return b""
+
+    def close(self) -> None:
+        self.sock.close()
+
+
+class _Serial:
+    def __init__(self, path: str, baud: int) -> None:
+        try:
+            import serial  # pyserial
+        except ImportError as e:  # pragma: no cover - depends on the environment
+            raise ImportError("bravo7.reach.Arm over serial needs pyserial: pip install pyserial") from e
+        self.port = serial.Serial(path, baudrate=baud, timeout=0.05)
+
+    def write(self, frame: bytes) -> None:
+        self.port.write(frame)
+
+    def read(self) -> bytes:
+        waiting = self.port.in_waiting
+        return bytes(self.port.read(max(1, waiting)))
+
+    def close(self) -> None:
+        self.port.close()
+
+
+class Arm:
+    """A Reach protocol client: ``Arm("udp://192.168.2.3:6789")`` or ``Arm("serial:///dev/ttyUSB0")``
+    (``?baud=115200``). ``robot`` gives the encoder map between readings and ``q`` (default
+    ``Robot.bravo7()``); ``timeout`` (s) bounds every wait for a reply. Thread-safe: any thread may
+    command and read; one background thread receives. Use as a context manager, or ``close()``.
+    """
+
+    def __init__(self, url: str, robot: Optional[Robot] = None, timeout: float = 0.5) -> None:
+        if not (timeout > 0):
+            raise ValueError(f"timeout: expected a positive number of seconds, got {timeout!r}")
+        self.url = url
+        self.robot = robot if robot is not None else Robot.bravo7()
+        self.timeout = float(timeout)
+        sign, offset = self.robot.encoder_map
+        self._sign, self._offset = np.asarray(sign, dtype=float), np.asarray(offset, dtype=float)
+        parsed = urlparse(url)
+        if parsed.scheme == "udp":
+            if parsed.hostname is None or parsed.port is None:
+                raise ValueError(f"url: expected udp://host:port, got {url!r}")
+            self._link: Any = _Udp(parsed.hostname, parsed.port)
+        elif parsed.scheme == "serial":
+            baud = 115200
+            if parsed.query.startswith("baud="):
+                baud = int(parsed.query[5:])
+            self._link = _Serial(parsed.path, baud)
+        else:
+            raise ValueError(f"url: expected udp://host:port or serial:///dev/..., got {url!r}")
+        self._lock = threading.Lock()
+        self._arrived = threading.Condition(self._lock)
+        # (device, packet id) -> (host time, packet)
+        self._latest: dict[tuple[int, int], tuple[float, Packet]] = {}
+        self._listeners: list[Callable[[float, Packet], None]] = []
+        self._q_command = np.full(6, np.nan)
+        self.dropped = 0
+        self._running = True
+        self._thread = threading.Thread(target=self._receive, name="bravo7-arm-client", daemon=True)
+        self._thread.start()
+
+    # -- the wire -------------------------------------------------------------------------------
+    def _receive(self) -> None:
+        reader = FrameReader()
+        while self._running:
+            try:
+                data = self._link.read()
+            except OSError:
+                if not self._running:
+                    return
+                raise
+            if not data:
+                continue
+            now = time.monotonic()
+            for frame in reader.feed(data):
+                try:
+                    packet = decode(frame)
+                except ValueError:
+                    self.dropped += 1
+                    continue
+                with self._arrived:
+                    self._latest[(packet.device_id, packet.packet_id)] = (now, packet)
+                    listeners = list(self._listeners)
+                    self._arrived.notify_all()
+                for listener in listeners:
+                    listener(now, packet)
+            if not isinstance(self._link, _Udp):
+                continue
+            # A UDP datagram holds whole frames: drop a partial one rather than glue it to the next.
+            reader = FrameReader()
+
+    def send(self, *packets: Packet) -> None:
+        """Sends packets (one datagram each over UDP)."""
+        with self._lock:
+            for p in packets:
+                self._link.write(encode(p))
+
+    def request(self, packet_ids: Iterable[int], devices: Sequence[int] = _AXES, timeout: Optional[float] = None) -> dict[tuple[int, int], Packet]:
+        """Requests ``packet_ids`` (1 to 10) from each of ``devices`` and waits for every reply;
+        returns ``{(device, packet id): packet}``. Raises ``ArmTimeout`` naming what did not answer."""
+        ids = [int(i) for i in packet_ids]
+        if not 1 <= len(ids) <= 10:
+            raise ValueError(f"packet_ids: expected 1 to 10 ids, got {len(ids)}")
+        wanted = {(int(d), i) for d in devices for i in ids}
+        sent_at = time.monotonic()
+        self.send(*(Packet(int(d), PacketId.REQUEST, bytes(ids)) for d in devices))
+        deadline = sent_at + (self.timeout if timeout is None else timeout)
+        with self._arrived:
+            while True:
+                missing = {k for k in wanted if k not in self._latest or self._latest[k][0] < sent_at}
+                if not missing:
+                    return {k: self._latest[k][1] for k in wanted}
+                left = deadline - time.monotonic()
+                if left <= 0:
+                    names = ", ".join(f"device {d:#04x} packet {p:#04x}" for d, p in sorted(missing))
+                    raise ArmTimeout(f"no reply from {self.url} within {deadline - sent_at:.3g} s: {names}")
+                self._arrived.wait(left)
+
+    def latest(self, device: int, packet_id: int) -> Optional[tuple[float, Packet]]:
+        """The last packet received from ``device`` with ``packet_id`` and its host time, or None."""
+        with self._lock:
+            return self._latest.get((int(device), int(packet_id)))
+
+    # -- readings -------------------------------------------------------------------------------
+    def _state(self, replies: dict[tuple[int, int], Packet], t: float) -> ArmState:
+        def value(d: int, p: int) -> float:
+            return replies[(d, p)].floats()[0]
+
+        reading = np.array([value(d, PacketId.POSITION) for d in JOINT_DEVICES])
+        rate = np.array([value(d, PacketId.VELOCITY) for d in JOINT_DEVICES])
+        current = np.array([value(d, PacketId.CURRENT) for d in JOINT_DEVICES]) * 1e-3
+        q = self._sign * reading + self._offset
+        return ArmState(
+            t=t,
+            q=q,
+            qd=self._sign * rate,
+            current=current,
+            torque=self._sign * current * TORQUE_PER_AMP,
+            jaw=value(_JAWS, PacketId.POSITION) * 1e-3,
+            jaw_velocity=value(_JAWS, PacketId.VELOCITY) * 1e-3,
+        )
+
+    def read(self, timeout: Optional[float] = None) -> ArmState:
+        """Requests position, velocity and current of every axis and returns them in the model's terms."""
+        t = time.monotonic()
+        replies = self.request([PacketId.POSITION, PacketId.VELOCITY, PacketId.CURRENT], _AXES, timeout)
+        return self._state(replies, t)
+
+    # -- commands -------------------------------------------------------------------------------
+    def _joints(self, values: Any, what: str) -> np.ndarray:
+        array = np.asarray(values, dtype=float)
+        if array.shape != (6,):
+            raise ValueError(f"{what}: expected shape (6,), got {array.shape}")
+        if not np.all(np.isfinite(array)):
+            raise ValueError(f"{what}: expected finite values, got {array.tolist()}")
+        return array
+
+    def set_mode(self, mode: int, devices: Sequence[int] = _AXES) -> None:
+        """Sets the operating mode (``bravo7.reach.Mode``) of ``devices`` (default every axis)."""
+        self.send(*(Packet(int(d), PacketId.MODE, bytes([int(mode)])) for d in devices))
+
+    def command_position(self, q: Any, jaw: Optional[float] = None) -> None:
+        """Position demands: model ``q`` (6,) rad, and the jaws' opening in m. Demands beyond a
+        joint's position limits are ignored by the arm (the protocol's rule)."""
+        q = self._joints(q, "q")
+        reading = self._sign * (q - self._offset)
+        packets = [Packet.from_floats(d, PacketId.POSITION, [r]) for d, r in zip(JOINT_DEVICES, reading)]
+        if jaw is not None:
+            packets.append(Packet.from_floats(_JAWS, PacketId.POSITION, [jaw * 1e3]))
+        with self._lock:
+            self._q_command = q.copy()
+        self.send(*packets)
+
+    def command_velocity(self, qd: Any, jaw: Optional[float] = None) -> None:
+        """Velocity demands: model ``qd`` (6,) rad/s, jaws m/s (clamped by the arm to its limits)."""
+        qd = self._joints(qd, "qd")
+        packets = [Packet.from_floats(d, PacketId.VELOCITY, [r]) for d, r in zip(JOINT_DEVICES, self._sign * qd)]
+        if jaw is not None:
+            packets.append(Packet.from_floats(_JAWS, PacketId.VELOCITY, [jaw * 1e3]))
+        self.send(*packets)
+
+    def command_current(self, current: Any, jaw: Optional[float] = None) -> None:
+        """Current demands: (6,) A per joint (the torque is × ``TORQUE_PER_AMP`` in the model's
+        joint sign), jaws A. The arm clamps them to its current limits."""
+        amps = self._joints(current, "current")
+        packets = [Packet.from_floats(d, PacketId.CURRENT, [r * 1e3]) for d, r in zip(JOINT_DEVICES, self._sign * amps)]
+        if jaw is not None:
+            packets.append(Packet.from_floats(_JAWS, PacketId.CURRENT, [jaw * 1e3]))
+        self.send(*packets)
+
+    def command_pose(self, pose: Any) -> None:
+        """A kinematic position demand to the base computer: ``pose`` (4, 4), base ← tool, m."""
+        pose = np.asarray(pose, dtype=float)
+        if pose.shape != (4, 4) or not np.all(np.isfinite(pose)):
+            raise ValueError(f"pose: expected a finite (4, 4) transform, got shape {pose.shape}")
+        r = pose[:3, :3]
+        yaw, pitch, roll = np.arctan2(r[1, 0], r[0, 0]), np.arcsin(np.clip(-r[2, 0], -1, 1)), np.arctan2(r[2, 1], r[2, 2])
+        x, y, z = pose[:3, 3] * 1e3
+        self.send(Packet.from_floats(0x0E, PacketId.KM_END_POS, [x, y, z, yaw, pitch, roll]))
+
+    def set_limits(self, device: int, *, position: Optional[Sequence[float]] = None, velocity: Optional[Sequence[float]] = None, current: Optional[Sequence[float]] = None) -> None:
+        """Sets ``[min, max]`` limits of one device in its own readings: position rad (m for the
+        jaws), velocity rad/s (m/s), current A. The arm keeps them within its factory limits."""
+        scale = 1e3 if int(device) == _JAWS else 1.0
+        packets = []
+        for pid, pair, unit in ((PacketId.POSITION_LIMITS, position, scale), (PacketId.VELOCITY_LIMITS, velocity, scale), (PacketId.CURRENT_LIMITS, current, 1e3)):
+            if pair is not None:
+                lo, hi = (float(v) for v in pair)
+                if not lo <= hi:
+                    raise ValueError(f"limits: expected [min, max] with min <= max, got {[lo, hi]}")
+                packets.append(Packet.from_floats(int(device), pid, [hi * unit, lo * unit]))  # the wire's order: [max, min]
+        self.send(*packets)
+
+    def heartbeat(self, packet_ids: Sequence[int], hz: int, devices: Sequence[int] = _AXES) -> None:
+        """Makes ``devices`` stream ``packet_ids`` (up to 10) at ``hz`` (1..255; 0 stops it)."""
+        ids = [int(i) for i in packet_ids]
+        if len(ids) > 10 or not 0 <= int(hz) <= 255:
+            raise ValueError(f"heartbeat: expected up to 10 ids and 0..255 Hz, got {len(ids)} ids at {hz}")
+        slots = bytes(ids + [0] * (10 - len(ids)))
+        for d in devices:
+            self.send(Packet(int(d), PacketId.HEARTBEAT_FREQUENCY, bytes([int(hz)])), Packet(int(d), PacketId.HEARTBEAT_PACKETS, slots))
+
+    def record(self, duration: float, hz: float = 100.0, on_sample: Optional[Callable[[ArmState], None]] = None) -> ArmLog:
+        """Reads the arm at ``hz`` for ``duration`` s (``on_sample(state)`` may command it) and
+        returns the log."""
+        if not (duration > 0 and hz > 0):
+            raise ValueError(f"record: expected positive duration and rate, got {duration}, {hz}")
+        rows: list[tuple[ArmState, np.ndarray]] = []
+        start = time.monotonic()
+        for k in range(int(round(duration * hz))):
+            wake = start + k / hz
+            pause = wake - time.monotonic()
+            if pause > 0:
+                time.sleep(pause)
+            state = self.read()
+            if on_sample is not None:
+                on_sample(state)
+            with self._lock:
+                rows.append((state, self._q_command.copy()))
+        return ArmLog(
+            t=np.array([s.t - start for s, _ in rows]),
+            q=np.array([s.q for s, _ in rows]),
+            qd=np.array([s.qd for s, _ in rows]),
+            current=np.array([s.current for s, _ in rows]),
+            torque=np.array([s.torque for s, _ in rows]),
+            jaw=np.array([s.jaw for s, _ in rows]),
+            q_command=np.array([c for _, c in rows]),
+        )
+
+    def listen(self, listener: Callable[[float, Packet], None]) -> None:
+        """Calls ``listener(host_time, packet)`` for every packet received (on the receiving thread)."""
+        with self._lock:
+            self._listeners.append(listener)
+
+    def close(self) -> None:
+        """Stops the receiver and closes the link (idempotent)."""
+        if self._running:
+            self._running = False
+            self._thread.join(timeout=1.0)
+            self._link.close()
+
+    def __enter__(self) -> "Arm":
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+
+__all__ = ["Arm", "ArmState", "ArmLog", "ArmTimeout", "TORQUE_PER_AMP", "Mode"]

@@ -1,0 +1,98 @@
+"""``bravo7.reach.VirtualArm``: a virtual Bravo 7 in this process (its loop runs on a Rust thread)."""
+
+from __future__ import annotations
+
+from typing import Any, Optional
+
+import numpy as np
+
+from bravo7._bravo7 import Robot, _VirtualArm
+
+#: A well-conditioned posture of the ``bravo7`` model (arm forward, elbow bent), model ``q``, rad.
+READY_BRAVO7 = (-3.1, 1.6, 1.6, 0.0, 1.6, 0.0)
+
+
+class VirtualArm:
+    """A virtual Bravo 7: ``robot``'s dynamics behind the Reach protocol, at 1 kHz on the wall clock.
+
+    ``udp``: ``"host:port"`` to listen on (default a free port on 127.0.0.1; None for none);
+    ``serial``: a device path, ``"pty"`` (a new pseudo-terminal, see ``serial_path``) or None.
+    ``noise``: noise and quantisation on readings (seeded by ``seed``). ``start``: the posture it
+    boots in, model ``q`` (6,), rad (default ``READY_BRAVO7`` for ``bravo7``, else each joint 0.1 rad
+    inside its limits). ``integrator``: ``"rk4"``, or ``"implicit_euler"`` (the default when the
+    model has joint friction, whose stiffness RK4 cannot take at 1 kHz). ``trace``: periods to record
+    for ``trace()``. Use as a context manager, or call ``stop()``.
+
+    >>> import bravo7
+    >>> from bravo7.reach import VirtualArm, Arm
+    >>> with VirtualArm(bravo7.Robot.bravo7(), noise=False) as sim, Arm(sim.url) as arm:
+    ...     state = arm.read()
+    >>> bool(abs(state.q[1] - 1.6) < 1e-3)
+    True
+    """
+
+    def __init__(
+        self,
+        robot: Optional[Robot] = None,
+        *,
+        udp: Optional[str] = "127.0.0.1:0",
+        serial: Optional[str] = None,
+        baud: int = 115200,
+        noise: bool = True,
+        seed: int = 0,
+        start: Any = None,
+        integrator: Optional[str] = None,
+        trace: int = 0,
+        jaw_stroke: float = 0.035,
+    ) -> None:
+        self.robot = robot if robot is not None else Robot.bravo7()
+        if start is None and self.robot.name == "bravo7":
+            start = np.array(READY_BRAVO7)
+        if integrator is None:
+            integrator = "implicit_euler" if self.robot.friction["enabled"] else "rk4"
+        self._arm = _VirtualArm(
+            self.robot, udp=udp, serial=serial, baud=baud, noise=noise, seed=seed, integrator=integrator, start=start, trace=trace, jaw_stroke=jaw_stroke
+        )
+
+    @property
+    def udp_address(self) -> Optional[tuple[str, int]]:
+        """``(host, port)`` of the UDP socket, or None."""
+        return self._arm.udp_address
+
+    @property
+    def serial_path(self) -> Optional[str]:
+        """The serial device a client opens (the pseudo-terminal's name with ``serial="pty"``)."""
+        return self._arm.serial_path
+
+    @property
+    def url(self) -> str:
+        """What ``bravo7.reach.Arm`` connects to: ``udp://host:port`` (else ``serial://path``)."""
+        if self.udp_address is not None:
+            host, port = self.udp_address
+            return f"udp://{host}:{port}"
+        return f"serial://{self.serial_path}"
+
+    @property
+    def running(self) -> bool:
+        """True while the loop runs."""
+        return bool(self._arm.running)
+
+    def status(self) -> dict[str, Any]:
+        """Timekeeping (``time``, ``periods``, ``late_periods``, ``max_lateness`` s,
+        ``real_time_factor``, ``busy_per_period`` s, ``margin`` = period / busy time) and traffic
+        (``counters``: packets, sent, commands and every kind of drop)."""
+        return dict(self._arm.status())
+
+    def trace(self) -> dict[str, np.ndarray]:
+        """The recorded periods: ``t`` (N,), ``q``, ``qd``, ``tau`` (N, 6) in the model's ``q``, ``jaw`` (N,) m."""
+        return dict(self._arm.trace())
+
+    def stop(self) -> Optional[dict[str, Any]]:
+        """Stops the loop (idempotent); returns the final status."""
+        return self._arm.stop()
+
+    def __enter__(self) -> "VirtualArm":
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.stop()
