@@ -18,7 +18,8 @@ import sys
 CRATES = pathlib.Path(__file__).resolve().parents[1] / "crates"
 PICTURES = {
     "bravo7-core": [["error", "math", "random", "reach"], ["model"], ["spatial"], ["data", "batch"], ["kinematics"], ["jacobian"], ["dynamics"], ["ik"], ["sim"]],
-    "bravo7-py": [["errors"], ["convert"], ["robot"], ["build", "kinematics", "dynamics", "environment", "ik", "references", "reach"], ["controllers"], ["sim"]],
+    "bravo7-virtual-arm": [["axis"], ["firmware"], ["server"]],
+    "bravo7-py": [["errors"], ["convert"], ["robot"], ["build", "kinematics", "dynamics", "environment", "ik", "references", "reach", "virtual_arm"], ["controllers"], ["sim"]],
 }
 ROOT = CRATES / "bravo7-core" / "src"
 FLOORS = PICTURES["bravo7-core"]

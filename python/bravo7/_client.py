@@ -20,6 +20,8 @@ from bravo7._bravo7 import FrameReader, Robot, _virtual_arm_constants
 from bravo7.reach import JOINT_DEVICES, Mode, Packet, PacketId, decode, encode
 
 _JAWS = 0x01
+# 20 frames of at most 66 bytes stay well inside one Ethernet MTU.
+_FRAMES_PER_DATAGRAM = 20
 _AXES = (_JAWS,) + JOINT_DEVICES
 #: Joint torque per motor current, N·m/A (V2.0 actuator table: torque constant × gear ratio 120).
 TORQUE_PER_AMP = np.array(_virtual_arm_constants()["torque_per_amp"])
@@ -175,10 +177,16 @@ class Arm:
             reader = FrameReader()
 
     def send(self, *packets: Packet) -> None:
-        """Sends packets (one datagram each over UDP)."""
+        """Sends packets. Over UDP the packets of one call share datagrams (the protocol allows
+        several per datagram), so a command to all joints reaches the arm at once."""
+        frames = [encode(p) for p in packets]
         with self._lock:
-            for p in packets:
-                self._link.write(encode(p))
+            if isinstance(self._link, _Udp):
+                for k in range(0, len(frames), _FRAMES_PER_DATAGRAM):
+                    self._link.write(b"".join(frames[k : k + _FRAMES_PER_DATAGRAM]))
+            else:
+                for frame in frames:
+                    self._link.write(frame)
 
     def request(self, packet_ids: Iterable[int], devices: Sequence[int] = _AXES, timeout: Optional[float] = None) -> dict[tuple[int, int], Packet]:
         """Requests ``packet_ids`` (1 to 10) from each of ``devices`` and waits for every reply;
@@ -197,7 +205,8 @@ class Arm:
                     return {k: self._latest[k][1] for k in wanted}
                 left = deadline - time.monotonic()
                 if left <= 0:
-                    names = ", ".join(f"device {d:#04x} packet {p:#04x}" for d, p in sorted(missing))
+                    devices_missing = sorted({d for d, _ in missing})
+                    names = ", ".join(f"device {d:#04x} (packets {', '.join(f'{p:#04x}' for _, p in sorted(k for k in missing if k[0] == d))})" for d in devices_missing)
                     raise ArmTimeout(f"no reply from {self.url} within {deadline - sent_at:.3g} s: {names}")
                 self._arrived.wait(left)
 

@@ -49,7 +49,9 @@ class VirtualArm:
         if start is None and self.robot.name == "bravo7":
             start = np.array(READY_BRAVO7)
         if integrator is None:
-            integrator = "implicit_euler" if self.robot.friction["enabled"] else "rk4"
+            friction = self.robot.friction
+            stiff = friction["enabled"] and (np.any(friction["coulomb"] > 0) or np.any(friction["viscous"] > 0))
+            integrator = "implicit_euler" if stiff else "rk4"
         self._arm = _VirtualArm(
             self.robot, udp=udp, serial=serial, baud=baud, noise=noise, seed=seed, integrator=integrator, start=start, trace=trace, jaw_stroke=jaw_stroke
         )
