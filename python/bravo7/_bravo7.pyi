@@ -320,8 +320,8 @@ def _reach_constants() -> dict[str, Any]: ...
 def _virtual_arm_constants() -> dict[str, Any]: ...
 @final
 class _VirtualArm:
-    def __init__(
-        self,
+    def __new__(
+        cls,
         robot: Robot,
         *,
         udp: Optional[str] = ...,
@@ -333,7 +333,7 @@ class _VirtualArm:
         start: Any = ...,
         trace: int = ...,
         jaw_stroke: float = ...,
-    ) -> None: ...
+    ) -> Self: ...
     @property
     def udp_address(self) -> Optional[tuple[str, int]]: ...
     @property

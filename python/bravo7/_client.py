@@ -121,6 +121,8 @@ class Arm:
         self.url = url
         self.robot = robot if robot is not None else Robot.bravo7()
         self.timeout = float(timeout)
+        if self.robot.encoder_map is None:
+            raise ValueError(f"robot: {self.robot.name!r} has no encoder map, so the arm's readings cannot be related to its q")
         sign, offset = self.robot.encoder_map
         self._sign, self._offset = np.asarray(sign, dtype=float), np.asarray(offset, dtype=float)
         parsed = urlparse(url)

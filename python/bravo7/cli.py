@@ -80,6 +80,47 @@ def info(robot: Robot, out=None) -> None:
               + " ".join(f"{v:.1f}" for v in -1000 * robot.gravity_torque(Q_D)) + "]\n")
 
 
+def virtual_arm(args: argparse.Namespace) -> int:
+    """``bravo7 virtual-arm``: serves until Ctrl-C (or ``--duration``), printing the real-time factor,
+    late periods and traffic every ``--report-every`` seconds."""
+    import time
+
+    from .reach import VirtualArm
+
+    robot = Robot.preset(args.model)
+    robot.set_medium(args.medium)
+    udp = None if args.udp == "none" else args.udp
+    stroke = 0.010 if args.model == "bravo7_mk2" else 0.035
+    arm = VirtualArm(robot, udp=udp, serial=args.serial, baud=args.baud, noise=not args.no_noise, seed=args.seed, jaw_stroke=stroke)
+    where = [f"udp {arm.udp_address[0]}:{arm.udp_address[1]}"] if arm.udp_address else []
+    if arm.serial_path:
+        where.append(f"serial {arm.serial_path}")
+    print(f"virtual Bravo 7 ({args.model}, {args.medium}) on {' and '.join(where)}; Ctrl-C stops it", flush=True)
+
+    def report(status: dict) -> None:
+        c = status["counters"]
+        print(
+            f"t = {status['time']:.1f} s  real-time factor {status['real_time_factor']:.4f}  late periods {status['late_periods']}"
+            f"  margin {status['margin']:.0f}x  clients {status['clients']}  packets {c['packets']}  sent {c['sent']}  dropped {c['dropped']}",
+            flush=True,
+        )
+
+    started = time.monotonic()
+    next_report = started + args.report_every
+    try:
+        while arm.running and (args.duration is None or time.monotonic() - started < args.duration):
+            time.sleep(0.05)
+            if time.monotonic() >= next_report:
+                report(arm.status())
+                next_report += args.report_every
+    except KeyboardInterrupt:
+        pass
+    final = arm.stop()
+    if final is not None:
+        report(final)
+    return 0
+
+
 def main(argv: Optional[Sequence[str]] = None) -> int:
     parser = argparse.ArgumentParser(prog="bravo7", description="Kinematics and dynamics of the Reach Bravo 7.")
     sub = parser.add_subparsers(dest="command", required=True)
@@ -88,12 +129,13 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     from . import scenarios  # matplotlib is imported only when a scenario draws
 
     helps = {
-        "scenarios": "run all five scenarios and write summary.md",
+        "scenarios": "run all six scenarios and write summary.md",
         "thesis-open-loop": "1: the thesis's simulations 1-3 under constant torque, four model variants",
         "closed-loop": "2: the same initial states under PD + gravity compensation and computed torque",
         "energy": "3: energy drift of free motion per integrator and step; energy loss to drag",
         "smolt-tank": "4: a straight-line pick-up of a dead smolt from the tank floor, computed torque",
         "workspace": "5: a million configurations: reach and manipulability, FK throughput",
+        "on-the-wire": "6: the smolt-tank pick-up through the Reach protocol, client against a virtual arm",
     }
     for name, text in helps.items():
         p = sub.add_parser(name, help=text, description=text)
@@ -107,10 +149,26 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
                             "friction; scenario 3 compares all)")
         p.add_argument("--dt", type=float, default=1e-3, help="control period and output step, s (default: 0.001)")
         p.add_argument("--quick", action="store_true", help="a shortened run (for tests)")
+    p_arm = sub.add_parser(
+        "virtual-arm",
+        help="run a virtual Bravo 7 that speaks the Reach protocol (UDP and/or serial) until Ctrl-C",
+        description="A virtual Bravo 7: the model's dynamics at 1 kHz on the wall clock behind the Reach protocol.",
+    )
+    p_arm.add_argument("--model", default="bravo7", choices=["bravo7", "bravo7_mk2"], help="the arm's model (default: bravo7)")
+    p_arm.add_argument("--medium", default="fresh_water", choices=["air", "fresh_water", "sea_water"], help="medium (default: fresh_water)")
+    p_arm.add_argument("--udp", default="127.0.0.1:6789", help="address to listen on, host:port (default: 127.0.0.1:6789; 'none' for none)")
+    p_arm.add_argument("--serial", default=None, help="a serial device path, or 'pty' for a new pseudo-terminal (its path is printed)")
+    p_arm.add_argument("--baud", type=int, default=115200, help="serial baud rate (default: 115200)")
+    p_arm.add_argument("--no-noise", action="store_true", help="exact readings (no noise or quantisation)")
+    p_arm.add_argument("--seed", type=int, default=0, help="seed of the reading noise (default: 0)")
+    p_arm.add_argument("--duration", type=float, default=None, help="stop after this many seconds (default: run until Ctrl-C)")
+    p_arm.add_argument("--report-every", type=float, default=5.0, help="seconds between status lines (default: 5)")
     args = parser.parse_args(argv)
     if args.command == "info":
         info(Robot.preset(args.model))
         return 0
+    if args.command == "virtual-arm":
+        return virtual_arm(args)
     if not (args.dt > 0 and math.isfinite(args.dt)):
         parser.error(f"--dt: expected a finite step > 0 s, got {args.dt}")
     settings = scenarios.Settings(model=args.model, medium=args.medium, integrator=args.integrator, dt=args.dt, quick=args.quick)

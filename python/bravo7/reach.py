@@ -45,13 +45,67 @@ __all__ = [
     "MODE",
 ]
 
+# The core's constants (``_reach_constants()``), written out for readers and type checkers; a test
+# checks they are the core's.
+class PacketId(enum.IntEnum):
+    """Packet ids (``bravo7_core::reach::packet_id``; docs/protocol.md lists them with their payloads)."""
+
+    MODE = 0x01
+    VELOCITY = 0x02
+    POSITION = 0x03
+    CURRENT = 0x05
+    TORQUE = 0x0b
+    INDEXED_POSITION = 0x0d
+    RELATIVE_POSITION = 0x0e
+    POSITION_LIMITS = 0x10
+    VELOCITY_LIMITS = 0x11
+    CURRENT_LIMITS = 0x12
+    SAVE = 0x50
+    REQUEST = 0x60
+    SERIAL_NUMBER = 0x61
+    MODEL_NUMBER = 0x62
+    HUMIDITY = 0x65
+    TEMPERATURE = 0x66
+    HARDWARE_STATUS = 0x68
+    SOFTWARE_VERSION = 0x6c
+    PRESSURE = 0x6e
+    VOLTAGE = 0x90
+    HEARTBEAT_PACKETS = 0x91
+    HEARTBEAT_FREQUENCY = 0x92
+    KM_END_POS = 0xa1
+    KM_END_VEL = 0xa2
+    KM_END_VEL_LOCAL = 0xcb
+    FORCE_TORQUE = 0xd8
+
+
+class Mode(enum.IntEnum):
+    """Operating modes, the MODE packet's byte."""
+
+    STANDBY = 0x00
+    DISABLE = 0x01
+    POSITION = 0x02
+    VELOCITY = 0x03
+    CURRENT = 0x04
+    INDEXED_RELATIVE_POSITION = 0x13
+    KINEMATIC_POSITION = 0x17
+    KINEMATIC_VELOCITY = 0x18
+    KINEMATIC_VELOCITY_END_EFFECTOR = 0x1a
+    POSITION_HOLD = 0x1d
+    PASSIVE = 0x26
+
+
+class Device(enum.IntEnum):
+    """Device ids of the Bravo 7 (0x01 jaws … 0x07 base, 0x0D router, 0x0E base computer, 0xFF all)."""
+
+    JAWS = 0x01
+    WRIST_ROTATE = 0x02
+    BASE_ROTATE = 0x07
+    ROUTER = 0x0d
+    COMPUTER = 0x0e
+    ALL = 0xff
+
+
 _CONSTANTS = _reach_constants()
-#: Packet ids (``bravo7_core::reach::packet_id``; docs/protocol.md lists them with their payloads).
-PacketId = enum.IntEnum("PacketId", _CONSTANTS["packet_ids"])  # type: ignore[misc]
-#: Operating modes, the MODE packet's byte.
-Mode = enum.IntEnum("Mode", _CONSTANTS["modes"])  # type: ignore[misc]
-#: Device ids of the Bravo 7 (0x01 jaws … 0x07 base, 0x0D router, 0x0E base computer, 0xFF all).
-Device = enum.IntEnum("Device", _CONSTANTS["devices"])  # type: ignore[misc]
 #: The device of each model joint, base to wrist: joint i (0-based) is device 0x07 − i.
 JOINT_DEVICES: tuple[int, ...] = tuple(_CONSTANTS["joint_devices"])
 

@@ -65,3 +65,12 @@ def test_a_stream_of_several_frames_is_split_across_reads():
     got = reader.feed(stream[:13]) + reader.feed(stream[13:])
     assert [reach.decode(f).device_id for f in got] == [1, 2, 3]
     assert reader.feed(b"\x55" * 200 + b"\x00") == [] and reader.oversized == 1
+
+
+def test_the_python_enums_are_the_cores_constants():
+    from bravo7._bravo7 import _reach_constants
+
+    constants = _reach_constants()
+    for enum_type, key in ((reach.PacketId, "packet_ids"), (reach.Mode, "modes"), (reach.Device, "devices")):
+        assert {m.name: int(m) for m in enum_type} == constants[key]
+    assert reach.JOINT_DEVICES == (0x07, 0x06, 0x05, 0x04, 0x03, 0x02)

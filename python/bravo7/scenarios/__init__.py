@@ -31,6 +31,7 @@ from .closed_loop import PD_KD, PD_KP, closed_loop
 from .energy import energy, semi_implicit_outcome
 from .smolt_tank import SMOLT_DENSITY, SMOLT_MASS, STOWED_Q, TANK_DEPTH, smolt_tank
 from .workspace import workspace
+from .on_the_wire import on_the_wire
 
 __all__ = [
     "CT_KD",
@@ -58,6 +59,7 @@ __all__ = [
     "thesis_open_loop",
     "thesis_to_model",
     "workspace",
+    "on_the_wire",
     "write_csv",
     "write_summary",
 ]
@@ -68,6 +70,7 @@ SCENARIOS: dict[str, Callable[[pathlib.Path, Settings], Report]] = {
     "energy": energy,
     "smolt-tank": smolt_tank,
     "workspace": workspace,
+    "on-the-wire": on_the_wire,
 }
 """Subcommand name → scenario function."""
 
