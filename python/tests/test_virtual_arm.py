@@ -277,3 +277,26 @@ def test_the_virtual_arm_reports_real_time_while_serving_four_clients_at_100_hz(
     assert all(b is not None for b in beats), "every client receives the heartbeat"
     assert status["real_time_factor"] == pytest.approx(1.0, abs=0.01)
     assert status["margin"] > 10, status
+
+
+def test_one_client_shared_by_threads_gives_each_its_own_answers():
+    robot = water_robot()
+    errors: list[BaseException] = []
+    with VirtualArm(robot, noise=False) as sim, Arm(sim.url, robot) as arm:
+
+        def reader() -> None:
+            try:
+                for _ in range(50):
+                    state = arm.read()
+                    assert np.allclose(state.q, READY, atol=1e-5)
+            except BaseException as e:  # reported below, in the test's thread
+                errors.append(e)
+
+        threads = [threading.Thread(target=reader) for _ in range(4)]
+        for t in threads:
+            t.start()
+        for t in threads:
+            t.join(timeout=30)
+        assert not any(t.is_alive() for t in threads)
+        assert sim.status()["counters"]["dropped"] == 0
+    assert not errors, errors[0]
