@@ -332,7 +332,7 @@ class _VirtualArm:
         integrator: str = ...,
         start: Any = ...,
         trace: int = ...,
-        jaw_stroke: float = ...,
+        jaw_stroke: Optional[float] = ...,
     ) -> Self: ...
     @property
     def udp_address(self) -> Optional[tuple[str, int]]: ...

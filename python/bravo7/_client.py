@@ -161,6 +161,9 @@ class Arm:
             if not data:
                 continue
             now = time.monotonic()
+            if isinstance(self._link, _Udp):
+                # A datagram holds whole frames: never glue a partial one to the next datagram.
+                reader = FrameReader()
             for frame in reader.feed(data):
                 try:
                     packet = decode(frame)
@@ -173,10 +176,6 @@ class Arm:
                     self._arrived.notify_all()
                 for listener in listeners:
                     listener(now, packet)
-            if not isinstance(self._link, _Udp):
-                continue
-            # A UDP datagram holds whole frames: drop a partial one rather than glue it to the next.
-            reader = FrameReader()
 
     def send(self, *packets: Packet) -> None:
         """Sends packets. Over UDP the packets of one call share datagrams (the protocol allows

@@ -8,6 +8,9 @@ import numpy as np
 
 from bravo7._bravo7 import Robot, _VirtualArm
 
+#: The jaws' stroke, m: the MK1 and MK2 URDFs' push-rod ranges.
+JAW_STROKE_MK1 = 0.035
+JAW_STROKE_MK2 = 0.010
 #: A well-conditioned posture of the ``bravo7`` model (arm forward, elbow bent), model ``q``, rad.
 READY_BRAVO7 = (-3.1, 1.6, 1.6, 0.0, 1.6, 0.0)
 
@@ -21,7 +24,8 @@ class VirtualArm:
     boots in, model ``q`` (6,), rad (default ``READY_BRAVO7`` for ``bravo7``, else each joint 0.1 rad
     inside its limits). ``integrator``: ``"rk4"``, or ``"implicit_euler"`` (the default when the
     model has joint friction, whose stiffness RK4 cannot take at 1 kHz). ``trace``: periods to record
-    for ``trace()``. Use as a context manager, or call ``stop()``.
+    for ``trace()``. ``jaw_stroke``: the jaws' opening range, m (default 10 mm for ``bravo7_mk2``,
+    35 mm otherwise: the MK2 and MK1 URDFs). Use as a context manager, or call ``stop()``.
 
     >>> import bravo7
     >>> from bravo7.reach import VirtualArm, Arm
@@ -43,11 +47,13 @@ class VirtualArm:
         start: Any = None,
         integrator: Optional[str] = None,
         trace: int = 0,
-        jaw_stroke: float = 0.035,
+        jaw_stroke: Optional[float] = None,
     ) -> None:
         self.robot = robot if robot is not None else Robot.bravo7()
         if start is None and self.robot.name == "bravo7":
             start = np.array(READY_BRAVO7)
+        if jaw_stroke is None:
+            jaw_stroke = JAW_STROKE_MK2 if self.robot.name == "bravo7_mk2" else JAW_STROKE_MK1
         if integrator is None:
             friction = self.robot.friction
             stiff = friction["enabled"] and (np.any(friction["coulomb"] > 0) or np.any(friction["viscous"] > 0))

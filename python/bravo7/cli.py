@@ -90,8 +90,7 @@ def virtual_arm(args: argparse.Namespace) -> int:
     robot = Robot.preset(args.model)
     robot.set_medium(args.medium)
     udp = None if args.udp == "none" else args.udp
-    stroke = 0.010 if args.model == "bravo7_mk2" else 0.035
-    arm = VirtualArm(robot, udp=udp, serial=args.serial, baud=args.baud, noise=not args.no_noise, seed=args.seed, jaw_stroke=stroke)
+    arm = VirtualArm(robot, udp=udp, serial=args.serial, baud=args.baud, noise=not args.no_noise, seed=args.seed)
     where = [f"udp {arm.udp_address[0]}:{arm.udp_address[1]}"] if arm.udp_address else []
     if arm.serial_path:
         where.append(f"serial {arm.serial_path}")

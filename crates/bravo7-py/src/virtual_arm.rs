@@ -61,9 +61,10 @@ fn status_dict<'py>(py: Python<'py>, s: &Status) -> PyResult<Bound<'py, PyDict>>
 impl VirtualArmHandle {
     /// Starts a virtual arm of ``robot``'s current model. ``udp``: ``"host:port"`` to bind (port 0:
     /// a free one) or None; ``serial``: a device path, ``"pty"`` (a new pseudo-terminal) or None;
-    /// ``start``: model ``q`` (6,), rad; ``trace``: periods to record (0: none).
+    /// ``start``: model ``q`` (6,), rad; ``trace``: periods to record (0: none); ``jaw_stroke``: m
+    /// (default the MK1 jaws' 35 mm).
     #[new]
-    #[pyo3(signature = (robot, *, udp=Some("127.0.0.1:0".to_string()), serial=None, baud=115200, noise=true, seed=0, integrator="rk4", start=None, trace=0, jaw_stroke=0.035))]
+    #[pyo3(signature = (robot, *, udp=Some("127.0.0.1:0".to_string()), serial=None, baud=115200, noise=true, seed=0, integrator="rk4", start=None, trace=0, jaw_stroke=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
@@ -76,7 +77,7 @@ impl VirtualArmHandle {
         integrator: &str,
         start: Option<Bound<'_, PyAny>>,
         trace: usize,
-        jaw_stroke: f64,
+        jaw_stroke: Option<f64>,
     ) -> PyResult<Self> {
         let model = (*robot.current_model()).clone();
         let integrator = match integrator {
@@ -93,6 +94,7 @@ impl VirtualArmHandle {
             Some(q) => Some(crate::convert::vector_of_len(&q, "start", model.dof())?),
             None => None,
         };
+        let jaw_stroke = jaw_stroke.unwrap_or(JawModel::default().stroke);
         if !(jaw_stroke > 0.0 && jaw_stroke <= 0.3) {
             return Err(ArgumentError::new_err(format!("jaw_stroke: expected an opening in (0, 0.3] m, got {jaw_stroke}")));
         }

@@ -219,31 +219,40 @@ impl Outbox {
     fn send_udp(&mut self, packet: &Packet, to: SocketAddr) {
         let mut frame = [0u8; MAX_FRAME];
         let n = packet.encode(&mut frame);
-        if let Some(socket) = &self.udp {
-            if socket.send_to(&frame[..n], to).is_err() {
-                self.send_errors += 1;
-            }
-        }
+        self.udp_frame(&frame[..n], to);
     }
 
     fn send_serial(&mut self, packet: &Packet) {
         let mut frame = [0u8; MAX_FRAME];
         let n = packet.encode(&mut frame);
-        if let Some(port) = &mut self.serial {
-            if port.write_all(&frame[..n]).is_err() {
+        self.serial_frame(&frame[..n]);
+    }
+
+    fn udp_frame(&mut self, frame: &[u8], to: SocketAddr) {
+        if let Some(socket) = &self.udp {
+            if socket.send_to(frame, to).is_err() {
                 self.send_errors += 1;
             }
         }
     }
 
+    fn serial_frame(&mut self, frame: &[u8]) {
+        if let Some(port) = &mut self.serial {
+            if port.write_all(frame).is_err() {
+                self.send_errors += 1;
+            }
+        }
+    }
+
+    /// One packet to every client and the serial line, encoded once.
     fn broadcast(&mut self, packet: &Packet) {
+        let mut frame = [0u8; MAX_FRAME];
+        let n = packet.encode(&mut frame);
         for k in 0..self.clients.len() {
             let to = self.clients[k];
-            self.send_udp(packet, to);
+            self.udp_frame(&frame[..n], to);
         }
-        if self.serial.is_some() {
-            self.send_serial(packet);
-        }
+        self.serial_frame(&frame[..n]);
     }
 
     fn remember(&mut self, client: SocketAddr) {
@@ -288,8 +297,13 @@ fn run(
     let mut busy = Duration::ZERO;
     let mut buffer = [0u8; 2048];
     {
+        // Room for the whole trace now, so recording never reallocates inside the loop.
         let mut trace = shared.trace.lock().expect("trace lock");
         trace.t.reserve(trace_capacity);
+        trace.q.reserve(6 * trace_capacity);
+        trace.v.reserve(6 * trace_capacity);
+        trace.torque.reserve(6 * trace_capacity);
+        trace.jaw.reserve(trace_capacity);
     }
     while !stop.load(Ordering::Relaxed) {
         let due = origin + Duration::from_nanos(scheduled * 1_000_000);
