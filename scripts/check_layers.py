@@ -7,7 +7,7 @@ Prints the picture.
 Floors, bottom to top:
   core:    error, math, random, reach  <  model  <  spatial  <  data, batch  <  kinematics  <  jacobian
            <  dynamics  <  ik  <  sim
-  binding: errors  <  convert  <  robot  <  build, kinematics, dynamics, environment, ik,
+  binding: errors  <  convert  <  robot  <  build, kinematics, dynamics, regressor, environment, ik,
            references, reach  <  controllers  <  sim
 Test-only imports (after the first `#[cfg(test)]` of a file) are left out.
 """
@@ -19,7 +19,7 @@ CRATES = pathlib.Path(__file__).resolve().parents[1] / "crates"
 PICTURES = {
     "bravo7-core": [["error", "math", "random", "reach"], ["model"], ["spatial"], ["data", "batch"], ["kinematics"], ["jacobian"], ["dynamics"], ["ik"], ["sim"]],
     "bravo7-virtual-arm": [["axis"], ["firmware"], ["server"]],
-    "bravo7-py": [["errors"], ["convert"], ["robot"], ["build", "kinematics", "dynamics", "environment", "ik", "references", "reach", "virtual_arm"], ["controllers"], ["sim"]],
+    "bravo7-py": [["errors"], ["convert"], ["robot"], ["build", "kinematics", "dynamics", "regressor", "environment", "ik", "references", "reach", "virtual_arm"], ["controllers"], ["sim"]],
 }
 ROOT = CRATES / "bravo7-core" / "src"
 FLOORS = PICTURES["bravo7-core"]

@@ -48,7 +48,7 @@ fn the_counter_sees_allocations() {
 }
 
 #[test]
-fn dynamics_calls_never_allocate_in_air_water_with_payload_and_friction() {
+fn dynamics_and_regressor_calls_never_allocate_in_air_water_with_payload_and_friction() {
     use bravo7::dynamics::*;
     use bravo7::jacobian::tool_acceleration_bias;
     use bravo7::model::{Medium, Payload};
@@ -65,6 +65,9 @@ fn dynamics_calls_never_allocate_in_air_water_with_payload_and_friction() {
                 .map(|_| [support::random_q(&model, &mut rng), support::random_q(&model, &mut rng), support::random_q(&model, &mut rng)])
                 .collect();
             let fext = vec![Vector6::new(1.0, 2.0, 3.0, 0.1, 0.2, 0.3); n + 1];
+            let p = parameter_count(&model);
+            let mut y = nalgebra::DMatrix::zeros(n, p);
+            let mut y_rows = vec![0.0; n * p];
             let used = allocations_during(|| {
                 for [q, v, a] in &states {
                     std::hint::black_box(rnea(&model, &mut data, q, v, a).unwrap());
@@ -77,6 +80,9 @@ fn dynamics_calls_never_allocate_in_air_water_with_payload_and_friction() {
                     std::hint::black_box(aba_with_wrenches(&model, &mut data, q, v, a, &fext).unwrap());
                     std::hint::black_box(energy(&model, &mut data, q, v).unwrap());
                     std::hint::black_box(tool_acceleration_bias(&model, &mut data, q, v).unwrap());
+                    regressor(&model, &mut data, q, v, a, &mut y).unwrap();
+                    regressor_row_major(&model, &mut data, q, v, a, &mut y_rows).unwrap();
+                    std::hint::black_box((&y, &y_rows));
                 }
             });
             assert_eq!(used, 0, "{} ({:?}): {used} heap allocations in dynamics calls", model.name(), model.environment().medium.density);

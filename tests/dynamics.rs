@@ -411,3 +411,92 @@ fn urdf_export_loads_back_with_the_same_kinematics_and_dynamics() {
         }
     }
 }
+
+/// `model` with friction (Coulomb, viscous, a smoothing velocity of its own) and armature on every joint.
+fn with_friction(model: &Model) -> Model {
+    use bravo7::model::JointFriction;
+    let n = model.dof();
+    let friction =
+        (0..n).map(|i| JointFriction { coulomb: 0.5 + 0.1 * i as f64, viscous: 1.0 + 0.2 * i as f64, smoothing_velocity: 0.02 }).collect();
+    model.clone().with_friction(friction).unwrap().with_armature((0..n).map(|i| 0.01 * (i + 1) as f64).collect()).unwrap()
+}
+
+#[test]
+fn the_regressor_times_the_model_parameters_is_rnea() {
+    use bravo7::dynamics::{parameter_count, parameters, regressor};
+    let mut rng = Rng::new(41);
+    for (name, base) in scenarios() {
+        for model in [base.clone(), with_friction(&base)] {
+            let mut data = Data::new(&model);
+            let pi = parameters(&model);
+            let mut y = DMatrix::zeros(model.dof(), parameter_count(&model));
+            for _ in 0..300 {
+                let (q, v, a) = random_state(&model, &mut rng);
+                regressor(&model, &mut data, &q, &v, &a, &mut y).unwrap();
+                let tau = rnea(&model, &mut data, &q, &v, &a).unwrap().clone();
+                let err = (&y * &pi - &tau).amax() / tau.amax().max(1.0);
+                assert!(err < 1e-10, "{name}: |Y π − rnea| = {err:e}");
+            }
+        }
+    }
+}
+
+#[test]
+fn a_model_made_from_other_parameters_has_the_torques_the_regressor_predicts() {
+    use bravo7::dynamics::{parameter_layout, parameters, regressor, regressor::ParameterKind, with_parameters};
+    let mut rng = Rng::new(42);
+    for (name, base) in scenarios() {
+        let model = with_friction(&base);
+        let water = model.environment().medium.density > 0.0;
+        // Scale every parameter that scales physically (mass properties together, so the inertia
+        // stays consistent), by its own factor.
+        let mut pi = parameters(&model);
+        let layout = parameter_layout(&model);
+        let joint_scale: Vec<f64> = (0..model.dof()).map(|_| rng.uniform(0.8, 1.2)).collect();
+        for (k, p) in layout.iter().enumerate() {
+            pi[k] *= match p.kind {
+                ParameterKind::Mass | ParameterKind::FirstMoment(_) | ParameterKind::Inertia(_) => joint_scale[p.joint],
+                ParameterKind::BuoyancyMass | ParameterKind::BuoyancyMoment(_) if !water => 1.0,
+                _ => rng.uniform(0.8, 1.2),
+            };
+        }
+        let other = with_parameters(&model, pi.as_slice()).unwrap_or_else(|e| panic!("{name}: {e}"));
+        assert!(other.environment().payload.is_none());
+        let back = parameters(&other);
+        assert!((&back - &pi).amax() < 1e-9 * pi.amax(), "{name}: parameters do not round-trip");
+        let mut data = Data::new(&model);
+        let mut data_other = Data::new(&other);
+        let mut y = DMatrix::zeros(model.dof(), pi.len());
+        for _ in 0..100 {
+            let (q, v, a) = random_state(&model, &mut rng);
+            regressor(&model, &mut data, &q, &v, &a, &mut y).unwrap();
+            let tau = rnea(&other, &mut data_other, &q, &v, &a).unwrap().clone();
+            let err = (&y * &pi - &tau).amax() / tau.amax().max(1.0);
+            assert!(err < 1e-10, "{name}: |Y π' − rnea(model(π'))| = {err:e}");
+        }
+    }
+}
+
+#[test]
+fn parameters_that_make_no_body_are_named_errors() {
+    use bravo7::dynamics::{parameters, with_parameters};
+    let model = support::presets().remove(1).with_medium(Medium::fresh_water()).unwrap();
+    let pi = parameters(&model);
+    let message = |pi: &[f64]| with_parameters(&model, pi).unwrap_err().to_string();
+    assert!(message(&pi.as_slice()[1..]).contains("parameters"));
+    let mut bad = pi.clone();
+    bad[17] = -1.0;
+    assert!(message(bad.as_slice()).contains("m2 must be > 0"), "{}", message(bad.as_slice()));
+    let mut bad = pi.clone();
+    bad[4] = -1.0; // Ixx1 about the origin
+    assert!(message(bad.as_slice()).contains("joint 1"));
+    let mut bad = pi.clone();
+    bad[10] = -0.1;
+    assert!(message(bad.as_slice()).contains("rhoV1"));
+    let mut bad = pi.clone();
+    bad[14] = -2.0;
+    assert!(message(bad.as_slice()).contains("friction"));
+    let mut bad = pi.clone();
+    bad[3] = f64::NAN;
+    assert!(message(bad.as_slice()).contains("NaN") || message(bad.as_slice()).contains("non-finite"));
+}

@@ -3,7 +3,7 @@
 //! Thin by design: argument conversion and checks (`convert`), GIL release around batch work, error
 //! mapping (`errors`), the Reach protocol's codec (`reach`) and the virtual arm's server
 //! (`virtual_arm`, from bravo7-virtual-arm), the `Robot` class (`robot`, with its methods by topic in `build`,
-//! `kinematics`, `dynamics`, `environment`, `ik` and `sim`), the references and results of
+//! `kinematics`, `dynamics`, `regressor`, `environment`, `ik` and `sim`), the references and results of
 //! simulations (`sim`) and the built-in controllers (`controllers`).
 //! Every algorithm lives in bravo7-core.
 #![forbid(unsafe_code)]
@@ -18,6 +18,7 @@ mod ik;
 mod kinematics;
 mod reach;
 mod references;
+mod regressor;
 mod robot;
 mod sim;
 mod virtual_arm;

@@ -104,3 +104,40 @@ pub(crate) fn added_inertia(model: &Model, data: &Data, i: usize) -> Matrix6<f64
     }
     m
 }
+
+/// The fluid's demand on body `i` per unit of each cylinder coefficient, world, about the origin:
+/// calls `column(hydro_slot, [C_D, C_ax, c_lin, C_a])` once per cylinder of the body. `v` is the
+/// body's velocity, `x` the acceleration the added mass responds to (`a − a_g`), as in
+/// [`fluid_force`], whose drag and added-mass terms are these columns times the coefficients.
+#[inline]
+pub(crate) fn cylinder_columns(
+    model: &Model,
+    data: &Data,
+    i: usize,
+    v: &Vector6<f64>,
+    x: &Vector6<f64>,
+    mut column: impl FnMut(usize, [Vector6<f64>; 4]),
+) {
+    let dyn_ = model.dynamics();
+    let current = dyn_.current;
+    let vr = v - Vector6::new(current.x, current.y, current.z, 0.0, 0.0, 0.0);
+    let frame = &data.joint_frames[i];
+    let (start, end) = dyn_.cylinder_ranges[i];
+    for cyl in &dyn_.cylinders[start..end] {
+        let (c, u) = world_cylinder(frame, cyl);
+        let units = &cyl.per_unit;
+        let unit = Cylinder { added_mass: units.added_mass, added_inertia: units.added_inertia, ..*cyl };
+        let added = added_mul(&unit, &c, &u, x) + cross_force(&vr, &added_mul(&unit, &c, &u, &vr));
+        let (mut normal, mut axial, mut linear) = (Vector6::zeros(), Vector6::zeros(), Vector6::zeros());
+        for s in [-cyl.gauss_offset, cyl.gauss_offset] {
+            let point = c + u * s;
+            let vp = point_velocity(&vr, &point);
+            let va = u * vp.dot(&u);
+            let vn = vp - va;
+            normal += force_at(&point, &(vn * (units.quadratic_normal * vn.norm())));
+            axial += force_at(&point, &(va * (units.quadratic_axial * va.norm())));
+            linear += force_at(&point, &(vn * units.linear));
+        }
+        column(cyl.hydro_slot, [normal, axial, linear, added]);
+    }
+}

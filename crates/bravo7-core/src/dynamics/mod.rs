@@ -1,5 +1,5 @@
-//! Rigid-body dynamics in air and under water: RNEA, CRBA, Coriolis, gravity, ABA, energy (one
-//! algorithm per file; the water's forces in `fluid`, the shared world-frame setup in `world`).
+//! Rigid-body dynamics in air and under water: RNEA, CRBA, Coriolis, gravity, ABA, energy, and the
+//! regressor that writes them as linear in the parameters (one algorithm per file; the water's forces in `fluid`, the shared world-frame setup in `world`).
 //!
 //! The algorithms run in world coordinates (see [`crate::spatial`]) on the joint frames computed by
 //! forward kinematics — the mass matrix in air in the joint frames — and never allocate. Besides the rigid bodies they include what the model's
@@ -17,6 +17,7 @@ mod crba;
 mod energy;
 mod fluid;
 mod gravity;
+pub mod regressor;
 mod rnea;
 mod world;
 
@@ -24,6 +25,7 @@ pub use aba::{aba, aba_with_wrenches};
 pub use crba::{coriolis_matrix, mass_matrix};
 pub use energy::{energy, Energy};
 pub use gravity::gravity_torque;
+pub use regressor::{parameter_count, parameter_layout, parameters, regressor, regressor_row_major, with_parameters};
 pub use rnea::{nonlinear_effects, rnea, rnea_with_wrenches};
 
 use crate::model::derived::JointDynamics;

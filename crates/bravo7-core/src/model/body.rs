@@ -44,7 +44,9 @@ pub struct Body {
     pub name: String,
     /// Index of the joint whose link frame carries the body, or `None` for the fixed base (frame {0}).
     pub joint: Option<usize>,
-    /// Mass, COM and inertia about the COM, expressed in that link frame (or frame {0}).
+    /// Mass, COM and inertia about the COM, expressed in that link frame (or frame {0}). Mass 0 with
+    /// a zero tensor is a massless shell (its volume and cylinder still count): what an identified
+    /// model makes of every body but the first on a joint.
     pub inertia: Inertia,
     /// Displaced volume, m³ (0 when unknown).
     pub volume: f64,
@@ -52,6 +54,13 @@ pub struct Body {
     pub center_of_buoyancy: Vector3<f64>,
     /// Drag and added-mass description (a cylinder, same frame); `None`: the body has neither.
     pub hydrodynamics: Option<Hydrodynamics>,
+}
+
+impl Body {
+    /// Whether the body is a massless shell: mass exactly 0 and a zero inertia tensor.
+    pub fn is_massless(&self) -> bool {
+        self.inertia.mass == 0.0 && self.inertia.inertia_com == nalgebra::Matrix3::zeros()
+    }
 }
 
 /// Hydrodynamic description of one body as a cylinder, in the body's link frame.

@@ -270,7 +270,9 @@ pub(crate) fn validate_parts(m: &Model) -> Result<()> {
                 return Err(invalid(what, format!("is attached to joint index {j}, but the model has {n} joints")));
             }
         }
-        b.inertia.validate(&what)?;
+        if !b.is_massless() {
+            b.inertia.validate(&what)?;
+        }
         // Finite but absurd values (a tampered file or pickle) would overflow the dynamics.
         use super::environment::check_magnitude;
         check_magnitude(&format!("{what} mass"), "kg", &[b.inertia.mass], true)?;

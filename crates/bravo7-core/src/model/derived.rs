@@ -9,6 +9,9 @@ use super::{Body, Environment, Inertia, JointFriction};
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct Cylinder {
     pub joint: usize,
+    /// The body's place among the bodies with a cylinder on a moving joint (model order): its
+    /// columns in the regressor.
+    pub hydro_slot: usize,
     pub center: Vector3<f64>,
     /// Unit axis.
     pub axis: Vector3<f64>,
@@ -23,6 +26,19 @@ pub(crate) struct Cylinder {
     /// Per quadrature point: quadratic normal drag, N·s²/m².
     pub quadratic_normal: f64,
     /// Per quadrature point: half the end-face drag, N·s²/m².
+    pub quadratic_axial: f64,
+    /// The same five values per unit coefficient (`C_a`, `C_a`, `c_lin`, `C_D`, `C_ax`): what each
+    /// coefficient multiplies, for the regressor.
+    pub per_unit: CylinderUnits,
+}
+
+/// A cylinder's added mass, added inertia and drags per unit of their coefficient.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct CylinderUnits {
+    pub added_mass: f64,
+    pub added_inertia: f64,
+    pub linear: f64,
+    pub quadratic_normal: f64,
     pub quadratic_axial: f64,
 }
 
@@ -91,25 +107,36 @@ pub(crate) fn derive(
         jd.buoyancy_mass += rho * volume;
         jd.buoyancy_moment += b.coords * (rho * volume);
     }
+    let mut hydro_slot = 0;
     for (j, x, body) in bodies {
         add_mass(&mut joints, rho, *j, &body.inertia, body.volume, &body.center_of_buoyancy, x);
-        if rho > 0.0 {
-            if let Some(h) = &body.hydrodynamics {
+        if let Some(h) = &body.hydrodynamics {
+            if rho > 0.0 {
                 let h = h.expressed_in(x);
                 let (r, l) = (h.radius, h.length);
                 let section = std::f64::consts::PI * r * r;
+                let per_unit = CylinderUnits {
+                    added_mass: rho * section * l,
+                    added_inertia: rho * section * l.powi(3) / 12.0,
+                    linear: l / 2.0,
+                    quadratic_normal: 0.5 * rho * 2.0 * r * l / 2.0,
+                    quadratic_axial: 0.5 * 0.5 * rho * section,
+                };
                 cylinders.push(Cylinder {
                     joint: *j,
+                    hydro_slot,
                     center: h.center,
                     axis: h.axis.normalize(),
                     gauss_offset: l / (2.0 * 3f64.sqrt()),
-                    added_mass: h.added_mass * rho * section * l,
-                    added_inertia: h.added_mass * rho * section * l.powi(3) / 12.0,
-                    linear: h.drag_linear * l / 2.0,
-                    quadratic_normal: 0.5 * rho * h.drag_normal * 2.0 * r * l / 2.0,
-                    quadratic_axial: 0.5 * 0.5 * rho * h.drag_axial * section,
+                    added_mass: h.added_mass * per_unit.added_mass,
+                    added_inertia: h.added_mass * per_unit.added_inertia,
+                    linear: h.drag_linear * per_unit.linear,
+                    quadratic_normal: h.drag_normal * per_unit.quadratic_normal,
+                    quadratic_axial: h.drag_axial * per_unit.quadratic_axial,
+                    per_unit,
                 });
             }
+            hydro_slot += 1;
         }
     }
     if let Some(p) = &env.payload {

@@ -269,6 +269,13 @@ impl Model {
         self.dynamics = derived::derive(self.joints.len(), &bodies, &self.tool_offset, &self.environment);
     }
 
+    /// A copy of the model with other bodies (validated; the dynamics re-derived). Each body's
+    /// `joint` must be a joint of this model (or `None` for the base).
+    pub fn with_bodies(mut self, bodies: Vec<Body>) -> Result<Self> {
+        self.bodies = bodies;
+        self.validated()
+    }
+
     /// The model as a URDF document: kinematics, limits, inertials (see [`urdf_export`]).
     pub fn to_urdf(&self) -> String {
         urdf_export::to_urdf(self)
