@@ -120,6 +120,25 @@ def virtual_arm(args: argparse.Namespace) -> int:
     return 0
 
 
+def identify_command(args: argparse.Namespace) -> int:
+    """``bravo7 identify LOG.csv --model M --medium X --out DIR``."""
+    from . import identify
+
+    robot = Robot.preset(args.model)
+    robot.set_medium(args.medium)
+    try:
+        log = identify.Log.from_csv(args.log, drop_nonfinite=args.drop_nonfinite)
+        held_out = identify.Log.from_csv(args.held_out, drop_nonfinite=args.drop_nonfinite) if args.held_out else None
+        result = identify.identify(robot, log, held_out=held_out, cutoff=args.cutoff)
+    except ValueError as e:  # bravo7's errors are ValueErrors: a bad log, a log that does not excite
+        print(f"bravo7 identify: {e}", file=sys.stderr)
+        return 2
+    files = result.write(args.out)
+    print(result.report())
+    print("wrote " + ", ".join(str(f) for f in files))
+    return 0
+
+
 def main(argv: Optional[Sequence[str]] = None) -> int:
     parser = argparse.ArgumentParser(prog="bravo7", description="Kinematics and dynamics of the Reach Bravo 7.")
     sub = parser.add_subparsers(dest="command", required=True)
@@ -162,7 +181,22 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     p_arm.add_argument("--seed", type=int, default=0, help="seed of the reading noise (default: 0)")
     p_arm.add_argument("--duration", type=float, default=None, help="stop after this many seconds (default: run until Ctrl-C)")
     p_arm.add_argument("--report-every", type=float, default=5.0, help="seconds between status lines (default: 5)")
+    p_id = sub.add_parser(
+        "identify",
+        help="fit a model to a log of the arm (t, q, torque or current) and report how good the fit is",
+        description="Identification: base parameters by weighted least squares with standard deviations, then a physically "
+        "consistent model; the report, the parameters and the measured-vs-predicted torques go into --out.",
+    )
+    p_id.add_argument("log", help="the log: the client's CSV (bravo7.reach.Arm.record(...).to_csv)")
+    p_id.add_argument("--model", default="bravo7", choices=[m for m in PRESETS if m != "thesis"], help="the nominal model (default: bravo7)")
+    p_id.add_argument("--medium", default="fresh_water", choices=["air", "fresh_water", "sea_water"], help="medium of the log (default: fresh_water)")
+    p_id.add_argument("--out", required=True, help="output folder (created)")
+    p_id.add_argument("--held-out", default=None, help="a second log to measure the prediction on (default: the identification log)")
+    p_id.add_argument("--cutoff", type=float, default=2.0, help="low-pass cut-off of the position filter, Hz (default: 2)")
+    p_id.add_argument("--drop-nonfinite", action="store_true", help="leave out rows with NaN or inf instead of refusing the log")
     args = parser.parse_args(argv)
+    if args.command == "identify":
+        return identify_command(args)
     if args.command == "info":
         info(Robot.preset(args.model))
         return 0

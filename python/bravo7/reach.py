@@ -38,6 +38,7 @@ __all__ = [
     "ArmState",
     "ArmLog",
     "ArmTimeout",
+    "TORQUE_PER_AMP",
     "POSITION",
     "VELOCITY",
     "CURRENT",
@@ -147,5 +148,5 @@ def decode(frame: bytes) -> Packet:
     return Packet(device_id, packet_id, data)
 
 
-from bravo7._client import Arm, ArmLog, ArmState, ArmTimeout  # noqa: E402  (they use the names above)
+from bravo7._client import TORQUE_PER_AMP, Arm, ArmLog, ArmState, ArmTimeout  # noqa: E402  (they use the names above)
 from bravo7._virtual_arm import VirtualArm  # noqa: E402

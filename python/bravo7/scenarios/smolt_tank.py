@@ -25,6 +25,24 @@ SMOLT_DENSITY = 1070.0
 bladder's air sinks, which is why it lies on the floor."""
 
 
+def task_path(robot: Robot, dt: float = 1e-3, travel: float = 6.0, hold: float = 1.0) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The smolt-tank task's motion for ``robot`` (a Bravo 7 model) without the fish: the straight
+    line from the stowed pose down ``TANK_DEPTH`` in ``travel`` s, ``hold`` s at rest, the line back.
+    Returns ``t`` (N,), ``q``, ``qd``, ``qdd`` (N, dof) at steps of ``dt`` s (the held-out
+    trajectory of identification)."""
+    stowed_q = thesis_to_model(robot, model_to_thesis(Robot.bravo7(), STOWED_Q))
+    stowed = robot.fk(stowed_q)
+    floor = stowed.copy()
+    floor[2, 3] -= TANK_DEPTH
+    down = robot.cartesian_line(stowed_q, floor, travel, dt=dt)
+    up = robot.cartesian_line(down.q[-1], stowed, travel, dt=dt)
+    rest = int(round(hold / dt))
+    q = np.vstack([down.q, np.repeat(down.q[-1:], rest, axis=0), up.q[1:]])
+    qd = np.vstack([down.qd, np.zeros((rest, robot.dof)), up.qd[1:]])
+    qdd = np.vstack([down.qdd, np.zeros((rest, robot.dof)), up.qdd[1:]])
+    return dt * np.arange(q.shape[0]), q, qd, qdd
+
+
 def smolt_tank(out_dir: pathlib.Path, settings: Settings) -> Report:
     """Down a straight line to the tank floor, grasp a dead smolt, and back, under computed torque."""
     plt, out = _begin(out_dir)

@@ -1,0 +1,49 @@
+"""Identification: from a log of the arm to a fitted model, with a report of how good the fit is.
+
+>>> import bravo7
+>>> from bravo7 import identify
+>>> robot = bravo7.Robot.bravo7(); robot.set_medium("fresh_water")
+>>> base = identify.base_parameters(robot)           # what the torques determine
+>>> trajectory = identify.excitation(robot, base=base)  # doctest: +SKIP
+>>> result = identify.identify(robot, identify.Log.from_csv("log.csv"))  # doctest: +SKIP
+>>> result.robot.rnea(q, qd, qdd); print(result.report())  # doctest: +SKIP
+
+The pieces, one module each: ``_log`` (the log, checked; states by zero-phase filtering), ``_base``
+(base parameters by QR with column pivoting), ``_excitation`` (optimised Fourier trajectories),
+``_fit`` (OLS and WLS with standard deviations; the physically consistent fit; the report and the
+plot), ``_synthetic`` (known truth: a perturbed arm and the log it records). The model is linear in
+its parameters through ``Robot.regressor`` (Rust); see docs/identification.md. Needs scipy
+(``pip install "bravo7[identify]"``).
+"""
+
+from ._base import RANK_TOLERANCE, BaseParameters, base_parameters, condition_number
+from ._excitation import Excitation, excitation
+from ._fit import MAX_CONDITION, REGULARISATION, REVERSAL_FACTOR, BaseFit, Fit, Identification, base_prediction_quality, identify, prediction_quality
+from ._log import Log, States, estimate_states
+from ._synthetic import ENCODER_STEP, STAND_IN_FRICTION, excitation_log, perturbed, synthetic_log
+
+__all__ = [
+    "ENCODER_STEP",
+    "MAX_CONDITION",
+    "RANK_TOLERANCE",
+    "REGULARISATION",
+    "REVERSAL_FACTOR",
+    "STAND_IN_FRICTION",
+    "BaseFit",
+    "BaseParameters",
+    "Excitation",
+    "Fit",
+    "Identification",
+    "Log",
+    "States",
+    "base_parameters",
+    "base_prediction_quality",
+    "condition_number",
+    "estimate_states",
+    "excitation",
+    "excitation_log",
+    "identify",
+    "perturbed",
+    "prediction_quality",
+    "synthetic_log",
+]

@@ -1,0 +1,185 @@
+"""A log of the arm — time, joint positions, joint torques — checked, and the states the regressor
+needs estimated from it (zero-phase filtered positions, their first and second derivatives)."""
+
+from __future__ import annotations
+
+import dataclasses
+import pathlib
+from typing import Any, Optional, Union
+
+import numpy as np
+
+from .. import ArgumentError, NonFiniteError, ShapeError
+
+MIN_SAMPLES = 200
+"""Fewer samples than this is not a log to identify from (the filter alone needs ~30)."""
+MAX_GAP = 5.0
+"""A gap between samples longer than this many median steps is refused: the states across it
+cannot be estimated."""
+JITTER = 0.01
+"""Time steps that vary by more than this fraction of the median step are resampled (linearly) onto
+a uniform grid at the median step before filtering (a host's clock, as the client records it)."""
+
+
+@dataclasses.dataclass(frozen=True)
+class Log:
+    """What identification reads: ``t`` (N,) s, strictly increasing; ``q`` (N, dof) rad (the
+    model's variables); ``tau`` (N, dof) N·m, joint-side torques (for an arm that reports
+    currents: ``tau = K_t · G_r · i``, see :meth:`from_arrays`); ``source`` says where it came from."""
+
+    t: np.ndarray
+    q: np.ndarray
+    tau: np.ndarray
+    source: str = "arrays"
+
+    @staticmethod
+    def from_arrays(
+        t: Any,
+        q: Any,
+        tau: Any = None,
+        *,
+        current: Any = None,
+        torque_per_amp: Any = None,
+        source: str = "arrays",
+        drop_nonfinite: bool = False,
+    ) -> "Log":
+        """A checked log from arrays: ``t`` (N,), ``q`` (N, dof) and either ``tau`` (N, dof) N·m or
+        ``current`` (N, dof) A with ``torque_per_amp`` (dof,) N·m/A (default: the V2.0 actuator
+        table's ``K_t × 120``, ``bravo7.reach.TORQUE_PER_AMP``). Rows with NaN or inf are an error
+        naming the first one, unless ``drop_nonfinite`` (then they are left out and counted in
+        ``Log.source``). Time must increase strictly."""
+        t = np.asarray(t, dtype=float)
+        q = np.asarray(q, dtype=float)
+        if (tau is None) == (current is None):
+            raise ArgumentError("log: give exactly one of tau (N·m) and current (A)")
+        if tau is None:
+            current = np.asarray(current, dtype=float)
+            if torque_per_amp is None:
+                from .._client import TORQUE_PER_AMP
+
+                torque_per_amp = TORQUE_PER_AMP
+            k = np.asarray(torque_per_amp, dtype=float)
+            if current.ndim != 2 or k.shape != (current.shape[1],):
+                raise ShapeError(f"torque_per_amp: expected shape ({current.shape[-1]},), got {k.shape}")
+            tau = current * k
+        tau = np.asarray(tau, dtype=float)
+        if t.ndim != 1:
+            raise ShapeError(f"log t: expected shape (N,), got {t.shape}")
+        for name, x in (("q", q), ("tau", tau)):
+            if x.ndim != 2 or x.shape[0] != t.shape[0]:
+                raise ShapeError(f"log {name}: expected shape ({t.shape[0]}, dof), got {x.shape}")
+        if q.shape != tau.shape:
+            raise ShapeError(f"log tau: expected the shape of q {q.shape}, got {tau.shape}")
+        bad = ~(np.isfinite(t) & np.isfinite(q).all(axis=1) & np.isfinite(tau).all(axis=1))
+        if bad.any():
+            if not drop_nonfinite:
+                row = int(np.argmax(bad))
+                raise NonFiniteError(
+                    f"log: row {row} (and {int(bad.sum()) - 1} more) holds NaN or inf (t = {t[row]}, q = {q[row].tolist()}, "
+                    f"tau = {tau[row].tolist()}); repair the log or pass drop_nonfinite=True"
+                )
+            t, q, tau = t[~bad], q[~bad], tau[~bad]
+            source = f"{source} ({int(bad.sum())} non-finite rows dropped)"
+        if t.shape[0] < MIN_SAMPLES:
+            raise ArgumentError(f"log: expected at least {MIN_SAMPLES} samples, got {t.shape[0]}")
+        steps = np.diff(t)
+        if not (steps > 0).all():
+            row = int(np.argmax(~(steps > 0))) + 1
+            raise ArgumentError(f"log t: must increase strictly, but t[{row}] = {t[row]} s follows t[{row - 1}] = {t[row - 1]} s")
+        return Log(t=t, q=q, tau=tau, source=source)
+
+    @staticmethod
+    def from_csv(path: Union[str, pathlib.Path], *, torque_per_amp: Any = None, drop_nonfinite: bool = False) -> "Log":
+        """Reads the client's CSV (``ArmLog.to_csv``: columns ``t [s]``, ``q1 [rad]``..,
+        ``torque1 [N*m]``.. or ``current1 [A]``..). The torque columns are used when present, else
+        the currents times ``torque_per_amp``."""
+        path = pathlib.Path(path)
+        try:
+            with open(path) as f:
+                header = [h.strip().split(" ")[0] for h in f.readline().split(",")]
+            table = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
+        except (OSError, ValueError) as e:
+            raise ArgumentError(f"log {path}: cannot be read as the client's CSV: {e}") from e
+        if table.shape[1] != len(header):
+            raise ArgumentError(f"log {path}: {len(header)} column names but {table.shape[1]} columns")
+
+        def columns(prefix: str) -> Optional[np.ndarray]:
+            names = [h for h in header if h.startswith(prefix) and h[len(prefix) :].isdigit()]
+            if not names:
+                return None
+            names.sort(key=lambda h: int(h[len(prefix) :]))
+            return table[:, [header.index(h) for h in names]]
+
+        if "t" not in header:
+            raise ArgumentError(f"log {path}: no column 't [s]' (columns: {header})")
+        q = columns("q")
+        if q is None:
+            raise ArgumentError(f"log {path}: no joint position columns q1, q2, ... (columns: {header})")
+        tau, current = columns("torque"), columns("current")
+        if tau is None and current is None:
+            raise ArgumentError(f"log {path}: neither torque1.. nor current1.. columns (columns: {header})")
+        return Log.from_arrays(
+            table[:, header.index("t")],
+            q,
+            tau,
+            current=None if tau is not None else current,
+            torque_per_amp=torque_per_amp,
+            source=str(path),
+            drop_nonfinite=drop_nonfinite,
+        )
+
+
+@dataclasses.dataclass(frozen=True)
+class States:
+    """The states estimated from a log, on a uniform grid: ``t`` (M,), ``q``, ``qd``, ``qdd``,
+    ``tau`` (M, dof); ``notes`` says what was done (resampling, trimming)."""
+
+    t: np.ndarray
+    q: np.ndarray
+    qd: np.ndarray
+    qdd: np.ndarray
+    tau: np.ndarray
+    notes: list[str]
+
+
+def estimate_states(log: Log, cutoff: float = 2.0, order: int = 4) -> States:
+    """Joint velocities and accelerations from positions: a Butterworth low-pass of ``order`` at
+    ``cutoff`` Hz run forward and backward (zero phase, ``scipy.signal.sosfiltfilt``) on ``q``, then
+    central differences (``numpy.gradient``, second order). The default 2 Hz is 4× the highest
+    harmonic of the default excitation (0.5 Hz, attenuated by 2e-5 there): at 5 Hz the quantisation
+    of a 14-bit encoder, differentiated twice, biased the fit by up to 3 standard deviations on the
+    synthetic test arm; at 2 Hz the largest deviation among 86 base parameters is ~2σ, what noise
+    alone gives. Torques are not
+    filtered (their noise stays white, so the fit's standard deviations stay honest). A log whose
+    steps jitter by more than ``JITTER`` is first resampled onto a uniform grid; ``3 / cutoff`` s at
+    each end, where the filter starts up, is left out."""
+    from scipy import signal
+
+    if not (np.isfinite(cutoff) and cutoff > 0):
+        raise ArgumentError(f"cutoff: expected a positive frequency in Hz, got {cutoff}")
+    t, q, tau = log.t, log.q, log.tau
+    notes = []
+    steps = np.diff(t)
+    dt = float(np.median(steps))
+    if steps.max() > MAX_GAP * dt:
+        row = int(np.argmax(steps)) + 1
+        raise ArgumentError(f"log t: a gap of {steps.max():.4g} s before t[{row}] = {t[row]:.4g} s, more than {MAX_GAP:g} median steps ({dt:.4g} s)")
+    if np.abs(steps - dt).max() > JITTER * dt:
+        grid = t[0] + dt * np.arange(int(np.floor((t[-1] - t[0]) / dt)) + 1)
+        q = np.column_stack([np.interp(grid, t, q[:, j]) for j in range(q.shape[1])])
+        tau = np.column_stack([np.interp(grid, t, tau[:, j]) for j in range(tau.shape[1])])
+        notes.append(f"time steps jitter by up to {np.abs(steps - dt).max() / dt:.0%} of the median {dt * 1e3:.3g} ms: resampled onto a uniform grid")
+        t = grid
+    rate = 1.0 / dt
+    if not cutoff < 0.5 * rate:
+        raise ArgumentError(f"cutoff: expected below the Nyquist frequency {0.5 * rate:.4g} Hz of the log, got {cutoff} Hz")
+    sos = signal.butter(order, cutoff, fs=rate, output="sos")
+    q_f = signal.sosfiltfilt(sos, q, axis=0)
+    qd = np.gradient(q_f, dt, axis=0)
+    qdd = np.gradient(qd, dt, axis=0)
+    trim = int(np.ceil(3.0 / cutoff * rate))
+    if t.shape[0] - 2 * trim < MIN_SAMPLES:
+        raise ArgumentError(f"log: {t.shape[0]} samples leave fewer than {MIN_SAMPLES} once {3.0 / cutoff:.3g} s of filter start-up is trimmed at each end")
+    keep = slice(trim, t.shape[0] - trim)
+    notes.append(f"positions low-passed at {cutoff:g} Hz (order-{order} Butterworth, zero phase); {trim} samples trimmed at each end")
+    return States(t=t[keep], q=q_f[keep], qd=qd[keep], qdd=qdd[keep], tau=tau[keep], notes=notes)
