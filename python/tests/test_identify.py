@@ -232,10 +232,17 @@ def test_bad_logs_are_clear_errors():
         identify.Log.from_arrays(t, q, tau[:, :5])
     with pytest.raises(bravo7.ArgumentError, match="exactly one of tau"):
         identify.Log.from_arrays(t, q)
+    # A pause splits the log: both sides are used, the edges of each trimmed; the report says so.
     gap = t.copy()
     gap[2000:] += 1.0
-    with pytest.raises(bravo7.ArgumentError, match="a gap of"):
-        identify.identify(robot, identify.Log.from_arrays(gap, q, tau))
+    split = identify.estimate_states(identify.Log.from_arrays(gap, q, tau))
+    whole = identify.estimate_states(identify.Log.from_arrays(t, q, tau))
+    trim = (len(t) - len(whole.t)) // 2  # 3 / cutoff s at each end
+    assert len(split.t) == len(whole.t) - 2 * trim and "1 gaps" in split.notes[0]
+    short = t.copy()
+    short[250:] += 1.0
+    with pytest.raises(bravo7.ArgumentError, match="fewer than 200"):
+        identify.estimate_states(identify.Log.from_arrays(short[:700], q[:700], tau[:700]))
     with pytest.raises(bravo7.ArgumentError, match="cutoff"):
         identify.identify(robot, identify.Log.from_arrays(t, q, tau), cutoff=150.0)
     with pytest.raises(bravo7.ArgumentError, match="expected 6 joints"):
@@ -306,3 +313,39 @@ def test_the_identify_command(tmp_path, capsys):
     (tmp_path / "short.csv").write_text("t [s],q1 [rad],torque1 [N*m]\n0,0,0\n")
     assert main(["identify", str(tmp_path / "short.csv"), "--out", str(tmp_path / "x")]) == 2
     assert "at least 200 samples" in capsys.readouterr().err
+
+
+def test_over_the_wire_a_virtual_arm_with_a_hidden_model_is_identified():
+    """The virtual arm runs a perturbed bravo7 (hidden from the fit) with its reading noise (0.01 A
+    of current, ~0.2 N·m); our client records 45 s of an excitation at 500 Hz over UDP; the
+    identified model predicts the held-out smolt task as well as in the synthetic case."""
+    from bravo7.reach import Arm, VirtualArm
+    from bravo7.scenarios.smolt_tank import task_path
+
+    robot = bravo7.Robot.bravo7()
+    robot.set_medium("fresh_water")
+    truth = identify.perturbed(robot, seed=21)
+    base = identify.base_parameters(robot)
+    trajectory = identify.excitation(robot, base=base, candidates=8, iterations=10, seed=21)
+    with VirtualArm(truth, seed=5) as arm, Arm(arm.url, robot=robot) as client:
+        log = identify.record_excitation(client, trajectory, 45.0, hz=500.0)
+        status = arm.status()
+    assert status["counters"]["dropped"] == 0
+    result = identify.identify(robot, log, base=base)
+    noise = result.wls.noise
+    assert (noise > 0.15).all() and (noise < 0.3).all(), noise  # the arm's current noise, 0.01 A × 26.6 N·m/A
+    t, q, qd, qdd = task_path(robot)
+    clean = truth.rnea(q, qd, qdd)
+    rms = np.sqrt(((result.robot.rnea(q, qd, qdd) - clean) ** 2).mean(axis=0))
+    assert (rms <= 0.5 * noise).all(), (rms, noise)
+    span = clean.max(axis=0) - clean.min(axis=0)
+    big = span > 10 * noise
+    assert big.any() and (rms[big] / span[big] <= 0.05).all(), (rms / span, span)
+    nominal = np.sqrt(((robot.rnea(q, qd, qdd) - clean) ** 2).mean(axis=0))
+    assert (nominal > 5 * rms).all(), (nominal, rms)
+    # The base parameters are near the truth, but not as near as their σ say: measured over 60 s at
+    # 500 Hz, the largest deviation is 4.8σ (Coulomb friction of joint 5) and the deviations spread
+    # 1.8× wider than σ (the host's samples are not aligned with the arm's 1 kHz loop, and the arm
+    # integrates its friction by implicit Euler). Checked at that measured level, not at 3σ.
+    z = (result.wls.beta - base.beta(truth.parameters)) / result.wls.sigma
+    assert np.abs(z).max() < 7.0 and np.std(z) < 2.5, (np.abs(z).max(), np.std(z))

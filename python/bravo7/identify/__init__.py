@@ -11,7 +11,8 @@
 The pieces, one module each: ``_log`` (the log, checked; states by zero-phase filtering), ``_base``
 (base parameters by QR with column pivoting), ``_excitation`` (optimised Fourier trajectories),
 ``_fit`` (OLS and WLS with standard deviations; the physically consistent fit; the report and the
-plot), ``_synthetic`` (known truth: a perturbed arm and the log it records). The model is linear in
+plot), ``_synthetic`` (known truth: a perturbed arm and the log it records), ``_wire`` (recording an
+excitation through the Reach protocol). The model is linear in
 its parameters through ``Robot.regressor`` (Rust); see docs/identification.md. Needs scipy
 (``pip install "bravo7[identify]"``).
 """
@@ -21,6 +22,7 @@ from ._excitation import Excitation, excitation
 from ._fit import MAX_CONDITION, REGULARISATION, REVERSAL_FACTOR, BaseFit, Fit, Identification, base_prediction_quality, identify, prediction_quality
 from ._log import Log, States, estimate_states
 from ._synthetic import ENCODER_STEP, STAND_IN_FRICTION, excitation_log, perturbed, synthetic_log
+from ._wire import record_excitation
 
 __all__ = [
     "ENCODER_STEP",
@@ -45,5 +47,6 @@ __all__ = [
     "identify",
     "perturbed",
     "prediction_quality",
+    "record_excitation",
     "synthetic_log",
 ]

@@ -112,9 +112,33 @@ class _Normal:
         return float(s[0] / s[-1])
 
 
+def correlation_time(e: np.ndarray) -> float:
+    """The integrated autocorrelation time ``1 + 2 Σ_k ρ_k`` of a residual series (in samples), the
+    sum over Geyer's initial positive sequence (stopping at the first lag pair whose sum is
+    negative): 1 for white noise; larger when the residuals are coloured (an arm's servo answers
+    its own encoder noise with torque that the low-passed states cannot follow), which makes
+    ``N`` samples worth ``N / τ``."""
+    e = e - e.mean()
+    n = e.size
+    spectrum = np.fft.rfft(e, 2 * n)
+    acf = np.fft.irfft(spectrum * np.conj(spectrum))[:n]
+    if not acf[0] > 0:
+        return 1.0
+    rho = acf / acf[0]
+    total = 0.0
+    for k in range(1, n - 1, 2):
+        pair = rho[k] + rho[k + 1]
+        if pair < 0:
+            break
+        total += pair
+    return max(1.0, 1.0 + 2.0 * total)
+
+
 def _least_squares(y: np.ndarray, tau: np.ndarray, row_weight: np.ndarray, dof: int, method: str) -> tuple[BaseFit, _Normal]:
-    """Weighted least squares of ``y β ≈ tau`` (rows weighted by ``row_weight``), with
-    ``cov β = s² (Aᵀ A)⁻¹``, ``s²`` the weighted residual variance (≈ 1 when the weights are 1/σ)."""
+    """Weighted least squares of ``y β ≈ tau`` (rows weighted by ``row_weight``). Covariance by the
+    sandwich ``G⁻¹ (Σ_j v_j τ_j A_jᵀA_j) G⁻¹`` (``G = AᵀA``; per joint ``j``: its rows ``A_j``, the
+    variance ``v_j`` and correlation time ``τ_j`` of its weighted residuals): the textbook
+    ``s² G⁻¹`` when the noise is white and alike on every joint, honest when it is not."""
     from scipy import linalg
 
     a = y * row_weight[:, None]
@@ -123,11 +147,21 @@ def _least_squares(y: np.ndarray, tau: np.ndarray, row_weight: np.ndarray, dof: 
     beta_s = linalg.solve_triangular(normal.r, normal.c)
     beta = beta_s / normal.norms
     residual = (tau - y @ beta).reshape(-1, dof)
-    used = (row_weight.reshape(-1, dof) > 0).sum(axis=0)
-    noise = np.sqrt(((residual * (row_weight.reshape(-1, dof) > 0)) ** 2).sum(axis=0) / np.maximum(used - y.shape[1] / dof, 1))
-    s2 = max(normal.zz - float(normal.c @ normal.c), 0.0) / max(normal.rows - y.shape[1], 1)
+    weights = row_weight.reshape(-1, dof)
+    used = (weights > 0).sum(axis=0)
+    share = y.shape[1] / dof  # the parameters' share of each joint's degrees of freedom
+    noise = np.sqrt(((residual * (weights > 0)) ** 2).sum(axis=0) / np.maximum(used - share, 1))
+    weighted = (z - a @ beta).reshape(-1, dof)
     r_inv = linalg.solve_triangular(normal.r, np.eye(normal.r.shape[0]))
-    sigma = np.sqrt((r_inv**2).sum(axis=1) * s2) / normal.norms
+    g_inv = r_inv @ r_inv.T
+    meat = np.zeros_like(g_inv)
+    scaled = a / normal.norms
+    for j in range(dof):
+        v = float((weighted[:, j] ** 2).sum() / max(used[j] - share, 1))
+        rows = scaled[j::dof]
+        meat += v * correlation_time(weighted[:, j]) * (rows.T @ rows)
+    cov_s = g_inv @ meat @ g_inv
+    sigma = np.sqrt(np.diag(cov_s)) / normal.norms
     return BaseFit(method, beta, sigma, noise, normal.condition_number), normal
 
 

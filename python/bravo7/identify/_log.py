@@ -14,8 +14,8 @@ from .. import ArgumentError, NonFiniteError, ShapeError
 MIN_SAMPLES = 200
 """Fewer samples than this is not a log to identify from (the filter alone needs ~30)."""
 MAX_GAP = 5.0
-"""A gap between samples longer than this many median steps is refused: the states across it
-cannot be estimated."""
+"""A gap between samples longer than this many median steps splits the log: the states across it
+cannot be estimated, so each side is filtered on its own."""
 JITTER = 0.01
 """Time steps that vary by more than this fraction of the median step are resampled (linearly) onto
 a uniform grid at the median step before filtering (a host's clock, as the client records it)."""
@@ -149,37 +149,58 @@ def estimate_states(log: Log, cutoff: float = 2.0, order: int = 4) -> States:
     harmonic of the default excitation (0.5 Hz, attenuated by 2e-5 there): at 5 Hz the quantisation
     of a 14-bit encoder, differentiated twice, biased the fit by up to 3 standard deviations on the
     synthetic test arm; at 2 Hz the largest deviation among 86 base parameters is ~2σ, what noise
-    alone gives. Torques are not
-    filtered (their noise stays white, so the fit's standard deviations stay honest). A log whose
-    steps jitter by more than ``JITTER`` is first resampled onto a uniform grid; ``3 / cutoff`` s at
-    each end, where the filter starts up, is left out."""
+    alone gives. Torques are not filtered (their noise stays white, so the fit's standard deviations
+    stay honest).
+
+    A log is split at every gap longer than ``MAX_GAP`` median steps (a host that paused); each
+    segment whose steps jitter by more than ``JITTER`` is resampled (linearly) onto a uniform grid at
+    the median step; each is filtered on its own and loses ``3 / cutoff`` s at both ends, where the
+    filter starts up (a segment shorter than that is dropped, and the notes say so)."""
     from scipy import signal
 
     if not (np.isfinite(cutoff) and cutoff > 0):
         raise ArgumentError(f"cutoff: expected a positive frequency in Hz, got {cutoff}")
-    t, q, tau = log.t, log.q, log.tau
-    notes = []
-    steps = np.diff(t)
+    steps = np.diff(log.t)
     dt = float(np.median(steps))
-    if steps.max() > MAX_GAP * dt:
-        row = int(np.argmax(steps)) + 1
-        raise ArgumentError(f"log t: a gap of {steps.max():.4g} s before t[{row}] = {t[row]:.4g} s, more than {MAX_GAP:g} median steps ({dt:.4g} s)")
-    if np.abs(steps - dt).max() > JITTER * dt:
-        grid = t[0] + dt * np.arange(int(np.floor((t[-1] - t[0]) / dt)) + 1)
-        q = np.column_stack([np.interp(grid, t, q[:, j]) for j in range(q.shape[1])])
-        tau = np.column_stack([np.interp(grid, t, tau[:, j]) for j in range(tau.shape[1])])
-        notes.append(f"time steps jitter by up to {np.abs(steps - dt).max() / dt:.0%} of the median {dt * 1e3:.3g} ms: resampled onto a uniform grid")
-        t = grid
     rate = 1.0 / dt
     if not cutoff < 0.5 * rate:
         raise ArgumentError(f"cutoff: expected below the Nyquist frequency {0.5 * rate:.4g} Hz of the log, got {cutoff} Hz")
     sos = signal.butter(order, cutoff, fs=rate, output="sos")
-    q_f = signal.sosfiltfilt(sos, q, axis=0)
-    qd = np.gradient(q_f, dt, axis=0)
-    qdd = np.gradient(qd, dt, axis=0)
     trim = int(np.ceil(3.0 / cutoff * rate))
-    if t.shape[0] - 2 * trim < MIN_SAMPLES:
-        raise ArgumentError(f"log: {t.shape[0]} samples leave fewer than {MIN_SAMPLES} once {3.0 / cutoff:.3g} s of filter start-up is trimmed at each end")
-    keep = slice(trim, t.shape[0] - trim)
-    notes.append(f"positions low-passed at {cutoff:g} Hz (order-{order} Butterworth, zero phase); {trim} samples trimmed at each end")
-    return States(t=t[keep], q=q_f[keep], qd=qd[keep], qdd=qdd[keep], tau=tau[keep], notes=notes)
+    cuts = np.flatnonzero(steps > MAX_GAP * dt) + 1
+    notes = []
+    if cuts.size:
+        notes.append(f"{cuts.size} gaps longer than {MAX_GAP:g} median steps (the longest {steps.max():.3g} s): the log is split there")
+    parts = []
+    dropped = 0
+    resampled = 0
+    for first, last in zip(np.concatenate([[0], cuts]), np.concatenate([cuts, [log.t.size]])):
+        t, q, tau = log.t[first:last], log.q[first:last], log.tau[first:last]
+        if t.size < 2 * trim + 2:
+            dropped += t.size
+            continue
+        local = np.diff(t)
+        if np.abs(local - dt).max() > JITTER * dt:
+            grid = t[0] + dt * np.arange(int(np.floor((t[-1] - t[0]) / dt)) + 1)
+            q = np.column_stack([np.interp(grid, t, q[:, j]) for j in range(q.shape[1])])
+            tau = np.column_stack([np.interp(grid, t, tau[:, j]) for j in range(tau.shape[1])])
+            t = grid
+            resampled += 1
+        q_f = signal.sosfiltfilt(sos, q, axis=0)
+        qd = np.gradient(q_f, dt, axis=0)
+        qdd = np.gradient(qd, dt, axis=0)
+        keep = slice(trim, t.size - trim)
+        parts.append((t[keep], q_f[keep], qd[keep], qdd[keep], tau[keep]))
+    if resampled:
+        notes.append(f"{resampled} segment(s) with time steps jittering by more than {JITTER:.0%} of the median {dt * 1e3:.3g} ms resampled onto a uniform grid")
+    if dropped:
+        notes.append(f"{dropped} samples in segments shorter than the filter's start-up left out")
+    kept = sum(p[0].size for p in parts)
+    if kept < MIN_SAMPLES:
+        raise ArgumentError(
+            f"log: {log.t.size} samples leave {kept}, fewer than {MIN_SAMPLES}, once {3.0 / cutoff:.3g} s of filter start-up is trimmed "
+            "at the ends of every segment between gaps"
+        )
+    notes.append(f"positions low-passed at {cutoff:g} Hz (order-{order} Butterworth, zero phase); {trim} samples trimmed at the ends of every segment")
+    t, q, qd, qdd, tau = (np.concatenate([p[k] for p in parts]) for k in range(5))
+    return States(t=t, q=q, qd=qd, qdd=qdd, tau=tau, notes=notes)
