@@ -3,7 +3,7 @@
 ``bravo7 info [--model NAME]`` prints a model's tables and its forward kinematics at the thesis's
 configuration q_d = [0, pi/2, 0, 0, pi/2, 0].
 
-``bravo7 scenarios --out DIR`` runs the five scenarios of ``bravo7.scenarios`` (with a progress bar)
+``bravo7 scenarios --out DIR`` runs the seven scenarios of ``bravo7.scenarios`` (with a progress bar)
 and writes per scenario a CSV, PNG plots and a GIF, and one ``summary.md``; ``bravo7 thesis-open-loop``,
 ``closed-loop``, ``energy``, ``smolt-tank`` and ``workspace`` run one each. Options: ``--model``,
 ``--medium``, ``--integrator``, ``--dt``, ``--quick`` (a shortened run).
@@ -147,13 +147,14 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     from . import scenarios  # matplotlib is imported only when a scenario draws
 
     helps = {
-        "scenarios": "run all six scenarios and write summary.md",
+        "scenarios": "run all seven scenarios and write summary.md",
         "thesis-open-loop": "1: the thesis's simulations 1-3 under constant torque, four model variants",
         "closed-loop": "2: the same initial states under PD + gravity compensation and computed torque",
         "energy": "3: energy drift of free motion per integrator and step; energy loss to drag",
         "smolt-tank": "4: a straight-line pick-up of a dead smolt from the tank floor, computed torque",
         "workspace": "5: a million configurations: reach and manipulability, FK throughput",
         "on-the-wire": "6: the smolt-tank pick-up through the Reach protocol, client against a virtual arm",
+        "identification": "7: identification of a perturbed arm from its excitation; true vs identified, held-out torques",
     }
     for name, text in helps.items():
         p = sub.add_parser(name, help=text, description=text)

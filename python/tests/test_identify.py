@@ -161,6 +161,8 @@ def test_identification_predicts_the_held_out_task_within_half_the_noise(synthet
 
 
 def test_every_base_parameter_is_within_three_sigma_of_the_truth(synthetic):
+    """One seeded realisation. With honest σ the largest of 86 deviations exceeds 3σ in roughly one
+    realisation of five (the next test checks the σ themselves over many realisations)."""
     base, result = synthetic["base"], synthetic["result"]
     true_beta = base.beta(synthetic["truth"].parameters)
     z = (result.wls.beta - true_beta) / result.wls.sigma
@@ -168,6 +170,25 @@ def test_every_base_parameter_is_within_three_sigma_of_the_truth(synthetic):
     # The estimated noise is the true one, and the σ are not inflated to pass: the spread of z is ~1.
     assert np.allclose(result.wls.noise, NOISE, rtol=0.05), result.wls.noise
     assert 0.6 < np.std(z) < 1.5, np.std(z)
+
+
+def test_the_standard_deviations_are_the_spread_of_the_estimates_over_noise_realisations():
+    """Monte Carlo: 24 noise realisations on the same 10 s excitation (exact positions), the WLS
+    estimates' spread per base parameter against the σ identify reports for each."""
+    robot = bravo7.Robot.bravo7()
+    robot.set_medium("fresh_water")
+    truth = identify.perturbed(robot, seed=31)
+    base = identify.base_parameters(robot)
+    trajectory = identify.excitation(robot, base=base, candidates=4, iterations=0, seed=31)
+    runs = [identify.identify(robot, identify.excitation_log(truth, trajectory, 10.0, encoder_step=0.0, seed=100 + k)[0], base=base) for k in range(24)]
+    estimates = np.array([r.wls.beta for r in runs])
+    sigma = np.median([r.wls.sigma for r in runs], axis=0)
+    ratio = estimates.std(axis=0, ddof=1) / sigma
+    # 24 draws: a sample standard deviation is within ±30 % of the true one with 95 % probability.
+    assert 0.85 < np.median(ratio) < 1.15, np.median(ratio)
+    assert (ratio > 0.5).all() and (ratio < 1.6).all(), (ratio.min(), ratio.max())
+    bias = np.abs(estimates.mean(axis=0) - base.beta(truth.parameters)) / (sigma / np.sqrt(len(runs)))
+    assert np.median(bias) < 1.5, np.median(bias)
 
 
 def test_the_identified_robot_is_physical_and_every_algorithm_takes_it(synthetic):

@@ -94,3 +94,16 @@ def test_thesis_variables_map_to_the_same_physical_pose():
         assert np.abs(thesis.fk_all(q)[:7] - physical.fk_all(qb)[:7]).max() < 1e-12
         assert np.allclose(scenarios.model_to_thesis(physical, qb), q)
         assert np.allclose(scenarios.model_to_thesis(mk2, scenarios.thesis_to_model(mk2, q)), q)
+
+
+def test_the_identification_scenario_writes_its_table_plots_and_model(quick_run):
+    """Scenario 7 (quick: 20 s at 250 Hz): the true vs identified table, the held-out plot, the
+    identified model; its numbers are those of bravo7.identify, checked in test_identify.py."""
+    folder = quick_run / "7_identification"
+    for name in ["report.md", "parameters.csv", "base_parameters.csv", "identified.urdf", "torques.png", "held_out_torques.png", "true_vs_identified.csv", "excitation.gif"]:
+        assert (folder / name).is_file(), name
+    summary = (quick_run / "summary.md").read_text()
+    section = summary[summary.index("## 7. Identification") :]
+    assert "| base parameter | unit | nominal | true | identified (WLS) | σ |" in section
+    assert section.count("\n| ") > 80  # a row per base parameter
+    bravo7.Robot.from_urdf((folder / "identified.urdf").read_text(), tip_link="tool")

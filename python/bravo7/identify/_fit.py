@@ -136,9 +136,11 @@ def correlation_time(e: np.ndarray) -> float:
 
 def _least_squares(y: np.ndarray, tau: np.ndarray, row_weight: np.ndarray, dof: int, method: str) -> tuple[BaseFit, _Normal]:
     """Weighted least squares of ``y β ≈ tau`` (rows weighted by ``row_weight``). Covariance by the
-    sandwich ``G⁻¹ (Σ_j v_j τ_j A_jᵀA_j) G⁻¹`` (``G = AᵀA``; per joint ``j``: its rows ``A_j``, the
-    variance ``v_j`` and correlation time ``τ_j`` of its weighted residuals): the textbook
-    ``s² G⁻¹`` when the noise is white and alike on every joint, honest when it is not."""
+    sandwich ``G⁻¹ (Σ_j τ_j Σ_t e_t² a_t a_tᵀ) G⁻¹`` (``G = AᵀA``; per joint ``j`` its weighted rows
+    ``a_t``, their residuals ``e_t`` — White's heteroscedasticity-consistent estimator — and the
+    correlation time ``τ_j`` of its residual series): the textbook ``s² G⁻¹`` when the noise is white
+    and alike on every row, honest when the weights make it unalike (they do, near velocity
+    reversals) or the noise is coloured."""
     from scipy import linalg
 
     a = y * row_weight[:, None]
@@ -157,9 +159,9 @@ def _least_squares(y: np.ndarray, tau: np.ndarray, row_weight: np.ndarray, dof: 
     meat = np.zeros_like(g_inv)
     scaled = a / normal.norms
     for j in range(dof):
-        v = float((weighted[:, j] ** 2).sum() / max(used[j] - share, 1))
-        rows = scaled[j::dof]
-        meat += v * correlation_time(weighted[:, j]) * (rows.T @ rows)
+        rows = scaled[j::dof] * weighted[:, j : j + 1]
+        correction = used[j] / max(used[j] - share, 1)
+        meat += correction * correlation_time(weighted[:, j]) * (rows.T @ rows)
     cov_s = g_inv @ meat @ g_inv
     sigma = np.sqrt(np.diag(cov_s)) / normal.norms
     return BaseFit(method, beta, sigma, noise, normal.condition_number), normal
@@ -242,46 +244,42 @@ def _consistent_fit(robot: Robot, base: BaseParameters, m: np.ndarray, c: np.nda
     h_f = a.T @ a + lam2 * np.eye(a.shape[1])
     g_f0 = -(a.T @ target) - lam2 * x0_pull
     index = np.cumsum(free) - 1
-    blocks = [index[_PER_JOINT * j : _PER_JOINT * j + 10] for j in range(robot.dof)]
-    basis = [_J_BASIS * s[b][:, None, None] for b in blocks]
+    blocks = np.array([index[_PER_JOINT * j : _PER_JOINT * j + 10] for j in range(robot.dof)])  # (dof, 10)
+    basis = _J_BASIS[None] * s[blocks][:, :, None, None]  # (dof, 10, 4, 4): ∂J_j/∂x
+    positive = np.flatnonzero(nonneg)
 
-    def f(x):
-        return 0.5 * x @ h_f @ x + g_f0 @ x
+    def pseudo_inertias(x):
+        return np.einsum("ja,jakl->jkl", x[blocks], basis)
 
     def barrier(x):
-        total = 0.0
-        for b, basis_j in zip(blocks, basis):
-            j = np.tensordot(x[b], basis_j, axes=1)
-            eig = np.linalg.eigvalsh(j)
-            if eig[0] <= 0:
-                return np.inf
-            total -= np.log(eig).sum()
-        xs = x[nonneg]
-        if (xs <= 0).any():
+        eig = np.linalg.eigvalsh(pseudo_inertias(x))
+        xs = x[positive]
+        if eig.min() <= 0 or (xs <= 0).any():
             return np.inf
-        return total - np.log(xs).sum()
+        return -np.log(eig).sum() - np.log(xs).sum()
 
     def barrier_derivatives(x):
         g = np.zeros_like(x)
         h = np.zeros((x.size, x.size))
-        for b, basis_j in zip(blocks, basis):
-            j_inv = np.linalg.inv(np.tensordot(x[b], basis_j, axes=1))
-            k = np.einsum("ij,ajk->aik", j_inv, basis_j)  # J⁻¹ L_a
-            g[b] -= np.einsum("aii->a", k)
-            h[np.ix_(b, b)] += np.einsum("aij,bji->ab", k, k)
-        xs = x[nonneg]
-        g[nonneg] -= 1.0 / xs
-        h[np.flatnonzero(nonneg), np.flatnonzero(nonneg)] += 1.0 / xs**2
+        k = np.einsum("jik,jakl->jail", np.linalg.inv(pseudo_inertias(x)), basis)  # J⁻¹ ∂J/∂x_a
+        gj = -np.einsum("jaii->ja", k)
+        hj = np.einsum("jaik,jbki->jab", k, k)
+        for j in range(len(blocks)):
+            g[blocks[j]] += gj[j]
+            h[np.ix_(blocks[j], blocks[j])] += hj[j]
+        xs = x[positive]
+        g[positive] -= 1.0 / xs
+        h[positive, positive] += 1.0 / xs**2
         return g, h
 
     # A strictly feasible start: the nominal parameters, nudged inside where they sit on a bound.
     x = x0_pull.copy()
-    x[nonneg] = np.maximum(x[nonneg], 1e-3)
-    for b, basis_j in zip(blocks, basis):
-        j = np.tensordot(x[b], basis_j, axes=1)
-        low = np.linalg.eigvalsh(j)[0]
-        if low <= 1e-6 * j[3, 3]:
-            x[b] = np.linalg.lstsq(basis_j.reshape(10, 16).T, (j + (1e-6 * j[3, 3] - low) * np.eye(4)).reshape(16), rcond=None)[0]
+    x[positive] = np.maximum(x[positive], 1e-3)
+    for j in range(len(blocks)):
+        jm = np.tensordot(x[blocks[j]], basis[j], axes=1)
+        low = np.linalg.eigvalsh(jm)[0]
+        if low <= 1e-6 * jm[3, 3]:
+            x[blocks[j]] = np.linalg.lstsq(basis[j].reshape(10, 16).T, (jm + (1e-6 * jm[3, 3] - low) * np.eye(4)).reshape(16), rcond=None)[0]
     terms = 4 * robot.dof + int(nonneg.sum())
     t = 1.0
     for _ in range(40):
@@ -295,12 +293,14 @@ def _consistent_fit(robot: Robot, base: BaseParameters, m: np.ndarray, c: np.nda
             decrement = float(-grad @ step)
             if decrement / 2 <= 1e-10:
                 break
-            value = t * f(x) + barrier(x)
+            # The quadratic's change is exact (t f itself is too large to difference at the end).
+            slope = float((h_f @ x + g_f0) @ step)
+            curve = float(step @ h_f @ step)
+            b0 = barrier(x)
             alpha = 1.0
             while alpha > 1e-12:
-                trial = x + alpha * step
-                v = barrier(trial)
-                if np.isfinite(v) and t * f(trial) + v <= value - 0.25 * alpha * decrement:
+                v = barrier(x + alpha * step)
+                if np.isfinite(v) and t * (alpha * slope + 0.5 * alpha**2 * curve) + (v - b0) <= -0.25 * alpha * decrement:
                     break
                 alpha *= 0.5
             x = x + alpha * step

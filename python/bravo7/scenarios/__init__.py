@@ -2,15 +2,15 @@
 
 Each scenario is a function ``name(out_dir, settings) -> Report`` that writes, into its own folder,
 a CSV time series, PNG plots, a GIF of the arm (drawn from the FK of every frame), and returns the
-key numbers for ``summary.md``. ``run_all`` runs the five and writes the summary; the ``bravo7``
+key numbers for ``summary.md``. ``run_all`` runs the seven and writes the summary; the ``bravo7``
 command exposes each as a subcommand and all of them as ``bravo7 scenarios --out DIR``.
 
 One module per scenario (each says what it runs): 1. ``thesis_open_loop``, 2. ``closed_loop``,
-3. ``energy``, 4. ``smolt_tank``, 5. ``workspace``; shared pieces in ``common`` (settings, reports,
+3. ``energy``, 4. ``smolt_tank``, 5. ``workspace``, 6. ``on_the_wire``, 7. ``identification``; shared pieces in ``common`` (settings, reports,
 the re-mapping between models' variables, runs, metrics), ``plotting`` (matplotlib, figures, GIFs)
 and ``reporting`` (CSV, summary.md, progress bar). This package re-exports their public names.
 
-Needs matplotlib (``pip install "bravo7[plots]"``). All units SI; joint angles in the plots of
+Needs matplotlib, and scipy for scenario 7 (``pip install "bravo7[plots]"`` installs both). All units SI; joint angles in the plots of
 scenario 1 are in the thesis's variables so that the four variants share axes.
 """
 
@@ -32,6 +32,7 @@ from .energy import energy, semi_implicit_outcome
 from .smolt_tank import SMOLT_DENSITY, SMOLT_MASS, STOWED_Q, TANK_DEPTH, smolt_tank
 from .workspace import workspace
 from .on_the_wire import on_the_wire
+from .identification import identification
 
 __all__ = [
     "CT_KD",
@@ -60,6 +61,7 @@ __all__ = [
     "thesis_to_model",
     "workspace",
     "on_the_wire",
+    "identification",
     "write_csv",
     "write_summary",
 ]
@@ -71,6 +73,7 @@ SCENARIOS: dict[str, Callable[[pathlib.Path, Settings], Report]] = {
     "smolt-tank": smolt_tank,
     "workspace": workspace,
     "on-the-wire": on_the_wire,
+    "identification": identification,
 }
 """Subcommand name → scenario function."""
 
