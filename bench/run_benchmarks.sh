@@ -10,7 +10,14 @@ mkdir -p "$out"
 "$venv/bin/python" -m pip install --quiet cmeel-eigen
 [ -x "$out/bench_pin" ] || PYTHON="$venv/bin/python" bash ../shared/peers/build.sh "$out/bench_pin"
 taskset -c 1 "$out/bench_pin" 1000000 5 1000 | tee "$out/pinocchio_cpp.txt"
+# Pinocchio's computeJointTorqueRegressor, built the same way (header-only, -O3 -march=native).
+if [ ! -x "$out/regressor_pin" ]; then
+    prefix=$("$venv/bin/python" -c 'import sysconfig; print(sysconfig.get_paths()["purelib"])')/cmeel.prefix
+    defs="-DNDEBUG -DBOOST_MPL_LIMIT_LIST_SIZE=30 -DBOOST_MPL_LIMIT_VECTOR_SIZE=30 -DBOOST_MPL_CFG_NO_PREPROCESSED_HEADERS -DBOOST_FUSION_INVOKE_MAX_ARITY=12"
+    g++ -std=c++17 -O3 -march=native -w $defs -I"$prefix/include" -I"$prefix/include/eigen3" bench/regressor_pin.cpp -o "$out/regressor_pin"
+fi
 taskset -c 1 cargo bench --bench kinematics --bench dynamics --bench ik --bench sim -- --warm-up-time 1 --measurement-time 5 | tee "$out/criterion.txt"
 OMP_NUM_THREADS=1 taskset -c 1 "$venv/bin/python" bench/compare_pinocchio.py --cpp "$out/pinocchio_cpp.txt" | tee "$out/compare.txt"
 OMP_NUM_THREADS=1 taskset -c 1 "$venv/bin/python" bench/sim_benchmark.py | tee "$out/sim_python.txt"
+OMP_NUM_THREADS=1 taskset -c 1 "$venv/bin/python" bench/identify_benchmark.py --cpp "$out/regressor_pin" | tee "$out/identify.txt"
 echo "(IK against the Robotics Toolbox: pip install roboticstoolbox-python, then taskset -c 1 $venv/bin/python bench/ik_benchmark.py)"

@@ -5,7 +5,7 @@
 
 use std::hint::black_box;
 
-use bravo7::dynamics::{aba, coriolis_matrix, gravity_torque, mass_matrix, nonlinear_effects, rnea};
+use bravo7::dynamics::{aba, coriolis_matrix, gravity_torque, mass_matrix, nonlinear_effects, parameter_count, regressor, rnea};
 use bravo7::model::presets;
 use bravo7::model::Medium;
 use bravo7::random::Rng;
@@ -64,6 +64,15 @@ fn bench_model(c: &mut Criterion, label: &str, model: &Model) {
         b.iter(|| {
             for k in 0..POOL {
                 black_box(nonlinear_effects(model, &mut data, &qs[states(k)], &vs[states(k)]).unwrap());
+            }
+        })
+    });
+    let mut y = nalgebra::DMatrix::zeros(n, parameter_count(model));
+    group.bench_function("regressor (1000 calls)", |b| {
+        b.iter(|| {
+            for k in 0..POOL {
+                regressor(model, &mut data, &qs[states(k)], &vs[states(k)], &as_[states(k)], &mut y).unwrap();
+                black_box(&y);
             }
         })
     });

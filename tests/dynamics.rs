@@ -500,3 +500,20 @@ fn parameters_that_make_no_body_are_named_errors() {
     bad[3] = f64::NAN;
     assert!(message(bad.as_slice()).contains("NaN") || message(bad.as_slice()).contains("non-finite"));
 }
+
+#[test]
+fn a_regressor_that_would_overflow_is_an_error_not_infinity() {
+    use bravo7::dynamics::{parameter_count, regressor};
+    let model = support::presets().remove(0);
+    let mut data = Data::new(&model);
+    let mut y = DMatrix::zeros(model.dof(), parameter_count(&model));
+    let q = vec![0.3; model.dof()];
+    let fast = vec![1e200; model.dof()];
+    let err = regressor(&model, &mut data, &q, &fast, &fast, &mut y).unwrap_err().to_string();
+    assert!(err.contains("regressor"), "{err}");
+    // Ordinary states pass without the scan.
+    regressor(&model, &mut data, &q, &[1.0; 6][..model.dof()], &[2.0; 6][..model.dof()], &mut y).unwrap();
+    assert!(y.iter().all(|x| x.is_finite()));
+    let mut wrong = DMatrix::zeros(model.dof() + 1, parameter_count(&model));
+    assert!(regressor(&model, &mut data, &q, &q, &q, &mut wrong).unwrap_err().to_string().contains("regressor output"));
+}

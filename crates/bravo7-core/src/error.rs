@@ -100,6 +100,19 @@ pub(crate) fn check_finite(what: &'static str, values: &[f64]) -> Result<()> {
 /// make NaN or ±inf, which is reported, never returned.
 #[inline]
 pub(crate) fn check_result(what: &'static str, inputs: &'static str, values: &[f64]) -> Result<()> {
+    // Fast path, vectorised over eight independent lanes: `x · 0` is 0 for every finite x and NaN
+    // for NaN and ±inf, so the sums stay 0 exactly when every value is finite.
+    let mut lanes = [0.0f64; 8];
+    let chunks = values.chunks_exact(8);
+    let rest = chunks.remainder();
+    for chunk in chunks {
+        for k in 0..8 {
+            lanes[k] += chunk[k] * 0.0;
+        }
+    }
+    if lanes.iter().chain(rest).fold(0.0, |acc, x| acc + x * 0.0) == 0.0 {
+        return Ok(());
+    }
     match values.iter().position(|v| !v.is_finite()) {
         None => Ok(()),
         Some(index) => Err(Error::NonFiniteResult { what, inputs, index, value: values[index] }),

@@ -30,9 +30,12 @@
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3, Vector6};
 
 use super::fluid::cylinder_columns;
-use super::world::{check, gravity_acceleration, setup};
+use super::world::{check, gravity_acceleration};
+use crate::kinematics::forward_kinematics;
+use crate::spatial::motion_subspace;
 use crate::data::Data;
 use crate::error::{invalid, Error, Result};
+use crate::model::environment::smooth_sign;
 use crate::model::{Body, Inertia, JointKind, Model};
 use crate::spatial::cross_motion;
 
@@ -179,52 +182,67 @@ fn motion_in_frame(m: &Vector6<f64>, r: &Matrix3<f64>, p: &Vector3<f64>) -> (Vec
     (r.tr_mul(&(lin + ang.cross(p))), r.tr_mul(&ang))
 }
 
-#[inline(always)]
-fn join(lin: Vector3<f64>, ang: Vector3<f64>) -> Vector6<f64> {
-    Vector6::new(lin.x, lin.y, lin.z, ang.x, ang.y, ang.z)
+/// What body `j` needs for its columns, in its own frame (about its origin): velocity `v_o`, `ω`,
+/// angular acceleration `α`, the classical acceleration of the origin `a_c = a_o + ω × v_o`
+/// (gravity included as `−g`), and gravity `g` itself when in a fluid.
+struct BodyMotion {
+    w: Vector3<f64>,
+    alpha: Vector3<f64>,
+    ac: Vector3<f64>,
+    g: Option<Vector3<f64>>,
 }
 
-/// The 14 wrenches (body frame, about its origin) that the rigid and buoyancy parameters of one
-/// body multiply: `f = I a + v ×* I v` per inertial parameter, `−g` per buoyancy parameter.
-/// `v = [v_o; ω]` and `a = [a_o; α]` are the body's spatial velocity and acceleration (gravity
-/// included as `−g`) in its frame; `g_local` is gravity in its axes (`None`: no fluid).
+/// The 14 rigid and buoyancy entries of row `i` for body `j`: `s · f_c`, `s = [s_l; s_a]` the motion
+/// subspace of joint `i` in body `j`'s frame, `f_c` the body's wrench per unit of parameter `c`
+/// (`f = I a + v ×* I v` for the inertial ones, `−g` at the body for buoyancy). Written out so that
+/// no structural zero is multiplied:
+/// - `m`: `s_l · a_c`;
+/// - `h = m c` (3): `s_l × α + (s_l · ω) ω − |ω|² s_l + a_c × s_a`;
+/// - `I` (6, about the origin): `sym(s_a, α) + sym(s_a × ω, ω)`, `sym(x, y)_c = xᵀ E_c y` for the
+///   unit symmetric tensors `E_c` of (xx, xy, yy, xz, yz, zz);
+/// - `ρV`: `s_l · g`; `ρV b` (3): `g × s_a`.
 #[inline(always)]
-fn body_columns(
-    v_o: &Vector3<f64>,
-    w: &Vector3<f64>,
-    a_o: &Vector3<f64>,
-    alpha: &Vector3<f64>,
-    g_local: Option<&Vector3<f64>>,
-) -> [Vector6<f64>; 14] {
-    let mut cols = [Vector6::zeros(); 14];
-    // The classical acceleration of the frame origin.
-    let ac = a_o + w.cross(v_o);
-    cols[0] = join(ac, Vector3::zeros());
-    for k in 0..3 {
-        let e = Vector3::ith(k, 1.0);
-        cols[1 + k] = join(alpha.cross(&e) + w.cross(&w.cross(&e)), e.cross(&ac));
-    }
-    // I x for the symmetric unit tensors of (xx, xy, yy, xz, yz, zz).
-    let unit_times = |c: usize, x: &Vector3<f64>| -> Vector3<f64> {
-        match c {
-            0 => Vector3::new(x.x, 0.0, 0.0),
-            1 => Vector3::new(x.y, x.x, 0.0),
-            2 => Vector3::new(0.0, x.y, 0.0),
-            3 => Vector3::new(x.z, 0.0, x.x),
-            4 => Vector3::new(0.0, x.z, x.y),
-            _ => Vector3::new(0.0, 0.0, x.z),
-        }
+fn body_row(s_l: &Vector3<f64>, s_a: &Vector3<f64>, b: &BodyMotion) -> [f64; 14] {
+    let mut row = [0.0; 14];
+    row[0] = s_l.dot(&b.ac);
+    let h = s_l.cross(&b.alpha) + b.w * s_l.dot(&b.w) - s_l * b.w.norm_squared() + b.ac.cross(s_a);
+    row[1..4].copy_from_slice(h.as_slice());
+    let c = s_a.cross(&b.w);
+    let sym = |x: &Vector3<f64>, y: &Vector3<f64>| {
+        [x.x * y.x, x.x * y.y + x.y * y.x, x.y * y.y, x.x * y.z + x.z * y.x, x.y * y.z + x.z * y.y, x.z * y.z]
     };
-    for c in 0..6 {
-        cols[4 + c] = join(Vector3::zeros(), unit_times(c, alpha) + w.cross(&unit_times(c, w)));
+    let (i1, i2) = (sym(s_a, &b.alpha), sym(&c, &b.w));
+    for k in 0..6 {
+        row[4 + k] = i1[k] + i2[k];
     }
-    if let Some(g) = g_local {
-        cols[BUOYANCY] = join(*g, Vector3::zeros());
-        for k in 0..3 {
-            cols[BUOYANCY + 1 + k] = join(Vector3::zeros(), Vector3::ith(k, 1.0).cross(g));
-        }
+    if let Some(g) = &b.g {
+        row[BUOYANCY] = s_l.dot(g);
+        let m = g.cross(s_a);
+        row[BUOYANCY + 1..BUOYANCY + 4].copy_from_slice(m.as_slice());
     }
-    cols
+    row
+}
+
+/// [`body_row`] for a revolute joint's own body: in its joint frame `s = [0; e_z]` (the origin is on
+/// the axis), which leaves the z components of the moments.
+#[inline(always)]
+fn own_axis_row(b: &BodyMotion) -> [f64; 14] {
+    let (w, alpha, ac) = (&b.w, &b.alpha, &b.ac);
+    let mut row = [0.0; 14];
+    row[1] = ac.y;
+    row[2] = -ac.x;
+    // sym(e_z, α) + sym(e_z × ω, ω), e_z × ω = (−ω_y, ω_x, 0).
+    row[5] = w.x * w.x - w.y * w.y;
+    row[6] = w.x * w.y;
+    row[4] = -row[6];
+    row[7] = alpha.x - w.y * w.z;
+    row[8] = alpha.y + w.x * w.z;
+    row[9] = alpha.z;
+    if let Some(g) = &b.g {
+        row[BUOYANCY + 1] = g.y;
+        row[BUOYANCY + 2] = -g.x;
+    }
+    row
 }
 
 /// The regressor, entry by entry: calls `set(row, column, value)` for every entry that is not
@@ -232,9 +250,12 @@ fn body_columns(
 fn fill(model: &Model, data: &mut Data, q: &[f64], v: &[f64], a: &[f64], mut set: impl FnMut(usize, usize, f64)) -> Result<()> {
     check(model, "qd", v)?;
     check(model, "qdd", a)?;
-    setup(model, data, q)?;
+    forward_kinematics(model, data, q)?;
     let n = model.dof();
     let dyn_ = model.dynamics();
+    for (i, joint) in model.joints().iter().enumerate() {
+        data.dyn_.s[i] = motion_subspace(joint.kind, &data.joint_frames[i]);
+    }
     let a_g = gravity_acceleration(model);
     let first_cylinder = PER_JOINT * n;
     // World velocities and accelerations of every joint's body (RNEA's forward pass).
@@ -252,18 +273,22 @@ fn fill(model: &Model, data: &mut Data, q: &[f64], v: &[f64], a: &[f64], mut set
         let (r, p) = (frame.rotation.matrix(), &frame.translation.vector);
         let (v_o, w) = motion_in_frame(&data.dyn_.v[j], r, p);
         let (a_o, alpha) = motion_in_frame(&data.dyn_.c[j], r, p);
-        let g_local = r.tr_mul(&dyn_.gravity);
-        let cols = body_columns(&v_o, &w, &a_o, &alpha, dyn_.water.then_some(&g_local));
+        let body = BodyMotion { w, alpha, ac: a_o + w.cross(&v_o), g: dyn_.water.then(|| r.tr_mul(&dyn_.gravity)) };
+        let columns = if dyn_.water { PER_JOINT - 3 } else { BUOYANCY };
         for i in 0..=j {
             // τ_i = S_i · f: both in body j's frame.
-            let (s_lin, s_ang) = motion_in_frame(&data.dyn_.s[i], r, p);
-            let s = join(s_lin, s_ang);
-            for (c, col) in cols.iter().enumerate() {
-                set(i, PER_JOINT * j + c, s.dot(col));
+            let row = if i == j && model.joints()[j].kind == JointKind::Revolute {
+                own_axis_row(&body)
+            } else {
+                let (s_l, s_a) = motion_in_frame(&data.dyn_.s[i], r, p);
+                body_row(&s_l, &s_a, &body)
+            };
+            for (c, value) in row.iter().enumerate().take(columns) {
+                set(i, PER_JOINT * j + c, *value);
             }
         }
         let friction = &model.environment().friction[j];
-        set(j, PER_JOINT * j + FRICTION, (v[j] / friction.smoothing_velocity).tanh());
+        set(j, PER_JOINT * j + FRICTION, smooth_sign(v[j] / friction.smoothing_velocity));
         set(j, PER_JOINT * j + FRICTION + 1, v[j]);
         set(j, PER_JOINT * j + FRICTION + 2, a[j]);
         if dyn_.water {
@@ -286,9 +311,24 @@ fn fill(model: &Model, data: &mut Data, q: &[f64], v: &[f64], a: &[f64], mut set
 /// `qdd`: `dof` values each (rad, rad/s, rad/s²). No allocation.
 pub fn regressor(model: &Model, data: &mut Data, q: &[f64], qd: &[f64], qdd: &[f64], out: &mut DMatrix<f64>) -> Result<()> {
     check_out(model, out.nrows() * out.ncols(), out.nrows() == model.dof())?;
-    out.fill(0.0);
-    fill(model, data, q, qd, qdd, |i, c, x| out[(i, c)] = x)?;
-    crate::error::check_result("regressor", "q, qd, qdd", out.as_slice())
+    // A memset (nalgebra's `fill` walks the matrix element by element).
+    out.as_mut_slice().fill(0.0);
+    let rows = out.nrows();
+    let values = out.as_mut_slice();
+    fill(model, data, q, qd, qdd, |i, c, x| values[c * rows + i] = x)?;
+    check_finite(qd, qdd, out.as_slice())
+}
+
+/// Every entry is a polynomial of degree at most 2 in `q̇, q̈` (sines and cosines of `q`, the
+/// model's values bounded by `MAX_MAGNITUDE`): for states below `SURELY_FINITE` it cannot overflow,
+/// and scanning the output is left to the states that could.
+const SURELY_FINITE: f64 = 1e50;
+
+fn check_finite(qd: &[f64], qdd: &[f64], out: &[f64]) -> Result<()> {
+    if qd.iter().chain(qdd).all(|x| x.abs() <= SURELY_FINITE) {
+        return Ok(());
+    }
+    crate::error::check_result("regressor", "q, qd, qdd", out)
 }
 
 /// [`regressor`] into a row-major slice of `dof × parameter_count` values (a NumPy `(dof, p)`
@@ -298,7 +338,7 @@ pub fn regressor_row_major(model: &Model, data: &mut Data, q: &[f64], qd: &[f64]
     out.fill(0.0);
     let p = parameter_count(model);
     fill(model, data, q, qd, qdd, |i, c, x| out[i * p + c] = x)?;
-    crate::error::check_result("regressor", "q, qd, qdd", out)
+    check_finite(qd, qdd, out)
 }
 
 fn check_out(model: &Model, len: usize, rows_ok: bool) -> Result<()> {

@@ -112,6 +112,18 @@ pub struct JointFriction {
     pub smoothing_velocity: f64,
 }
 
+/// `tanh(x)`, the smooth sign of the Coulomb term, with the libm call skipped where it is ±1 in
+/// `f64` anyway (`1 − tanh(19.1) ≈ 5e-17`, below half an ulp of 1): the same values, faster for a
+/// joint that is moving.
+#[inline(always)]
+pub fn smooth_sign(x: f64) -> f64 {
+    if x.abs() >= 19.1 {
+        x.signum()
+    } else {
+        x.tanh()
+    }
+}
+
 impl JointFriction {
     /// No friction.
     pub const NONE: JointFriction = JointFriction { coulomb: 0.0, viscous: 0.0, smoothing_velocity: 0.01 };
@@ -120,7 +132,7 @@ impl JointFriction {
     #[inline(always)]
     pub fn torque(&self, qd: f64) -> f64 {
         // tanh is a libm call: skip it for the (common) frictionless joint.
-        let coulomb = if self.coulomb == 0.0 { 0.0 } else { self.coulomb * (qd / self.smoothing_velocity).tanh() };
+        let coulomb = if self.coulomb == 0.0 { 0.0 } else { self.coulomb * smooth_sign(qd / self.smoothing_velocity) };
         coulomb + self.viscous * qd
     }
 
@@ -131,7 +143,7 @@ impl JointFriction {
         let coulomb = if self.coulomb == 0.0 {
             0.0
         } else {
-            let t = (qd / self.smoothing_velocity).tanh();
+            let t = smooth_sign(qd / self.smoothing_velocity);
             self.coulomb / self.smoothing_velocity * (1.0 - t * t)
         };
         coulomb + self.viscous
@@ -205,5 +217,21 @@ impl Environment {
             }
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::smooth_sign;
+
+    #[test]
+    fn the_smooth_sign_is_tanh_exactly() {
+        for k in 0..20_000 {
+            let x = (k as f64 - 10_000.0) * 0.0037;
+            assert_eq!(smooth_sign(x), x.tanh(), "{x}");
+        }
+        assert_eq!(smooth_sign(f64::INFINITY), 1.0);
+        assert_eq!(smooth_sign(-1e300), -1.0);
+        assert!(smooth_sign(f64::NAN).is_nan());
     }
 }
