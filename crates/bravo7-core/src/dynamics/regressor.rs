@@ -31,13 +31,13 @@ use nalgebra::{DMatrix, DVector, Matrix3, Vector3, Vector6};
 
 use super::fluid::cylinder_columns;
 use super::world::{check, gravity_acceleration};
-use crate::kinematics::forward_kinematics;
-use crate::spatial::motion_subspace;
 use crate::data::Data;
 use crate::error::{invalid, Error, Result};
+use crate::kinematics::forward_kinematics;
 use crate::model::environment::smooth_sign;
 use crate::model::{Body, Inertia, JointKind, Model};
 use crate::spatial::cross_motion;
+use crate::spatial::motion_subspace;
 
 /// Columns per joint: 10 inertial, 4 buoyancy, Coulomb, viscous, armature.
 pub const PER_JOINT: usize = 17;
