@@ -199,7 +199,7 @@ class Robot:
         *,
         dt: float = 1e-3,
         controller: Optional[Union[BuiltinController, Callable[[float, _F64, _F64], _ArrayLike]]] = None,
-        integrator: str = "rk4",
+        integrator: str = "auto",
         rtol: float = 1e-8,
         atol: float = 1e-10,
         joint_limits: str = "hard_stop",
@@ -207,6 +207,8 @@ class Robot:
         max_speed: float = 1e3,
         energy: bool = False,
     ) -> Simulation: ...
+    @property
+    def default_integrator(self) -> str: ...
     def cartesian_line(
         self,
         q_start: _ArrayLike,
@@ -296,6 +298,8 @@ class JointImpedance(BuiltinController):
 
 @final
 class Simulation:
+    @property
+    def integrator(self) -> str: ...
     @property
     def t(self) -> _F64: ...
     @property

@@ -55,9 +55,7 @@ class VirtualArm:
         if jaw_stroke is None:
             jaw_stroke = JAW_STROKE_MK2 if self.robot.name == "bravo7_mk2" else JAW_STROKE_MK1
         if integrator is None:
-            friction = self.robot.friction
-            stiff = friction["enabled"] and (np.any(friction["coulomb"] > 0) or np.any(friction["viscous"] > 0))
-            integrator = "implicit_euler" if stiff else "rk4"
+            integrator = self.robot.default_integrator  # implicit Euler for stiff joint friction
         self._arm = _VirtualArm(
             self.robot, udp=udp, serial=serial, baud=baud, noise=noise, seed=seed, integrator=integrator, start=start, trace=trace, jaw_stroke=jaw_stroke
         )

@@ -3,10 +3,14 @@
 ``bravo7 info [--model NAME]`` prints a model's tables and its forward kinematics at the thesis's
 configuration q_d = [0, pi/2, 0, 0, pi/2, 0].
 
-``bravo7 scenarios --out DIR`` runs the seven scenarios of ``bravo7.scenarios`` (with a progress bar)
-and writes per scenario a CSV, PNG plots and a GIF, and one ``summary.md``; ``bravo7 thesis-open-loop``,
-``closed-loop``, ``energy``, ``smolt-tank`` and ``workspace`` run one each. Options: ``--model``,
-``--medium``, ``--integrator``, ``--dt``, ``--quick`` (a shortened run).
+``bravo7 scenarios --out DIR`` runs the seven scenarios of ``bravo7.scenarios`` (with a progress bar
+on a terminal) and writes per scenario a CSV, PNG plots and a GIF, and one ``summary.md``; one
+subcommand per scenario runs one. Options: ``--model``, ``--medium``, ``--integrator``, ``--dt`` —
+each subcommand accepts only those it reads —, ``--quick`` (a shortened run), ``--force`` (write into
+an ``--out`` that holds files). ``bravo7 identify LOG.csv ...`` fits a model to a log;
+``bravo7 virtual-arm`` runs a virtual Bravo 7; ``bravo7 --version``; ``python -m bravo7`` is the
+same command. Bad input, an unusable ``--out`` or a closed pipe is one line on stderr and a
+non-zero exit.
 """
 
 from __future__ import annotations
@@ -133,14 +137,21 @@ def identify_command(args: argparse.Namespace) -> int:
     except ValueError as e:  # bravo7's errors are ValueErrors: a bad log, a log that does not excite
         print(f"bravo7 identify: {e}", file=sys.stderr)
         return 2
+    failed = _check_out(args.out, args.force)
+    if failed:
+        print(f"bravo7 identify: {failed}", file=sys.stderr)
+        return 2
     files = result.write(args.out)
     print(result.report())
     print("wrote " + ", ".join(str(f) for f in files))
     return 0
 
 
-def main(argv: Optional[Sequence[str]] = None) -> int:
+def _main(argv: Optional[Sequence[str]] = None) -> int:
+    from . import __version__
+
     parser = argparse.ArgumentParser(prog="bravo7", description="Kinematics and dynamics of the Reach Bravo 7.")
+    parser.add_argument("--version", action="version", version=f"bravo7 {__version__}")
     sub = parser.add_subparsers(dest="command", required=True)
     p_info = sub.add_parser("info", help="print a model's tables and its FK at the thesis's pose q_d")
     p_info.add_argument("--model", default="bravo7", choices=PRESETS, help="preset to show (default: bravo7)")
@@ -156,17 +167,36 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         "on-the-wire": "6: the smolt-tank pick-up through the Reach protocol, client against a virtual arm",
         "identification": "7: identification of a perturbed arm from its excitation; true vs identified, held-out torques",
     }
+    # The options each scenario reads (a subcommand accepts no other: `smolt-tank --medium air` would
+    # otherwise be accepted and ignored, the smolt tank being water).
+    all_options = {"model", "medium", "integrator", "dt"}
+    uses = {
+        "scenarios": all_options,
+        "thesis-open-loop": all_options,
+        "closed-loop": all_options,
+        "energy": {"model", "medium"},
+        "smolt-tank": {"model", "integrator", "dt"},
+        "workspace": {"model"},
+        "on-the-wire": {"model"},
+        "identification": {"model", "medium"},
+    }
     for name, text in helps.items():
         p = sub.add_parser(name, help=text, description=text)
-        p.add_argument("--out", required=True, help="output folder (created)")
-        p.add_argument("--model", default="bravo7", choices=[m for m in PRESETS if m != "thesis"],
-                       help="the physical model (default: bravo7); scenario 1 runs the thesis's model too")
-        p.add_argument("--medium", default="fresh_water", choices=["air", "fresh_water", "sea_water"],
-                       help="medium of the closed-loop runs and the wet variant of scenario 1 (default: fresh_water)")
-        p.add_argument("--integrator", default="rk4", choices=["rk4", "semi_implicit_euler", "implicit_euler", "dormand_prince"],
-                       help="integrator of the simulations (default: rk4; implicit_euler for bravo7_mk2's stiff "
-                            "friction; scenario 3 compares all)")
-        p.add_argument("--dt", type=float, default=1e-3, help="control period and output step, s (default: 0.001)")
+        p.add_argument("--out", required=True, help="output folder: new, or empty (or any, with --force)")
+        p.add_argument("--force", action="store_true", help="write into --out even if it holds files")
+        if "model" in uses[name]:
+            p.add_argument("--model", default="bravo7", choices=[m for m in PRESETS if m != "thesis"],
+                           help="the physical model (default: bravo7); scenario 1 runs the thesis's model too")
+        if "medium" in uses[name]:
+            p.add_argument("--medium", default="fresh_water", choices=["air", "fresh_water", "sea_water"],
+                           help="medium of the closed-loop runs, the wet variant of scenario 1, the drag part of scenario 3 "
+                                "and the identification (default: fresh_water)")
+        if "integrator" in uses[name]:
+            p.add_argument("--integrator", default="auto", choices=["auto", "rk4", "semi_implicit_euler", "implicit_euler", "dormand_prince"],
+                           help="integrator of the simulations (default: auto — implicit_euler for a model with joint friction "
+                                "such as bravo7_mk2, whose stiff friction diverges under rk4, else rk4; scenario 3 compares all)")
+        if "dt" in uses[name]:
+            p.add_argument("--dt", type=float, default=1e-3, help="control period and output step, s (default: 0.001)")
         p.add_argument("--quick", action="store_true", help="a shortened run (for tests)")
     p_arm = sub.add_parser(
         "virtual-arm",
@@ -191,7 +221,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     p_id.add_argument("log", help="the log: the client's CSV (bravo7.reach.Arm.record(...).to_csv)")
     p_id.add_argument("--model", default="bravo7", choices=[m for m in PRESETS if m != "thesis"], help="the nominal model (default: bravo7)")
     p_id.add_argument("--medium", default="fresh_water", choices=["air", "fresh_water", "sea_water"], help="medium of the log (default: fresh_water)")
-    p_id.add_argument("--out", required=True, help="output folder (created)")
+    p_id.add_argument("--out", required=True, help="output folder: new, or empty (or any, with --force)")
+    p_id.add_argument("--force", action="store_true", help="write into --out even if it holds files")
     p_id.add_argument("--held-out", default=None, help="a second log to measure the prediction on (default: the identification log)")
     p_id.add_argument("--cutoff", type=float, default=2.0, help="low-pass cut-off of the position filter, Hz (default: 2)")
     p_id.add_argument("--drop-nonfinite", action="store_true", help="leave out rows with NaN or inf instead of refusing the log")
@@ -203,13 +234,59 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         return 0
     if args.command == "virtual-arm":
         return virtual_arm(args)
-    if not (args.dt > 0 and math.isfinite(args.dt)):
-        parser.error(f"--dt: expected a finite step > 0 s, got {args.dt}")
-    settings = scenarios.Settings(model=args.model, medium=args.medium, integrator=args.integrator, dt=args.dt, quick=args.quick)
+    defaults = scenarios.Settings()
+    settings = scenarios.Settings(
+        model=getattr(args, "model", defaults.model),
+        medium=getattr(args, "medium", defaults.medium),
+        integrator=getattr(args, "integrator", defaults.integrator),
+        dt=getattr(args, "dt", defaults.dt),
+        quick=args.quick,
+    )
+    if not (settings.dt > 0 and math.isfinite(settings.dt)):
+        parser.error(f"--dt: expected a finite step > 0 s, got {settings.dt}")
+    failed = _check_out(args.out, args.force)
+    if failed:
+        print(f"bravo7 {args.command}: {failed}", file=sys.stderr)
+        return 2
     only = None if args.command == "scenarios" else [args.command]
-    scenarios.run_all(args.out, settings, only=only)
+    # The progress bar redraws one line with "\r": only for a person at a terminal, not into a log.
+    scenarios.run_all(args.out, settings, only=only, progress=sys.stderr.isatty())
     print(f"wrote {args.out}/summary.md")
     return 0
+
+
+def _check_out(out: str, force: bool) -> Optional[str]:
+    """Why ``--out`` cannot be written (None when it can): it must be a new or empty folder (or any
+    folder, with ``--force``) that this process may write into. The folder is created."""
+    import os
+    import pathlib
+
+    path = pathlib.Path(out)
+    if path.exists() and not path.is_dir():
+        return f"--out {out}: exists and is not a folder"
+    if path.is_dir() and any(path.iterdir()) and not force:
+        return f"--out {out}: the folder holds files already (choose a new one, or pass --force to write into it)"
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except OSError as e:
+        return f"--out {out}: cannot be created: {e.strerror or e}"
+    if not os.access(path, os.W_OK | os.X_OK):
+        return f"--out {out}: this user may not write into it"
+    return None
+
+
+def main(argv: Optional[Sequence[str]] = None) -> int:
+    """The ``bravo7`` command (see the module docs); returns the exit code."""
+    try:
+        return _main(argv)
+    except BrokenPipeError:
+        # The reader went away (`bravo7 info | head`): one line, no traceback, and no second error
+        # when Python flushes stdout at exit.
+        import os
+
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        print("bravo7: the output was closed before everything was written", file=sys.stderr)
+        return 1
 
 
 if __name__ == "__main__":  # pragma: no cover

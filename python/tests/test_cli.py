@@ -40,3 +40,55 @@ def test_console_script_runs():
 def test_unknown_model_is_rejected():
     with pytest.raises(SystemExit):
         cli.main(["info", "--model", "nope"])
+
+
+def test_a_subcommand_accepts_only_the_options_it_uses(capsys):
+    # The smolt tank is water: --medium would be accepted and ignored.
+    with pytest.raises(SystemExit) as e:
+        cli.main(["smolt-tank", "--out", "x", "--medium", "air"])
+    assert e.value.code == 2 and "unrecognized arguments: --medium air" in capsys.readouterr().err
+    with pytest.raises(SystemExit):
+        cli.main(["workspace", "--out", "x", "--integrator", "rk4"])
+    with pytest.raises(SystemExit) as e:
+        cli.main(["workspace", "--help"])
+    text = capsys.readouterr().out
+    assert e.value.code == 0 and "--model" in text and "--quick" in text
+    assert "--medium" not in text and "--integrator" not in text and "--dt" not in text
+    with pytest.raises(SystemExit) as e:
+        cli.main(["--version"])
+    assert e.value.code == 0 and capsys.readouterr().out.strip() == f"bravo7 {bravo7.__version__}"
+
+
+def test_an_output_folder_that_cannot_be_used_is_one_line_and_exit_2(tmp_path, capsys):
+    full = tmp_path / "full"
+    full.mkdir()
+    (full / "summary.md").write_text("earlier results")
+    assert cli.main(["workspace", "--out", str(full), "--quick"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "holds files already" in err and "--force" in err
+    blocker = tmp_path / "a_file"
+    blocker.write_text("")
+    assert cli.main(["workspace", "--out", str(blocker / "sub"), "--quick"]) == 2
+    assert "cannot be created" in capsys.readouterr().err
+    assert cli.main(["workspace", "--out", str(blocker), "--quick"]) == 2
+    assert "not a folder" in capsys.readouterr().err
+    assert (full / "summary.md").read_text() == "earlier results"
+
+
+def test_progress_goes_to_a_terminal_only(tmp_path, capsys):
+    pytest.importorskip("matplotlib")
+    assert cli.main(["workspace", "--out", str(tmp_path / "w"), "--quick"]) == 0
+    assert "\r" not in capsys.readouterr().err  # stderr is not a terminal here
+
+
+def test_a_closed_pipe_is_one_line_and_no_traceback():
+    import subprocess
+    import sys
+
+    process = subprocess.Popen([sys.executable, "-m", "bravo7", "info"], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    process.stdout.close()  # the reader is gone before the first line
+    _, err = process.communicate(timeout=60)
+    text = err.decode()
+    assert process.returncode == 1 and "Traceback" not in text and text.strip() == "bravo7: the output was closed before everything was written"
+    version = subprocess.run([sys.executable, "-m", "bravo7", "--version"], capture_output=True, text=True, timeout=60)
+    assert version.returncode == 0 and version.stdout.strip() == f"bravo7 {bravo7.__version__}"

@@ -72,8 +72,8 @@ def test_one_scenario_as_a_subcommand_and_the_console_script(tmp_path):
     done = subprocess.run([sys.executable, "-m", "bravo7.cli", "smolt-tank", "--out", str(out), "--quick"], capture_output=True, text=True)
     assert done.returncode == 0, done.stderr
     assert (out / "4_smolt_tank" / "tracking.png").is_file() and (out / "summary.md").is_file()
-    assert "5/5" not in done.stderr and "1/1" in done.stderr  # the progress bar counts one scenario
-    bad = subprocess.run([sys.executable, "-m", "bravo7.cli", "energy", "--out", str(out), "--dt", "-1"], capture_output=True, text=True)
+    assert "\r" not in done.stderr  # no progress bar into a pipe (a log)
+    bad = subprocess.run([sys.executable, "-m", "bravo7.cli", "smolt-tank", "--out", str(out), "--dt", "-1"], capture_output=True, text=True)
     assert bad.returncode == 2 and "--dt: expected a finite step > 0 s, got -1.0" in bad.stderr
 
 

@@ -215,8 +215,8 @@ def test_stiff_friction_needs_the_implicit_integrator():
     robot = bravo7.Robot.bravo7_mk2()
     q0 = np.array([0.5, 1.0, 1.5, 0.3, 1.2, 0.0])
     v0 = np.array([0.3, -0.2, 0.2, 0.4, -0.3, 0.5])
-    with pytest.raises(bravo7.DivergenceError):
-        robot.simulate(q0, v0, 0.5, joint_limits="ignore", saturate=False)
+    with pytest.raises(bravo7.DivergenceError, match="use integrator='implicit_euler'"):
+        robot.simulate(q0, v0, 0.5, integrator="rk4", joint_limits="ignore", saturate=False)
     implicit = robot.simulate(q0, v0, 0.5, integrator="implicit_euler", dt=5e-4, joint_limits="ignore", saturate=False)
     reference = robot.simulate(q0, v0, 0.5, integrator="dormand_prince", rtol=1e-10, atol=1e-12, joint_limits="ignore", saturate=False)
     assert np.abs(implicit.q[::2] - reference.q).max() < 1e-3
@@ -239,3 +239,18 @@ def test_a_controller_on_its_own_model_meets_the_plant_it_does_not_know():
     assert np.abs(exact.q[-1] - q_r).max() < 1e-9 < np.abs(q_end - q_r).max()
     with pytest.raises(bravo7.Bravo7Error, match="controller's model: expected 6 joints"):
         plant.simulate(q_r, np.zeros(6), 0.1, controller=bravo7.PDGravity(1.0, 1.0, [0.0, 0.0], model=bravo7.Robot.from_dh(d=[0, 0], a=[0.5, 0.4], alpha=[0, 0])))
+
+
+def test_the_default_integrator_is_what_the_model_needs():
+    """bravo7_mk2's actuator friction is stiff: RK4 diverges within milliseconds, the default picks
+    implicit Euler and says so; a divergence under an explicit integrator names the fix."""
+    mk2 = bravo7.Robot.bravo7_mk2()
+    q0 = (np.where(np.isfinite(mk2.lower), mk2.lower, 0) + np.where(np.isfinite(mk2.upper), mk2.upper, 0)) / 2
+    assert mk2.default_integrator == "implicit_euler" and bravo7.Robot.thesis().default_integrator == "rk4"
+    sim = mk2.simulate(q0, np.zeros(6), 0.5)
+    assert sim.integrator == "implicit_euler" and np.isfinite(sim.q).all()
+    with pytest.raises(bravo7.DivergenceError, match="integrator='implicit_euler'"):
+        mk2.simulate(q0, np.zeros(6), 0.5, integrator="rk4")
+    mk2.set_friction_enabled(False)
+    assert mk2.default_integrator == "rk4" and mk2.simulate(q0, np.zeros(6), 0.1).integrator == "rk4"
+    assert bravo7.Robot.thesis().simulate(np.zeros(6), np.zeros(6), 0.01, integrator="dormand_prince").integrator == "dormand_prince"

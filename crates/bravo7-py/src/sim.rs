@@ -49,6 +49,19 @@ impl Controller for CallableController<'_> {
     }
 }
 
+/// The integrator `"auto"` stands for: implicit Euler when the model's joint friction is on and
+/// not zero (its smooth Coulomb term, `F_c / v_s` steep at rest, is stiff for an explicit method at
+/// a millisecond: `bravo7_mk2` diverges under RK4 in 3 ms), RK4 otherwise.
+pub(crate) fn auto_integrator(model: &Model) -> &'static str {
+    let env = model.environment();
+    let stiff = env.friction_enabled && env.friction.iter().any(|f| f.coulomb > 0.0 || f.viscous > 0.0);
+    if stiff {
+        "implicit_euler"
+    } else {
+        "rk4"
+    }
+}
+
 /// The settings of `Robot.simulate` from its keywords.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn options(
@@ -68,7 +81,7 @@ pub(crate) fn options(
         "dormand_prince" => Integrator::DormandPrince { rtol, atol },
         other => {
             return Err(ArgumentError::new_err(format!(
-                "integrator: expected 'rk4', 'semi_implicit_euler', 'implicit_euler' or 'dormand_prince', got {other:?}"
+                "integrator: expected 'auto', 'rk4', 'semi_implicit_euler', 'implicit_euler' or 'dormand_prince', got {other:?}"
             )))
         }
     };
@@ -126,10 +139,17 @@ pub(crate) fn run(
 pub struct Simulation {
     pub(crate) result: sim::SimResult,
     pub(crate) dof: usize,
+    pub(crate) integrator: &'static str,
 }
 
 #[pymethods]
 impl Simulation {
+    /// The integrator that ran (what ``"auto"`` chose, or the one asked for).
+    #[getter]
+    fn integrator(&self) -> &'static str {
+        self.integrator
+    }
+
     /// Times, ``(samples,)`` s.
     #[getter]
     fn t<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
@@ -205,13 +225,15 @@ impl Robot {
     /// released), or a callable ``f(t, q, qd) -> tau`` (called once per period, and once more at the
     /// final state for the last row of ``tau``, with the GIL held: about 2 µs per call on top). The
     /// torque is held over each period of ``dt``; the last sample is at ``round(t_end / dt) · dt``.
-    /// ``integrator``: ``"rk4"``, ``"semi_implicit_euler"``, ``"implicit_euler"`` (implicit in the
+    /// ``integrator``: ``"auto"`` (the default: ``"implicit_euler"`` when the robot's joint friction
+    /// is on and not zero, ``"rk4"`` otherwise — ``robot.default_integrator``; ``Simulation.integrator``
+    /// says which ran), ``"rk4"``, ``"semi_implicit_euler"``, ``"implicit_euler"`` (implicit in the
     /// joint friction: for ``bravo7_mk2``'s stiff actuator friction) or ``"dormand_prince"``
     /// (adaptive, with ``rtol`` and ``atol``). ``joint_limits``: ``"hard_stop"`` (inelastic end stops; ``q0`` must be
     /// within the limits) or ``"ignore"``. ``saturate`` clips torques to the effort limits (counted in
     /// ``saturated_periods``). A non-finite state or a joint faster than ``max_speed`` raises
     /// ``DivergenceError`` with the time.
-    #[pyo3(signature = (q0, qd0, t_end, *, dt=1e-3, controller=None, integrator="rk4", rtol=1e-8, atol=1e-10, joint_limits="hard_stop", saturate=true, max_speed=1e3, energy=false))]
+    #[pyo3(signature = (q0, qd0, t_end, *, dt=1e-3, controller=None, integrator="auto", rtol=1e-8, atol=1e-10, joint_limits="hard_stop", saturate=true, max_speed=1e3, energy=false))]
     #[allow(clippy::too_many_arguments)]
     fn simulate(
         &self,
@@ -232,9 +254,33 @@ impl Robot {
         let model = self.model();
         let n = self.dof;
         let (q0, qd0) = (vector(q0, "q0", n)?, vector(qd0, "qd0", n)?);
-        let options = crate::sim::options(dt, integrator, rtol, atol, joint_limits, saturate, max_speed, energy)?;
-        let result = crate::sim::run(py, &model, &q0, &qd0, t_end, controller, &options)?;
-        Ok(crate::sim::Simulation { result, dof: n })
+        let chosen = if integrator == "auto" { auto_integrator(&model) } else { integrator };
+        let options = crate::sim::options(dt, chosen, rtol, atol, joint_limits, saturate, max_speed, energy)?;
+        let result = crate::sim::run(py, &model, &q0, &qd0, t_end, controller, &options).map_err(|e| {
+            // A run that diverges under an explicit integrator on stiff friction: say what fixes it.
+            if e.is_instance_of::<crate::errors::DivergenceError>(py) && auto_integrator(&model) == "implicit_euler" && chosen != "implicit_euler" {
+                crate::errors::DivergenceError::new_err(format!(
+                    "{}; this robot's joint friction is stiff for integrator={chosen:?} at dt = {dt} s: use integrator='implicit_euler' (what the default 'auto' picks for it)",
+                    e.value(py)
+                ))
+            } else {
+                e
+            }
+        })?;
+        let integrator = match chosen {
+            "rk4" => "rk4",
+            "semi_implicit_euler" => "semi_implicit_euler",
+            "implicit_euler" => "implicit_euler",
+            _ => "dormand_prince",
+        };
+        Ok(crate::sim::Simulation { result, dof: n, integrator })
+    }
+
+    /// The integrator ``simulate(..., integrator="auto")`` uses for this robot: ``"implicit_euler"``
+    /// when its joint friction is on and not zero (stiff for explicit methods), else ``"rk4"``.
+    #[getter]
+    fn default_integrator(&self) -> &'static str {
+        auto_integrator(&self.model())
     }
 
     /// A straight line of the tool from its pose at ``q_start`` to ``goal`` (4 × 4, world ← tool) in

@@ -42,7 +42,7 @@ def closed_loop(out_dir: pathlib.Path, settings: Settings) -> Report:
     ]
     lines = [
         f"`{settings.model}` in {settings.medium}, goal q_d (the thesis's zero configuration), {horizon:g} s, "
-        f"{settings.integrator} at {1 / settings.dt:g} Hz, torques saturated at the effort limits "
+        f"{settings.integrator_for(robot)} at {1 / settings.dt:g} Hz, torques saturated at the effort limits "
         f"{_list(robot.effort_limit)} N·m; joint limits ignored (simulation 2 starts beyond joint 2's range). "
         f"PD gains kp = {_list(PD_KP)} N·m/rad, kd = {_list(PD_KD)} N·m·s/rad; computed torque kp = {CT_KP:g} /s², "
         f"kd = {CT_KD:g} /s. Settling: the last time the largest joint error leaves max(2 % of the initial, 1 mrad). "

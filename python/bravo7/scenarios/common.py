@@ -32,7 +32,9 @@ class Settings:
 
     model: str = "bravo7"
     medium: str = "fresh_water"
-    integrator: str = "rk4"
+    integrator: str = "auto"
+    """``auto``: what the model needs (``robot.default_integrator``: implicit Euler for stiff joint
+    friction such as ``bravo7_mk2``'s, RK4 otherwise)."""
     dt: float = 1e-3
     quick: bool = False
     """A shortened run (short horizons, few frames, 20,000 workspace samples) for tests."""
@@ -42,6 +44,10 @@ class Settings:
 
     def sim_options(self) -> dict[str, Any]:
         return dict(dt=self.dt, integrator=self.integrator)
+
+    def integrator_for(self, robot: Robot) -> str:
+        """The integrator the runs of ``robot`` use, as the reports name it."""
+        return f"{robot.default_integrator} (auto)" if self.integrator == "auto" else self.integrator
 
 
 @dataclasses.dataclass

@@ -53,7 +53,7 @@ def write_summary(out_dir: pathlib.Path, settings: Settings, reports: Sequence[R
     text = [
         "# bravo7 scenarios",
         "",
-        f"Model `{settings.model}`, medium `{settings.medium}`, integrator `{settings.integrator}`, "
+        f"Model `{settings.model}`, medium `{settings.medium}`, integrator `{settings.integrator_for(Robot.preset(settings.model))}`, "
         f"dt = {settings.dt:g} s{' (quick run)' if settings.quick else ''}; {seconds:.1f} s in all.",
         "",
     ]

@@ -61,7 +61,7 @@ def smolt_tank(out_dir: pathlib.Path, settings: Settings) -> Report:
         f"then the line back with the smolt ({SMOLT_MASS} kg, {SMOLT_DENSITY:g} kg/m³: "
         f"{1000 * SMOLT_MASS / SMOLT_DENSITY:.3f} L, apparent {SMOLT_MASS * (1 - 1000 / SMOLT_DENSITY):.3f} kg) "
         f"and {hold:g} s to settle. Computed torque kp = {CT_KP:g} /s², kd = {CT_KD:g} /s with the plant's model "
-        f"(payload included after the grasp), {settings.integrator} at {1 / settings.dt:g} Hz, hard stops, saturation on.",
+        f"(payload included after the grasp), {settings.integrator_for(robot)} at {1 / settings.dt:g} Hz, hard stops, saturation on.",
         "",
     ]
     try:
