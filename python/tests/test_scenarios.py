@@ -40,12 +40,26 @@ def test_every_promised_file_is_written(quick_run):
                 assert img.format == "GIF" and img.n_frames > 5
         for csv in csvs:
             data = np.loadtxt(csv, delimiter=",", ndmin=2, **_skip_header(csv))
-            assert data.shape[0] > 10 and np.isfinite(data[:, :-1]).all()
+            names = _column_names(csv)
+            assert data.shape[0] > 10 and len(names) == data.shape[1]
+            # Units in every column name but the run's index; no column that is NaN throughout.
+            assert all(re.search(r"\[[^]]+\]$", n) for n in names if n != "run"), names
+            assert not np.isnan(data).all(axis=0).any(), names
+            finite = [k for k, n in enumerate(names) if not n.startswith("energy")]
+            assert np.isfinite(data[:, finite]).all()
         for f in csvs + pngs + gifs:
             assert f"{folder}/{f.name}" in summary, f"{f} not linked in summary.md"
     # Every link in the summary resolves.
     for link in re.findall(r"\]\(([^)]+)\)", summary):
         assert (quick_run / link).is_file(), link
+
+
+def _column_names(csv):
+    with open(csv) as f:
+        for line in f:
+            if not line.startswith("#"):
+                return line.strip().split(",")
+    return []
 
 
 def _skip_header(csv):

@@ -13,19 +13,28 @@ from .common import Report, Settings
 
 
 def write_csv(path: pathlib.Path, runs: Sequence[tuple[str, Simulation]], dof: int = 6, every: float = 0.01) -> None:
-    """One CSV for a scenario: a ``run`` column (labels in the header), t, q, qd, tau, energy; about
-    one row per ``every`` seconds (every k-th sample, k stated per run in the header)."""
+    """One CSV for a scenario: a ``run`` column (labels in the header), t, q, qd, tau and — when any
+    run recorded it — energy, units in the column names; about one row per ``every`` seconds (every
+    k-th sample, k stated per run in the header)."""
     header = []
-    columns = ["run", "t"] + [f"q{i + 1}" for i in range(dof)] + [f"qd{i + 1}" for i in range(dof)]
-    columns += [f"tau{i + 1}" for i in range(dof)] + ["energy"]
+    columns = ["run", "t [s]"] + [f"q{i + 1} [rad]" for i in range(dof)] + [f"qd{i + 1} [rad/s]" for i in range(dof)]
+    columns += [f"tau{i + 1} [N*m]" for i in range(dof)]
+    with_energy = any(len(sim.energy) == len(sim.t) for _, sim in runs)
+    if with_energy:
+        columns.append("energy [J]")
     blocks = []
     for k, (_, sim) in enumerate(runs):
-        energy = sim.energy if len(sim.energy) == len(sim.t) else np.full(len(sim.t), np.nan)
         step = sim.t[1] - sim.t[0] if len(sim.t) > 1 else every
         stride = max(1, int(np.floor(every / step + 1e-9)))
         header.append(f"run {k}: {runs[k][0]} (every {stride}th sample: one row per {stride * step:g} s)")
-        block = np.column_stack([np.full(len(sim.t), k), sim.t, sim.q, sim.qd, sim.tau, energy])
-        blocks.append(block[::stride])
+        parts = [np.full(len(sim.t), k), sim.t, sim.q, sim.qd, sim.tau]
+        if with_energy:
+            # A run that did not record energy among runs that did: NaN, said in the header.
+            energy = sim.energy if len(sim.energy) == len(sim.t) else np.full(len(sim.t), np.nan)
+            if len(sim.energy) != len(sim.t):
+                header[-1] += "; no energy recorded (NaN)"
+            parts.append(energy)
+        blocks.append(np.column_stack(parts)[::stride])
     data = np.vstack(blocks) if blocks else np.zeros((0, len(columns)))
     with open(path, "w") as f:
         for line in header:

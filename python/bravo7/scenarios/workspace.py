@@ -64,7 +64,8 @@ def workspace(out_dir: pathlib.Path, settings: Settings) -> Report:
     keep = rng.choice(count, size=min(count, 10_000), replace=False)
     with open(csv, "w") as f:
         f.write(f"# 10,000 of the {count:,} samples: joint angles (rad), jaw tip (m), |det J}}\n")
-        f.write(",".join([f"q{i + 1}" for i in range(robot.dof)] + ["x", "y", "z", "manipulability"]) + "\n")
+        # |det J| of the [linear; angular] Jacobian: three rows in m, three dimensionless.
+        f.write(",".join([f"q{i + 1} [rad]" for i in range(robot.dof)] + ["x [m]", "y [m]", "z [m]", "manipulability [m^3]"]) + "\n")
         np.savetxt(f, np.column_stack([q[keep], tip[keep], w[keep]]), delimiter=",", fmt="%.9g")
     # The animation: the arm sweeping through four of the samples, joint-space straight lines.
     sweep = np.vstack([np.linspace(q[k], q[k + 1], 30) for k in range(4)])
