@@ -56,6 +56,16 @@ class BaseParameters:
         return text
 
 
+INERTIAL = ("mass", "first_moment", "inertia")
+"""The ten inertial parameters' kinds (``parameter_info``), in their column order."""
+
+
+def joint_columns(info: list, dof: int, kinds: tuple) -> np.ndarray:
+    """The columns of each joint's parameters of ``kinds`` (as ``Robot.parameter_info`` names them),
+    shape ``(dof, k)``, in column order: the layout read from the robot, not assumed."""
+    return np.array([[c for c, i in enumerate(info) if i["joint"] == j and i["body"] is None and i["kind"] in kinds] for j in range(dof)])
+
+
 def _random_states(robot: Robot, count: int, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     lo = np.where(np.isfinite(robot.lower), robot.lower, -np.pi)
     hi = np.where(np.isfinite(robot.upper), robot.upper, np.pi)

@@ -9,7 +9,7 @@ from typing import Optional
 import numpy as np
 
 from .. import ArgumentError, Robot
-from ._base import BaseParameters, base_parameters
+from ._base import INERTIAL, BaseParameters, base_parameters, joint_columns
 from ._log import Log, States, estimate_states
 
 MAX_CONDITION = 1e6
@@ -157,9 +157,8 @@ def _least_squares(y: np.ndarray, tau: np.ndarray, row_weight: np.ndarray, dof: 
     r_inv = linalg.solve_triangular(normal.r, np.eye(normal.r.shape[0]))
     g_inv = r_inv @ r_inv.T
     meat = np.zeros_like(g_inv)
-    scaled = a / normal.norms
     for j in range(dof):
-        rows = scaled[j::dof] * weighted[:, j : j + 1]
+        rows = a[j::dof] / normal.norms * weighted[:, j : j + 1]
         correction = used[j] / max(used[j] - share, 1)
         meat += correction * correlation_time(weighted[:, j]) * (rows.T @ rows)
     cov_s = g_inv @ meat @ g_inv
@@ -169,7 +168,6 @@ def _least_squares(y: np.ndarray, tau: np.ndarray, row_weight: np.ndarray, dof: 
 
 # --- the physically consistent fit: a convex problem solved by a barrier method -------------------
 
-_PER_JOINT = 17
 _NON_NEGATIVE = {"coulomb", "viscous", "armature", "drag_normal", "drag_axial", "drag_linear", "added_mass"}
 
 
@@ -236,15 +234,16 @@ def _consistent_fit(robot: Robot, base: BaseParameters, m: np.ndarray, c: np.nda
     nonneg = np.array([i["kind"] in _NON_NEGATIVE or (water and i["kind"] == "buoyancy_mass") for i in info])[free]
     s = scale[free]
     # Variables x = π_free / s.
-    a = (m @ base.E)[:, free] * s
-    fixed = (m @ base.E)[:, ~free] @ nominal[~free]
+    me = m @ base.E
+    a = me[:, free] * s
+    fixed = me[:, ~free] @ nominal[~free]
     target = c - fixed
     x0_pull = nominal[free] / s
     lam2 = regularisation**2
     h_f = a.T @ a + lam2 * np.eye(a.shape[1])
     g_f0 = -(a.T @ target) - lam2 * x0_pull
     index = np.cumsum(free) - 1
-    blocks = np.array([index[_PER_JOINT * j : _PER_JOINT * j + 10] for j in range(robot.dof)])  # (dof, 10)
+    blocks = index[joint_columns(info, robot.dof, INERTIAL)]  # (dof, 10), among the free variables
     basis = _J_BASIS[None] * s[blocks][:, :, None, None]  # (dof, 10, 4, 4): ∂J_j/∂x
     positive = np.flatnonzero(nonneg)
 
@@ -488,7 +487,8 @@ def identify(
         consistent_beta=base.beta(pi),
         fitted=prediction_quality(fitted_robot, evaluation_states),
         nominal=prediction_quality(robot, evaluation_states),
-        wls_fit=base_prediction_quality(robot, base, wls.beta, evaluation_states),
+        # On the identification log itself its base regressor is at hand.
+        wls_fit=base_prediction_quality(robot, base, wls.beta, evaluation_states) if held_out is not None else _quality((y @ wls.beta).reshape(-1, dof), states),
         evaluation="held-out" if held_out is not None else "identification",
         condition_number=cond,
         samples=int(states.t.shape[0]),

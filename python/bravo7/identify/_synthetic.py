@@ -8,6 +8,7 @@ import numpy as np
 
 from .. import Robot
 from ._excitation import Excitation
+from ._base import INERTIAL, joint_columns
 from ._fit import _from_pseudo_inertia, _pseudo_inertia
 from ._log import Log
 
@@ -41,14 +42,17 @@ def perturbed(robot: Robot, spread: float = 0.2, seed: int = 0, friction: Option
         friction = own if (np.any(own["coulomb"] > 0) or np.any(own["viscous"] > 0)) else STAND_IN_FRICTION
     pi = robot.parameters.copy()
     info = robot.parameter_info
+    inertial = joint_columns(info, robot.dof, INERTIAL)
+    buoyancy = joint_columns(info, robot.dof, ("buoyancy_mass", "buoyancy_moment"))
+    coulomb = joint_columns(info, robot.dof, ("coulomb",))[:, 0]
+    viscous = joint_columns(info, robot.dof, ("viscous",))[:, 0]
     for j in range(robot.dof):
-        o = 17 * j
         t = np.eye(4)
         t[:3, :3] = _rotation(rng.uniform(-spread / 2, spread / 2, 3)) @ np.diag(1 + rng.uniform(-spread / 2, spread / 2, 3))
-        pi[o : o + 10] = (1 + rng.uniform(-spread, spread)) * _from_pseudo_inertia(t @ _pseudo_inertia(pi[o : o + 10]) @ t.T)
-        pi[o + 10 : o + 14] *= 1 + rng.uniform(-spread, spread, 4)
-        pi[o + 14] = friction["coulomb"][j] * (1 + rng.uniform(-spread, spread))
-        pi[o + 15] = friction["viscous"][j] * (1 + rng.uniform(-spread, spread))
+        pi[inertial[j]] = (1 + rng.uniform(-spread, spread)) * _from_pseudo_inertia(t @ _pseudo_inertia(pi[inertial[j]]) @ t.T)
+        pi[buoyancy[j]] *= 1 + rng.uniform(-spread, spread, 4)
+        pi[coulomb[j]] = friction["coulomb"][j] * (1 + rng.uniform(-spread, spread))
+        pi[viscous[j]] = friction["viscous"][j] * (1 + rng.uniform(-spread, spread))
     for k, i in enumerate(info):
         if i["kind"] in ("drag_normal", "drag_axial", "drag_linear", "added_mass"):
             pi[k] *= 1 + rng.uniform(-spread, spread)

@@ -11,9 +11,9 @@ import numpy as np
 
 from .. import Robot, TrajectoryError
 from ..reach import Arm, VirtualArm
-from .common import Report, Settings, model_to_thesis, thesis_to_model
+from .common import Report, Settings
 from .plotting import _begin, _legend, _save
-from .smolt_tank import STOWED_Q, TANK_DEPTH
+from .smolt_tank import TANK_DEPTH, TRAVEL, line_ends
 
 STREAM_HZ = 100.0
 """Rate of the client's loop: one read (position, velocity, current of all seven axes) and one
@@ -27,12 +27,9 @@ def on_the_wire(out_dir: pathlib.Path, settings: Settings) -> Report:
     plt, out = _begin(out_dir)
     robot = Robot.preset(settings.model)
     robot.set_medium("fresh_water")
-    stowed_q = thesis_to_model(robot, model_to_thesis(Robot.bravo7(), STOWED_Q))
-    stowed = robot.fk(stowed_q)
     depth = TANK_DEPTH / 4 if settings.quick else TANK_DEPTH
-    travel = 3.0 if settings.quick else 6.0
-    floor = stowed.copy()
-    floor[2, 3] -= depth
+    travel = 3.0 if settings.quick else TRAVEL
+    stowed_q, stowed, floor = line_ends(robot, depth)
     lines = [
         f"`{settings.model}` in fresh water, as a virtual arm (`bravo7.reach.VirtualArm`, 1 kHz on the wall clock, readings "
         f"with noise). Our client (`bravo7.reach.Arm`, loopback UDP) runs a {STREAM_HZ:g} Hz loop: read every axis "

@@ -25,15 +25,28 @@ SMOLT_DENSITY = 1070.0
 bladder's air sinks, which is why it lies on the floor."""
 
 
-def task_path(robot: Robot, dt: float = 1e-3, travel: float = 6.0, hold: float = 1.0) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+TRAVEL = 6.0
+"""s, each way along the line; at 3 s joint 5 would exceed its 45 °/s."""
+HOLD = 1.0
+"""s at rest at the floor (the grasp) and at the end."""
+
+
+def line_ends(robot: Robot, depth: float = TANK_DEPTH) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The task's line for ``robot`` (a Bravo 7 model): the stowed configuration ``STOWED_Q`` in its
+    variables, the stowed jaw-tip pose, and the pose ``depth`` m straight below it (4 × 4 each)."""
+    stowed_q = thesis_to_model(robot, model_to_thesis(Robot.bravo7(), STOWED_Q))
+    stowed = robot.fk(stowed_q)
+    floor = stowed.copy()
+    floor[2, 3] -= depth
+    return stowed_q, stowed, floor
+
+
+def task_path(robot: Robot, dt: float = 1e-3, travel: float = TRAVEL, hold: float = HOLD) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """The smolt-tank task's motion for ``robot`` (a Bravo 7 model) without the fish: the straight
     line from the stowed pose down ``TANK_DEPTH`` in ``travel`` s, ``hold`` s at rest, the line back.
     Returns ``t`` (N,), ``q``, ``qd``, ``qdd`` (N, dof) at steps of ``dt`` s (the held-out
     trajectory of identification)."""
-    stowed_q = thesis_to_model(robot, model_to_thesis(Robot.bravo7(), STOWED_Q))
-    stowed = robot.fk(stowed_q)
-    floor = stowed.copy()
-    floor[2, 3] -= TANK_DEPTH
+    stowed_q, stowed, floor = line_ends(robot)
     down = robot.cartesian_line(stowed_q, floor, travel, dt=dt)
     up = robot.cartesian_line(down.q[-1], stowed, travel, dt=dt)
     rest = int(round(hold / dt))
@@ -48,12 +61,8 @@ def smolt_tank(out_dir: pathlib.Path, settings: Settings) -> Report:
     plt, out = _begin(out_dir)
     robot = Robot.preset(settings.model)
     robot.set_medium("fresh_water")
-    stowed_q = thesis_to_model(robot, model_to_thesis(Robot.bravo7(), STOWED_Q))
-    stowed = robot.fk(stowed_q)
-    floor = stowed.copy()
-    floor[2, 3] -= TANK_DEPTH
-    travel = 6.0  # s; at 3 s joint 5 would exceed its 45 °/s
-    hold = 1.0
+    stowed_q, stowed, floor = line_ends(robot)
+    travel, hold = TRAVEL, HOLD
     lines = [
         f"`{settings.model}` in fresh water. Stowed: q = {np.round(stowed_q, 3).tolist()} rad, jaw tip at "
         f"{np.round(stowed[:3, 3], 3).tolist()} m, jaws pointing down. A straight vertical line of "

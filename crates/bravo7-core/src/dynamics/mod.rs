@@ -1,5 +1,6 @@
 //! Rigid-body dynamics in air and under water: RNEA, CRBA, Coriolis, gravity, ABA, energy, and the
-//! regressor that writes them as linear in the parameters (one algorithm per file; the water's forces in `fluid`, the shared world-frame setup in `world`).
+//! regressor that writes them as linear in the parameters (one algorithm per file; the water's
+//! forces in `fluid`, the shared world-frame setup in `world`).
 //!
 //! The algorithms run in world coordinates (see [`crate::spatial`]) on the joint frames computed by
 //! forward kinematics — the mass matrix in air in the joint frames — and never allocate. Besides the rigid bodies they include what the model's
