@@ -3,8 +3,11 @@
     python bench/threads_benchmark.py [N] [--repeats 7]
 
 N (default 100,000) seeded random states of the `bravo7` model in fresh water; each call timed as the
-best of `repeats` runs (other jobs on the machine only ever add time). Results are checked equal
-bit for bit before timing. Not pinned: the point is to use every core.
+best of `repeats` rounds (other jobs on the machine only ever add time), one thread and all cores
+alternating round by round so that a slow spell of the machine hits both. Each call is timed twice:
+returning a new array, and writing into a given one (`out=`, so that the page faults of a fresh
+result are not in the figure). Results are checked equal bit for bit before timing. Not pinned: the
+point is to use every core. `cargo run --release --example batch_threads` is the same in Rust alone.
 """
 
 from __future__ import annotations
@@ -18,19 +21,21 @@ import numpy as np
 import bravo7
 
 
-def best(f, repeats):
-    times = []
+def best_alternating(fs, repeats):
+    """The best time of each of `fs`, called in turn `repeats` times."""
+    best = [float("inf")] * len(fs)
     for _ in range(repeats):
-        t0 = time.perf_counter()
-        f()
-        times.append(time.perf_counter() - t0)
-    return min(times)
+        for i, f in enumerate(fs):
+            t0 = time.perf_counter()
+            f()
+            best[i] = min(best[i], time.perf_counter() - t0)
+    return best
 
 
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("n", nargs="?", type=int, default=100_000)
-    ap.add_argument("--repeats", type=int, default=7)
+    ap.add_argument("--repeats", type=int, default=15)
     args = ap.parse_args()
     robot = bravo7.Robot.bravo7()
     robot.set_medium("fresh_water")
@@ -40,19 +45,26 @@ def main() -> None:
     q = rng.uniform(lo, hi, (args.n, robot.dof))
     v, a = rng.uniform(-1, 1, (2, args.n, robot.dof))
     calls = {
-        "fk": lambda t: robot.fk(q, threads=t),
-        "jacobian": lambda t: robot.jacobian(q, threads=t),
-        "rnea": lambda t: robot.rnea(q, v, a, threads=t),
-        "aba": lambda t: robot.aba(q, v, a, threads=t),
-        "mass_matrix (CRBA)": lambda t: robot.mass_matrix(q, threads=t),
+        "fk": lambda t, **o: robot.fk(q, threads=t, **o),
+        "jacobian": lambda t, **o: robot.jacobian(q, threads=t, **o),
+        "rnea": lambda t, **o: robot.rnea(q, v, a, threads=t, **o),
+        "aba": lambda t, **o: robot.aba(q, v, a, threads=t, **o),
+        "mass_matrix (CRBA)": lambda t, **o: robot.mass_matrix(q, threads=t, **o),
     }
     cores = os.cpu_count()
-    print(f"bravo7 {bravo7.__version__}, N = {args.n}, fresh water, {cores} cores, best of {args.repeats}; ns per item")
-    print(f"{'call':<20} {'1 thread':>10} {'all cores':>10} {'speed-up':>9}")
+    print(f"bravo7 {bravo7.__version__}, N = {args.n}, fresh water, {cores} cores, best of {args.repeats} alternating rounds; ns per item")
+    print(f"{'':<20} {'new array':^31} {'out=':^31}")
+    print(f"{'call':<20}" + f" {'1 thread':>10} {'all cores':>10} {'speed-up':>9}" * 2)
     for name, f in calls.items():
-        assert np.array_equal(f(1), f(0)), name
-        one, every = best(lambda: f(1), args.repeats), best(lambda: f(0), args.repeats)
-        print(f"{name:<20} {1e9 * one / args.n:10.1f} {1e9 * every / args.n:10.1f} {one / every:9.2f}")
+        result = f(1)
+        assert np.array_equal(result, f(0)), name
+        out = [np.empty_like(result), np.empty_like(result)]
+        one, every, one_out, every_out = best_alternating(
+            [lambda: f(1), lambda: f(0), lambda: f(1, out=out[0]), lambda: f(0, out=out[1])], args.repeats
+        )
+        assert np.array_equal(out[0], result) and np.array_equal(out[1], result), name
+        ns = lambda t: f"{1e9 * t / args.n:10.1f}"  # noqa: E731
+        print(f"{name:<20} {ns(one)} {ns(every)} {one / every:9.2f} {ns(one_out)} {ns(every_out)} {one_out / every_out:9.2f}")
 
 
 if __name__ == "__main__":

@@ -11,7 +11,7 @@ from conftest import random_q
 
 WORKERS = 8
 ITERATIONS = 10  # batches per worker
-STATES = 10_000  # more than two of the binding's 4096-row chunks: a batch spans chunks
+STATES = 10_000  # more than two of the binding's 4096-row sequential chunks (and 39 threaded ones): a batch spans chunks
 SWITCHES = 1_000_000  # upper bound on the environment changes (a few seconds)
 JOIN_TIMEOUT = 120.0
 PAYLOAD = dict(mass=0.8, com=[0.0, 0.0, 0.05], volume=3e-4)
@@ -164,7 +164,8 @@ BATCH_CALLS = {
 
 @pytest.mark.parametrize("call", BATCH_CALLS)
 def test_threaded_batches_equal_the_sequential_ones_bit_for_bit(call):
-    # 2 × 4096 + 123 states: more than one round of chunks for 1 and 2 threads, an uneven split for 3.
+    # 2 × 4096 + 123 states: more than one sequential chunk of 4096, not a whole number of the
+    # threaded chunks of 256.
     robot = bravo7.Robot.bravo7_mk2()
     robot.set_medium("fresh_water", current=[0.2, 0.0, 0.1])
     rng = np.random.default_rng(17)

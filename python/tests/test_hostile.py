@@ -607,10 +607,16 @@ LONG_CALLS = {
         robot.cartesian_line(start, goal, 150.0, dt=2e-4)
     """,
     "fk batch": """
-        robot.fk(np.zeros((2_000_000, 6)) + 0.1)
-        robot.fk(np.zeros((2_000_000, 6)) + 0.2)
-        robot.fk(np.zeros((2_000_000, 6)) + 0.3)
-        robot.fk(np.zeros((2_000_000, 6)) + 0.4)
+        robot.fk(np.zeros((2_000_000, 6)) + 0.1, threads=1)
+        robot.fk(np.zeros((2_000_000, 6)) + 0.2, threads=1)
+        robot.fk(np.zeros((2_000_000, 6)) + 0.3, threads=1)
+        robot.fk(np.zeros((2_000_000, 6)) + 0.4, threads=1)
+    """,
+    # One call of several seconds on every core (the workers run while the calling thread watches).
+    "aba batch on every core": """
+        robot.set_medium("fresh_water")
+        q = np.zeros((4_000_000, 6)) + 0.1
+        robot.aba(q, q, q, threads=0)
     """,
 }
 

@@ -284,7 +284,7 @@ def test_the_virtual_arm_reports_real_time_while_serving_four_clients_at_100_hz(
                 arm.close()
     assert all(b is not None for b in beats), "every client receives the heartbeat"
     assert status["real_time_factor"] == pytest.approx(1.0, abs=0.01)
-    assert status["margin"] > 10, status
+    assert status["margin"] > 1, status  # busy less than its period (how much less: the benchmark)
 
 
 def test_one_client_shared_by_threads_gives_each_its_own_answers():

@@ -9,6 +9,7 @@ use crate::errors::{InputTypeError, NonFiniteError, ShapeError};
 
 static ASARRAY: PyOnceLock<Py<PyAny>> = PyOnceLock::new();
 static FLOAT64: PyOnceLock<Py<PyAny>> = PyOnceLock::new();
+static EMPTY: PyOnceLock<Py<PyAny>> = PyOnceLock::new();
 
 /// The largest array a call reads or writes (float64 values: 2 GB); larger requests are refused
 /// before anything is allocated.
@@ -63,6 +64,14 @@ pub fn as_array<'py>(obj: &Bound<'py, PyAny>, what: &str) -> PyResult<Bound<'py,
     kwargs.set_item("order", "C")?;
     let converted = asarray.call((as_is,), Some(&kwargs)).map_err(|e| conversion_error(py, e, what, &type_name()))?;
     Ok(converted.cast_into::<PyArrayDyn<f64>>()?)
+}
+
+/// A new float64 array of shape `dims` from `numpy.empty`: its values are whatever its memory held,
+/// for a caller that writes every one of them. A large result made this way costs no zero-fill in
+/// the calling thread (the workers of a threaded batch touch its pages first, in parallel).
+pub fn empty_array<'py>(py: Python<'py>, dims: &[usize]) -> PyResult<Bound<'py, PyAny>> {
+    let empty = EMPTY.get_or_try_init(py, || py.import("numpy")?.getattr("empty").map(Bound::unbind))?.bind(py);
+    empty.call1((pyo3::types::PyTuple::new(py, dims)?,))
 }
 
 /// What NumPy's failure to read argument `what` means: too large (MemoryError) is an

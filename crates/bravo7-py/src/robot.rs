@@ -4,9 +4,11 @@
 //! `environment`, `ik` and `sim` (one `#[pymethods]` block each); this module holds the class, its
 //! locking, the batch machinery they share, the model's description and pickling.
 
+use std::ops::ControlFlow;
 use std::sync::{Arc, Mutex, RwLock};
+use std::time::Duration;
 
-use bravo7_core::batch::for_each_item;
+use bravo7_core::batch::{for_each_item, for_each_item_watched, BatchStop};
 use bravo7_core::ik::IkWorkspace;
 use bravo7_core::model::dh::{DhConvention, RowKind};
 use bravo7_core::model::Model;
@@ -20,8 +22,17 @@ use crate::errors::{core, to_py, ModelError, ShapeError};
 
 pub(crate) type Array1<'py> = Bound<'py, PyArray1<f64>>;
 
-/// Batch rows computed between two checks for Ctrl-C (a few milliseconds of the slowest kernel).
+/// Batch rows computed in the calling thread between two checks for Ctrl-C (a few milliseconds of
+/// the slowest kernel).
 const BATCH_CHUNK: usize = 4096;
+
+/// Batch results of at least this many values are made by `numpy.empty` (~1 µs) instead of a
+/// zeroed vector (its zero-fill, in the calling thread, costs ~10 ns per 4 × 4 pose).
+const UNFILLED_RESULT_MIN_VALUES: usize = 1 << 15;
+
+/// How often the calling thread of a threaded batch takes the GIL back to check for Ctrl-C while
+/// the workers run (rarely enough that other Python threads barely notice).
+const SIGNAL_CHECK_INTERVAL: Duration = Duration::from_millis(50);
 
 /// Batches of at least this many items run on every core when `threads` is not given; smaller
 /// ones in the calling thread (starting threads costs tens of µs, more than small batches take).
@@ -194,7 +205,13 @@ impl Robot {
             ))
         })?;
         // The result goes into `out` when given (checked: float64, this shape, C-contiguous,
-        // writeable, not one of the inputs), else into a new array.
+        // writeable, not one of the inputs), else into a new array: a large one from
+        // `numpy.empty` (every kernel writes all of its item), a small one from a zeroed vector.
+        let fresh = match (out, rows) {
+            (None, Some(_)) if total >= UNFILLED_RESULT_MIN_VALUES => Some(crate::convert::empty_array(py, &dims)?),
+            _ => None,
+        };
+        let out = out.or(fresh.as_ref());
         let mut given = out.map(|o| writable_out(o, &dims)).transpose()?;
         let mut owned = Vec::new();
         let buf: &mut [f64] = match given.as_mut() {
@@ -211,29 +228,42 @@ impl Robot {
                 // One model for the whole batch, even if the environment is changed meanwhile: the
                 // robot's workspace is used only while it still belongs to that model.
                 let model = self.model();
-                let mut own: Option<Data> = None;
                 let threads = batch_threads(threads, m);
-                // Chunks with the GIL released, and Python's signal handlers run between them, so
-                // that Ctrl-C interrupts a long batch; a chunk per thread per round keeps the cost of
-                // starting the threads small against the work.
-                let per_round = BATCH_CHUNK * threads; // threads ≤ MAX_BATCH_THREADS or the core count
-                for first in (0..m).step_by(per_round) {
-                    let last = (first + per_round).min(m);
-                    let chunk = &mut buf[first * item..last * item];
-                    py.detach(|| {
-                        let mut run = |data: &mut Data| {
-                            for_each_item(&model, data, first, last - first, item, chunk, threads, |m, d, row, o| {
-                                let x: [&[f64]; K] = std::array::from_fn(|k| &slices[k][row * lengths[k]..(row + 1) * lengths[k]]);
-                                kernel(m, d, &x, o)
-                            })
-                        };
-                        match self.slot.try_lock() {
-                            Ok(mut slot) if Arc::ptr_eq(&slot.model, &model) => run(&mut slot.data),
-                            _ => run(own.get_or_insert_with(|| Data::new(&model))),
-                        }
-                    })
-                    .map_err(|(row, e)| to_py(e, Some(row)))?;
-                    py.check_signals()?;
+                let kernel = |m: &Model, d: &mut Data, row: usize, o: &mut [f64]| {
+                    let x: [&[f64]; K] = std::array::from_fn(|k| &slices[k][row * lengths[k]..(row + 1) * lengths[k]]);
+                    kernel(m, d, &x, o)
+                };
+                if threads > 1 {
+                    // The workers run with the GIL released; the calling thread takes it back every
+                    // SIGNAL_CHECK_INTERVAL to run Python's signal handlers, so that Ctrl-C stops a
+                    // long batch.
+                    let watched = py.detach(|| {
+                        for_each_item_watched(&model, 0, m, item, buf, threads, kernel, SIGNAL_CHECK_INTERVAL, || {
+                            Python::attach(|py| py.check_signals()).map_or_else(ControlFlow::Break, ControlFlow::Continue)
+                        })
+                    });
+                    match watched {
+                        Ok(()) => {}
+                        Err(BatchStop::Failed(row, e)) => return Err(to_py(e, Some(row))),
+                        Err(BatchStop::Cancelled(interrupt)) => return Err(interrupt),
+                    }
+                } else {
+                    // In the calling thread, on the robot's workspace, in chunks with the GIL
+                    // released, and Python's signal handlers run between them.
+                    let mut own: Option<Data> = None;
+                    for first in (0..m).step_by(BATCH_CHUNK) {
+                        let last = (first + BATCH_CHUNK).min(m);
+                        let chunk = &mut buf[first * item..last * item];
+                        py.detach(|| {
+                            let mut run = |data: &mut Data| for_each_item(&model, data, first, last - first, item, chunk, 1, kernel);
+                            match self.slot.try_lock() {
+                                Ok(mut slot) if Arc::ptr_eq(&slot.model, &model) => run(&mut slot.data),
+                                _ => run(own.get_or_insert_with(|| Data::new(&model))),
+                            }
+                        })
+                        .map_err(|(row, e)| to_py(e, Some(row)))?;
+                        py.check_signals()?;
+                    }
                 }
             }
         }
