@@ -232,3 +232,32 @@ def test_a_bad_out_is_named():
         robot.rnea(q, q, q, out=q)
     # Nothing was written where the call was refused.
     np.testing.assert_array_equal(q, 0.0)
+
+
+def test_reading_an_array_that_a_running_call_writes_into_is_a_named_error():
+    # One thread writes a long batch's result into Y; meanwhile Y is given to other calls as an
+    # input. They must refuse it with a named error (not panic, not read half-written values).
+    robot = bravo7.Robot.bravo7()
+    robot.set_medium("fresh_water")
+    n = 1_000_000  # ~1 s of aba on one thread
+    q = np.full((n, 6), 0.2)
+    y = np.zeros((n, 6))
+    writer = threading.Thread(target=lambda: robot.aba(q, q, q, threads=1, out=y))
+    refused, other = 0, []
+    writer.start()
+    try:
+        while writer.is_alive() and refused < 50:
+            for call in (lambda: robot.fk(y[:5]), lambda: robot.gravity_torque(y[0]), lambda: robot.rnea(q[:5], y[:5], q[:5])):
+                try:
+                    call()
+                except bravo7.ArgumentError as e:
+                    assert "expected an array no other call is writing" in str(e), e
+                    refused += 1
+                except BaseException as e:  # noqa: BLE001 - anything else is the failure reported below
+                    other.append(repr(e))
+    finally:
+        writer.join(JOIN_TIMEOUT)
+    assert not other, other[:3]
+    assert refused > 0, "no call overlapped the running batch"
+    # Once the batch is done, the array is an ordinary input again.
+    robot.fk(y[:5])

@@ -66,6 +66,16 @@ pub fn as_array<'py>(obj: &Bound<'py, PyAny>, what: &str) -> PyResult<Bound<'py,
     Ok(converted.cast_into::<PyArrayDyn<f64>>()?)
 }
 
+/// A read borrow of argument `what`: refused, with an error naming it, while a call running in
+/// another thread (with the GIL released) is writing its result into the same memory (its `out=`).
+pub fn read<'py>(a: &Bound<'py, PyArrayDyn<f64>>, what: &str) -> PyResult<numpy::PyReadonlyArrayDyn<'py, f64>> {
+    a.try_readonly().map_err(|_| {
+        crate::errors::ArgumentError::new_err(format!(
+            "{what}: expected an array no other call is writing, got one that a running call is writing its result into (its out=)"
+        ))
+    })
+}
+
 /// A new float64 array of shape `dims` from `numpy.empty`: its values are whatever its memory held,
 /// for a caller that writes every one of them. A large result made this way costs no zero-fill in
 /// the calling thread (the workers of a threaded batch touch its pages first, in parallel).
@@ -132,7 +142,7 @@ pub fn vector_of_len(obj: &Bound<'_, PyAny>, what: &str, len: usize) -> PyResult
     if shape != [len] {
         return Err(ShapeError::new_err(format!("{what}: expected shape ({len},), got {}", fmt_shape(&shape))));
     }
-    let r = a.readonly();
+    let r = read(&a, what)?;
     Ok(slice(&r).to_vec())
 }
 
@@ -143,7 +153,7 @@ pub fn any_vector(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<f64>> {
     if shape.len() != 1 {
         return Err(ShapeError::new_err(format!("{what}: expected a 1-D array, got shape {}", fmt_shape(&shape))));
     }
-    let r = a.readonly();
+    let r = read(&a, what)?;
     Ok(slice(&r).to_vec())
 }
 
@@ -154,7 +164,7 @@ pub fn transform(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<nalgebra::Isome
     if shape != [4, 4] {
         return Err(ShapeError::new_err(format!("{what}: expected shape (4, 4), got {}", fmt_shape(&shape))));
     }
-    let r = a.readonly();
+    let r = read(&a, what)?;
     rigid(slice(&r), what)
 }
 
@@ -165,7 +175,7 @@ pub fn transforms(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<nalgebra::
     if shape.len() != 3 || shape[1..] != [4, 4] {
         return Err(ShapeError::new_err(format!("{what}: expected shape (N, 4, 4), got {}", fmt_shape(&shape))));
     }
-    let r = a.readonly();
+    let r = read(&a, what)?;
     slice(&r).chunks_exact(16).enumerate().map(|(k, m)| rigid(m, &format!("{what}[{k}]"))).collect()
 }
 

@@ -3,7 +3,7 @@
 
 use bravo7_core::model::{HydrodynamicsChange, Inertia, JointFriction, Medium, Payload};
 use nalgebra::Vector3;
-use numpy::{PyArray1, PyArray2, PyArrayMethods, PyUntypedArrayMethods};
+use numpy::{PyArray1, PyArray2, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -79,7 +79,7 @@ impl Robot {
                         crate::convert::fmt_shape(a.shape())
                     )));
                 }
-                let r = a.readonly();
+                let r = crate::convert::read(&a, "inertia")?;
                 nalgebra::Matrix3::from_row_slice(slice(&r))
             }
         };

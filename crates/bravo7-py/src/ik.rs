@@ -93,7 +93,7 @@ impl Robot {
                 match batch_shape(a.shape(), &[n], "q0")? {
                     Batch::Single => vector(q, "q0", n)?,
                     Batch::Many(m) if m == count => {
-                        let r = a.readonly();
+                        let r = crate::convert::read(&a, "q0")?;
                         let flat = slice(&r);
                         // Checked here, before the batch is solved in chunks, so that a bad entry
                         // is named by its place in the whole array.

@@ -2,7 +2,7 @@
 //! configuration to hold), read from Python for the built-in controllers.
 
 use bravo7_core::sim::{self, Reference};
-use numpy::{PyArray1, PyArrayMethods};
+use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
 
@@ -90,7 +90,7 @@ impl SampledPath {
                 crate::convert::fmt_shape(&shape)
             )));
         }
-        let r = a.readonly();
+        let r = crate::convert::read(&a, "q")?;
         let flat = crate::convert::slice(&r).to_vec();
         Ok(SampledPath { inner: sim::SampledPath::from_positions(shape[1], dt, flat).map_err(core)? })
     }

@@ -13,7 +13,7 @@ use bravo7_core::ik::IkWorkspace;
 use bravo7_core::model::dh::{DhConvention, RowKind};
 use bravo7_core::model::Model;
 use bravo7_core::Data;
-use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods};
+use numpy::{PyArray1, PyArray2, PyArrayDyn, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict, PyList};
 
@@ -29,6 +29,10 @@ const BATCH_CHUNK: usize = 4096;
 /// Batch results of at least this many values are made by `numpy.empty` (~1 µs) instead of a
 /// zeroed vector (its zero-fill, in the calling thread, costs ~10 ns per 4 × 4 pose).
 const UNFILLED_RESULT_MIN_VALUES: usize = 1 << 15;
+
+/// A single call's result of at most this many values is computed on the stack (a 4 × 4 pose, a
+/// 6 × 6 Jacobian or mass matrix), a larger one (`fk_all`, the regressor) in a vector.
+const SINGLE_RESULT_ON_STACK: usize = 64;
 
 /// How often the calling thread of a threaded batch takes the GIL back to check for Ctrl-C while
 /// the workers run (rarely enough that other Python threads barely notice).
@@ -190,7 +194,7 @@ impl Robot {
                 )));
             }
             rows = Some(this);
-            views[k] = Some(a.readonly());
+            views[k] = Some(crate::convert::read(&a, name)?);
         }
         let slices: [&[f64]; K] = std::array::from_fn(|k| slice(views[k].as_ref().expect("every input was read")));
         let rows = rows.flatten();
@@ -205,20 +209,31 @@ impl Robot {
             ))
         })?;
         // The result goes into `out` when given (checked: float64, this shape, C-contiguous,
-        // writeable, not one of the inputs), else into a new array: a large one from
-        // `numpy.empty` (every kernel writes all of its item), a small one from a zeroed vector.
+        // writeable, not one of the inputs), else into a new array: a large batch's from
+        // `numpy.empty` (every kernel writes all of its item; no zero-fill in this thread), a small
+        // batch's zeroed, and a single call's copied from this stack once computed (no write borrow
+        // to register: ~50 ns). Each is made in its final shape (a vector handed over and reshaped
+        // costs two more Python objects: ~190 ns a single call, measured).
         let fresh = match (out, rows) {
-            (None, Some(_)) if total >= UNFILLED_RESULT_MIN_VALUES => Some(crate::convert::empty_array(py, &dims)?),
-            _ => None,
+            (Some(_), _) | (None, None) => None,
+            (None, Some(_)) if total >= UNFILLED_RESULT_MIN_VALUES => {
+                Some(crate::convert::empty_array(py, &dims)?.cast_into::<PyArrayDyn<f64>>()?)
+            }
+            (None, Some(_)) => Some(PyArrayDyn::<f64>::zeros(py, dims.as_slice(), false)),
         };
-        let out = out.or(fresh.as_ref());
-        let mut given = out.map(|o| writable_out(o, &dims)).transpose()?;
-        let mut owned = Vec::new();
-        let buf: &mut [f64] = match given.as_mut() {
-            Some(view) => view.as_slice_mut().expect("writable_out checks C-contiguity"),
+        let mut view = match (out, &fresh) {
+            (Some(o), _) => Some(writable_out(o, &dims)?),
+            (None, Some(new)) => Some(new.readwrite()),
+            (None, None) => None,
+        };
+        let mut stack = [0.0; SINGLE_RESULT_ON_STACK];
+        let mut heap = Vec::new();
+        let buf: &mut [f64] = match view.as_mut() {
+            Some(v) => v.as_slice_mut().expect("writable_out checks C-contiguity; a new array is contiguous"),
+            None if total <= SINGLE_RESULT_ON_STACK => &mut stack[..total],
             None => {
-                owned = vec![0.0; total];
-                &mut owned
+                heap = vec![0.0; total];
+                &mut heap
             }
         };
         match rows {
@@ -267,13 +282,28 @@ impl Robot {
                 }
             }
         }
-        if let (Some(o), Some(view)) = (out, given) {
-            drop(view); // release the write borrow before handing the array back
-            return Ok(o.clone());
-        }
-        // The result array takes the buffer over (no copy, no unsafe view into a live array).
-        let result = PyArray1::from_vec(py, owned).reshape(dims)?;
-        Ok(result.into_any())
+        drop(view); // release the write borrow before handing the array back
+        Ok(match (out, fresh) {
+            (Some(o), _) => o.clone(),
+            (None, Some(new)) => new.into_any(),
+            (None, None) => {
+                let values = if total <= SINGLE_RESULT_ON_STACK { &stack[..total] } else { &heap[..] };
+                single_result(py, &dims, values)
+            }
+        })
+    }
+}
+
+/// A new array of shape `dims` (one to three axes: a single call's result) holding `values`. Fixed
+/// dimensions: ndarray's dynamic ones cost ~40 ns more a call here.
+fn single_result<'py>(py: Python<'py>, dims: &[usize], values: &[f64]) -> Bound<'py, PyAny> {
+    use numpy::ndarray::ArrayView;
+    let shape = "a single call's dims hold its values";
+    match *dims {
+        [_] => PyArray1::from_slice(py, values).into_any(),
+        [a, b] => PyArray2::from_array(py, &ArrayView::from_shape((a, b), values).expect(shape)).into_any(),
+        [a, b, c] => numpy::PyArray3::from_array(py, &ArrayView::from_shape((a, b, c), values).expect(shape)).into_any(),
+        _ => PyArrayDyn::from_array(py, &ArrayView::from_shape(dims, values).expect(shape)).into_any(),
     }
 }
 
