@@ -38,8 +38,8 @@ pub enum BatchStop<B> {
 /// Runs `kernel(model, data, item, out_item)` for `item` in `first..first + count`, where `out_item`
 /// is the `item_len` values of `out` that belong to it (`out` holds `count × item_len` values).
 ///
-/// `threads <= 1` runs in order on `data`, as do items with no output (`item_len == 0`: checks, side
-/// effects on the workspace); more run on that many worker threads, each on a fresh workspace (so
+/// `threads <= 1` runs in order on `data`, as do batches of at most one chunk ([`THREADED_CHUNK`]
+/// items) and items with no output (`item_len == 0`: checks, side effects on the workspace); more run on that many worker threads, each on a fresh workspace (so
 /// results do not depend on the thread count when the kernel depends only on its item).
 /// On failure the error of the lowest failing item is returned. No allocation when sequential.
 #[allow(clippy::too_many_arguments)] // the range, the output layout and the threads are all the caller's
@@ -56,7 +56,8 @@ pub fn for_each_item<K>(
 where
     K: Fn(&Model, &mut Data, usize, &mut [f64]) -> Result<()> + Sync,
 {
-    if threads <= 1 || count <= 1 || item_len == 0 {
+    // One chunk or less would go to one worker: the calling thread does it, without starting one.
+    if threads <= 1 || count <= THREADED_CHUNK || item_len == 0 {
         return for_each_item_in_order(model, data, first, count, item_len, out, kernel);
     }
     // Nobody to watch: the waits are long and nothing is looked at between them.

@@ -8,7 +8,7 @@ use std::ops::ControlFlow;
 use std::sync::{Arc, Mutex, RwLock};
 use std::time::Duration;
 
-use bravo7_core::batch::{for_each_item, for_each_item_watched, BatchStop};
+use bravo7_core::batch::{for_each_item, for_each_item_watched, BatchStop, THREADED_CHUNK};
 use bravo7_core::ik::IkWorkspace;
 use bravo7_core::model::dh::{DhConvention, RowKind};
 use bravo7_core::model::Model;
@@ -248,7 +248,9 @@ impl Robot {
                     let x: [&[f64]; K] = std::array::from_fn(|k| &slices[k][row * lengths[k]..(row + 1) * lengths[k]]);
                     kernel(m, d, &x, o)
                 };
-                if threads > 1 {
+                // One threaded chunk or less would go to one worker: done here instead (starting a
+                // thread costs ~35 µs on this project's machine).
+                if threads > 1 && m > THREADED_CHUNK {
                     // The workers run with the GIL released; the calling thread takes it back every
                     // SIGNAL_CHECK_INTERVAL to run Python's signal handlers, so that Ctrl-C stops a
                     // long batch.
