@@ -26,6 +26,13 @@ pub type BatchError = (usize, Error);
 /// close together.
 pub const THREADED_CHUNK: usize = 256;
 
+/// Whether a batch of `count` items of `item_len` values each, asked to run on `threads`, runs on
+/// worker threads: more than one thread, more than one chunk (a single chunk would go to a single
+/// worker, after a thread start that costs more than small batches take) and an output per item.
+pub fn runs_threaded(threads: usize, count: usize, item_len: usize) -> bool {
+    threads > 1 && count > THREADED_CHUNK && item_len > 0
+}
+
 /// How a watched batch ended early (see [`for_each_item_watched`]).
 #[derive(Debug)]
 pub enum BatchStop<B> {
@@ -38,10 +45,11 @@ pub enum BatchStop<B> {
 /// Runs `kernel(model, data, item, out_item)` for `item` in `first..first + count`, where `out_item`
 /// is the `item_len` values of `out` that belong to it (`out` holds `count × item_len` values).
 ///
-/// `threads <= 1` runs in order on `data`, as do batches of at most one chunk ([`THREADED_CHUNK`]
-/// items) and items with no output (`item_len == 0`: checks, side effects on the workspace); more run on that many worker threads, each on a fresh workspace (so
-/// results do not depend on the thread count when the kernel depends only on its item).
-/// On failure the error of the lowest failing item is returned. No allocation when sequential.
+/// Runs in order on `data` unless [`runs_threaded`] (so also batches of at most one chunk, and items
+/// with no output: checks, side effects on the workspace); else on `threads` worker threads, each on
+/// a fresh workspace (so results do not depend on the thread count when the kernel depends only on
+/// its item). On failure the error of the lowest failing item is returned. No allocation when
+/// sequential.
 #[allow(clippy::too_many_arguments)] // the range, the output layout and the threads are all the caller's
 pub fn for_each_item<K>(
     model: &Model,
@@ -56,8 +64,7 @@ pub fn for_each_item<K>(
 where
     K: Fn(&Model, &mut Data, usize, &mut [f64]) -> Result<()> + Sync,
 {
-    // One chunk or less would go to one worker: the calling thread does it, without starting one.
-    if threads <= 1 || count <= THREADED_CHUNK || item_len == 0 {
+    if !runs_threaded(threads, count, item_len) {
         return for_each_item_in_order(model, data, first, count, item_len, out, kernel);
     }
     // Nobody to watch: the waits are long and nothing is looked at between them.
@@ -94,12 +101,7 @@ where
     K: Fn(&Model, &mut Data, usize, &mut [f64]) -> Result<()> + Sync,
     W: FnMut() -> ControlFlow<B>,
 {
-    if out.len() != count * item_len {
-        return Err(BatchStop::Failed(
-            first,
-            Error::SizeMismatch { what: "out (count × item)", expected: count * item_len, got: out.len() },
-        ));
-    }
+    check_out_len(first, count, item_len, out).map_err(|(i, e)| BatchStop::Failed(i, e))?;
     if count == 0 {
         return Ok(());
     }
@@ -177,15 +179,21 @@ fn for_each_item_in_order<K>(
 where
     K: Fn(&Model, &mut Data, usize, &mut [f64]) -> Result<()>,
 {
-    if out.len() != count * item_len {
-        return Err((first, Error::SizeMismatch { what: "out (count × item)", expected: count * item_len, got: out.len() }));
-    }
+    check_out_len(first, count, item_len, out)?;
     if item_len == 0 {
         return (first..first + count).try_for_each(|item| kernel(model, data, item, &mut []).map_err(|e| (item, e)));
     }
     for (k, o) in out.chunks_exact_mut(item_len).enumerate() {
         let item = first + k;
         kernel(model, data, item, o).map_err(|e| (item, e))?;
+    }
+    Ok(())
+}
+
+/// `out` holds `count × item_len` values, or the batch fails at its first item.
+fn check_out_len(first: usize, count: usize, item_len: usize, out: &[f64]) -> std::result::Result<(), BatchError> {
+    if out.len() != count * item_len {
+        return Err((first, Error::SizeMismatch { what: "out (count × item)", expected: count * item_len, got: out.len() }));
     }
     Ok(())
 }

@@ -79,9 +79,9 @@ pub fn read<'py>(a: &Bound<'py, PyArrayDyn<f64>>, what: &str) -> PyResult<numpy:
 /// A new float64 array of shape `dims` from `numpy.empty`: its values are whatever its memory held,
 /// for a caller that writes every one of them. A large result made this way costs no zero-fill in
 /// the calling thread (the workers of a threaded batch touch its pages first, in parallel).
-pub fn empty_array<'py>(py: Python<'py>, dims: &[usize]) -> PyResult<Bound<'py, PyAny>> {
+pub fn empty_array<'py>(py: Python<'py>, dims: &[usize]) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
     let empty = EMPTY.get_or_try_init(py, || py.import("numpy")?.getattr("empty").map(Bound::unbind))?.bind(py);
-    empty.call1((pyo3::types::PyTuple::new(py, dims)?,))
+    Ok(empty.call1((pyo3::types::PyTuple::new(py, dims)?,))?.cast_into::<PyArrayDyn<f64>>()?)
 }
 
 /// What NumPy's failure to read argument `what` means: too large (MemoryError) is an

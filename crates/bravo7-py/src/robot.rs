@@ -8,7 +8,7 @@ use std::ops::ControlFlow;
 use std::sync::{Arc, Mutex, RwLock};
 use std::time::Duration;
 
-use bravo7_core::batch::{for_each_item, for_each_item_watched, BatchStop, THREADED_CHUNK};
+use bravo7_core::batch::{for_each_item, for_each_item_watched, runs_threaded, BatchStop};
 use bravo7_core::ik::IkWorkspace;
 use bravo7_core::model::dh::{DhConvention, RowKind};
 use bravo7_core::model::Model;
@@ -216,9 +216,7 @@ impl Robot {
         // costs two more Python objects: ~190 ns a single call, measured).
         let fresh = match (out, rows) {
             (Some(_), _) | (None, None) => None,
-            (None, Some(_)) if total >= UNFILLED_RESULT_MIN_VALUES => {
-                Some(crate::convert::empty_array(py, &dims)?.cast_into::<PyArrayDyn<f64>>()?)
-            }
+            (None, Some(_)) if total >= UNFILLED_RESULT_MIN_VALUES => Some(crate::convert::empty_array(py, &dims)?),
             (None, Some(_)) => Some(PyArrayDyn::<f64>::zeros(py, dims.as_slice(), false)),
         };
         let mut view = match (out, &fresh) {
@@ -227,7 +225,7 @@ impl Robot {
             (None, None) => None,
         };
         let mut stack = [0.0; SINGLE_RESULT_ON_STACK];
-        let mut heap = Vec::new();
+        let mut heap;
         let buf: &mut [f64] = match view.as_mut() {
             Some(v) => v.as_slice_mut().expect("writable_out checks C-contiguity; a new array is contiguous"),
             None if total <= SINGLE_RESULT_ON_STACK => &mut stack[..total],
@@ -248,9 +246,7 @@ impl Robot {
                     let x: [&[f64]; K] = std::array::from_fn(|k| &slices[k][row * lengths[k]..(row + 1) * lengths[k]]);
                     kernel(m, d, &x, o)
                 };
-                // One threaded chunk or less would go to one worker: done here instead (starting a
-                // thread costs ~35 µs on this project's machine).
-                if threads > 1 && m > THREADED_CHUNK {
+                if runs_threaded(threads, m, item) {
                     // The workers run with the GIL released; the calling thread takes it back every
                     // SIGNAL_CHECK_INTERVAL to run Python's signal handlers, so that Ctrl-C stops a
                     // long batch.
@@ -284,15 +280,13 @@ impl Robot {
                 }
             }
         }
-        drop(view); // release the write borrow before handing the array back
-        Ok(match (out, fresh) {
+        let result = match (out, fresh) {
             (Some(o), _) => o.clone(),
             (None, Some(new)) => new.into_any(),
-            (None, None) => {
-                let values = if total <= SINGLE_RESULT_ON_STACK { &stack[..total] } else { &heap[..] };
-                single_result(py, &dims, values)
-            }
-        })
+            (None, None) => single_result(py, &dims, buf),
+        };
+        drop(view); // release the write borrow before handing the array back
+        Ok(result)
     }
 }
 
