@@ -25,8 +25,19 @@ pub struct Data {
 #[derive(Debug, Clone)]
 pub(crate) struct DynamicsData {
     pub s: Vec<Vector6<f64>>,
-    pub rigid: Vec<RigidInertia>,
+    /// Each body's inertia in world coordinates, as `dynamics::world::setup` was asked: the rigid
+    /// inertia, or the rigid inertia with its cylinders' rods (the rigid part of their added mass).
+    pub inertia: Vec<RigidInertia>,
+    /// In a fluid, after a rigid setup: `ρ Σ V b` of each body, world (kg·m).
     pub buoyancy_moment: Vec<Vector3<f64>>,
+    /// In a fluid, after a setup with rods: the lift moment (`JointDynamics::lift_moment`) and, in a
+    /// current, the rods' first moment (`JointDynamics::rod_h`), world (kg·m).
+    pub lift_moment: Vec<Vector3<f64>>,
+    pub rod_moment: Vec<Vector3<f64>>,
+    /// The accelerations the added mass responds to, per body (`dynamics::fluid::add_fluid_forces`).
+    pub fluid_x: Vec<Vector6<f64>>,
+    /// Each cylinder's world centre and unit axis (`dynamics::fluid::place_cylinders`), model order.
+    pub cylinder_world: Vec<(Vector3<f64>, Vector3<f64>)>,
     /// Local placements of joint frame i in frame i−1 (rotation, origin), for the local-frame CRBA.
     pub xr: Vec<nalgebra::Matrix3<f64>>,
     pub xp: Vec<Vector3<f64>>,
@@ -47,11 +58,15 @@ pub(crate) struct DynamicsData {
 }
 
 impl DynamicsData {
-    fn new(n: usize) -> Self {
+    fn new(n: usize, cylinders: usize) -> Self {
         DynamicsData {
             s: vec![Vector6::zeros(); n],
-            rigid: vec![RigidInertia::ZERO; n],
+            inertia: vec![RigidInertia::ZERO; n],
             buoyancy_moment: vec![Vector3::zeros(); n],
+            lift_moment: vec![Vector3::zeros(); n],
+            rod_moment: vec![Vector3::zeros(); n],
+            fluid_x: vec![Vector6::zeros(); n],
+            cylinder_world: vec![(Vector3::zeros(), Vector3::zeros()); cylinders],
             xr: vec![nalgebra::Matrix3::identity(); n],
             xp: vec![Vector3::zeros(); n],
             v: vec![Vector6::zeros(); n],
@@ -79,7 +94,7 @@ impl Data {
             joint_frames: vec![IsometryMatrix3::identity(); n],
             tool: IsometryMatrix3::identity(),
             jacobian: Matrix6xX::zeros(n),
-            dyn_: DynamicsData::new(n),
+            dyn_: DynamicsData::new(n, model.dynamics().hydro_bodies),
         }
     }
 
@@ -88,11 +103,20 @@ impl Data {
         self.joint_frames.len()
     }
 
-    /// Errors unless this workspace was made for a model with `model`'s dof.
+    /// Errors unless this workspace was made for a model with `model`'s dof (and room for its
+    /// hydrodynamic cylinders: a model with more of them is another model).
     #[inline]
     pub(crate) fn check_model(&self, model: &Model) -> Result<()> {
         if self.dof() != model.dof() {
             return Err(Error::SizeMismatch { what: "data (workspace for another model)", expected: model.dof(), got: self.dof() });
+        }
+        let cylinders = model.dynamics().cylinders.len();
+        if self.dyn_.cylinder_world.len() < cylinders {
+            return Err(Error::SizeMismatch {
+                what: "data (workspace for a model with fewer hydrodynamic cylinders)",
+                expected: cylinders,
+                got: self.dyn_.cylinder_world.len(),
+            });
         }
         Ok(())
     }

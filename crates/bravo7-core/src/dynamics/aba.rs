@@ -2,8 +2,8 @@
 
 use nalgebra::{DVector, Vector6};
 
-use super::fluid::fluid_force;
-use super::world::{check, gravity_acceleration, rigid_bias, setup, subtract_external_forces, total_inertia};
+use super::fluid::add_fluid_forces;
+use super::world::{body_bias, check, gravity_acceleration, setup, subtract_external_forces, total_inertia, BodyInertia};
 use crate::data::Data;
 use crate::error::Result;
 use crate::model::Model;
@@ -52,7 +52,7 @@ fn aba_impl<'d>(
 ) -> Result<&'d DVector<f64>> {
     check(model, "qd", v)?;
     check(model, "tau", tau)?;
-    setup(model, data, q)?;
+    setup(model, data, q, BodyInertia::WithRods)?;
     let n = model.dof();
     let a_g = gravity_acceleration(model);
     let water = model.dynamics().water;
@@ -62,12 +62,18 @@ fn aba_impl<'d>(
         let sq = data.dyn_.s[i] * v[i];
         vel += sq;
         data.dyn_.c[i] = cross_motion(&vel, &sq);
+        data.dyn_.f[i] = body_bias(data, i, &vel);
         if water {
-            data.dyn_.ia[i] = total_inertia(model, data, i);
-            data.dyn_.f[i] = rigid_bias(data, i, &vel) + fluid_force(model, data, i, &vel, &(-a_g));
+            (data.dyn_.v[i], data.dyn_.fluid_x[i]) = (vel, -a_g);
         } else {
-            data.dyn_.ia[i] = data.dyn_.rigid[i].matrix();
-            data.dyn_.f[i] = rigid_bias(data, i, &vel);
+            data.dyn_.ia[i] = data.dyn_.inertia[i].matrix();
+        }
+    }
+    if water {
+        // The fluid's forces, and the world cylinders the added mass's lines need.
+        add_fluid_forces::<true>(model, data);
+        for i in 0..n {
+            data.dyn_.ia[i] = total_inertia(model, data, i);
         }
     }
     if let Some(w) = fext {

@@ -7,7 +7,8 @@ use crate::math::BLOCK;
 use crate::model::chain::Placement;
 use crate::model::JointKind;
 
-use super::world::{check, setup, total_inertia};
+use super::fluid::place_cylinders;
+use super::world::{check, setup, total_inertia, BodyInertia};
 use crate::data::Data;
 use crate::error::Result;
 use crate::model::Model;
@@ -146,14 +147,14 @@ fn component(kind: JointKind, f: &Vector6<f64>) -> f64 {
 #[cfg(test)]
 fn mass_matrix_world<'d>(model: &Model, data: &'d mut Data, q: &[f64]) -> Result<&'d DMatrix<f64>> {
     use super::fluid::added_inertia;
-    setup(model, data, q)?;
+    setup(model, data, q, BodyInertia::Rigid)?;
     let n = model.dof();
     let water = model.dynamics().water;
     // Composite inertia of bodies j..n−1; in world coordinates composites are plain sums.
     let mut composite = crate::spatial::RigidInertia::ZERO;
     let mut composite_added = Matrix6::zeros();
     for j in (0..n).rev() {
-        composite = composite.add(&data.dyn_.rigid[j]);
+        composite = composite.add(&data.dyn_.inertia[j]);
         let s_j = data.dyn_.s[j];
         let mut f = composite.mul(&s_j);
         if water {
@@ -176,7 +177,8 @@ fn mass_matrix_world<'d>(model: &Model, data: &'d mut Data, q: &[f64]) -> Result
 /// `Ṁ − 2C` is skew-symmetric. Built as `C = Σᵢ Jᵢᵀ (Iᵢ J̇ᵢ + (vᵢ ×* Iᵢ) Jᵢ)`. No allocation.
 pub fn coriolis_matrix<'d>(model: &Model, data: &'d mut Data, q: &[f64], v: &[f64]) -> Result<&'d DMatrix<f64>> {
     check(model, "qd", v)?;
-    setup(model, data, q)?;
+    setup(model, data, q, BodyInertia::WithRods)?;
+    place_cylinders(model, data);
     let n = model.dof();
     // Body velocities and Ṡ_j = v_j × S_j (kept in `c`).
     let mut vel = Vector6::zeros();

@@ -3,7 +3,7 @@
 use nalgebra::Vector6;
 
 use super::fluid::added_times;
-use super::world::{check, setup};
+use super::world::{check, setup, BodyInertia};
 use crate::data::Data;
 use crate::error::Result;
 use crate::model::Model;
@@ -28,7 +28,7 @@ impl Energy {
 /// The energy of state `(q, v)`. No allocation.
 pub fn energy(model: &Model, data: &mut Data, q: &[f64], v: &[f64]) -> Result<Energy> {
     check(model, "qd", v)?;
-    setup(model, data, q)?;
+    setup(model, data, q, BodyInertia::Rigid)?;
     let dyn_ = model.dynamics();
     let (g, c) = (dyn_.gravity, dyn_.current);
     let current = Vector6::new(c.x, c.y, c.z, 0.0, 0.0, 0.0);
@@ -38,8 +38,8 @@ pub fn energy(model: &Model, data: &mut Data, q: &[f64], v: &[f64]) -> Result<En
         vel += data.dyn_.s[i] * v[i];
         let dd = &data.dyn_;
         let jd = &dyn_.joints[i];
-        kinetic += 0.5 * (vel.dot(&dd.rigid[i].mul(&vel)) + jd.armature * v[i] * v[i]);
-        potential -= g.dot(&dd.rigid[i].h);
+        kinetic += 0.5 * (vel.dot(&dd.inertia[i].mul(&vel)) + jd.armature * v[i] * v[i]);
+        potential -= g.dot(&dd.inertia[i].h);
         if dyn_.water {
             let vr = vel - current;
             kinetic += 0.5 * vr.dot(&added_times(model, data, i, &vr));

@@ -1,11 +1,12 @@
 //! The water's forces on each body: buoyancy, drag and added mass of its hydrodynamic cylinders
 //! (the model is documented in [`crate::model::body`]), in world coordinates. All vanish in air.
 
-use nalgebra::{IsometryMatrix3, Matrix3, Matrix6, Vector3, Vector6};
+#[cfg(test)]
+use nalgebra::Matrix3;
+use nalgebra::{IsometryMatrix3, Matrix6, Vector3, Vector6};
 
 use crate::data::Data;
-use crate::model::derived::Cylinder;
-use crate::model::inertia::parallel_axis;
+use crate::model::derived::{Cylinder, CylinderGroup, LANES};
 use crate::model::Model;
 use crate::spatial::{cross_force, force_at, point_velocity};
 
@@ -46,62 +47,117 @@ fn added_matrix(cyl: &Cylinder, c: &Vector3<f64>, u: &Vector3<f64>) -> Matrix6<f
     m
 }
 
-/// The fluid's demand on body `i` (zero in air): `M_A x + v_r ×* M_A v_r` over its cylinders (added
-/// mass on the velocity `v_r` relative to the current), minus buoyancy and drag. `x` is the
-/// acceleration the added mass responds to: the true acceleration `a − a_g` in RNEA, or `−a_g`
-/// in ABA (whose articulated inertias hold `M_A` itself).
+/// Adds to each body's force `data.dyn_.f[i]` (and, with `PLACE_CYLINDERS`, does what
+/// [`place_cylinders`] does) the fluid's demand on it (nothing in air) beyond what
+/// its inertia with the cylinders' rods already answers, for the body velocities `data.dyn_.v` and
+/// the accelerations the added mass responds to, `data.dyn_.fluid_x`: the true acceleration
+/// `acc − a_g` in RNEA, or `−a_g` in ABA (whose articulated inertias hold the added mass `M_A`
+/// itself, see [`total_inertia`]). After `setup(.., BodyInertia::WithRods)`, `I_T acc + v ×* I_T v`
+/// plus this is the body's whole demand, `I_R acc + v ×* I_R v + M_A x + v_r ×* M_A v_r` minus
+/// buoyancy and drag (`I_T = I_R + Σ rods`; the added mass acts on the velocity `v_r` relative to
+/// the current).
 ///
-/// The drag's two Gauss points `c ± s u` share the centre's velocity: their axial velocity is the
-/// same (`u · (ω × u) = 0`), so the end-face drag is one force at `c` (no square root: `|v_a| =
-/// |u · v_c|`), and their normal velocities are `v_n ± s ω × u`; the added mass on `v_r` reuses
-/// `v_n` too. The same sums as point by point, in fewer operations.
-#[inline]
-pub(crate) fn fluid_force(model: &Model, data: &Data, i: usize, v: &Vector6<f64>, x: &Vector6<f64>) -> Vector6<f64> {
+/// What is left, per body and per cylinder (`M_A = rod − m_a ℓ ℓᵀ`, `ℓ = [u; c × u]`):
+/// - the rods answer `a_g` too (`I_rod acc = I_rod x + I_rod a_g`): `−I_rod a_g = [m g; h × g]`, the
+///   same form as buoyancy, so the two are one force of the lift mass and moment;
+/// - in a current the rods' velocity product used `v`, not `v_r`: with `w = ω × v_f` the difference
+///   `v_r ×* I_rod v_r − v ×* I_rod v` is `−[m w; h × w]` (it needs only the rods' mass `m` and
+///   first moment `h`);
+/// - each line: `−m_a (ℓ (ℓ·x) + v_r ×* ℓ (ℓ·v_r))`, with `ℓ·y` the axial component of `y` at the
+///   centre `c`; it is a force `−m_a (u k + α ω × u)` at `c` (`k = u·x_c`, `α = u·v_c`) and a couple
+///   `−m_a α v_c × u`;
+/// - the drag: normal at the two Gauss points `c ± s u`, whose normal velocities are `v_n ± s ω × u`
+///   (their axial velocity is the centre's, `u · (ω × u) = 0`), so the end-face drag is one force at
+///   `c`, with no square root (`|v_a| = |α|`); the two normal forces are their sum at `c` and a
+///   couple `s u × (d₊ − d₋)`.
+///
+/// The cylinders are computed [`LANES`] at a time (`DynamicsCache::cylinder_groups`), after the
+/// algorithm's forward pass: one cylinder is a long chain of dependent operations; side by side,
+/// coordinate by coordinate, the compiler turns them into SIMD instructions and the chains overlap.
+pub(crate) fn add_fluid_forces<const PLACE_CYLINDERS: bool>(model: &Model, data: &mut Data) {
     let dyn_ = model.dynamics();
     if !dyn_.water {
-        return Vector6::zeros();
+        return;
     }
-    let current = dyn_.current;
-    let vr = v - Vector6::new(current.x, current.y, current.z, 0.0, 0.0, 0.0);
-    let (vl, w): (Vector3<f64>, Vector3<f64>) = (vr.fixed_rows::<3>(0).into_owned(), vr.fixed_rows::<3>(3).into_owned());
-    let xw: Vector3<f64> = x.fixed_rows::<3>(3).into_owned();
-    // Buoyancy −ρV g at the centre of buoyancy: the body needs that much less.
-    let g = &dyn_.gravity;
-    let bm = dyn_.joints[i].buoyancy_mass;
-    let moment = data.dyn_.buoyancy_moment[i].cross(g);
-    let mut f = Vector6::new(g.x * bm, g.y * bm, g.z * bm, moment.x, moment.y, moment.z);
-    let frame = &data.joint_frames[i];
-    let (start, end) = dyn_.cylinder_ranges[i];
-    for cyl in &dyn_.cylinders[start..end] {
-        let (c, u) = world_cylinder(frame, cyl);
-        // Added mass on x, about c: linear normal to the axis, angular about the normal axes.
-        let added_x = normal_part(cyl.added_mass, &u, &point_velocity(x, &c));
-        // The relative velocity at the centre: along the axis and normal to it.
-        let vc = point_velocity(&vr, &c);
-        let along = u.dot(&vc);
-        let vn = vc - u * along;
-        // Added mass on v_r: [m_a v_n; I_a (ω normal to u) + c × m_a v_n], then v_r ×* it.
-        let added_lin = vn * cyl.added_mass;
-        let added_ang = normal_part(cyl.added_inertia, &u, &w) + c.cross(&added_lin);
-        // Normal drag at the two Gauss points, axial drag (both points' together) at the centre.
-        let wu = w.cross(&u) * cyl.gauss_offset;
-        let (n_plus, n_minus) = (vn + wu, vn - wu);
-        let d_plus = n_plus * (cyl.linear + cyl.quadratic_normal * n_plus.norm());
-        let d_minus = n_minus * (cyl.linear + cyl.quadratic_normal * n_minus.norm());
-        let d_axial = u * (2.0 * cyl.quadratic_axial * along * along.abs());
-        let at_c = added_x + d_plus + d_minus + d_axial;
-        let lin = at_c + w.cross(&added_lin);
-        let ang = c.cross(&at_c)
-            + normal_part(cyl.added_inertia, &u, &xw)
-            + w.cross(&added_ang)
-            + vl.cross(&added_lin)
-            + u.cross(&(d_plus - d_minus)) * cyl.gauss_offset;
-        f += Vector6::new(lin.x, lin.y, lin.z, ang.x, ang.y, ang.z);
+    let (g, current) = (&dyn_.gravity, dyn_.current);
+    let dd = &mut data.dyn_;
+    for (i, jd) in dyn_.joints.iter().enumerate() {
+        // Buoyancy −ρV g at the centre of buoyancy (the body needs that much less) and −I_rod a_g.
+        let mut force = g * jd.lift_mass;
+        let mut moment = dd.lift_moment[i].cross(g);
+        if dyn_.flowing {
+            let wc = dd.v[i].fixed_rows::<3>(3).cross(&current);
+            force -= wc * jd.rod_mass;
+            moment -= dd.rod_moment[i].cross(&wc);
+        }
+        dd.f[i] += Vector6::new(force.x, force.y, force.z, moment.x, moment.y, moment.z);
     }
-    f
+    for (g, group) in dyn_.cylinder_groups.iter().enumerate() {
+        // Unused lanes read joint 0 and, with zero coefficients, give zero.
+        let frames = group.joint.map(|j| &data.joint_frames[j]);
+        let c: [Vector3<f64>; LANES] = std::array::from_fn(|l| (frames[l] * nalgebra::Point3::from(group.center[l])).coords);
+        let u: [Vector3<f64>; LANES] = std::array::from_fn(|l| frames[l].rotation * group.axis[l]);
+        let v = group.joint.map(|j| dd.v[j] - Vector6::new(current.x, current.y, current.z, 0.0, 0.0, 0.0));
+        let x = group.joint.map(|j| dd.fluid_x[j]);
+        let lanes = GroupLanes {
+            c: std::array::from_fn(|k| std::array::from_fn(|l| c[l][k])),
+            u: std::array::from_fn(|k| std::array::from_fn(|l| u[l][k])),
+            v: std::array::from_fn(|k| std::array::from_fn(|l| v[l][k])),
+            x: std::array::from_fn(|k| std::array::from_fn(|l| x[l][k])),
+        };
+        let forces = cylinder_forces(group, &lanes);
+        for l in 0..group.count {
+            dd.f[group.joint[l]] += Vector6::from_fn(|k, _| forces[k][l]);
+            if PLACE_CYLINDERS {
+                dd.cylinder_world[g * LANES + l] = (c[l], u[l]);
+            }
+        }
+    }
 }
 
-/// [`fluid_force`] point by point as documented (added mass as two 6-vector products, drag at each
+/// A group's world centres `c`, unit axes `u`, its bodies' velocities relative to the current and
+/// added-mass accelerations, coordinate by coordinate (`[coordinate][lane]`).
+struct GroupLanes {
+    c: [[f64; LANES]; 3],
+    u: [[f64; LANES]; 3],
+    v: [[f64; LANES]; 6],
+    x: [[f64; LANES]; 6],
+}
+
+/// The lines' added mass and the drag of a group of cylinders (see [`add_fluid_forces`]): each
+/// cylinder's force and its moment about the world origin, `[coordinate][lane]`. One loop over the
+/// lanes of straight-line scalar code, which the compiler vectorises across them.
+#[inline(always)]
+fn cylinder_forces(group: &CylinderGroup, lanes: &GroupLanes) -> [[f64; LANES]; 6] {
+    let mut out = [[0.0; LANES]; 6];
+    for l in 0..LANES {
+        let three = |a: &[[f64; LANES]], o: usize| Vector3::new(a[o][l], a[o + 1][l], a[o + 2][l]);
+        let (c, u) = (three(&lanes.c, 0), three(&lanes.u, 0));
+        let (vl, w, xl, xw) = (three(&lanes.v, 0), three(&lanes.v, 3), three(&lanes.x, 0), three(&lanes.x, 3));
+        // The relative velocity at the centre, along the axis (α) and normal to it.
+        let vc = vl + w.cross(&c);
+        let along = u.dot(&vc);
+        let vn = vc - u * along;
+        let k = u.dot(&(xl + xw.cross(&c)));
+        let wu = w.cross(&u);
+        let s = group.gauss_offset[l];
+        let (n_plus, n_minus) = (vn + wu * s, vn - wu * s);
+        let (linear, quadratic) = (group.linear[l], group.quadratic_normal[l]);
+        let d_plus = n_plus * (linear + quadratic * n_plus.norm());
+        let d_minus = n_minus * (linear + quadratic * n_minus.norm());
+        let m_a = group.added_mass[l];
+        let m_along = m_a * along;
+        let at_c = d_plus + d_minus + u * (group.quadratic_axial_both[l] * along * along.abs() - m_a * k) - wu * m_along;
+        let moment = c.cross(&at_c) + u.cross(&((d_plus - d_minus) * s + vn * m_along));
+        for k in 0..3 {
+            out[k][l] = at_c[k];
+            out[k + 3][l] = moment[k];
+        }
+    }
+    out
+}
+
+/// The fluid's demand on body `i` point by point as documented (added mass as two 6-vector products, drag at each
 /// Gauss point): the reference it is tested against.
 #[cfg(test)]
 pub(crate) fn fluid_force_reference(model: &Model, data: &Data, i: usize, v: &Vector6<f64>, x: &Vector6<f64>) -> Vector6<f64> {
@@ -159,27 +215,30 @@ pub(crate) fn added_inertia(model: &Model, data: &Data, i: usize) -> Matrix6<f64
     m
 }
 
-/// The total (rigid + added) inertia of body `i` in world coordinates, 6 × 6: each cylinder's rod
-/// (mass `m_a` at `c`, `I_a (E − uuᵀ)`) added to the rigid inertia, then `− m_a ℓ ℓᵀ` on its line
-/// `ℓ = [u; c × u]` (the split of `model::derived::JointDynamics::inertial_mass`): fewer
-/// operations than the full 6 × 6 of each cylinder.
+/// Every cylinder's world centre and unit axis into `data.dyn_.cylinder_world` (which
+/// [`add_fluid_forces`] also fills when asked to), for [`total_inertia`].
+pub(crate) fn place_cylinders(model: &Model, data: &mut Data) {
+    for (k, cyl) in model.dynamics().cylinders.iter().enumerate() {
+        data.dyn_.cylinder_world[k] = world_cylinder(&data.joint_frames[cyl.joint], cyl);
+    }
+}
+
+/// The total (rigid + added) inertia of body `i` in world coordinates, 6 × 6, after
+/// `setup(.., BodyInertia::WithRods)` and [`place_cylinders`] (or [`add_fluid_forces`]): its
+/// inertia with the rods, minus `m_a ℓ ℓᵀ` on each cylinder's line `ℓ = [u; c × u]` (the split of
+/// `model::derived::JointDynamics::inertial_mass`): fewer operations than the full 6 × 6 of each
+/// cylinder.
 #[inline]
 pub(crate) fn total_inertia(model: &Model, data: &Data, i: usize) -> Matrix6<f64> {
     let dyn_ = model.dynamics();
     let (start, end) = dyn_.cylinder_ranges[i];
-    let frame = &data.joint_frames[i];
-    let mut rigid = data.dyn_.rigid[i];
-    let mut lines = Matrix6::zeros();
-    for cyl in &dyn_.cylinders[start..end] {
-        let (c, u) = world_cylinder(frame, cyl);
-        rigid.mass += cyl.added_mass;
-        rigid.h += c * cyl.added_mass;
-        rigid.i_o += (Matrix3::identity() - u * u.transpose()) * cyl.added_inertia + parallel_axis(cyl.added_mass, &c);
-        let m = c.cross(&u);
+    let mut total = data.dyn_.inertia[i].matrix();
+    for (cyl, (c, u)) in dyn_.cylinders[start..end].iter().zip(&data.dyn_.cylinder_world[start..end]) {
+        let m = c.cross(u);
         let line = Vector6::new(u.x, u.y, u.z, m.x, m.y, m.z);
-        lines.ger(-cyl.added_mass, &line, &line, 1.0);
+        total.ger(-cyl.added_mass, &line, &line, 1.0);
     }
-    rigid.matrix() + lines
+    total
 }
 
 /// The fluid's demand on body `i` per unit of each cylinder coefficient, world, about the origin:
@@ -248,11 +307,14 @@ mod tests {
         }
     }
 
-    /// The restructured fluid force and total inertia against their point-by-point and full 6 × 6
-    /// references, per body, on seeded states of every preset in fresh water (payload) and in sea
+    /// A body's whole demand as RNEA computes it (inertia with the rods from
+    /// `setup(.., WithRods)`, plus [`add_fluid_forces`]) against the rigid body plus the point-by-point
+    /// reference with the full added mass; the total inertia against rigid plus the full 6 × 6
+    /// added mass. Per body, on seeded states of every preset in fresh water (payload) and in sea
     /// water with a current.
     #[test]
     fn fluid_force_and_total_inertia_match_their_references() {
+        use crate::dynamics::world::{gravity_acceleration, setup, BodyInertia};
         let mut rng = Rng::new(29);
         let payload = crate::model::Payload::point_mass(0.5, Vector3::new(0.02, 0.0, 0.03));
         let mut checked = 0;
@@ -261,19 +323,27 @@ mod tests {
             let wet = model.with_medium(Medium::fresh_water()).unwrap().with_payload(Some(payload)).unwrap();
             let current = wet.clone().with_medium(Medium { current: Vector3::new(0.3, -0.2, 0.05), ..Medium::sea_water() }).unwrap();
             for model in [wet, current] {
-                let mut data = Data::new(&model);
+                let (mut rigid, mut with_rods) = (Data::new(&model), Data::new(&model));
                 let n = model.dof();
+                let a_g = gravity_acceleration(&model);
                 for _ in 0..1000 {
                     let q: Vec<f64> = (0..n).map(|_| rng.uniform(-3.0, 3.0)).collect();
-                    crate::dynamics::world::setup(&model, &mut data, &q).unwrap();
+                    setup(&model, &mut rigid, &q, BodyInertia::Rigid).unwrap();
+                    setup(&model, &mut with_rods, &q, BodyInertia::WithRods).unwrap();
+                    let mut six = || Vector6::from_fn(|_, _| rng.uniform(-3.0, 3.0));
                     for i in 0..n {
-                        let mut six = || Vector6::from_fn(|_, _| rng.uniform(-3.0, 3.0));
-                        let (v, x) = (six(), six());
-                        let new = fluid_force(&model, &data, i, &v, &x);
-                        let reference = fluid_force_reference(&model, &data, i, &v, &x);
+                        (with_rods.dyn_.v[i], with_rods.dyn_.fluid_x[i], with_rods.dyn_.f[i]) = (six(), six(), Vector6::zeros());
+                    }
+                    add_fluid_forces::<true>(&model, &mut with_rods);
+                    for i in 0..n {
+                        let (v, x) = (with_rods.dyn_.v[i], with_rods.dyn_.fluid_x[i]);
+                        let acc = x + a_g;
+                        let body = |data: &Data| data.dyn_.inertia[i].mul(&acc) + cross_force(&v, &data.dyn_.inertia[i].mul(&v));
+                        let new = body(&with_rods) + with_rods.dyn_.f[i];
+                        let reference = body(&rigid) + fluid_force_reference(&model, &rigid, i, &v, &x);
                         assert!((new - reference).amax() <= 1e-12 * reference.amax(), "{name} {i}: {new} {reference}");
-                        let total = total_inertia(&model, &data, i);
-                        let full = data.dyn_.rigid[i].matrix() + added_inertia(&model, &data, i);
+                        let total = total_inertia(&model, &with_rods, i);
+                        let full = rigid.dyn_.inertia[i].matrix() + added_inertia(&model, &rigid, i);
                         assert!((total - full).amax() <= 1e-12 * full.amax(), "{name} {i}: {total} {full}");
                         checked += usize::from(model.dynamics().cylinder_ranges[i].1 > model.dynamics().cylinder_ranges[i].0);
                     }

@@ -2,8 +2,8 @@
 
 use nalgebra::{DVector, Vector6};
 
-use super::fluid::fluid_force;
-use super::world::{check, gravity_acceleration, rigid_bias, setup, subtract_external_forces};
+use super::fluid::add_fluid_forces;
+use super::world::{body_bias, check, gravity_acceleration, setup, subtract_external_forces, BodyInertia};
 use crate::data::Data;
 use crate::error::{check_result, Result};
 use crate::model::Model;
@@ -56,7 +56,7 @@ fn rnea_impl<'d>(
 ) -> Result<&'d DVector<f64>> {
     check(model, "qd", v)?;
     check(model, "qdd", a)?;
-    setup(model, data, q)?;
+    setup(model, data, q, BodyInertia::WithRods)?;
     let n = model.dof();
     let a_g = gravity_acceleration(model);
     let water = model.dynamics().water;
@@ -67,12 +67,12 @@ fn rnea_impl<'d>(
         let sq = s * v[i];
         vel += sq;
         acc += s * a[i] + cross_motion(&vel, &sq);
-        let mut f = data.dyn_.rigid[i].mul(&acc) + rigid_bias(data, i, &vel);
+        data.dyn_.f[i] = data.dyn_.inertia[i].mul(&acc) + body_bias(data, i, &vel);
         if water {
-            f += fluid_force(model, data, i, &vel, &(acc - a_g));
+            (data.dyn_.v[i], data.dyn_.fluid_x[i]) = (vel, acc - a_g);
         }
-        data.dyn_.f[i] = f;
     }
+    add_fluid_forces::<false>(model, data);
     if let Some(w) = fext {
         // The environment's wrenches reduce what the joints must supply.
         subtract_external_forces(model, data, w)?;

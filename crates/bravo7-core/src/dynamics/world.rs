@@ -9,9 +9,22 @@ use crate::kinematics::forward_kinematics;
 use crate::model::{Frame, Model};
 use crate::spatial::{cross_force, motion_subspace};
 
+/// Which inertia [`setup`] puts in `data.dyn_.inertia`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum BodyInertia {
+    /// The rigid bodies alone; in a fluid, also the buoyancy moment.
+    Rigid,
+    /// The rigid bodies with their cylinders' rods (`JointDynamics::inertial_mass`); in a fluid, also
+    /// the lift moment and, in a current, the rods' moment. What RNEA and ABA run on, so that the
+    /// rods' added mass costs nothing and [`super::fluid::fluid_force`] adds only their corrections,
+    /// the rank-1 lines and the drag. The same as `Rigid` in air.
+    WithRods,
+}
+
 /// Forward kinematics, then per joint: the world motion subspace `S_i` (revolute `[p × z; z]`,
-/// prismatic `[z; 0]`), the rigid inertia and, in a fluid, the buoyancy moment, in world coordinates.
-pub(crate) fn setup(model: &Model, data: &mut Data, q: &[f64]) -> Result<()> {
+/// prismatic `[z; 0]`), the body inertia `inertia` asks for and, in a fluid, its static moments, in
+/// world coordinates.
+pub(crate) fn setup(model: &Model, data: &mut Data, q: &[f64], inertia: BodyInertia) -> Result<()> {
     forward_kinematics(model, data, q)?;
     let dyn_ = model.dynamics();
     let dd = &mut data.dyn_;
@@ -20,9 +33,22 @@ pub(crate) fn setup(model: &Model, data: &mut Data, q: &[f64]) -> Result<()> {
         let r = frame.rotation.matrix();
         let p = &frame.translation.vector;
         dd.s[i] = motion_subspace(joint.kind, frame);
-        dd.rigid[i] = super::rigid_inertia(jd).transformed(r, p);
-        if dyn_.water {
-            dd.buoyancy_moment[i] = r * jd.buoyancy_moment + p * jd.buoyancy_mass;
+        match inertia {
+            BodyInertia::Rigid => {
+                dd.inertia[i] = super::rigid_inertia(jd).transformed(r, p);
+                if dyn_.water {
+                    dd.buoyancy_moment[i] = r * jd.buoyancy_moment + p * jd.buoyancy_mass;
+                }
+            }
+            BodyInertia::WithRods => {
+                dd.inertia[i] = super::inertial_inertia(jd).transformed(r, p);
+                if dyn_.water {
+                    dd.lift_moment[i] = r * jd.lift_moment + p * jd.lift_mass;
+                }
+                if dyn_.flowing {
+                    dd.rod_moment[i] = r * jd.rod_h + p * jd.rod_mass;
+                }
+            }
         }
     }
     Ok(())
@@ -34,10 +60,10 @@ pub(crate) fn gravity_acceleration(model: &Model) -> Vector6<f64> {
     Vector6::new(-g.x, -g.y, -g.z, 0.0, 0.0, 0.0)
 }
 
-/// Rigid force `v ×* (I v)` of body `i`.
+/// Velocity-product force `v ×* (I v)` of body `i` (`I` its inertia from [`setup`]).
 #[inline(always)]
-pub(crate) fn rigid_bias(data: &Data, i: usize, v: &Vector6<f64>) -> Vector6<f64> {
-    cross_force(v, &data.dyn_.rigid[i].mul(v))
+pub(crate) fn body_bias(data: &Data, i: usize, v: &Vector6<f64>) -> Vector6<f64> {
+    cross_force(v, &data.dyn_.inertia[i].mul(v))
 }
 
 pub(crate) use super::fluid::total_inertia;

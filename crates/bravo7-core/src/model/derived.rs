@@ -5,6 +5,9 @@ use nalgebra::{IsometryMatrix3, Matrix3, Vector3};
 
 use super::{Body, Environment, Inertia, JointFriction};
 
+/// Cylinders computed side by side (`CylinderGroup`).
+pub(crate) const LANES: usize = 4;
+
 /// One body's hydrodynamic cylinder, in its joint frame, with the coefficients the algorithms use.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct Cylinder {
@@ -42,6 +45,42 @@ pub(crate) struct CylinderUnits {
     pub quadratic_axial: f64,
 }
 
+/// Up to [`LANES`] cylinders side by side (structure of arrays), for the water's forces
+/// (`dynamics::fluid`): joint-frame geometry and the coefficients the forces use. Unused lanes
+/// (`lane >= count`) have zero coefficients and are never read back.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct CylinderGroup {
+    /// How many lanes hold a cylinder.
+    pub count: usize,
+    pub joint: [usize; LANES],
+    pub center: [Vector3<f64>; LANES],
+    pub axis: [Vector3<f64>; LANES],
+    pub gauss_offset: [f64; LANES],
+    pub added_mass: [f64; LANES],
+    pub linear: [f64; LANES],
+    pub quadratic_normal: [f64; LANES],
+    /// Twice `Cylinder::quadratic_axial`: both Gauss points' end-face drag.
+    pub quadratic_axial_both: [f64; LANES],
+}
+
+impl CylinderGroup {
+    /// `cylinders` (at most [`LANES`]) side by side.
+    fn new(cylinders: &[Cylinder]) -> Self {
+        let lane = |f: &dyn Fn(&Cylinder) -> f64| std::array::from_fn(|l| cylinders.get(l).map_or(0.0, f));
+        CylinderGroup {
+            count: cylinders.len(),
+            joint: std::array::from_fn(|l| cylinders.get(l).map_or(0, |c| c.joint)),
+            center: std::array::from_fn(|l| cylinders.get(l).map_or(Vector3::zeros(), |c| c.center)),
+            axis: std::array::from_fn(|l| cylinders.get(l).map_or(Vector3::z(), |c| c.axis)),
+            gauss_offset: lane(&|c| c.gauss_offset),
+            added_mass: lane(&|c| c.added_mass),
+            linear: lane(&|c| c.linear),
+            quadratic_normal: lane(&|c| c.quadratic_normal),
+            quadratic_axial_both: lane(&|c| 2.0 * c.quadratic_axial),
+        }
+    }
+}
+
 /// Per-joint parameters of the dynamics, in joint frames, derived from the model and its environment.
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct JointDynamics {
@@ -61,6 +100,15 @@ pub(crate) struct JointDynamics {
     pub inertial_mass: f64,
     pub inertial_h: Vector3<f64>,
     pub inertial_i: Matrix3<f64>,
+    /// The rods' mass `Σ m_a` (kg) and first moment `Σ m_a c` (kg·m), joint frame: what RNEA and ABA,
+    /// running on the inertial inertia, must take back from its response to the gravity
+    /// acceleration and, in a current, from its velocity product (see `dynamics::fluid`).
+    pub rod_mass: f64,
+    pub rod_h: Vector3<f64>,
+    /// Buoyancy plus the rods' mass: `buoyancy_mass + rod_mass` (kg) and `buoyancy_moment + rod_h`
+    /// (kg·m), joint frame — one static force `[m g; h × g]` for RNEA and ABA in a fluid.
+    pub lift_mass: f64,
+    pub lift_moment: Vector3<f64>,
     pub friction: JointFriction,
     pub armature: f64,
 }
@@ -72,10 +120,17 @@ pub(crate) struct DynamicsCache {
     /// Hydrodynamic cylinders sorted by joint; `cylinder_ranges[j]` is joint `j`'s slice of them.
     pub cylinders: Vec<Cylinder>,
     pub cylinder_ranges: Vec<(usize, usize)>,
+    /// The same cylinders in groups of [`LANES`], in order.
+    pub cylinder_groups: Vec<CylinderGroup>,
+    /// How many bodies have a hydrodynamic cylinder, in any medium (in a fluid, `cylinders.len()`):
+    /// what a workspace is sized for, so that one made in air serves the same arm in water.
+    pub hydro_bodies: usize,
     /// Whether the medium is a fluid (density > 0).
     pub water: bool,
     pub gravity: Vector3<f64>,
     pub current: Vector3<f64>,
+    /// Whether the fluid moves (a fluid with a non-zero current).
+    pub flowing: bool,
 }
 
 /// Builds the per-joint parameters. `bodies` are (joint, joint ← body data frame, body).
@@ -96,6 +151,10 @@ pub(crate) fn derive(
             inertial_mass: 0.0,
             inertial_h: Vector3::zeros(),
             inertial_i: Matrix3::zeros(),
+            rod_mass: 0.0,
+            rod_h: Vector3::zeros(),
+            lift_mass: 0.0,
+            lift_moment: Vector3::zeros(),
             friction: if env.friction_enabled { env.friction[i] } else { JointFriction::NONE },
             armature: if env.armature_enabled { env.armature[i] } else { 0.0 },
         })
@@ -164,9 +223,25 @@ pub(crate) fn derive(
         jd.inertial_h += c.center * c.added_mass;
         jd.inertial_i +=
             (Matrix3::identity() - c.axis * c.axis.transpose()) * c.added_inertia + super::inertia::parallel_axis(c.added_mass, &c.center);
+        jd.rod_mass += c.added_mass;
+        jd.rod_h += c.center * c.added_mass;
+    }
+    for jd in &mut joints {
+        (jd.lift_mass, jd.lift_moment) = (jd.buoyancy_mass + jd.rod_mass, jd.buoyancy_moment + jd.rod_h);
     }
     cylinders.sort_by_key(|c| c.joint);
     let cylinder_ranges =
         (0..dof).map(|j| (cylinders.partition_point(|c| c.joint < j), cylinders.partition_point(|c| c.joint <= j))).collect();
-    DynamicsCache { joints, cylinders, cylinder_ranges, water: rho > 0.0, gravity: env.medium.gravity, current: env.medium.current }
+    let cylinder_groups = cylinders.chunks(LANES).map(CylinderGroup::new).collect();
+    DynamicsCache {
+        joints,
+        cylinders,
+        cylinder_ranges,
+        cylinder_groups,
+        hydro_bodies: hydro_slot,
+        water: rho > 0.0,
+        gravity: env.medium.gravity,
+        current: env.medium.current,
+        flowing: rho > 0.0 && env.medium.current != Vector3::zeros(),
+    }
 }
