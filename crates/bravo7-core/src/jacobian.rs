@@ -28,6 +28,13 @@ pub enum JacobianFrame {
 /// No allocation. Errors as [`forward_kinematics`].
 pub fn tool_jacobian<'d>(model: &Model, data: &'d mut Data, q: &[f64], frame: JacobianFrame) -> Result<&'d Matrix6xX<f64>> {
     forward_kinematics(model, data, q)?;
+    Ok(jacobian_at_frames(model, data, frame))
+}
+
+/// [`tool_jacobian`] at the configuration of the last forward-kinematics call on `data` (its joint
+/// frames and tool pose), without running it again: for a caller that has just run it (the IK
+/// solver, after the FK of the step it accepts).
+pub(crate) fn jacobian_at_frames<'d>(model: &Model, data: &'d mut Data, frame: JacobianFrame) -> &'d Matrix6xX<f64> {
     let tool_origin = data.tool.translation.vector;
     let tool_rot_t = data.tool.rotation.matrix().transpose();
     for (i, joint) in model.joints().iter().enumerate() {
@@ -45,7 +52,7 @@ pub fn tool_jacobian<'d>(model: &Model, data: &'d mut Data, q: &[f64], frame: Ja
         col.fixed_rows_mut::<3>(0).copy_from(&lin);
         col.fixed_rows_mut::<3>(3).copy_from(&ang);
     }
-    Ok(&data.jacobian)
+    &data.jacobian
 }
 
 /// Batch Jacobians: `qs` is `N × dof` row-major, `out` receives `N` row-major 6 × dof matrices.

@@ -24,7 +24,7 @@ use nalgebra::{IsometryMatrix3, Matrix6, UnitQuaternion, Vector3, Vector6};
 
 use crate::data::Data;
 use crate::error::{bad_argument, Error, Result};
-use crate::jacobian::{tool_jacobian, JacobianFrame};
+use crate::jacobian::{jacobian_at_frames, JacobianFrame};
 use crate::kinematics::forward_kinematics;
 use crate::model::Model;
 use crate::model::{Joint, JointKind, MAX_DOF};
@@ -286,7 +286,9 @@ fn solve_with(model: &Model, ik: &mut IkWorkspace, target: &IsometryMatrix3<f64>
             }
             report.iterations += 1;
             if stale {
-                tool_jacobian(model, &mut ik.data, &ik.q, JacobianFrame::World)?;
+                // `ik.data` holds the FK of `ik.q`: from the attempt's start, or from the trial just
+                // accepted (a rejected trial leaves the Jacobian fresh, so it is not recomputed).
+                jacobian_at_frames(model, &mut ik.data, JacobianFrame::World);
                 let jm = &mut ik.data.jacobian; // masked and weighted in place
                 for k in 0..6 {
                     let s = if o.mask[k] { o.weights[k].sqrt() } else { 0.0 };
