@@ -310,36 +310,43 @@ fn bad_dynamics_inputs_are_named_errors() {
     assert!(m.clone().with_payload(Some(Payload::point_mass(f64::NAN, Vector3::zeros()))).is_err());
 }
 
-/// A workspace made for the arm in air serves it in water (with the same results as a new one); one
-/// made for a model without hydrodynamic cylinders is refused, by name, for a model with them.
+/// A workspace made for the arm in air serves it in water, with or without a cylinder changed (with
+/// the same results as a new one); one made for a model with fewer bodies than the water model has
+/// cylinders serves its kinematics and RNEA, and is refused, by name, by the calls that keep
+/// something per cylinder (ABA, the Coriolis matrix).
 #[test]
 fn a_workspace_serves_its_arm_in_any_medium_and_refuses_another_model() {
     let air = bravo7::model::presets::bravo7().unwrap();
     let water = air.clone().with_medium(Medium::fresh_water()).unwrap();
-    let (mut reused, mut fresh) = (Data::new(&air), Data::new(&water));
+    let fewer = water.clone().with_hydrodynamics(3, None).unwrap();
+    let mut reused = Data::new(&air);
     let mut rng = Rng::new(5);
-    for _ in 0..50 {
-        let (q, v, a) = random_state(&water, &mut rng);
-        let tau = rnea(&water, &mut fresh, &q, &v, &a).unwrap().clone();
-        assert_eq!(&tau, rnea(&water, &mut reused, &q, &v, &a).unwrap());
-        let qdd = aba(&water, &mut fresh, &q, &v, tau.as_slice()).unwrap().clone();
-        assert_eq!(&qdd, aba(&water, &mut reused, &q, &v, tau.as_slice()).unwrap());
-        let c = coriolis_matrix(&water, &mut fresh, &q, &v).unwrap().clone();
-        assert_eq!(&c, coriolis_matrix(&water, &mut reused, &q, &v).unwrap());
+    for model in [&water, &fewer] {
+        let mut fresh = Data::new(model);
+        for _ in 0..50 {
+            let (q, v, a) = random_state(model, &mut rng);
+            let tau = rnea(model, &mut fresh, &q, &v, &a).unwrap().clone();
+            assert_eq!(&tau, rnea(model, &mut reused, &q, &v, &a).unwrap());
+            let qdd = aba(model, &mut fresh, &q, &v, tau.as_slice()).unwrap().clone();
+            assert_eq!(&qdd, aba(model, &mut reused, &q, &v, tau.as_slice()).unwrap());
+            let c = coriolis_matrix(model, &mut fresh, &q, &v).unwrap().clone();
+            assert_eq!(&c, coriolis_matrix(model, &mut reused, &q, &v).unwrap());
+        }
     }
-    // The thesis model has the same six joints and no cylinders.
+    // The thesis model: the same six joints, six bodies (bravo7 has seven cylinders in water).
     let thesis = bravo7::model::presets::thesis().unwrap();
     assert_eq!(thesis.dof(), water.dof());
-    let mut other = Data::new(&thesis);
+    let (mut other, mut fresh) = (Data::new(&thesis), Data::new(&water));
     let q = [0.1; 6];
-    for result in [rnea(&water, &mut other, &q, &q, &q).map(|_| ()), aba(&water, &mut other, &q, &q, &q).map(|_| ())] {
+    assert_eq!(rnea(&water, &mut other, &q, &q, &q).unwrap(), rnea(&water, &mut fresh, &q, &q, &q).unwrap());
+    for result in [aba(&water, &mut other, &q, &q, &q).map(|_| ()), coriolis_matrix(&water, &mut other, &q, &q).map(|_| ())] {
         assert!(
             matches!(
                 result,
                 Err(bravo7::Error::SizeMismatch {
                     what: "data (workspace for a model with fewer hydrodynamic cylinders)",
                     expected: 7,
-                    got: 0
+                    got: 6
                 })
             ),
             "{result:?}"

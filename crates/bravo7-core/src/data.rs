@@ -94,7 +94,7 @@ impl Data {
             joint_frames: vec![IsometryMatrix3::identity(); n],
             tool: IsometryMatrix3::identity(),
             jacobian: Matrix6xX::zeros(n),
-            dyn_: DynamicsData::new(n, model.dynamics().hydro_bodies),
+            dyn_: DynamicsData::new(n, model.dynamics().cylinder_capacity),
         }
     }
 
@@ -103,13 +103,20 @@ impl Data {
         self.joint_frames.len()
     }
 
-    /// Errors unless this workspace was made for a model with `model`'s dof (and room for its
-    /// hydrodynamic cylinders: a model with more of them is another model).
+    /// Errors unless this workspace was made for a model with `model`'s dof.
     #[inline]
     pub(crate) fn check_model(&self, model: &Model) -> Result<()> {
         if self.dof() != model.dof() {
             return Err(Error::SizeMismatch { what: "data (workspace for another model)", expected: model.dof(), got: self.dof() });
         }
+        Ok(())
+    }
+
+    /// Errors unless this workspace has room for `model`'s hydrodynamic cylinders (what ABA and the
+    /// Coriolis matrix keep per cylinder): a workspace made for the same arm always has, in any
+    /// medium; one made for a model with fewer bodies may not.
+    #[inline]
+    pub(crate) fn check_cylinders(&self, model: &Model) -> Result<()> {
         let cylinders = model.dynamics().cylinders.len();
         if self.dyn_.cylinder_world.len() < cylinders {
             return Err(Error::SizeMismatch {

@@ -53,6 +53,7 @@ fn aba_impl<'d>(
     check(model, "qd", v)?;
     check(model, "tau", tau)?;
     setup(model, data, q, BodyInertia::WithRods)?;
+    data.check_cylinders(model)?;
     let n = model.dof();
     let a_g = gravity_acceleration(model);
     let water = model.dynamics().water;

@@ -178,6 +178,7 @@ fn mass_matrix_world<'d>(model: &Model, data: &'d mut Data, q: &[f64]) -> Result
 pub fn coriolis_matrix<'d>(model: &Model, data: &'d mut Data, q: &[f64], v: &[f64]) -> Result<&'d DMatrix<f64>> {
     check(model, "qd", v)?;
     setup(model, data, q, BodyInertia::WithRods)?;
+    data.check_cylinders(model)?;
     place_cylinders(model, data);
     let n = model.dof();
     // Body velocities and Ṡ_j = v_j × S_j (kept in `c`).

@@ -122,9 +122,10 @@ pub(crate) struct DynamicsCache {
     pub cylinder_ranges: Vec<(usize, usize)>,
     /// The same cylinders in groups of [`LANES`], in order.
     pub cylinder_groups: Vec<CylinderGroup>,
-    /// How many bodies have a hydrodynamic cylinder, in any medium (in a fluid, `cylinders.len()`):
-    /// what a workspace is sized for, so that one made in air serves the same arm in water.
-    pub hydro_bodies: usize,
+    /// The most cylinders a model made from this one by its `with_*` methods can have (one per body
+    /// on a joint, in any medium): what a workspace makes room for, so that one made in air serves
+    /// the same arm in water, with or without cylinders changed.
+    pub cylinder_capacity: usize,
     /// Whether the medium is a fluid (density > 0).
     pub water: bool,
     pub gravity: Vector3<f64>,
@@ -238,7 +239,7 @@ pub(crate) fn derive(
         cylinders,
         cylinder_ranges,
         cylinder_groups,
-        hydro_bodies: hydro_slot,
+        cylinder_capacity: bodies.len(),
         water: rho > 0.0,
         gravity: env.medium.gravity,
         current: env.medium.current,
