@@ -312,8 +312,8 @@ fn bad_dynamics_inputs_are_named_errors() {
 
 /// A workspace made for the arm in air serves it in water, with or without a cylinder changed (with
 /// the same results as a new one); one made for a model with fewer bodies than the water model has
-/// cylinders serves its kinematics and RNEA, and is refused, by name, by the calls that keep
-/// something per cylinder (ABA, the Coriolis matrix).
+/// cylinders serves its kinematics, and is refused, by name, by the dynamics that keep something per
+/// cylinder in water (RNEA, ABA, the Coriolis matrix).
 #[test]
 fn a_workspace_serves_its_arm_in_any_medium_and_refuses_another_model() {
     let air = bravo7::model::presets::bravo7().unwrap();
@@ -338,8 +338,15 @@ fn a_workspace_serves_its_arm_in_any_medium_and_refuses_another_model() {
     assert_eq!(thesis.dof(), water.dof());
     let (mut other, mut fresh) = (Data::new(&thesis), Data::new(&water));
     let q = [0.1; 6];
-    assert_eq!(rnea(&water, &mut other, &q, &q, &q).unwrap(), rnea(&water, &mut fresh, &q, &q, &q).unwrap());
-    for result in [aba(&water, &mut other, &q, &q, &q).map(|_| ()), coriolis_matrix(&water, &mut other, &q, &q).map(|_| ())] {
+    assert_eq!(
+        bravo7::kinematics::forward_kinematics(&water, &mut other, &q).unwrap(),
+        bravo7::kinematics::forward_kinematics(&water, &mut fresh, &q).unwrap()
+    );
+    for result in [
+        rnea(&water, &mut other, &q, &q, &q).map(|_| ()),
+        aba(&water, &mut other, &q, &q, &q).map(|_| ()),
+        coriolis_matrix(&water, &mut other, &q, &q).map(|_| ()),
+    ] {
         assert!(
             matches!(
                 result,

@@ -5,6 +5,7 @@ use nalgebra::{DMatrix, DVector, IsometryMatrix3, Matrix6, Matrix6xX, Vector3, V
 use crate::spatial::RigidInertia;
 
 use crate::error::{Error, Result};
+use crate::model::derived::LANES;
 use crate::model::{Frame, Model};
 
 /// Mutable workspace for one [`Model`]. Create it once (this allocates), then reuse it: no algorithm
@@ -34,10 +35,11 @@ pub(crate) struct DynamicsData {
     /// current, the rods' first moment (`JointDynamics::rod_h`), world (kg·m).
     pub lift_moment: Vec<Vector3<f64>>,
     pub rod_moment: Vec<Vector3<f64>>,
-    /// The accelerations the added mass responds to, per body (`dynamics::fluid::add_fluid_forces`).
-    pub fluid_x: Vec<Vector6<f64>>,
-    /// Each cylinder's world centre and unit axis (`dynamics::fluid::place_cylinders`), model order.
-    pub cylinder_world: Vec<(Vector3<f64>, Vector3<f64>)>,
+    /// The hydrodynamic cylinders' world geometry and motion, [`LANES`] cylinders a group in model
+    /// order (`DynamicsCache::cylinder_groups`), for `dynamics::fluid`.
+    pub cylinder_lanes: Vec<CylinderLanes>,
+    /// How many cylinders the workspace was made for (`DynamicsCache::cylinder_capacity`).
+    pub cylinder_room: usize,
     /// Local placements of joint frame i in frame i−1 (rotation, origin), for the local-frame CRBA.
     pub xr: Vec<nalgebra::Matrix3<f64>>,
     pub xp: Vec<Vector3<f64>>,
@@ -57,6 +59,19 @@ pub(crate) struct DynamicsData {
     pub coriolis: DMatrix<f64>,
 }
 
+/// A group of cylinders' world centres `c` and unit axes `u` (written by the dynamics' setup), their
+/// bodies' spatial velocities relative to the current `v` and the accelerations their added mass
+/// responds to `x` (written by the forward passes), coordinate by coordinate: `[coordinate][lane]`.
+/// Kept in the workspace so that each is written where it is computed, long before the fluid's
+/// forces read whole lanes at once.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct CylinderLanes {
+    pub c: [[f64; LANES]; 3],
+    pub u: [[f64; LANES]; 3],
+    pub v: [[f64; LANES]; 6],
+    pub x: [[f64; LANES]; 6],
+}
+
 impl DynamicsData {
     fn new(n: usize, cylinders: usize) -> Self {
         DynamicsData {
@@ -65,8 +80,8 @@ impl DynamicsData {
             buoyancy_moment: vec![Vector3::zeros(); n],
             lift_moment: vec![Vector3::zeros(); n],
             rod_moment: vec![Vector3::zeros(); n],
-            fluid_x: vec![Vector6::zeros(); n],
-            cylinder_world: vec![(Vector3::zeros(), Vector3::zeros()); cylinders],
+            cylinder_lanes: vec![CylinderLanes::default(); cylinders.div_ceil(LANES)],
+            cylinder_room: cylinders,
             xr: vec![nalgebra::Matrix3::identity(); n],
             xp: vec![Vector3::zeros(); n],
             v: vec![Vector6::zeros(); n],
@@ -112,17 +127,17 @@ impl Data {
         Ok(())
     }
 
-    /// Errors unless this workspace has room for `model`'s hydrodynamic cylinders (what ABA and the
-    /// Coriolis matrix keep per cylinder): a workspace made for the same arm always has, in any
+    /// Errors unless this workspace has room for `model`'s hydrodynamic cylinders (what the
+    /// dynamics keep per cylinder in a fluid): a workspace made for the same arm always has, in any
     /// medium; one made for a model with fewer bodies may not.
     #[inline]
     pub(crate) fn check_cylinders(&self, model: &Model) -> Result<()> {
         let cylinders = model.dynamics().cylinders.len();
-        if self.dyn_.cylinder_world.len() < cylinders {
+        if self.dyn_.cylinder_room < cylinders {
             return Err(Error::SizeMismatch {
                 what: "data (workspace for a model with fewer hydrodynamic cylinders)",
                 expected: cylinders,
-                got: self.dyn_.cylinder_world.len(),
+                got: self.dyn_.cylinder_room,
             });
         }
         Ok(())

@@ -2,7 +2,7 @@
 
 use nalgebra::{DVector, Vector6};
 
-use super::fluid::add_fluid_forces;
+use super::fluid::{add_fluid_forces, record_motion};
 use super::world::{body_bias, check, gravity_acceleration, setup, subtract_external_forces, total_inertia, BodyInertia};
 use crate::data::Data;
 use crate::error::Result;
@@ -53,7 +53,6 @@ fn aba_impl<'d>(
     check(model, "qd", v)?;
     check(model, "tau", tau)?;
     setup(model, data, q, BodyInertia::WithRods)?;
-    data.check_cylinders(model)?;
     let n = model.dof();
     let a_g = gravity_acceleration(model);
     let water = model.dynamics().water;
@@ -65,14 +64,14 @@ fn aba_impl<'d>(
         data.dyn_.c[i] = cross_motion(&vel, &sq);
         data.dyn_.f[i] = body_bias(data, i, &vel);
         if water {
-            (data.dyn_.v[i], data.dyn_.fluid_x[i]) = (vel, -a_g);
+            record_motion(model, &mut data.dyn_, i, &vel, &(-a_g));
         } else {
             data.dyn_.ia[i] = data.dyn_.inertia[i].matrix();
         }
     }
     if water {
         // The fluid's forces, and the world cylinders the added mass's lines need.
-        add_fluid_forces::<true>(model, data);
+        add_fluid_forces(model, data);
         for i in 0..n {
             data.dyn_.ia[i] = total_inertia(model, data, i);
         }

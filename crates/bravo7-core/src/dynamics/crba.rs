@@ -7,7 +7,6 @@ use crate::math::BLOCK;
 use crate::model::chain::Placement;
 use crate::model::JointKind;
 
-use super::fluid::place_cylinders;
 use super::world::{check, setup, total_inertia, BodyInertia};
 use crate::data::Data;
 use crate::error::Result;
@@ -178,8 +177,6 @@ fn mass_matrix_world<'d>(model: &Model, data: &'d mut Data, q: &[f64]) -> Result
 pub fn coriolis_matrix<'d>(model: &Model, data: &'d mut Data, q: &[f64], v: &[f64]) -> Result<&'d DMatrix<f64>> {
     check(model, "qd", v)?;
     setup(model, data, q, BodyInertia::WithRods)?;
-    data.check_cylinders(model)?;
-    place_cylinders(model, data);
     let n = model.dof();
     // Body velocities and Ṡ_j = v_j × S_j (kept in `c`).
     let mut vel = Vector6::zeros();

@@ -5,7 +5,7 @@
 use nalgebra::Matrix3;
 use nalgebra::{IsometryMatrix3, Matrix6, Vector3, Vector6};
 
-use crate::data::Data;
+use crate::data::{CylinderLanes, Data, DynamicsData};
 use crate::model::derived::{Cylinder, CylinderGroup, LANES};
 use crate::model::Model;
 use crate::spatial::{cross_force, force_at, point_velocity};
@@ -47,10 +47,9 @@ fn added_matrix(cyl: &Cylinder, c: &Vector3<f64>, u: &Vector3<f64>) -> Matrix6<f
     m
 }
 
-/// Adds to each body's force `data.dyn_.f[i]` (and, with `PLACE_CYLINDERS`, does what
-/// [`place_cylinders`] does) the fluid's demand on it (nothing in air) beyond what
-/// its inertia with the cylinders' rods already answers, for the body velocities `data.dyn_.v` and
-/// the accelerations the added mass responds to, `data.dyn_.fluid_x`: the true acceleration
+/// Adds to each body's force `data.dyn_.f[i]` the fluid's demand on it (nothing in air) beyond what
+/// its inertia with the cylinders' rods already answers, for the body velocities and the
+/// accelerations the added mass responds to given to [`record_motion`]: the true acceleration
 /// `acc − a_g` in RNEA, or `−a_g` in ABA (whose articulated inertias hold the added mass `M_A`
 /// itself, see [`total_inertia`]). After `setup(.., BodyInertia::WithRods)`, `I_T acc + v ×* I_T v`
 /// plus this is the body's whole demand, `I_R acc + v ×* I_R v + M_A x + v_r ×* M_A v_r` minus
@@ -74,7 +73,9 @@ fn added_matrix(cyl: &Cylinder, c: &Vector3<f64>, u: &Vector3<f64>) -> Matrix6<f
 /// The cylinders are computed [`LANES`] at a time (`DynamicsCache::cylinder_groups`), after the
 /// algorithm's forward pass: one cylinder is a long chain of dependent operations; side by side,
 /// coordinate by coordinate, the compiler turns them into SIMD instructions and the chains overlap.
-pub(crate) fn add_fluid_forces<const PLACE_CYLINDERS: bool>(model: &Model, data: &mut Data) {
+/// Their inputs are laid out that way where they are computed ([`place_cylinders`] in the setup,
+/// [`record_motion`] in the forward pass), so this reads whole lanes.
+pub(crate) fn add_fluid_forces(model: &Model, data: &mut Data) {
     let dyn_ = model.dynamics();
     if !dyn_.water {
         return;
@@ -92,43 +93,57 @@ pub(crate) fn add_fluid_forces<const PLACE_CYLINDERS: bool>(model: &Model, data:
         }
         dd.f[i] += Vector6::new(force.x, force.y, force.z, moment.x, moment.y, moment.z);
     }
-    for (g, group) in dyn_.cylinder_groups.iter().enumerate() {
-        // Unused lanes read joint 0 and, with zero coefficients, give zero.
-        let frames = group.joint.map(|j| &data.joint_frames[j]);
-        let c: [Vector3<f64>; LANES] = std::array::from_fn(|l| (frames[l] * nalgebra::Point3::from(group.center[l])).coords);
-        let u: [Vector3<f64>; LANES] = std::array::from_fn(|l| frames[l].rotation * group.axis[l]);
-        let v = group.joint.map(|j| dd.v[j] - Vector6::new(current.x, current.y, current.z, 0.0, 0.0, 0.0));
-        let x = group.joint.map(|j| dd.fluid_x[j]);
-        let lanes = GroupLanes {
-            c: std::array::from_fn(|k| std::array::from_fn(|l| c[l][k])),
-            u: std::array::from_fn(|k| std::array::from_fn(|l| u[l][k])),
-            v: std::array::from_fn(|k| std::array::from_fn(|l| v[l][k])),
-            x: std::array::from_fn(|k| std::array::from_fn(|l| x[l][k])),
-        };
-        let forces = cylinder_forces(group, &lanes);
+    for (group, lanes) in dyn_.cylinder_groups.iter().zip(&dd.cylinder_lanes) {
+        // Unused lanes hold zeros or an earlier model's values; their coefficients are zero and
+        // they are never read back.
+        let forces = cylinder_forces(group, lanes);
         for l in 0..group.count {
             dd.f[group.joint[l]] += Vector6::from_fn(|k, _| forces[k][l]);
-            if PLACE_CYLINDERS {
-                dd.cylinder_world[g * LANES + l] = (c[l], u[l]);
+        }
+    }
+}
+
+/// The cylinders' world centres and axes into their lanes, from their joints' frames (the
+/// dynamics' setup, in a fluid).
+#[inline]
+pub(crate) fn place_cylinders(model: &Model, data: &mut Data) {
+    let dyn_ = model.dynamics();
+    for (group, lanes) in dyn_.cylinder_groups.iter().zip(&mut data.dyn_.cylinder_lanes) {
+        for l in 0..group.count {
+            let frame = &data.joint_frames[group.joint[l]];
+            let (c, u) = ((frame * nalgebra::Point3::from(group.center[l])).coords, frame.rotation * group.axis[l]);
+            for e in 0..3 {
+                (lanes.c[e][l], lanes.u[e][l]) = (c[e], u[e]);
             }
         }
     }
 }
 
-/// A group's world centres `c`, unit axes `u`, its bodies' velocities relative to the current and
-/// added-mass accelerations, coordinate by coordinate (`[coordinate][lane]`).
-struct GroupLanes {
-    c: [[f64; LANES]; 3],
-    u: [[f64; LANES]; 3],
-    v: [[f64; LANES]; 6],
-    x: [[f64; LANES]; 6],
+/// Body `i`'s velocity `v` (world, about the origin) and the acceleration its added mass responds
+/// to, `x`, for [`add_fluid_forces`]: into `dd.v` and its cylinders' lanes (the velocity there
+/// relative to the current). In the forward pass, where they are computed.
+#[inline]
+pub(crate) fn record_motion(model: &Model, dd: &mut DynamicsData, i: usize, v: &Vector6<f64>, x: &Vector6<f64>) {
+    let dyn_ = model.dynamics();
+    dd.v[i] = *v;
+    let (start, end) = dyn_.cylinder_ranges[i];
+    for k in start..end {
+        let (group, l) = (k / LANES, k % LANES);
+        let lanes = &mut dd.cylinder_lanes[group];
+        for e in 0..3 {
+            lanes.v[e][l] = v[e] - dyn_.current[e];
+            lanes.v[e + 3][l] = v[e + 3];
+            lanes.x[e][l] = x[e];
+            lanes.x[e + 3][l] = x[e + 3];
+        }
+    }
 }
 
 /// The lines' added mass and the drag of a group of cylinders (see [`add_fluid_forces`]): each
 /// cylinder's force and its moment about the world origin, `[coordinate][lane]`. One loop over the
 /// lanes of straight-line scalar code, which the compiler vectorises across them.
 #[inline(always)]
-fn cylinder_forces(group: &CylinderGroup, lanes: &GroupLanes) -> [[f64; LANES]; 6] {
+fn cylinder_forces(group: &CylinderGroup, lanes: &CylinderLanes) -> [[f64; LANES]; 6] {
     let mut out = [[0.0; LANES]; 6];
     for l in 0..LANES {
         let three = |a: &[[f64; LANES]], o: usize| Vector3::new(a[o][l], a[o + 1][l], a[o + 2][l]);
@@ -215,16 +230,8 @@ pub(crate) fn added_inertia(model: &Model, data: &Data, i: usize) -> Matrix6<f64
     m
 }
 
-/// Every cylinder's world centre and unit axis into `data.dyn_.cylinder_world` (which
-/// [`add_fluid_forces`] also fills when asked to), for [`total_inertia`].
-pub(crate) fn place_cylinders(model: &Model, data: &mut Data) {
-    for (k, cyl) in model.dynamics().cylinders.iter().enumerate() {
-        data.dyn_.cylinder_world[k] = world_cylinder(&data.joint_frames[cyl.joint], cyl);
-    }
-}
-
 /// The total (rigid + added) inertia of body `i` in world coordinates, 6 × 6, after
-/// `setup(.., BodyInertia::WithRods)` and [`place_cylinders`] (or [`add_fluid_forces`]): its
+/// `setup(.., BodyInertia::WithRods)` (which places the cylinders in their lanes): its
 /// inertia with the rods, minus `m_a ℓ ℓᵀ` on each cylinder's line `ℓ = [u; c × u]` (the split of
 /// `model::derived::JointDynamics::inertial_mass`): fewer operations than the full 6 × 6 of each
 /// cylinder.
@@ -233,8 +240,11 @@ pub(crate) fn total_inertia(model: &Model, data: &Data, i: usize) -> Matrix6<f64
     let dyn_ = model.dynamics();
     let (start, end) = dyn_.cylinder_ranges[i];
     let mut total = data.dyn_.inertia[i].matrix();
-    for (cyl, (c, u)) in dyn_.cylinders[start..end].iter().zip(&data.dyn_.cylinder_world[start..end]) {
-        let m = c.cross(u);
+    for (k, cyl) in (start..end).zip(&dyn_.cylinders[start..end]) {
+        let lanes = &data.dyn_.cylinder_lanes[k / LANES];
+        let l = k % LANES;
+        let (c, u) = (Vector3::from_fn(|e, _| lanes.c[e][l]), Vector3::from_fn(|e, _| lanes.u[e][l]));
+        let m = c.cross(&u);
         let line = Vector6::new(u.x, u.y, u.z, m.x, m.y, m.z);
         total.ger(-cyl.added_mass, &line, &line, 1.0);
     }
@@ -331,12 +341,13 @@ mod tests {
                     setup(&model, &mut rigid, &q, BodyInertia::Rigid).unwrap();
                     setup(&model, &mut with_rods, &q, BodyInertia::WithRods).unwrap();
                     let mut six = || Vector6::from_fn(|_, _| rng.uniform(-3.0, 3.0));
-                    for i in 0..n {
-                        (with_rods.dyn_.v[i], with_rods.dyn_.fluid_x[i], with_rods.dyn_.f[i]) = (six(), six(), Vector6::zeros());
+                    let motion: Vec<(Vector6<f64>, Vector6<f64>)> = (0..n).map(|_| (six(), six())).collect();
+                    for (i, (v, x)) in motion.iter().enumerate() {
+                        record_motion(&model, &mut with_rods.dyn_, i, v, x);
+                        with_rods.dyn_.f[i] = Vector6::zeros();
                     }
-                    add_fluid_forces::<true>(&model, &mut with_rods);
-                    for i in 0..n {
-                        let (v, x) = (with_rods.dyn_.v[i], with_rods.dyn_.fluid_x[i]);
+                    add_fluid_forces(&model, &mut with_rods);
+                    for (i, &(v, x)) in motion.iter().enumerate() {
                         let acc = x + a_g;
                         let body = |data: &Data| data.dyn_.inertia[i].mul(&acc) + cross_force(&v, &data.dyn_.inertia[i].mul(&v));
                         let new = body(&with_rods) + with_rods.dyn_.f[i];

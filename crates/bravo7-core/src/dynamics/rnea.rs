@@ -2,7 +2,7 @@
 
 use nalgebra::{DVector, Vector6};
 
-use super::fluid::add_fluid_forces;
+use super::fluid::{add_fluid_forces, record_motion};
 use super::world::{body_bias, check, gravity_acceleration, setup, subtract_external_forces, BodyInertia};
 use crate::data::Data;
 use crate::error::{check_result, Result};
@@ -69,10 +69,10 @@ fn rnea_impl<'d>(
         acc += s * a[i] + cross_motion(&vel, &sq);
         data.dyn_.f[i] = data.dyn_.inertia[i].mul(&acc) + body_bias(data, i, &vel);
         if water {
-            (data.dyn_.v[i], data.dyn_.fluid_x[i]) = (vel, acc - a_g);
+            record_motion(model, &mut data.dyn_, i, &vel, &(acc - a_g));
         }
     }
-    add_fluid_forces::<false>(model, data);
+    add_fluid_forces(model, data);
     if let Some(w) = fext {
         // The environment's wrenches reduce what the joints must supply.
         subtract_external_forces(model, data, w)?;

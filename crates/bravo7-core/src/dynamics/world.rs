@@ -22,11 +22,14 @@ pub(crate) enum BodyInertia {
 }
 
 /// Forward kinematics, then per joint: the world motion subspace `S_i` (revolute `[p × z; z]`,
-/// prismatic `[z; 0]`), the body inertia `inertia` asks for and, in a fluid, its static moments, in
-/// world coordinates.
+/// prismatic `[z; 0]`), the body inertia `inertia` asks for and, in a fluid, its static moments
+/// (and with the rods its cylinders' world geometry), in world coordinates.
 pub(crate) fn setup(model: &Model, data: &mut Data, q: &[f64], inertia: BodyInertia) -> Result<()> {
     forward_kinematics(model, data, q)?;
     let dyn_ = model.dynamics();
+    if dyn_.water && inertia == BodyInertia::WithRods {
+        data.check_cylinders(model)?;
+    }
     let dd = &mut data.dyn_;
     for (i, (joint, jd)) in model.joints().iter().zip(&dyn_.joints).enumerate() {
         let frame = &data.joint_frames[i];
@@ -50,6 +53,9 @@ pub(crate) fn setup(model: &Model, data: &mut Data, q: &[f64], inertia: BodyIner
                 }
             }
         }
+    }
+    if dyn_.water && inertia == BodyInertia::WithRods {
+        super::fluid::place_cylinders(model, data);
     }
     Ok(())
 }
