@@ -164,16 +164,17 @@ fn cylinder_forces(group: &CylinderGroup, lanes: &CylinderLanes) -> [[f64; LANES
         let m_along = m_a * along;
         let at_c = d_plus + d_minus + u * (group.quadratic_axial_both[l] * along * along.abs() - m_a * k) - wu * m_along;
         let moment = c.cross(&at_c) + u.cross(&((d_plus - d_minus) * s + vn * m_along));
-        for k in 0..3 {
-            out[k][l] = at_c[k];
-            out[k + 3][l] = moment[k];
+        for e in 0..3 {
+            out[e][l] = at_c[e];
+            out[e + 3][l] = moment[e];
         }
     }
     out
 }
 
-/// The fluid's demand on body `i` point by point as documented (added mass as two 6-vector products, drag at each
-/// Gauss point): the reference it is tested against.
+/// The fluid's whole demand on body `i` on its rigid setup, point by point as documented (added mass
+/// as two 6-vector products of the full 6 × 6, drag at each Gauss point): the reference
+/// [`add_fluid_forces`] is tested against.
 #[cfg(test)]
 pub(crate) fn fluid_force_reference(model: &Model, data: &Data, i: usize, v: &Vector6<f64>, x: &Vector6<f64>) -> Vector6<f64> {
     let dyn_ = model.dynamics();
