@@ -73,7 +73,7 @@ fn aba_impl<'d>(
         // The fluid's forces, and the world cylinders the added mass's lines need.
         add_fluid_forces(model, data);
         for i in 0..n {
-            data.dyn_.ia[i] = total_inertia(model, data, i);
+            total_inertia(model, &mut data.dyn_, i);
         }
     }
     if let Some(w) = fext {

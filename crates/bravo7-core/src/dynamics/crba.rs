@@ -188,10 +188,10 @@ pub fn coriolis_matrix<'d>(model: &Model, data: &'d mut Data, q: &[f64], v: &[f6
     let mut ic = Matrix6::zeros();
     let mut bc = Matrix6::zeros();
     for m in (0..n).rev() {
-        let it = total_inertia(model, data, m);
-        ic += it;
-        bc += cross_force_matrix(&data.dyn_.v[m]) * it;
         let dd = &mut data.dyn_;
+        total_inertia(model, dd, m);
+        ic += dd.ia[m];
+        bc += cross_force_matrix(&dd.v[m]) * dd.ia[m];
         // Column m, rows k <= m: S_k · (Ic_m Ṡ_m + Bc_m S_m).
         let f = ic * dd.c[m] + bc * dd.s[m];
         for k in 0..=m {

@@ -1,9 +1,9 @@
 //! The water's forces on each body: buoyancy, drag and added mass of its hydrodynamic cylinders
 //! (the model is documented in [`crate::model::body`]), in world coordinates. All vanish in air.
 
+use nalgebra::{IsometryMatrix3, Vector3, Vector6};
 #[cfg(test)]
-use nalgebra::Matrix3;
-use nalgebra::{IsometryMatrix3, Matrix6, Vector3, Vector6};
+use nalgebra::{Matrix3, Matrix6};
 
 use crate::data::{CylinderLanes, Data, DynamicsData};
 use crate::model::derived::{Cylinder, CylinderGroup, LANES};
@@ -54,7 +54,8 @@ fn added_matrix(cyl: &Cylinder, c: &Vector3<f64>, u: &Vector3<f64>) -> Matrix6<f
 /// itself, see [`total_inertia`]). After `setup(.., BodyInertia::WithRods)`, `I_T acc + v ×* I_T v`
 /// plus this is the body's whole demand, `I_R acc + v ×* I_R v + M_A x + v_r ×* M_A v_r` minus
 /// buoyancy and drag (`I_T = I_R + Σ rods`; the added mass acts on the velocity `v_r` relative to
-/// the current).
+/// the current) — in RNEA; ABA's articulated inertias start from `I_T − Σ m_a ℓ ℓᵀ = I_R + M_A`
+/// instead of `I_T` for `acc`, which the lines' term with `x = −a_g` accounts for.
 ///
 /// What is left, per body and per cylinder (`M_A = rod − m_a ℓ ℓᵀ`, `ℓ = [u; c × u]`):
 /// - the rods answer `a_g` too (`I_rod acc = I_rod x + I_rod a_g`): `−I_rod a_g = [m g; h × g]`, the
@@ -231,31 +232,33 @@ pub(crate) fn added_inertia(model: &Model, data: &Data, i: usize) -> Matrix6<f64
     m
 }
 
-/// The total (rigid + added) inertia of body `i` in world coordinates, 6 × 6, after
+/// The total (rigid + added) inertia of body `i` in world coordinates, 6 × 6, into `dd.ia[i]`, after
 /// `setup(.., BodyInertia::WithRods)` (which places the cylinders in their lanes): its
 /// inertia with the rods, minus `m_a ℓ ℓᵀ` on each cylinder's line `ℓ = [u; c × u]` (the split of
 /// `model::derived::JointDynamics::inertial_mass`): fewer operations than the full 6 × 6 of each
-/// cylinder.
-#[inline]
-pub(crate) fn total_inertia(model: &Model, data: &Data, i: usize) -> Matrix6<f64> {
+/// cylinder. Written in place: a 6 × 6 returned by value was copied by `memmove` where the
+/// function was not inlined (the Python module's ABA: 889 → 774 ns a state in a batch).
+#[inline(always)]
+pub(crate) fn total_inertia(model: &Model, dd: &mut DynamicsData, i: usize) {
     let dyn_ = model.dynamics();
     let (start, end) = dyn_.cylinder_ranges[i];
-    let mut total = data.dyn_.inertia[i].matrix();
+    let mut total = dd.inertia[i].matrix();
     for (k, cyl) in (start..end).zip(&dyn_.cylinders[start..end]) {
-        let lanes = &data.dyn_.cylinder_lanes[k / LANES];
+        let lanes = &dd.cylinder_lanes[k / LANES];
         let l = k % LANES;
         let (c, u) = (Vector3::from_fn(|e, _| lanes.c[e][l]), Vector3::from_fn(|e, _| lanes.u[e][l]));
         let m = c.cross(&u);
         let line = Vector6::new(u.x, u.y, u.z, m.x, m.y, m.z);
         total.ger(-cyl.added_mass, &line, &line, 1.0);
     }
-    total
+    dd.ia[i] = total;
 }
 
 /// The fluid's demand on body `i` per unit of each cylinder coefficient, world, about the origin:
 /// calls `column(hydro_slot, [C_D, C_ax, c_lin, C_a])` once per cylinder of the body. `v` is the
-/// body's velocity, `x` the acceleration the added mass responds to (`a − a_g`), as in
-/// [`fluid_force`], whose drag and added-mass terms are these columns times the coefficients.
+/// body's velocity, `x` the acceleration the added mass responds to (`a − a_g`), as in the
+/// point-by-point form of the fluid's demand (`fluid_force_reference`, the tests' reference), whose
+/// drag and added-mass terms are these columns times the coefficients.
 #[inline]
 pub(crate) fn cylinder_columns(
     model: &Model,
@@ -354,7 +357,8 @@ mod tests {
                         let new = body(&with_rods) + with_rods.dyn_.f[i];
                         let reference = body(&rigid) + fluid_force_reference(&model, &rigid, i, &v, &x);
                         assert!((new - reference).amax() <= 1e-12 * reference.amax(), "{name} {i}: {new} {reference}");
-                        let total = total_inertia(&model, &with_rods, i);
+                        total_inertia(&model, &mut with_rods.dyn_, i);
+                        let total = with_rods.dyn_.ia[i];
                         let full = rigid.dyn_.inertia[i].matrix() + added_inertia(&model, &rigid, i);
                         assert!((total - full).amax() <= 1e-12 * full.amax(), "{name} {i}: {total} {full}");
                         checked += usize::from(model.dynamics().cylinder_ranges[i].1 > model.dynamics().cylinder_ranges[i].0);

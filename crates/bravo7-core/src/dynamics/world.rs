@@ -16,7 +16,7 @@ pub(crate) enum BodyInertia {
     Rigid,
     /// The rigid bodies with their cylinders' rods (`JointDynamics::inertial_mass`); in a fluid, also
     /// the lift moment and, in a current, the rods' moment. What RNEA and ABA run on, so that the
-    /// rods' added mass costs nothing and [`super::fluid::fluid_force`] adds only their corrections,
+    /// rods' added mass costs nothing and [`super::fluid::add_fluid_forces`] adds only their corrections,
     /// the rank-1 lines and the drag. The same as `Rigid` in air.
     WithRods,
 }

@@ -122,9 +122,10 @@ pub(crate) struct DynamicsCache {
     pub cylinder_ranges: Vec<(usize, usize)>,
     /// The same cylinders in groups of [`LANES`], in order.
     pub cylinder_groups: Vec<CylinderGroup>,
-    /// The most cylinders a model made from this one by its `with_*` methods can have (one per body
-    /// on a joint, in any medium): what a workspace makes room for, so that one made in air serves
-    /// the same arm in water, with or without cylinders changed.
+    /// The most cylinders a model with these bodies can have (one per body on a joint, in any medium):
+    /// what a workspace makes room for, so that one made in air serves the same arm in water, with
+    /// its cylinders, payload or parameters changed (`with_bodies` makes other bodies: a workspace
+    /// for those is made anew).
     pub cylinder_capacity: usize,
     /// Whether the medium is a fluid (density > 0).
     pub water: bool,

@@ -1,6 +1,6 @@
 //! The dynamic environment of a model: the medium (air, water, gravity, current), a payload at the
 //! tool, joint friction and rotor inertia (armature). These describe the model; the dynamics
-//! algorithms read what [`super::derived`] computes from them.
+//! algorithms read what `model::derived` computes from them.
 //!
 //! # Buoyancy
 //! `−ρ V g` at each body's centre of buoyancy, `ρ` the medium's density (0 in air: buoyancy, drag and

@@ -76,7 +76,7 @@ impl Joint {
     }
 }
 
-/// Description of a moving joint given to the [`ModelBuilder`].
+/// Description of a moving joint given to the [`ModelBuilder`](super::ModelBuilder).
 #[derive(Debug, Clone, PartialEq)]
 pub struct JointSpec {
     /// Unique name.

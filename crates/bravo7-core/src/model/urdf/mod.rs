@@ -39,7 +39,7 @@
 //!   `inf`, `1e308` and words are errors, not dropped or clamped.
 //! - The joints must form a forest: no joint whose parent is its child, no link that is the child
 //!   of two joints, no cycle. Every walk over the tree is then bounded by the number of links.
-//! - The chain between base and tip may hold at most [`MAX_DOF`](super::MAX_DOF) moving joints,
+//! - The chain between base and tip may hold at most [`MAX_DOF`] moving joints,
 //!   checked before the model is built.
 //! - What urdf-rs reads is re-written from the checked tree: only the elements the model is built
 //!   from (links, inertials, joints with their origin, ends, axis, limit and mimic; not visuals,
