@@ -70,7 +70,8 @@ fn aba_impl<'d>(
         }
     }
     if water {
-        // The fluid's forces, and the world cylinders the added mass's lines need.
+        // The cylinders' forces; then the total inertias (their lines read the cylinders' world
+        // geometry, which the setup placed).
         add_fluid_forces(model, data);
         for i in 0..n {
             total_inertia(model, &mut data.dyn_, i);

@@ -108,16 +108,20 @@ pub(crate) fn add_fluid_forces(model: &Model, data: &mut Data) {
 /// dynamics' setup, in a fluid).
 #[inline]
 pub(crate) fn place_cylinders(model: &Model, data: &mut Data) {
-    let dyn_ = model.dynamics();
-    for (group, lanes) in dyn_.cylinder_groups.iter().zip(&mut data.dyn_.cylinder_lanes) {
-        for l in 0..group.count {
-            let frame = &data.joint_frames[group.joint[l]];
-            let (c, u) = ((frame * nalgebra::Point3::from(group.center[l])).coords, frame.rotation * group.axis[l]);
-            for e in 0..3 {
-                (lanes.c[e][l], lanes.u[e][l]) = (c[e], u[e]);
-            }
+    for (k, cyl) in model.dynamics().cylinders.iter().enumerate() {
+        let (c, u) = world_cylinder(&data.joint_frames[cyl.joint], cyl);
+        let (group, l) = lane_of(k);
+        let lanes = &mut data.dyn_.cylinder_lanes[group];
+        for e in 0..3 {
+            (lanes.c[e][l], lanes.u[e][l]) = (c[e], u[e]);
         }
     }
+}
+
+/// Cylinder `k`'s group and lane (groups are consecutive runs of [`LANES`] cylinders).
+#[inline(always)]
+fn lane_of(k: usize) -> (usize, usize) {
+    (k / LANES, k % LANES)
 }
 
 /// Body `i`'s velocity `v` (world, about the origin) and the acceleration its added mass responds
@@ -129,7 +133,7 @@ pub(crate) fn record_motion(model: &Model, dd: &mut DynamicsData, i: usize, v: &
     dd.v[i] = *v;
     let (start, end) = dyn_.cylinder_ranges[i];
     for k in start..end {
-        let (group, l) = (k / LANES, k % LANES);
+        let (group, l) = lane_of(k);
         let lanes = &mut dd.cylinder_lanes[group];
         for e in 0..3 {
             lanes.v[e][l] = v[e] - dyn_.current[e];
@@ -244,8 +248,8 @@ pub(crate) fn total_inertia(model: &Model, dd: &mut DynamicsData, i: usize) {
     let (start, end) = dyn_.cylinder_ranges[i];
     let mut total = dd.inertia[i].matrix();
     for (k, cyl) in (start..end).zip(&dyn_.cylinders[start..end]) {
-        let lanes = &dd.cylinder_lanes[k / LANES];
-        let l = k % LANES;
+        let (group, l) = lane_of(k);
+        let lanes = &dd.cylinder_lanes[group];
         let (c, u) = (Vector3::from_fn(|e, _| lanes.c[e][l]), Vector3::from_fn(|e, _| lanes.u[e][l]));
         let m = c.cross(&u);
         let line = Vector6::new(u.x, u.y, u.z, m.x, m.y, m.z);

@@ -27,7 +27,8 @@ pub(crate) enum BodyInertia {
 pub(crate) fn setup(model: &Model, data: &mut Data, q: &[f64], inertia: BodyInertia) -> Result<()> {
     forward_kinematics(model, data, q)?;
     let dyn_ = model.dynamics();
-    if dyn_.water && inertia == BodyInertia::WithRods {
+    let place = dyn_.water && inertia == BodyInertia::WithRods;
+    if place {
         data.check_cylinders(model)?;
     }
     let dd = &mut data.dyn_;
@@ -54,7 +55,7 @@ pub(crate) fn setup(model: &Model, data: &mut Data, q: &[f64], inertia: BodyIner
             }
         }
     }
-    if dyn_.water && inertia == BodyInertia::WithRods {
+    if place {
         super::fluid::place_cylinders(model, data);
     }
     Ok(())

@@ -46,15 +46,14 @@ pub(crate) struct CylinderUnits {
 }
 
 /// Up to [`LANES`] cylinders side by side (structure of arrays), for the water's forces
-/// (`dynamics::fluid`): joint-frame geometry and the coefficients the forces use. Unused lanes
-/// (`lane >= count`) have zero coefficients and are never read back.
+/// (`dynamics::fluid`): their joints and the coefficients the forces use (their geometry is in
+/// `DynamicsCache::cylinders`). Unused lanes (`lane >= count`) have zero coefficients and are never
+/// read back.
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct CylinderGroup {
     /// How many lanes hold a cylinder.
     pub count: usize,
     pub joint: [usize; LANES],
-    pub center: [Vector3<f64>; LANES],
-    pub axis: [Vector3<f64>; LANES],
     pub gauss_offset: [f64; LANES],
     pub added_mass: [f64; LANES],
     pub linear: [f64; LANES],
@@ -70,8 +69,6 @@ impl CylinderGroup {
         CylinderGroup {
             count: cylinders.len(),
             joint: std::array::from_fn(|l| cylinders.get(l).map_or(0, |c| c.joint)),
-            center: std::array::from_fn(|l| cylinders.get(l).map_or(Vector3::zeros(), |c| c.center)),
-            axis: std::array::from_fn(|l| cylinders.get(l).map_or(Vector3::z(), |c| c.axis)),
             gauss_offset: lane(&|c| c.gauss_offset),
             added_mass: lane(&|c| c.added_mass),
             linear: lane(&|c| c.linear),
