@@ -308,6 +308,17 @@ fn bad_dynamics_inputs_are_named_errors() {
     let m = model.clone();
     assert!(m.clone().with_medium(Medium::with_density(-1.0)).is_err());
     assert!(m.clone().with_payload(Some(Payload::point_mass(f64::NAN, Vector3::zeros()))).is_err());
+    // Principal moments (0.1, 0.1, 0.3) kg·m² break I1 + I2 >= I3: no body has them. A thin rod's
+    // (0, I, I) and a point mass's zeros are bodies, at the edge of the inequality.
+    let payload = |moments: [f64; 3]| Payload {
+        inertia: Inertia::new(1.0, Vector3::zeros(), Matrix3::from_diagonal(&Vector3::from(moments))),
+        volume: 0.0,
+        center_of_buoyancy: Vector3::zeros(),
+    };
+    let error = m.clone().with_payload(Some(payload([0.1, 0.1, 0.3]))).unwrap_err().to_string();
+    assert!(error.contains("payload") && error.contains("triangle inequality"), "{error}");
+    assert!(m.clone().with_payload(Some(payload([0.0, 0.2, 0.2]))).is_ok());
+    assert!(m.clone().with_payload(Some(payload([0.0, 0.0, 0.0]))).is_ok());
 }
 
 /// A workspace made for the arm in air serves it in water, with or without a cylinder changed (with

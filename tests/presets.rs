@@ -386,3 +386,42 @@ fn a_joint_is_continuous_exactly_when_it_has_no_end_stops_and_the_urdf_export_sa
     assert_eq!(wrist_only, [false, false, false, false, false, true]);
     assert!(presets::alpha5().unwrap().joints().iter().all(|j| !j.continuous));
 }
+
+/// Every preset carries its document's actuators, written here as the documents print them (V2.0
+/// Tables 6 and 12: K_t per actuator, gear ratio 120; Alpha V7 Table 4: K_t and G_r), and a model
+/// keeps them whatever its name or environment; a URDF model has none, and a wrong table is refused.
+#[test]
+fn each_preset_carries_its_documents_actuators() {
+    let bravo7_kt = [0.222, 0.222, 0.215, 0.215, 0.215, 0.209];
+    let cases: Vec<(&str, Vec<(f64, f64)>)> = vec![
+        ("thesis", bravo7_kt.iter().map(|k| (*k, 120.0)).collect()),
+        ("bravo7", bravo7_kt.iter().map(|k| (*k, 120.0)).collect()),
+        ("bravo7_mk2", bravo7_kt.iter().map(|k| (*k, 120.0)).collect()),
+        ("bravo7_mk2_ft", bravo7_kt.iter().map(|k| (*k, 120.0)).collect()),
+        ("bravo5_mk2", vec![(0.222, 120.0), (0.222, 120.0), (0.215, 120.0), (0.209, 120.0)]),
+        ("alpha5", vec![(0.0134, 1754.4), (0.0134, 1754.4), (0.0134, 1754.4), (0.0271, 340.4)]),
+    ];
+    for (name, table) in cases {
+        let model = presets::by_name(name).unwrap().unwrap();
+        let actuators = model.actuators().unwrap_or_else(|| panic!("{name} has no actuators"));
+        assert_eq!(actuators.len(), table.len(), "{name}");
+        for (a, (kt, g)) in actuators.iter().zip(&table) {
+            assert_eq!((a.torque_constant, a.gear_ratio), (*kt, *g), "{name}");
+        }
+        let renamed = model.clone().with_name("my arm").with_medium(bravo7::model::Medium::sea_water()).unwrap();
+        let per_amp = renamed.torque_per_amp().unwrap();
+        for (k, (kt, g)) in per_amp.iter().zip(&table) {
+            assert!((k - kt * g).abs() < 1e-12, "{name}: {k} N·m/A against {kt} × {g}");
+        }
+    }
+    let urdf_model = urdf::from_urdf_str(&presets::bravo7().unwrap().to_urdf(), None, Some("tool")).unwrap();
+    assert!(urdf_model.actuators().is_none() && urdf_model.torque_per_amp().is_none());
+    let model = presets::bravo7().unwrap();
+    let short = vec![bravo7::model::Actuator { torque_constant: 0.2, gear_ratio: 120.0 }; 5];
+    let error = model.clone().with_actuators(Some(short)).unwrap_err().to_string();
+    assert!(error.contains("actuators") && error.contains("expected 6") && error.contains("got 5"), "{error}");
+    let mut bad = vec![bravo7::model::Actuator { torque_constant: 0.2, gear_ratio: 120.0 }; 6];
+    bad[2].gear_ratio = f64::NAN;
+    let error = model.with_actuators(Some(bad)).unwrap_err().to_string();
+    assert!(error.contains("joint 2's gear ratio") && error.contains("NaN"), "{error}");
+}

@@ -323,6 +323,19 @@ fn divergence_is_detected_and_reported_with_its_time() {
     let mut push = JointController::constant(&model, vec![0.0, 0.0, 0.0, 0.0, 0.0, 1e9]).unwrap();
     let dp = SimOptions { integrator: Integrator::DormandPrince { rtol: 1e-12, atol: 1e-14 }, max_speed: 1e12, ..options };
     assert!(matches!(simulate(&model, &q0, &[0.0; 6], 1.0, &mut push, &dp), Err(Error::Diverged { .. })));
+    // A blow-up inside the dynamics (a torque of 1e300, unsaturated, overflows ABA's acceleration
+    // within the step) is a divergence like the others, with its time, not the dynamics' error.
+    let mut huge = JointController::constant(&model, vec![0.0, 0.0, 0.0, 0.0, 0.0, 1e300]).unwrap();
+    match simulate(&model, &q0, &[0.0; 6], 1.0, &mut huge, &options) {
+        Err(Error::Diverged { time, reason }) => assert!(time < 0.01 && reason.contains("blew up"), "{time} {reason}"),
+        other => panic!("expected a divergence, got {other:?}"),
+    }
+    // So is a start so fast that a Runge-Kutta stage overflows.
+    let fast = [0.0, 0.0, 0.0, 0.0, 0.0, 1e200];
+    let unbounded = SimOptions { max_speed: f64::INFINITY, ..options };
+    let mut zero = JointController::constant(&model, vec![0.0; 6]).unwrap();
+    let err = simulate(&model, &q0, &fast, 1.0, &mut zero, &unbounded).unwrap_err();
+    assert!(matches!(err, Error::Diverged { .. }), "{err}");
     // Bad settings are refused by name.
     let bad = SimOptions { dt: 0.0, ..SimOptions::default() };
     assert!(simulate(&model, &q0, &[0.0; 6], 1.0, &mut Broken, &bad).unwrap_err().to_string().starts_with("dt:"));
@@ -369,7 +382,7 @@ fn implicit_euler_is_stable_under_stiff_friction_and_converges() {
 
 #[test]
 fn an_interrupted_run_stops_at_the_next_check_with_an_error() {
-    use bravo7::sim::{simulate_interruptible, ControlLaw, JointController, Reference, SimOptions, INTERRUPT_PERIODS};
+    use bravo7::sim::{simulate_recorded, ControlLaw, JointController, Reference, SimOptions, INTERRUPT_PERIODS};
     let model = bravo7::model::presets::bravo7().unwrap();
     let q0 = model.mid_range();
     let mut controller = JointController::new(&model, ControlLaw::Constant { torque: vec![0.0; 6] }, Reference::Hold(q0.clone())).unwrap();
@@ -380,12 +393,12 @@ fn an_interrupted_run_stops_at_the_next_check_with_an_error() {
         asked == 3
     };
     // 100 s at 1 kHz: far longer than three checks.
-    let result = simulate_interruptible(&model, &q0, &[0.0; 6], 100.0, &mut controller, &options, &mut stop_on_third);
-    assert!(matches!(result, Err(bravo7::Error::Interrupted)), "{result:?}");
+    let result = simulate_recorded(&model, &q0, &[0.0; 6], 100.0, &mut controller, &options, &mut stop_on_third);
+    assert!(matches!(result, Err((bravo7::Error::Interrupted, _))), "{:?}", result.map(|_| ()).map_err(|(e, _)| e));
     assert_eq!(asked, 3);
     // Never interrupted, it runs to the end and asks once per INTERRUPT_PERIODS periods.
     let mut asked = 0;
-    let run = simulate_interruptible(&model, &q0, &[0.0; 6], 5.0, &mut controller, &options, &mut || {
+    let run = simulate_recorded(&model, &q0, &[0.0; 6], 5.0, &mut controller, &options, &mut || {
         asked += 1;
         false
     })

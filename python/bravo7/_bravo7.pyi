@@ -81,6 +81,12 @@ class Robot:
     @property
     def continuous(self) -> list[bool]: ...
     @property
+    def torque_per_amp(self) -> Optional[_F64]: ...
+    @property
+    def torque_constant(self) -> Optional[_F64]: ...
+    @property
+    def gear_ratio(self) -> Optional[_F64]: ...
+    @property
     def total_mass(self) -> float: ...
     @property
     def bodies(self) -> list[dict[str, Any]]: ...
@@ -330,6 +336,7 @@ def _robot_from_bytes(data: Union[bytes, bytearray, memoryview], notes: Sequence
 
 def _reach_encode(device_id: int, packet_id: int, data: bytes) -> bytes: ...
 def _reach_decode(frame: bytes) -> tuple[int, int, bytes]: ...
+def _reach_pose_to_end_pos(pose: npt.ArrayLike) -> list[float]: ...
 
 @final
 class FrameReader:
@@ -351,7 +358,7 @@ class _VirtualArm:
         baud: int = ...,
         noise: bool = ...,
         seed: int = ...,
-        integrator: str = ...,
+        integrator: Optional[str] = ...,
         start: Any = ...,
         trace: int = ...,
         jaw_stroke: Optional[float] = ...,

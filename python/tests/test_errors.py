@@ -97,19 +97,39 @@ def _fk_in_worker(robot, q):
     return robot.fk(q)
 
 
+def _same_but_actuators(old, today):
+    """Everything a format-1 pickle stored equals today's model: its chain, bodies, limits, encoder
+    map, DH table and environment (the dynamics on random states, bit for bit)."""
+    assert old.torque_per_amp is None and today.torque_per_amp is not None
+    assert old.to_urdf() == today.to_urdf() and old.to_mjcf() == today.to_mjcf()
+    assert repr(old.bodies) == repr(today.bodies) and repr(old.dh_table) == repr(today.dh_table)
+    assert all(np.array_equal(a, b) for a, b in zip(old.encoder_map, today.encoder_map))
+    q = random_q(today, np.random.default_rng(5), 10)
+    assert np.array_equal(old.fk(q), today.fk(q)) and np.array_equal(old.rnea(q, q, q), today.rnea(q, q, q))
+
+
 def test_pickles_written_by_format_1_still_load():
     """Pickles stored with format bravo7-model/1 (python/tests/fixtures, written when the format was
-    introduced) load into the models built today: a change of the stored form is caught here, and
-    needs a new format version (and these fixtures kept for the old one)."""
+    introduced) load into the models built today, less what format 1 did not store (the actuators,
+    which came with format 2): a change of the stored form is caught here, and needs a new format
+    version (and these fixtures kept for the old one)."""
     import pathlib
 
     fixtures = pathlib.Path(__file__).with_name("fixtures")
     thesis = pickle.loads((fixtures / "thesis-v1.pickle").read_bytes())
-    assert thesis == bravo7.Robot.thesis()
+    _same_but_actuators(thesis, bravo7.Robot.thesis())
     mk2 = pickle.loads((fixtures / "bravo7_mk2-v1.pickle").read_bytes())
     expected = bravo7.Robot.bravo7_mk2()
     expected.set_medium("sea_water", current=[0.1, 0.0, 0.0])
     expected.set_payload(0.5, com=[0, 0, 0.03], volume=4e-4)
-    assert mk2 == expected and mk2 != bravo7.Robot.bravo7_mk2()
-    q = random_q(mk2, np.random.default_rng(5), 10)
-    assert np.array_equal(mk2.rnea(q, q, q), expected.rnea(q, q, q))
+    _same_but_actuators(mk2, expected)
+    plain = bravo7.Robot.bravo7_mk2()
+    assert not np.array_equal(mk2.gravity_torque(np.zeros(6)), plain.gravity_torque(np.zeros(6)))
+
+
+def test_a_pickle_of_format_2_carries_the_actuators():
+    """Today's pickles keep the actuators: the Alpha 5's torque per amp after a round trip is its
+    document's K_t x G (Alpha V7 Table 4), not the Bravo's."""
+    alpha = pickle.loads(pickle.dumps(bravo7.Robot.alpha5()))
+    assert alpha == bravo7.Robot.alpha5()
+    assert np.allclose(alpha.torque_per_amp, [0.0134 * 1754.4, 0.0134 * 1754.4, 0.0134 * 1754.4, 0.0271 * 340.4], rtol=1e-12)

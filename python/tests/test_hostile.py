@@ -415,7 +415,7 @@ def tampered_loads(robot, payload=None, notes=None):
 ONE_JOINT_URDF = '<robot name="one"><link name="a"/><link name="b"/>' + _joint("j", "a", "b") + "</robot>"
 
 
-HEADER = b"bravo7-model/1\n"
+HEADER = b"bravo7-model/2\n"
 
 
 def _varint(data, pos):
@@ -1439,3 +1439,45 @@ def test_layouts_give_the_same_results():
         assert np.array_equal(ROBOT.rnea(variant, variant, variant), reference)
     ints = np.arange(DOF * 2).reshape(2, DOF)
     assert np.array_equal(ROBOT.fk(ints), ROBOT.fk(ints.astype(float)))
+
+
+# ---- classes found by hand (issue 21): each kept here so that it cannot come back ------------------
+
+
+@pytest.mark.parametrize("moments", [(0.1, 0.1, 0.3), (1.0, 2.0, 3.5), (0.0, 0.0, 1e-3)])
+def test_a_payload_inertia_that_no_body_has_is_refused(moments):
+    """Principal moments that break the triangle inequality (I1 + I2 >= I3) belong to no body: the
+    payload is refused, naming its inertia, and the robot is left as it was; turning the same tensor
+    does not sneak it through."""
+    robot = bravo7.Robot.bravo7()
+    before = robot.copy()
+    turn = np.array([[0.0, -1.0, 0.0], [0.6, 0.0, -0.8], [0.8, 0.0, 0.6]])
+    for tensor in (np.diag(moments), turn @ np.diag(moments) @ turn.T):
+        status, value = call(lambda: robot.set_payload(1.0, com=[0, 0, 0.05], inertia=tensor))
+        assert status == "error", f"accepted principal moments {moments}"
+        check_error(value, "payload")
+        assert "triangle inequality" in str(value) and "inertia" in str(value), describe(value)
+        assert robot == before
+    robot.set_payload(1.0, inertia=np.diag([0.0, 0.2, 0.2]))  # a thin rod: a body, at the edge
+
+
+def test_a_simulation_that_blows_up_inside_the_dynamics_is_a_divergence_with_its_record():
+    """A controller returning 1e300 (unsaturated), and a start at 1e200 rad/s, overflow the dynamics
+    within a step: that is a DivergenceError with the time and the run so far, as for every other
+    divergence, not a NonFiniteError from aba."""
+    robot = bravo7.Robot.bravo7()
+    q0 = np.clip(np.zeros(DOF), robot.lower, robot.upper)
+    huge = lambda t, q, qd: np.full(DOF, 1e300)  # noqa: E731
+    with pytest.raises(bravo7.DivergenceError) as raised:
+        robot.simulate(q0, np.zeros(DOF), 1.0, controller=huge, saturate=False, joint_limits="ignore")
+    assert "t = " in str(raised.value) and raised.value.simulation is not None, describe(raised.value)
+    with pytest.raises(bravo7.DivergenceError) as raised:
+        robot.simulate(q0, np.full(DOF, 1e200), 1.0, max_speed=1e300, joint_limits="ignore")
+    assert "t = " in str(raised.value), describe(raised.value)
+
+
+@pytest.mark.parametrize("joint_types", [3, 2.5, [1, 2], object(), b"RR"])
+def test_from_dh_joint_types_of_the_wrong_type_is_named(joint_types):
+    status, value = call(lambda: bravo7.Robot.from_dh(d=[0, 0], a=[0.5, 0.4], alpha=[0, 0], joint_types=joint_types))
+    assert status == "error", f"joint_types={joint_types!r} accepted"
+    check_error(value, "joint_types", kinds=(bravo7.InputTypeError, ARG))

@@ -1,14 +1,24 @@
 //! # bravo7-core
 //!
-//! Kinematics of serial manipulators — first of all the Reach Bravo 7 underwater arm — in pure
-//! Rust on nalgebra, with no heap allocation in any hot call.
+//! Kinematics and dynamics of serial manipulators — first of all the Reach Bravo 7 underwater arm
+//! and its family — in pure Rust on nalgebra, with no heap allocation in any hot call.
 //!
-//! ## Architecture
-//! - [`model`]: the immutable [`Model`] (joints, placements, bodies, limits, environment), built from DH tables
-//!   ([`model::dh`]), URDF ([`model::urdf`]) or the shipped presets ([`model::presets`]).
-//! - [`Data`]: the workspace of one model; sized once, reused by every call.
-//! - Algorithms are free functions: [`kinematics::forward_kinematics`], [`jacobian::tool_jacobian`]
-//!   and their batch forms.
+//! ## Architecture (floors that only import downward: `scripts/check_layers.py`)
+//! - [`error`], [`math`], [`random`]: errors, small linear algebra, the seeded generator.
+//! - [`model`]: the immutable [`Model`] (joints, placements, bodies, limits, actuators,
+//!   environment), built from DH tables ([`model::dh`]), URDF ([`model::urdf`]) or the shipped
+//!   presets ([`model::presets`]); URDF and MJCF export.
+//! - [`spatial`]: spatial (6-D) motion and force algebra, `[linear; angular]`.
+//! - [`Data`] ([`data`]) and [`batch`]: the workspace of one model, sized once and reused by every
+//!   call; batch drivers over many states.
+//! - [`kinematics`] and [`jacobian`]: forward kinematics, Jacobians and `J̇ q̇`.
+//! - [`dynamics`]: RNEA, CRBA, ABA, gravity, Coriolis, energy, in air or under water (buoyancy,
+//!   drag, added mass, currents) with joint friction and armature; the regressor.
+//! - [`ik`]: inverse kinematics (damped least squares with joint limits and restarts).
+//! - [`sim`]: integrators, controllers, trajectories, the simulation loop.
+//!
+//! The Reach serial protocol is not here: it is the crate `bravo7-reach`, used by the virtual arm
+//! and the Python binding.
 //!
 //! ## Conventions (kept everywhere)
 //! - SI units: m, kg, s, rad, N, N·m. Documents' mm, kg·mm² and litres are converted once, in the
@@ -45,7 +55,6 @@ pub mod kinematics;
 pub mod math;
 pub mod model;
 pub mod random;
-pub mod reach;
 pub mod sim;
 pub mod spatial;
 

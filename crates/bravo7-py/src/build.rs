@@ -102,7 +102,12 @@ impl Robot {
             Some(t) => {
                 let letters: Vec<String> = match t.extract::<String>() {
                     Ok(s) => s.chars().map(String::from).collect(),
-                    Err(_) => t.extract::<Vec<String>>()?,
+                    Err(_) => t.extract::<Vec<String>>().map_err(|_| {
+                        crate::errors::InputTypeError::new_err(format!(
+                            "joint_types: expected a string or a list of \"R\", \"P\", \"F\", got {}",
+                            t.get_type().name().map(|n| n.to_string()).unwrap_or_default()
+                        ))
+                    })?,
                 };
                 if letters.len() != rows {
                     return Err(ShapeError::new_err(format!("joint_types: expected {rows} entries, got {}", letters.len())));

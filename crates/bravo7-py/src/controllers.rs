@@ -45,7 +45,7 @@ impl BuiltinController {
 
     /// The model the law computes with: its own robot's (read now), or `None` for the plant's.
     pub(crate) fn own_model(&self, py: Python<'_>) -> Option<std::sync::Arc<Model>> {
-        self.model.as_ref().map(|r| r.bind(py).get().current_model())
+        self.model.as_ref().map(|r| r.bind(py).get().model())
     }
 
     /// The core controller for `model` (gains broadcast from one value; sizes checked by name).

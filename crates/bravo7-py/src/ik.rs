@@ -47,7 +47,7 @@ impl Robot {
             ..ik_options(position_tolerance, orientation_tolerance, max_iterations, max_restarts, mask, weights, seed)?
         };
         let mut q = vec![0.0; n];
-        let report = py.detach(|| self.with_model_ik(|m, ws| ik::solve(m, ws, &target, &q0, &mut q, &options))).map_err(core)?;
+        let report = py.detach(|| self.with_workspace(|m, ws| ik::solve(m, ws, &target, &q0, &mut q, &options))).map_err(core)?;
         Ok(IkResult {
             q,
             converged: report.converged,
@@ -167,8 +167,9 @@ impl Robot {
             None => model.mid_range(),
         };
         let options = ik_options(position_tolerance, orientation_tolerance, max_iterations, 0, mask, weights, seed)?;
-        let sols =
-            py.detach(|| self.with_model_ik(|m, ws| ik::solve_all(m, ws, &target, &q0, attempts, min_distance, &options))).map_err(core)?;
+        let sols = py
+            .detach(|| self.with_workspace(|m, ws| ik::solve_all(m, ws, &target, &q0, attempts, min_distance, &options)))
+            .map_err(core)?;
         let flat: Vec<f64> = sols.iter().flatten().copied().collect();
         Ok(PyArray1::from_vec(py, flat).reshape([sols.len(), n])?.into_any())
     }

@@ -103,7 +103,7 @@ impl Robot {
             _ => return Err(ArgumentError::new_err(format!("i: expected a frame index in 0..={}, got {i}", n + 1))),
         };
         let pose = self
-            .with_model_data(|model, data| -> bravo7_core::Result<_> {
+            .with_workspace(|model, data| -> bravo7_core::Result<_> {
                 forward_kinematics(model, data, &q)?;
                 Ok(data.frame_pose(model, frame))
             })

@@ -8,14 +8,17 @@
 //! Every algorithm lives in bravo7-core.
 #![forbid(unsafe_code)]
 
+mod batch_calls;
 mod build;
 mod controllers;
 mod convert;
+mod describe;
 mod dynamics;
 mod environment;
 mod errors;
 mod ik;
 mod kinematics;
+mod pickle;
 mod reach;
 mod references;
 mod regressor;
@@ -49,9 +52,10 @@ fn _bravo7(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<controllers::ComputedTorque>()?;
     m.add_class::<controllers::JointImpedance>()?;
     m.add_class::<sim::Simulation>()?;
-    m.add_function(wrap_pyfunction!(robot::_robot_from_bytes, m)?)?;
+    m.add_function(wrap_pyfunction!(pickle::_robot_from_bytes, m)?)?;
     m.add_function(wrap_pyfunction!(reach::_reach_encode, m)?)?;
     m.add_function(wrap_pyfunction!(reach::_reach_decode, m)?)?;
+    m.add_function(wrap_pyfunction!(reach::_reach_pose_to_end_pos, m)?)?;
     m.add_class::<reach::FrameReader>()?;
     m.add_function(wrap_pyfunction!(reach::_reach_constants, m)?)?;
     m.add_class::<virtual_arm::VirtualArmHandle>()?;

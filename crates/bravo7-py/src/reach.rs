@@ -1,7 +1,7 @@
 //! The Reach serial protocol's codec for Python (`bravo7.reach` wraps it): frames to packets and
-//! back, and a stream splitter. The codec itself is `bravo7_core::reach`.
+//! back, and a stream splitter. The codec itself is `bravo7_reach`.
 
-use bravo7_core::reach::{FrameReader as CoreReader, Packet, MAX_FRAME};
+use bravo7_reach::{FrameReader as CoreReader, Packet, MAX_FRAME};
 use pyo3::prelude::*;
 use pyo3::types::PyBytes;
 
@@ -61,7 +61,7 @@ impl FrameReader {
 /// The protocol's named ids, from the core: ``{"packet_ids": {...}, "modes": {...}, "devices": {...}}``.
 #[pyfunction]
 pub fn _reach_constants(py: Python<'_>) -> PyResult<Bound<'_, pyo3::types::PyDict>> {
-    use bravo7_core::reach::{device as d, mode as m, packet_id as p};
+    use bravo7_reach::{device as d, mode as m, packet_id as p};
     let packet_ids: &[(&str, u8)] = &[
         ("MODE", p::MODE),
         ("VELOCITY", p::VELOCITY),
@@ -121,4 +121,14 @@ pub fn _reach_constants(py: Python<'_>) -> PyResult<Bound<'_, pyo3::types::PyDic
     }
     out.set_item("joint_devices", d::JOINTS.to_vec())?;
     Ok(out)
+}
+
+/// ``pose`` (4, 4), base ← tool, m, as the six floats of KM_END_POS ``[x, y, z, yaw, pitch, roll]``
+/// (mm, rad; ``R = Rz(yaw) Ry(pitch) Rx(roll)``): the protocol's convention, kept in one place
+/// (`bravo7_reach::kinematic`) for the client and the virtual arm. A pose that is not a finite rigid
+/// transform is an error naming ``pose``.
+#[pyfunction]
+pub fn _reach_pose_to_end_pos(pose: &Bound<'_, PyAny>) -> PyResult<[f64; 6]> {
+    let pose = crate::convert::transform(pose, "pose")?;
+    Ok(bravo7_reach::kinematic::pose_to_end_pos(&pose))
 }

@@ -34,7 +34,7 @@ impl Quintic {
     #[staticmethod]
     #[pyo3(signature = (robot, start, goal, speed_fraction=0.5))]
     fn time_scaled(robot: &crate::robot::Robot, start: &Bound<'_, PyAny>, goal: &Bound<'_, PyAny>, speed_fraction: f64) -> PyResult<Self> {
-        let model = robot.current_model();
+        let model = robot.model();
         let n = model.dof();
         let (start, goal) = (vector(start, "start", n)?, vector(goal, "goal", n)?);
         Ok(Quintic { inner: sim::Quintic::time_scaled(&model, start, goal, speed_fraction).map_err(core)? })

@@ -49,17 +49,9 @@ impl Controller for CallableController<'_> {
     }
 }
 
-/// The integrator `"auto"` stands for: implicit Euler when the model's joint friction is on and
-/// not zero (its smooth Coulomb term, `F_c / v_s` steep at rest, is stiff for an explicit method at
-/// a millisecond: `bravo7_mk2` diverges under RK4 in 3 ms), RK4 otherwise.
+/// The integrator `"auto"` stands for: the core's rule, [`Integrator::for_model`].
 pub(crate) fn auto_integrator(model: &Model) -> &'static str {
-    let env = model.environment();
-    let stiff = env.friction_enabled && env.friction.iter().any(|f| f.coulomb > 0.0 || f.viscous > 0.0);
-    if stiff {
-        "implicit_euler"
-    } else {
-        "rk4"
-    }
+    Integrator::for_model(model).name()
 }
 
 /// The settings of `Robot.simulate` from its keywords.

@@ -64,10 +64,12 @@ impl VirtualArmHandle {
     /// Starts a virtual arm of ``robot``'s current model. ``udp``: ``"host:port"`` to bind (port 0:
     /// a free one) or None; ``serial``: a device path, ``"pty"`` (a new pseudo-terminal) or None;
     /// ``start``: model ``q`` (dof,), rad; ``trace``: periods to record (0: none); ``jaw_stroke``: m
-    /// (default the MK1 jaws' 35 mm); ``torque_per_amp``: (dof,) N·m/A (default the preset table of
-    /// the model's name; required for any other model).
+    /// (default the MK1 jaws' 35 mm); ``torque_per_amp``: (dof,) N·m/A (default the model's actuators',
+    /// ``robot.torque_per_amp``; required for a model without them); ``integrator``: None or
+    /// ``"auto"`` (the model's: ``robot.default_integrator``), ``"rk4"``, ``"implicit_euler"``,
+    /// ``"semi_implicit_euler"``.
     #[new]
-    #[pyo3(signature = (robot, *, udp=Some("127.0.0.1:0".to_string()), serial=None, baud=115200, noise=true, seed=0, integrator="rk4", start=None, trace=0, jaw_stroke=None, torque_per_amp=None))]
+    #[pyo3(signature = (robot, *, udp=Some("127.0.0.1:0".to_string()), serial=None, baud=115200, noise=true, seed=0, integrator=None, start=None, trace=0, jaw_stroke=None, torque_per_amp=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
@@ -77,20 +79,22 @@ impl VirtualArmHandle {
         baud: u32,
         noise: bool,
         seed: u64,
-        integrator: &str,
+        integrator: Option<&str>,
         start: Option<Bound<'_, PyAny>>,
         trace: usize,
         jaw_stroke: Option<f64>,
         torque_per_amp: Option<Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
-        let model = (*robot.current_model()).clone();
+        let model = (*robot.model()).clone();
+        // None or "auto": the model's integrator (the core's rule, Integrator::for_model).
         let integrator = match integrator {
-            "rk4" => Integrator::Rk4,
-            "implicit_euler" => Integrator::ImplicitEuler,
-            "semi_implicit_euler" => Integrator::SemiImplicitEuler,
-            other => {
+            None | Some("auto") => None,
+            Some("rk4") => Some(Integrator::Rk4),
+            Some("implicit_euler") => Some(Integrator::ImplicitEuler),
+            Some("semi_implicit_euler") => Some(Integrator::SemiImplicitEuler),
+            Some(other) => {
                 return Err(ArgumentError::new_err(format!(
-                    "integrator: expected 'rk4', 'implicit_euler' or 'semi_implicit_euler', got {other:?}"
+                    "integrator: expected 'auto', 'rk4', 'implicit_euler' or 'semi_implicit_euler', got {other:?}"
                 )))
             }
         };
@@ -194,8 +198,9 @@ impl VirtualArmHandle {
 }
 
 /// The firmware's constants Python reports and its tests use: the servo time constants, the
-/// Bravo 7's torque per amp of each joint (``torque_per_amp``) and every preset's
-/// (``torque_per_amp_tables``: preset name → list, N·m/A), the reading noise.
+/// Bravo 7 preset's torque per amp of each joint (``torque_per_amp``, N·m/A) and every preset's
+/// (``torque_per_amp_tables``: preset name → list, N·m/A; both read from the presets' actuators), the
+/// reading noise.
 #[pyfunction]
 pub fn _virtual_arm_constants(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     use bravo7_virtual_arm::firmware as fw;
@@ -204,13 +209,14 @@ pub fn _virtual_arm_constants(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     d.set_item("velocity_time_constant", fw::VELOCITY_TIME_CONSTANT)?;
     d.set_item("integral_time_constant", fw::INTEGRAL_TIME_CONSTANT)?;
     d.set_item("position_time_constant", fw::POSITION_TIME_CONSTANT)?;
-    d.set_item("torque_per_amp", fw::TORQUE_PER_AMP.to_vec())?;
     let tables = PyDict::new(py);
     for name in presets::PRESET_NAMES {
-        if let Some(k) = presets::torque_per_amp(name) {
-            tables.set_item(name, k.to_vec())?;
+        let model = presets::by_name(name).expect("a listed preset").map_err(crate::errors::core)?;
+        if let Some(k) = model.torque_per_amp() {
+            tables.set_item(name, k)?;
         }
     }
+    d.set_item("torque_per_amp", tables.get_item("bravo7")?)?;
     d.set_item("torque_per_amp_tables", tables)?;
     d.set_item("max_joints", fw::MAX_JOINTS)?;
     d.set_item("position_quantum", fw::noise::POSITION_QUANTUM)?;

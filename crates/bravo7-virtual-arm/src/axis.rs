@@ -17,7 +17,7 @@
 //!
 //! Disable and passive apply no effort; standby holds the position it was entered at.
 
-use bravo7_core::reach::mode;
+use bravo7_reach::mode;
 
 /// The servo gains of one axis.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -36,7 +36,7 @@ pub type Range = [f64; 2];
 /// One axis device's state.
 #[derive(Debug, Clone)]
 pub struct Axis {
-    /// Operating mode (see [`bravo7_core::reach::mode`]).
+    /// Operating mode (see [`bravo7_reach::mode`]).
     pub mode: u8,
     /// Position demand, rad or m (device zero and sign).
     pub position_demand: f64,

@@ -10,7 +10,7 @@
 //!   out, one 1 ms period at a time. No I/O: testable without a socket.
 //! - [`server`]: the firmware on the wall clock, over UDP and a serial line (or a pseudo-terminal).
 //!
-//! The protocol's codec and ids are `bravo7_core::reach`. Everything the firmware does that the
+//! The protocol's codec and ids are `bravo7_reach`. Everything the firmware does that the
 //! documents do not say (gains, the jaws' model, noise, standby) is written in docs/virtual-arm.md.
 #![deny(missing_docs)]
 #![forbid(unsafe_code)]

@@ -23,7 +23,7 @@ use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 use bravo7_core::model::Model;
-use bravo7_core::reach::{FrameReader, Packet, MAX_FRAME};
+use bravo7_reach::{FrameReader, Packet, MAX_FRAME};
 
 use crate::firmware::{Counters, Firmware, FirmwareOptions, PERIOD};
 

@@ -2,8 +2,8 @@
 //! a four-joint arm: a counting global allocator around them, after setup.
 
 use bravo7_core::model::{presets, Medium, Model};
-use bravo7_core::reach::{device, mode, packet_id as id, Packet};
 use bravo7_core::sim::Integrator;
+use bravo7_reach::{device, mode, packet_id as id, Packet};
 use bravo7_virtual_arm::firmware::{Firmware, FirmwareOptions};
 
 #[path = "../../../tests/support/counting_allocator.rs"]
@@ -28,7 +28,7 @@ fn models() -> Vec<(Model, Integrator)> {
 #[test]
 fn periods_packets_and_heartbeats_never_allocate_for_six_or_four_joints() {
     for (model, integrator) in models() {
-        let options = FirmwareOptions { integrator, ..FirmwareOptions::default() };
+        let options = FirmwareOptions { integrator: Some(integrator), ..FirmwareOptions::default() };
         let mut arm = Firmware::new(&model, &options).unwrap();
         let last = arm.last_device();
         // Every kind of traffic a period sees, built before counting.

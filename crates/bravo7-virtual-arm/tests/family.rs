@@ -5,9 +5,9 @@ mod common;
 
 use bravo7_core::jacobian::{tool_jacobian, JacobianFrame};
 use bravo7_core::model::{presets, EncoderMap, Medium, Model};
-use bravo7_core::reach::{device, mode, packet_id as id, Packet};
 use bravo7_core::sim::Integrator;
 use bravo7_core::Data;
+use bravo7_reach::{device, mode, packet_id as id, Packet};
 use bravo7_virtual_arm::firmware::{Firmware, FirmwareOptions};
 use common::{read_float, run, send};
 use nalgebra::{DMatrix, DVector};
@@ -24,9 +24,10 @@ fn arms() -> Vec<(Model, [f64; 4])> {
     ]
 }
 
-/// Exact readings; implicit Euler, as both presets have stiff joint friction (RK4 cannot take it at 1 kHz).
+/// Exact readings; the default integrator (implicit Euler for both presets, whose joint friction RK4
+/// cannot take at 1 kHz: the core's rule, checked below).
 fn quiet() -> FirmwareOptions {
-    FirmwareOptions { noise: false, integrator: Integrator::ImplicitEuler, ..FirmwareOptions::default() }
+    FirmwareOptions { noise: false, ..FirmwareOptions::default() }
 }
 
 #[test]
@@ -225,4 +226,29 @@ fn a_model_without_an_actuator_table_needs_one_and_a_wrong_one_is_named() {
     assert!((arm.torque()[1] - 0.4).abs() < 1e-9, "{:?}", arm.torque());
     assert_eq!(arm.axis(0x03).unwrap().mode, mode::STANDBY, "joint 0 untouched");
     assert_eq!(arm.counters().unknown_device, 1);
+}
+
+/// The firmware's default integrator is the core's rule for the model (implicit Euler for these
+/// arms' joint friction): 200 ms at rest stay at rest. On the Bravo 5, whose viscous friction
+/// (120² × 1.43 N·mm·s/rad, V2.0 Table 12) is the stiff part, RK4 asked for by hand diverges; the
+/// Alpha 5's friction is Coulomb only, which RK4 may survive in standby, so it is not asked there.
+#[test]
+fn the_default_integrator_is_the_models_and_holds_where_rk4_diverges() {
+    for (model, _) in arms() {
+        let name = model.name().to_string();
+        assert_eq!(Integrator::for_model(&model), Integrator::ImplicitEuler, "{name}");
+        let mut arm = Firmware::new(&model, &quiet()).unwrap();
+        let start = arm.q().to_vec();
+        for _ in 0..200 {
+            arm.step().unwrap();
+        }
+        let moved = arm.q().iter().zip(&start).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+        assert!(moved < 1e-2, "{name}: moved {moved} rad in standby");
+        if name == "bravo5_mk2" {
+            let explicit = FirmwareOptions { integrator: Some(Integrator::Rk4), ..quiet() };
+            let mut arm = Firmware::new(&model, &explicit).unwrap();
+            let diverged = (0..200).any(|_| arm.step().is_err() || arm.q().iter().any(|x| !x.is_finite()));
+            assert!(diverged, "{name}: RK4 held at 1 kHz, so the stiffness this test relies on is gone");
+        }
+    }
 }

@@ -5,9 +5,10 @@ mod common;
 use bravo7_core::kinematics::forward_kinematics;
 use bravo7_core::model::{presets, Medium, Model};
 use bravo7_core::random::Rng;
-use bravo7_core::reach::{device, mode, packet_id as id, Packet, MAX_FRAME};
 use bravo7_core::Data;
-use bravo7_virtual_arm::firmware::{pose_to_packet, Firmware, FirmwareOptions};
+use bravo7_reach::kinematic::pose_to_end_pos;
+use bravo7_reach::{device, mode, packet_id as id, Packet, MAX_FRAME};
+use bravo7_virtual_arm::firmware::{Firmware, FirmwareOptions};
 use common::{read_float, request, run, send};
 
 fn water_model() -> Model {
@@ -212,7 +213,7 @@ fn a_kinematic_position_command_reaches_the_pose_within_a_millimetre() {
     let goal_q: Vec<f64> = arm.q().iter().enumerate().map(|(i, q)| q + [0.3, -0.2, 0.25, 0.2, -0.3, 0.4][i]).collect();
     let mut data = Data::new(&model);
     let goal = *forward_kinematics(&model, &mut data, &goal_q).unwrap();
-    let target = pose_to_packet(&goal);
+    let target = pose_to_end_pos(&goal);
     let floats: Vec<f32> = target.iter().map(|&v| v as f32).collect();
     send(&mut arm, Packet::from_floats(device::COMPUTER, id::KM_END_POS, &floats).unwrap());
     assert_eq!(arm.counters().commands, 1, "{:?}", arm.counters());

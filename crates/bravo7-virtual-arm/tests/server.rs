@@ -5,7 +5,7 @@ use std::net::UdpSocket;
 use std::time::{Duration, Instant};
 
 use bravo7_core::model::{presets, Medium};
-use bravo7_core::reach::{packet_id as id, FrameReader, Packet, MAX_FRAME};
+use bravo7_reach::{packet_id as id, FrameReader, Packet, MAX_FRAME};
 use bravo7_virtual_arm::{FirmwareOptions, Serial, ServerOptions, VirtualArm};
 
 const READY: [f64; 6] = [-3.1, 1.6, 1.6, 0.0, 1.6, 0.0];
@@ -175,7 +175,7 @@ fn the_arm_answers_and_moves_over_a_serial_line() {
 #[test]
 fn a_virtual_alpha_answers_on_its_five_devices_only() {
     let model = presets::alpha5().unwrap().with_medium(Medium::fresh_water()).unwrap();
-    let firmware = FirmwareOptions { noise: false, integrator: bravo7_core::sim::Integrator::ImplicitEuler, ..FirmwareOptions::default() };
+    let firmware = FirmwareOptions { noise: false, ..FirmwareOptions::default() };
     let mut arm =
         VirtualArm::start(model, firmware, ServerOptions { udp: Some("127.0.0.1:0".parse().unwrap()), ..ServerOptions::default() })
             .unwrap();

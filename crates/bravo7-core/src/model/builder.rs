@@ -176,6 +176,7 @@ impl ModelBuilder {
             tool_offset,
             bodies: self.bodies,
             encoder: self.encoder,
+            actuators: None,
             dh_table: self.dh_table,
             environment,
             dynamics: derived::DynamicsCache::default(),
@@ -290,6 +291,9 @@ pub(crate) fn validate_parts(m: &Model) -> Result<()> {
     }
     if let Some(map) = &m.encoder {
         validate_encoder(map, n)?;
+    }
+    if let Some(actuators) = &m.actuators {
+        super::actuator::validate_actuators(actuators, n)?;
     }
     for b in &m.bodies {
         if let Some(h) = &b.hydrodynamics {

@@ -215,6 +215,21 @@ impl Environment {
             if (i - i.transpose()).amax() > 1e-12 || i.symmetric_eigenvalues().min() < -1e-12 {
                 return Err(invalid("payload", format!("inertia about the COM must be symmetric positive semi-definite, got {i}")));
             }
+            // Every real body's principal moments satisfy the triangle inequality (a point mass's
+            // zeros and a thin rod's (0, I, I) included); a tensor that breaks it is no body.
+            let e = i.symmetric_eigenvalues();
+            let mut m = [e[0], e[1], e[2]];
+            m.sort_by(f64::total_cmp);
+            let tolerance = 1e-9 * m[2].abs() + 1e-12;
+            if m[0] + m[1] < m[2] - tolerance {
+                return Err(invalid(
+                    "payload",
+                    format!(
+                        "inertia's principal moments [{:e}, {:e}, {:e}] kg·m² violate the triangle inequality (I1 + I2 >= I3): no body has them",
+                        m[0], m[1], m[2]
+                    ),
+                ));
+            }
         }
         Ok(())
     }

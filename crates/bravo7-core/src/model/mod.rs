@@ -18,6 +18,7 @@
 //! `d = q + offset` (prismatic); for a URDF joint, the URDF position. The arm's own encoder readings may
 //! use another zero and sign, described by an [`EncoderMap`].
 
+mod actuator;
 mod body;
 mod builder;
 pub(crate) mod chain;
@@ -36,6 +37,7 @@ pub mod urdf_export;
 use nalgebra::IsometryMatrix3;
 use serde::{Deserialize, Serialize};
 
+pub use actuator::Actuator;
 pub use body::{Body, Hydrodynamics, HydrodynamicsChange};
 pub use builder::ModelBuilder;
 pub use encoder::EncoderMap;
@@ -57,6 +59,7 @@ struct StoredModel {
     tool_offset: IsometryMatrix3<f64>,
     bodies: Vec<Body>,
     encoder: Option<EncoderMap>,
+    actuators: Option<Vec<Actuator>>,
     dh_table: Option<dh::DhTable>,
     environment: Environment,
 }
@@ -74,11 +77,49 @@ impl TryFrom<StoredModel> for Model {
             tool_offset: m.tool_offset,
             bodies: m.bodies,
             encoder: m.encoder,
+            actuators: m.actuators,
             dh_table: m.dh_table,
             environment: m.environment,
             dynamics: DynamicsCache::default(),
         }
         .validated()
+    }
+}
+
+/// A [`Model`] as stored before models carried their actuators (format 1 of the Python binding's
+/// pickles): the same fields but `actuators`. It converts (validated) into a model without them.
+#[derive(Deserialize)]
+pub struct StoredModelWithoutActuators {
+    name: String,
+    joints: Vec<Joint>,
+    base: IsometryMatrix3<f64>,
+    chain: chain::Chain,
+    link_offsets: Vec<IsometryMatrix3<f64>>,
+    tool_offset: IsometryMatrix3<f64>,
+    bodies: Vec<Body>,
+    encoder: Option<EncoderMap>,
+    dh_table: Option<dh::DhTable>,
+    environment: Environment,
+}
+
+impl TryFrom<StoredModelWithoutActuators> for Model {
+    type Error = crate::error::Error;
+
+    fn try_from(m: StoredModelWithoutActuators) -> Result<Model> {
+        StoredModel {
+            name: m.name,
+            joints: m.joints,
+            base: m.base,
+            chain: m.chain,
+            link_offsets: m.link_offsets,
+            tool_offset: m.tool_offset,
+            bodies: m.bodies,
+            encoder: m.encoder,
+            actuators: None,
+            dh_table: m.dh_table,
+            environment: m.environment,
+        }
+        .try_into()
     }
 }
 
@@ -111,6 +152,8 @@ pub struct Model {
     tool_offset: IsometryMatrix3<f64>,
     bodies: Vec<Body>,
     encoder: Option<EncoderMap>,
+    /// The arm's actuators (motor and gearbox per joint), when its document gives them.
+    actuators: Option<Vec<Actuator>>,
     /// The DH table the model was built from, if any (for display and export).
     dh_table: Option<dh::DhTable>,
     /// Medium, payload, friction, armature.
@@ -167,6 +210,16 @@ impl Model {
     /// The map from the arm's own readings to `q`, when the model describes a real arm.
     pub fn encoder(&self) -> Option<&EncoderMap> {
         self.encoder.as_ref()
+    }
+    /// The arm's actuators, one per joint (base to tip), when the model describes a real arm whose
+    /// document gives them (the presets); `None` for a DH table or URDF without them.
+    pub fn actuators(&self) -> Option<&[Actuator]> {
+        self.actuators.as_deref()
+    }
+    /// Joint torque per motor current of each joint, N·m/A ([`Actuator::torque_per_amp`]), when the
+    /// model has actuators (allocates).
+    pub fn torque_per_amp(&self) -> Option<Vec<f64>> {
+        self.actuators.as_ref().map(|a| a.iter().map(Actuator::torque_per_amp).collect())
     }
     /// The DH table the model was built from, when it was built from one.
     pub fn dh_table(&self) -> Option<&dh::DhTable> {
@@ -299,6 +352,16 @@ impl Model {
     pub fn with_encoder(mut self, map: EncoderMap) -> Result<Self> {
         encoder::validate_encoder(&map, self.dof())?;
         self.encoder = Some(map);
+        Ok(self)
+    }
+
+    /// A copy of the model with the given actuators (validated: one per joint, positive and finite);
+    /// `None` removes them.
+    pub fn with_actuators(mut self, actuators: Option<Vec<Actuator>>) -> Result<Self> {
+        if let Some(a) = &actuators {
+            actuator::validate_actuators(a, self.dof())?;
+        }
+        self.actuators = actuators;
         Ok(self)
     }
 

@@ -62,6 +62,33 @@ pub enum Integrator {
     },
 }
 
+impl Integrator {
+    /// The integrator a model needs at a millisecond's step (what "auto" stands for, in the binding's
+    /// `simulate` and the virtual arm's default): implicit Euler when the model's joint friction is
+    /// on and not zero (its smooth Coulomb term, `F_c / v_s` steep at rest, is stiff for an explicit
+    /// method at a millisecond: `bravo7_mk2` diverges under RK4 in 3 ms), RK4 otherwise.
+    pub fn for_model(model: &Model) -> Integrator {
+        let env = model.environment();
+        let stiff = env.friction_enabled && env.friction.iter().any(|f| f.coulomb > 0.0 || f.viscous > 0.0);
+        if stiff {
+            Integrator::ImplicitEuler
+        } else {
+            Integrator::Rk4
+        }
+    }
+
+    /// The integrator's name as the binding and the command line spell it: `"rk4"`,
+    /// `"semi_implicit_euler"`, `"implicit_euler"`, `"dormand_prince"`.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Integrator::Rk4 => "rk4",
+            Integrator::SemiImplicitEuler => "semi_implicit_euler",
+            Integrator::ImplicitEuler => "implicit_euler",
+            Integrator::DormandPrince { .. } => "dormand_prince",
+        }
+    }
+}
+
 /// What the joints' position limits do.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum LimitMode {
@@ -248,12 +275,21 @@ impl<'m> Simulator<'m> {
     pub fn step(&mut self, controller: &mut dyn Controller) -> Result<()> {
         self.apply_command(controller, true)?;
         let dt = self.options.dt;
-        match self.options.integrator {
-            Integrator::Rk4 => self.rk4(dt)?,
-            Integrator::SemiImplicitEuler => self.semi_implicit_euler(dt)?,
-            Integrator::ImplicitEuler => self.implicit_euler(dt)?,
-            Integrator::DormandPrince { rtol, atol } => self.dormand_prince(dt, rtol, atol)?,
-        }
+        let integrated = match self.options.integrator {
+            Integrator::Rk4 => self.rk4(dt),
+            Integrator::SemiImplicitEuler => self.semi_implicit_euler(dt),
+            Integrator::ImplicitEuler => self.implicit_euler(dt),
+            Integrator::DormandPrince { rtol, atol } => self.dormand_prince(dt, rtol, atol),
+        };
+        // A state that blows up inside a step (an intermediate stage's velocity overflowing, a torque
+        // of 1e300 unsaturated) reaches the dynamics as a non-finite input or overflows them: that is
+        // the run diverging, and is reported as every other divergence is.
+        integrated.map_err(|e| match e {
+            Error::NonFinite { .. } | Error::NonFiniteResult { .. } => {
+                Error::Diverged { time: self.t, reason: format!("the state blew up within the step: {e}") }
+            }
+            other => other,
+        })?;
         self.periods += 1;
         self.t = self.periods as f64 * dt; // not a running sum: no drift of the sample times
         if self.options.limits == LimitMode::HardStop {
@@ -317,7 +353,8 @@ fn validate(o: &SimOptions) -> Result<()> {
 }
 
 /// Simulates from `(q0, v0)` for `t_end` seconds under `controller`, recording every control
-/// period. The output is allocated once; the loop does not allocate.
+/// period. The output is allocated once; the loop does not allocate. (The same run as
+/// [`simulate_recorded`], uninterrupted and without the record of a failed run.)
 pub fn simulate(
     model: &Model,
     q0: &[f64],
@@ -326,29 +363,16 @@ pub fn simulate(
     controller: &mut dyn Controller,
     options: &SimOptions,
 ) -> Result<SimResult> {
-    simulate_interruptible(model, q0, v0, t_end, controller, options, &mut || false)
+    simulate_recorded(model, q0, v0, t_end, controller, options, &mut || false).map_err(|(e, _)| e)
 }
 
-/// Control periods between two calls of the `interrupted` callback of the interruptible calls
-/// (a few milliseconds of simulation).
+/// Control periods between two calls of the `interrupted` callback of [`simulate_recorded`] and
+/// [`cartesian_line_interruptible`] (a few milliseconds of simulation).
 pub const INTERRUPT_PERIODS: usize = 1024;
 
-/// [`simulate`], asking `interrupted` every [`INTERRUPT_PERIODS`] periods whether to stop; when
-/// it answers true the run ends with [`Error::Interrupted`]. (How the Python binding lets Ctrl-C
-/// stop a long run.)
-pub fn simulate_interruptible(
-    model: &Model,
-    q0: &[f64],
-    v0: &[f64],
-    t_end: f64,
-    controller: &mut dyn Controller,
-    options: &SimOptions,
-    interrupted: &mut dyn FnMut() -> bool,
-) -> Result<SimResult> {
-    simulate_recorded(model, q0, v0, t_end, controller, options, interrupted).map_err(|(e, _)| e)
-}
-
-/// [`simulate_interruptible`], keeping what was recorded when a run fails after it started: the
+/// [`simulate`], asking `interrupted` every [`INTERRUPT_PERIODS`] periods whether to stop (when it
+/// answers true the run ends with [`Error::Interrupted`]: how the Python binding lets Ctrl-C stop a
+/// long run), and keeping what was recorded when a run fails after it started: the
 /// error comes with the samples up to the last good one (`t`, `q`, `v`, `energy` as for a complete
 /// run; `tau` has one row per sample, its last row NaN: the command that failed was never applied),
 /// so that a diverged run can still be shown up to its divergence. Errors found before the first

@@ -2,7 +2,7 @@
 //! physics stepped by hand. Not every test file uses every helper.
 #![allow(dead_code)]
 
-use bravo7_core::reach::{packet_id as id, Packet};
+use bravo7_reach::{packet_id as id, Packet};
 use bravo7_virtual_arm::firmware::Firmware;
 
 /// Every reply to `packet`.

@@ -396,11 +396,11 @@ fn listed<'a>(names: impl Iterator<Item = &'a str>) -> String {
     out
 }
 
+mod rewrite;
 mod scan;
 mod tree;
-mod write;
 
+pub(crate) use rewrite::write_escaped;
+use rewrite::write_kinematic_urdf;
 use scan::check_text;
 use tree::{check_urdf_tree, check_xml_names, drop_identical_duplicate_origins, Tree};
-pub(crate) use write::write_escaped;
-use write::write_kinematic_urdf;

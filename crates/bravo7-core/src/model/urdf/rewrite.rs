@@ -1,4 +1,5 @@
-//! Pass 3 of the URDF reader: the document urdf-rs reads, written from the checked tree.
+//! Pass 3 of the URDF reader (not the writer: that is `model::urdf_export`): the checked tree
+//! rewritten as the canonical document urdf-rs then reads.
 
 use super::tree::child_elements;
 

@@ -1,9 +1,9 @@
 //! criterion benchmark of the Reach protocol codec: encode and decode of a POSITION packet (one
-//! float) and of a full 60-byte packet. Run: `taskset -c 1 cargo bench --bench reach`.
+//! float) and of a full 60-byte packet. Run: `taskset -c 1 cargo bench -p bravo7-reach --bench codec`.
 
 use std::hint::black_box;
 
-use bravo7::reach::{Packet, MAX_DATA, MAX_FRAME};
+use bravo7_reach::{Packet, MAX_DATA, MAX_FRAME};
 use criterion::{criterion_group, criterion_main, Criterion};
 
 fn reach(c: &mut Criterion) {

@@ -1,8 +1,8 @@
 //! The Reach protocol codec against the protocol document's own example frame, the CRC's check
 //! value, and a million random and mutated frames.
 
-use bravo7::random::Rng;
-use bravo7::reach::{crc8, FrameError, FrameReader, Packet, MAX_DATA, MAX_FRAME};
+use bravo7_core::random::Rng;
+use bravo7_reach::{crc8, FrameError, FrameReader, Packet, MAX_DATA, MAX_FRAME};
 
 /// Section 2, Table 1 of the communication protocol v1.12.5: the example frame, POSITION (0x03) of
 /// device 0x01 holding the float 4.123.
@@ -148,7 +148,7 @@ fn a_stream_splits_into_frames_across_reads_and_drops_oversized_ones() {
 
 #[test]
 fn the_device_map_of_an_arm_of_n_joints_is_the_jaws_then_wrist_to_base() {
-    use bravo7::reach::device::{device_joint, joint_device, JOINTS, MAX_JOINTS};
+    use bravo7_reach::device::{device_joint, joint_device, JOINTS, MAX_JOINTS};
     // The Bravo 7's table, and the Bravo 5's and the Alpha 5's 0x05..0x02, written out.
     assert_eq!((0..6).map(|i| joint_device(6, i).unwrap()).collect::<Vec<_>>(), JOINTS.to_vec());
     assert_eq!((0..4).map(|i| joint_device(4, i).unwrap()).collect::<Vec<_>>(), vec![0x05, 0x04, 0x03, 0x02]);
@@ -162,4 +162,26 @@ fn the_device_map_of_an_arm_of_n_joints_is_the_jaws_then_wrist_to_base() {
         assert_eq!((device_joint(n, 0x01), device_joint(n, n as u8 + 2), device_joint(n, 0x00)), (None, None, None));
     }
     assert_eq!((device_joint(4, 0x06), device_joint(4, 0x07), device_joint(4, 0x05)), (None, None, Some(0)));
+}
+
+/// KM_END_POS's angles against nalgebra's own roll-pitch-yaw rotation (`from_euler_angles(roll,
+/// pitch, yaw)` is `Rz(yaw) Ry(pitch) Rx(roll)`), and the round trip on random poses away from the
+/// pitch singularity.
+#[test]
+fn the_kinematic_packets_pose_is_extrinsic_roll_pitch_yaw() {
+    use bravo7_reach::kinematic::{end_pos_to_pose, pose_to_end_pos};
+    use nalgebra::{IsometryMatrix3, Rotation3, Translation3};
+    let mut rng = Rng::new(11);
+    for _ in 0..1000 {
+        let (roll, pitch, yaw) = (rng.uniform(-3.1, 3.1), rng.uniform(-1.5, 1.5), rng.uniform(-3.1, 3.1));
+        let (x, y, z) = (rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0));
+        let pose = IsometryMatrix3::from_parts(Translation3::new(x, y, z), Rotation3::from_euler_angles(roll, pitch, yaw));
+        let packet = pose_to_end_pos(&pose);
+        let expected = [x * 1e3, y * 1e3, z * 1e3, yaw, pitch, roll];
+        for (k, (got, want)) in packet.iter().zip(&expected).enumerate() {
+            assert!((got - want).abs() < 1e-9, "element {k}: {got} against {want}");
+        }
+        let back = end_pos_to_pose(&packet);
+        assert!((back.to_homogeneous() - pose.to_homogeneous()).amax() < 1e-12);
+    }
 }

@@ -1,0 +1,187 @@
+//! What a `Robot` says of its model: names, limits, actuators, bodies, the DH table, the encoder
+//! map, and the model as URDF or MJCF text.
+
+use bravo7_core::model::dh::{DhConvention, RowKind};
+use numpy::{PyArray1, PyArray2};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+
+use crate::robot::{Array1, Robot};
+
+#[pymethods]
+impl Robot {
+    /// Model name.
+    #[getter]
+    fn name(&self) -> String {
+        self.model().name().to_string()
+    }
+
+    /// Number of joints.
+    #[getter]
+    fn dof(&self) -> usize {
+        self.model().dof()
+    }
+
+    /// Joint names, base to tip.
+    #[getter]
+    fn joint_names(&self) -> Vec<String> {
+        self.model().joints().iter().map(|j| j.name.clone()).collect()
+    }
+
+    /// Lower position limits, shape (dof,), rad or m (-inf where none).
+    #[getter]
+    fn lower<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_vec(py, self.model().lower())
+    }
+
+    /// Upper position limits, shape (dof,), rad or m (+inf where none).
+    #[getter]
+    fn upper<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_vec(py, self.model().upper())
+    }
+
+    /// Speed limits, shape (dof,), rad/s or m/s (+inf where none).
+    #[getter]
+    fn velocity_limit<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_vec(py, self.model().joints().iter().map(|j| j.limits.velocity).collect())
+    }
+
+    /// Torque or force limits, shape (dof,), N·m or N (+inf where none).
+    #[getter]
+    fn effort_limit<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_vec(py, self.model().joints().iter().map(|j| j.limits.effort).collect())
+    }
+
+    /// Which joints are continuous (wrap around), shape (dof,).
+    #[getter]
+    fn continuous(&self) -> Vec<bool> {
+        self.model().joints().iter().map(|j| j.continuous).collect()
+    }
+
+    /// Joint torque per motor current of each joint, shape (dof,), N·m/A: the arm's actuators'
+    /// ``torque_constant × gear_ratio`` (an ideal gearbox), or None for a model without actuators
+    /// (a DH table or URDF; the presets carry their document's).
+    #[getter]
+    fn torque_per_amp<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
+        self.model().torque_per_amp().map(|k| PyArray1::from_vec(py, k))
+    }
+
+    /// The motors' torque constants, shape (dof,), N·m/A at the motor, or None without actuators.
+    #[getter]
+    fn torque_constant<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
+        self.model().actuators().map(|a| PyArray1::from_iter(py, a.iter().map(|x| x.torque_constant)))
+    }
+
+    /// The gearboxes' ratios (motor turns per joint turn), shape (dof,), or None without actuators.
+    #[getter]
+    fn gear_ratio<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
+        self.model().actuators().map(|a| PyArray1::from_iter(py, a.iter().map(|x| x.gear_ratio)))
+    }
+
+    /// Total mass of the bodies, kg.
+    #[getter]
+    fn total_mass(&self) -> f64 {
+        self.model().total_mass()
+    }
+
+    /// The bodies: a list of dicts with ``name``, ``joint`` (0-based index of the joint whose link frame
+    /// holds it, or None for the fixed base), ``mass`` (kg), ``com`` (m, in that link frame),
+    /// ``inertia`` (3 × 3 about the COM, kg·m², standard signs), ``volume`` (m³),
+    /// ``center_of_buoyancy`` (m).
+    #[getter]
+    fn bodies<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+        let list = PyList::empty(py);
+        for b in self.model().bodies() {
+            let d = PyDict::new(py);
+            d.set_item("name", &b.name)?;
+            d.set_item("joint", b.joint)?;
+            d.set_item("mass", b.inertia.mass)?;
+            d.set_item("com", PyArray1::from_slice(py, b.inertia.com.as_slice()))?;
+            let i = b.inertia.inertia_com;
+            let rows: Vec<Vec<f64>> = (0..3).map(|r| (0..3).map(|c| i[(r, c)]).collect()).collect();
+            d.set_item("inertia", PyArray2::from_vec2(py, &rows)?)?;
+            d.set_item("volume", b.volume)?;
+            d.set_item("center_of_buoyancy", PyArray1::from_slice(py, b.center_of_buoyancy.as_slice()))?;
+            match &b.hydrodynamics {
+                None => d.set_item("hydrodynamics", py.None())?,
+                Some(h) => {
+                    let hd = PyDict::new(py);
+                    hd.set_item("center", PyArray1::from_slice(py, h.center.as_slice()))?;
+                    hd.set_item("axis", PyArray1::from_slice(py, h.axis.as_slice()))?;
+                    hd.set_item("length", h.length)?;
+                    hd.set_item("radius", h.radius)?;
+                    hd.set_item("drag_normal", h.drag_normal)?;
+                    hd.set_item("drag_axial", h.drag_axial)?;
+                    hd.set_item("drag_linear", h.drag_linear)?;
+                    hd.set_item("added_mass", h.added_mass)?;
+                    d.set_item("hydrodynamics", hd)?;
+                }
+            }
+            list.append(d)?;
+        }
+        Ok(list)
+    }
+
+    /// The DH table the model was built from (None for URDF models): a dict with ``convention`` and
+    /// arrays ``d``, ``theta`` (offset or constant angle), ``a``, ``alpha`` (m, rad) and ``joint_types``.
+    #[getter]
+    fn dh_table<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
+        let model = self.model();
+        let Some(t) = model.dh_table() else { return Ok(None) };
+        let d = PyDict::new(py);
+        d.set_item(
+            "convention",
+            match t.convention {
+                DhConvention::Standard => "standard",
+                DhConvention::Modified => "modified",
+            },
+        )?;
+        d.set_item("d", PyArray1::from_vec(py, t.rows.iter().map(|r| r.d).collect()))?;
+        d.set_item("theta", PyArray1::from_vec(py, t.rows.iter().map(|r| r.theta).collect()))?;
+        d.set_item("a", PyArray1::from_vec(py, t.rows.iter().map(|r| r.a).collect()))?;
+        d.set_item("alpha", PyArray1::from_vec(py, t.rows.iter().map(|r| r.alpha).collect()))?;
+        let kinds: String = t
+            .rows
+            .iter()
+            .map(|r| match r.kind {
+                RowKind::Revolute => 'R',
+                RowKind::Prismatic => 'P',
+                RowKind::Fixed => 'F',
+            })
+            .collect();
+        d.set_item("joint_types", kinds)?;
+        Ok(Some(d))
+    }
+
+    /// Notes from the URDF reader (empty for other models).
+    #[getter]
+    fn import_notes(&self) -> Vec<String> {
+        self.notes.clone()
+    }
+
+    /// The encoder map as ``(sign, offset)`` arrays, or None.
+    #[getter]
+    fn encoder_map<'py>(&self, py: Python<'py>) -> Option<(Array1<'py>, Array1<'py>)> {
+        self.model().encoder().map(|m| (PyArray1::from_slice(py, &m.sign), PyArray1::from_slice(py, &m.offset)))
+    }
+
+    /// The model as URDF text: kinematics, limits and inertials in URDF's conventions (inertia about
+    /// the COM, standard product signs), with links ``base_link``, ``link1..``, ``frame0..`` and ``tool``.
+    /// Buoyancy, drag and friction have no URDF element and are not written.
+    fn to_urdf(&self) -> String {
+        self.model().to_urdf()
+    }
+
+    /// The model as MJCF (MuJoCo XML) text, for ``mujoco.MjModel.from_xml_string``: a body
+    /// ``link{i}`` per joint in the joint's frame (z along its axis) with its hinge or slide joint and
+    /// the combined inertial of its bodies (the payload on the last), ``range`` from the limits,
+    /// ``armature``, ``damping`` = viscous friction, ``frictionloss`` = Coulomb friction (MuJoCo's is a
+    /// hard, constraint-based dry friction, not bravo7's smooth tanh), a ``<motor>`` per joint with
+    /// ``ctrlrange`` ±effort limit, sites ``frame0..`` and ``tool``, and ``<option>`` with the medium's
+    /// gravity, density and current (``wind``), SI units, world axes. In water, buoyancy is exact
+    /// (a ``gravcomp`` body at each joint's centre of buoyancy); drag and added mass become MuJoCo's
+    /// ellipsoid fluid model on the drag cylinders, which is not bravo7's (see docs/mujoco.md).
+    fn to_mjcf(&self) -> String {
+        self.model().to_mjcf()
+    }
+}
