@@ -5,10 +5,11 @@ below. An arrow may only point down (or stay on its floor, without a circle); an
 Prints the picture.
 
 Floors, bottom to top:
-  core:    error, math, random, reach  <  model  <  spatial  <  data, batch  <  kinematics  <  jacobian
+  core:    error, math, random  <  model  <  spatial  <  data, batch  <  kinematics  <  jacobian
            <  dynamics  <  ik  <  sim
-  binding: errors  <  convert  <  robot  <  build, kinematics, dynamics, regressor, environment, ik,
-           references, reach  <  controllers  <  sim
+  reach:   codec, ids, kinematic (one floor: the protocol crate depends on no other of ours)
+  binding: errors  <  convert  <  robot  <  batch_calls, describe, pickle, build, kinematics, dynamics,
+           regressor, environment, ik, references, reach, virtual_arm  <  controllers  <  sim
 Test-only imports (after the first `#[cfg(test)]` of a file) are left out.
 """
 import pathlib
@@ -17,9 +18,10 @@ import sys
 
 CRATES = pathlib.Path(__file__).resolve().parents[1] / "crates"
 PICTURES = {
-    "bravo7-core": [["error", "math", "random", "reach"], ["model"], ["spatial"], ["data", "batch"], ["kinematics"], ["jacobian"], ["dynamics"], ["ik"], ["sim"]],
+    "bravo7-core": [["error", "math", "random"], ["model"], ["spatial"], ["data", "batch"], ["kinematics"], ["jacobian"], ["dynamics"], ["ik"], ["sim"]],
+    "bravo7-reach": [["codec", "ids", "kinematic"]],
     "bravo7-virtual-arm": [["axis"], ["firmware"], ["server"]],
-    "bravo7-py": [["errors"], ["convert"], ["robot"], ["build", "kinematics", "dynamics", "regressor", "environment", "ik", "references", "reach", "virtual_arm"], ["controllers"], ["sim"]],
+    "bravo7-py": [["errors"], ["convert"], ["robot"], ["batch_calls", "describe", "pickle", "build", "kinematics", "dynamics", "regressor", "environment", "ik", "references", "reach", "virtual_arm"], ["controllers"], ["sim"]],
 }
 ROOT = CRATES / "bravo7-core" / "src"
 FLOORS = PICTURES["bravo7-core"]
