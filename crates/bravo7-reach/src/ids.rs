@@ -3,7 +3,7 @@
 /// Packet ids (the document's section 5, and the ids the manufacturer's SDK adds; where they
 /// disagree, docs/protocol.md says which we chose and why).
 pub mod packet_id {
-    /// Operating mode, 1 byte ([`crate::mode`]).
+    /// Operating mode, 1 byte ([`super::mode`]).
     pub const MODE: u8 = 0x01;
     /// Velocity, 1 float: rad/s, mm/s for the jaws.
     pub const VELOCITY: u8 = 0x02;
