@@ -18,7 +18,7 @@ from urllib.parse import urlparse
 import numpy as np
 
 from bravo7._bravo7 import ArgumentError, FrameReader, Robot, _virtual_arm_constants
-from bravo7.reach import Mode, Packet, PacketId, decode, encode, joint_devices
+from bravo7._codec import Mode, Packet, PacketId, decode, encode, joint_devices
 
 _JAWS = 0x01
 # 20 frames of at most 66 bytes stay well inside one Ethernet MTU.
