@@ -75,12 +75,14 @@ def test_the_python_check_reports_an_arrow_up_a_circle_and_a_module_on_no_floor(
             "b.py": "import pkg.c\n",
             "c.py": "def g():\n    from pkg import a  # closes a -> b -> c -> a\n",
             "stray.py": "from . import low\n",
+            "typed.py": "from typing import TYPE_CHECKING\n\nif TYPE_CHECKING:\n    from .high import f  # a type's arrow is an arrow\n",
             "sub/__init__.py": "from .x import g\n",
             "sub/x.py": "from .. import a  # sub sits below a: an arrow up\n",
         },
     )
-    bad, _ = python_check(pkg, [["__init__"], ["low"], ["sub"], ["a", "b", "c"], ["high"]])
+    bad, _ = python_check(pkg, [["__init__"], ["low", "typed"], ["sub"], ["a", "b", "c"], ["high"]])
     assert "stray (stray.py): module not on any floor; add stray to PYTHON_FLOORS" in bad
+    assert "typed -> high (typed.py:4): an arrow up (floor 1 to floor 4)" in bad
     assert "low -> high (low.py:2): an arrow up (floor 1 to floor 4)" in bad
     assert "sub.x -> a (sub/x.py:1): an arrow up (floor 2 to floor 3)" in bad
     circle = [line for line in bad if "a circle" in line]
@@ -89,7 +91,7 @@ def test_the_python_check_reports_an_arrow_up_a_circle_and_a_module_on_no_floor(
         "b -> c (b.py:1): a circle (a, b, c)",
         "c -> a (c.py:2): a circle (a, b, c)",
     ]
-    assert len(bad) == 6, bad  # the edges that keep the floors (high -> low, stray's) are not reported
+    assert len(bad) == 7, bad  # the edges that keep the floors (high -> low, stray's) are not reported
 
 
 def test_the_python_check_sees_a_circle_inside_a_subpackage_and_an_import_of_no_module(tmp_path):
