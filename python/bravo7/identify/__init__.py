@@ -10,8 +10,10 @@
 
 The pieces, one module each: ``_log`` (the log, checked; states by zero-phase filtering), ``_base``
 (base parameters by QR with column pivoting), ``_excitation`` (optimised Fourier trajectories),
-``_fit`` (OLS and WLS with standard deviations; the physically consistent fit; the report and the
-plot), ``_synthetic`` (known truth: a perturbed arm and the log it records), ``_wire`` (recording an
+``_least_squares`` (OLS and WLS with standard deviations), ``_consistent`` (the physically
+consistent fit, by the barrier method), ``_quality`` (torque prediction quality), ``_report`` (what
+was found: the report, the plot, the files), ``_fit`` (``identify``: the steps in order),
+``_synthetic`` (known truth: a perturbed arm and the log it records), ``_wire`` (recording an
 excitation through the Reach protocol). The model is linear in
 its parameters through ``Robot.regressor`` (Rust); see docs/identification.md. Needs scipy
 (``pip install "bravo7[identify]"``).
@@ -19,7 +21,11 @@ its parameters through ``Robot.regressor`` (Rust); see docs/identification.md. N
 
 from ._base import RANK_TOLERANCE, BaseParameters, base_parameters, condition_number
 from ._excitation import Excitation, excitation
-from ._fit import MAX_CONDITION, REGULARISATION, REVERSAL_FACTOR, BaseFit, Fit, Identification, base_prediction_quality, identify, prediction_quality
+from ._consistent import REGULARISATION
+from ._fit import MAX_CONDITION, REVERSAL_FACTOR, identify
+from ._least_squares import BaseFit
+from ._quality import Fit, base_prediction_quality, prediction_quality
+from ._report import Identification
 from ._log import Log, States, estimate_states
 from ._synthetic import ENCODER_STEP, STAND_IN_FRICTION, excitation_log, perturbed, synthetic_log
 from ._wire import record_excitation

@@ -9,7 +9,7 @@ import numpy as np
 from .. import Robot
 from ._excitation import Excitation
 from ._base import INERTIAL, joint_columns
-from ._fit import _from_pseudo_inertia, _pseudo_inertia
+from ._consistent import _from_pseudo_inertia, _pseudo_inertia
 from ._log import Log
 
 ENCODER_STEP = 2 * np.pi / 2**14
