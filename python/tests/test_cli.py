@@ -22,16 +22,19 @@ def test_info_prints_tables_and_fk_at_q_d(model):
     assert "Joints" in text and "DH table" in text and "Bodies" in text
     for name in robot.joint_names:
         assert name in text
-    # The thesis's q_d for the six-joint arms, the table's zero for the four-joint ones.
-    q = cli.Q_D if robot.dof == 6 else np.zeros(robot.dof)
-    x, _, z = robot.fk(q)[:3, 3]
-    assert f"{x:9.5f}" in text and f"{z:9.5f}" in text
+    # The thesis's q_d = [0, π/2, 0, 0, π/2, 0] for the six-joint arms, the table's zero for the
+    # four-joint ones: written here, not taken from the command.
+    q = np.array([0.0, np.pi / 2, 0.0, 0.0, np.pi / 2, 0.0]) if robot.dof == 6 else np.zeros(robot.dof)
+    lines = text.splitlines()
+    first = next(i for i, line in enumerate(lines) if line.startswith("Tool pose at")) + 1
+    printed = np.array([[float(v) for v in line.strip().strip("[]").split()] for line in lines[first : first + 4]])
+    assert np.abs(printed - robot.fk(q)).max() <= 5e-6  # printed to 5 decimals
 
 
 def test_thesis_info_shows_the_appendix_g_position():
     out = io.StringIO()
     with redirect_stdout(out):
-        cli.main(["info", "--model", "thesis"])
+        assert cli.main(["info", "--model", "thesis"]) == 0
     assert "0.24680" in out.getvalue() and "0.70610" in out.getvalue()
 
 
@@ -40,9 +43,10 @@ def test_console_script_runs():
     assert "axis_g" in done.stdout
 
 
-def test_unknown_model_is_rejected():
-    with pytest.raises(SystemExit):
+def test_unknown_model_is_rejected(capsys):
+    with pytest.raises(SystemExit) as e:
         cli.main(["info", "--model", "nope"])
+    assert e.value.code == 2 and "argument --model: invalid choice: 'nope'" in capsys.readouterr().err
 
 
 def test_the_scenarios_offer_the_six_joint_models_only(capsys, tmp_path):
@@ -63,11 +67,12 @@ def test_a_subcommand_accepts_only_the_options_it_uses(capsys):
     with pytest.raises(SystemExit) as e:
         cli.main(["smolt-tank", "--out", "x", "--medium", "air"])
     assert e.value.code == 2 and "unrecognized arguments: --medium air" in capsys.readouterr().err
-    with pytest.raises(SystemExit):
+    with pytest.raises(SystemExit) as e:
         cli.main(["workspace", "--out", "x", "--integrator", "rk4"])
+    assert e.value.code == 2 and "unrecognized arguments: --integrator rk4" in capsys.readouterr().err
     with pytest.raises(SystemExit) as e:  # the Monte Carlo runs the smolt tank: water too
         cli.main(["monte-carlo", "--out", "x", "--medium", "air"])
-    assert e.value.code == 2
+    assert e.value.code == 2 and "unrecognized arguments: --medium air" in capsys.readouterr().err
     with pytest.raises(SystemExit) as e:
         cli.main(["workspace", "--help"])
     text = capsys.readouterr().out
@@ -120,9 +125,14 @@ def test_virtual_arm_serves_every_preset_with_an_encoder_map_and_names_the_arm()
     banner = out.getvalue().splitlines()[0]
     assert banner.startswith("virtual Alpha 5 (alpha5, fresh_water, 4 joints: devices 0x01..0x05) on udp 127.0.0.1:"), banner
     assert "real-time factor" in out.getvalue()
-    parser_choices = [name for name in bravo7.PRESETS if name != "thesis"]
-    assert cli.PHYSICAL_MODELS == parser_choices and {"bravo5_mk2", "alpha5", "bravo7_mk2_ft"} <= set(parser_choices)
-    err = io.StringIO()
-    with pytest.raises(SystemExit), redirect_stderr(err):
-        cli.main(["virtual-arm", "--model", "thesis", "--duration", "0.1"])
-    assert "invalid choice: 'thesis'" in err.getvalue()
+    # The physical arms, written out: every preset but the thesis's model, which has no encoder map
+    # (no arm reads it), so neither a virtual arm nor the identification of a log can take it.
+    physical = ["bravo7", "bravo7_mk2", "bravo7_mk2_ft", "bravo5_mk2", "alpha5"]
+    assert cli.PHYSICAL_MODELS == physical
+    assert all(bravo7.Robot.preset(name).encoder_map is not None for name in physical)
+    assert bravo7.Robot.preset("thesis").encoder_map is None
+    for command in (["virtual-arm", "--duration", "0.1"], ["identify", "log.csv", "--out", "x"]):
+        err = io.StringIO()
+        with pytest.raises(SystemExit) as e, redirect_stderr(err):
+            cli.main(command + ["--model", "thesis"])
+        assert e.value.code == 2 and "argument --model: invalid choice: 'thesis'" in err.getvalue()
