@@ -8,16 +8,18 @@ torques in N·m in the model's joint sign. The wire's mm and mA are converted he
 
 from __future__ import annotations
 
+import math
+import numbers
 import socket
 import threading
 import time
 from dataclasses import dataclass
 from typing import Any, Callable, Iterable, Optional, Sequence
-from urllib.parse import urlparse
+from urllib.parse import parse_qs, urlparse
 
 import numpy as np
 
-from bravo7._bravo7 import ArgumentError, FrameReader, Robot, _virtual_arm_constants
+from bravo7._bravo7 import ArgumentError, FrameReader, InputTypeError, NonFiniteError, Robot, ShapeError, _virtual_arm_constants
 from bravo7._codec import Mode, Packet, PacketId, decode, encode, joint_devices
 
 _JAWS = 0x01
@@ -52,6 +54,44 @@ def _checked_per_amp(values: Any, dof: int) -> np.ndarray:
     if k.shape != (dof,) or not np.all(np.isfinite(k) & (k > 0)):
         raise ArgumentError(f"torque_per_amp: expected ({dof},) positive finite values, N·m/A, got {k.tolist()}")
     return k
+
+
+def _real(value: Any) -> Optional[float]:
+    # bool is an int to Python, but ``timeout=True`` is a mistake, not one second.
+    return None if isinstance(value, bool) or not isinstance(value, numbers.Real) else float(value)
+
+
+def _seconds(value: Any, what: str) -> float:
+    seconds = _real(value)
+    if seconds is None or not (math.isfinite(seconds) and seconds > 0):
+        raise ArgumentError(f"{what}: expected a finite number of seconds > 0, got {value!r}")
+    return seconds
+
+
+def _byte(value: Any, what: str) -> int:
+    # One byte on the wire: a float or a bool would be truncated or read as 0/1 without a word.
+    number = None if isinstance(value, bool) or not isinstance(value, numbers.Integral) else int(value)
+    if number is None or not 0 <= number <= 255:
+        raise ArgumentError(f"{what}: expected an integer in 0..=255, got {value!r}")
+    return number
+
+
+def _real_array(values: Any, what: str) -> np.ndarray:
+    try:
+        raw = np.asarray(values)
+    except ValueError as e:  # ragged nesting
+        raise InputTypeError(f"{what}: expected an array-like of real numbers, got {type(values).__name__}") from e
+    # Integers and floats only: astype(float) would drop a complex part and read bools as 0/1.
+    if raw.dtype.kind not in "iuf":
+        raise InputTypeError(f"{what}: expected an array-like of real numbers, got {type(values).__name__} of dtype {raw.dtype}")
+    return raw.astype(float)
+
+
+def _finite(value: Any, what: str, unit: str) -> float:
+    number = _real(value)
+    if number is None or not math.isfinite(number):
+        raise ArgumentError(f"{what}: expected a finite value in {unit}, got {value!r}")
+    return number
 
 
 class ArmTimeout(TimeoutError):
@@ -148,13 +188,15 @@ class Arm:
     """
 
     def __init__(self, url: str, robot: Optional[Robot] = None, timeout: float = 0.5, torque_per_amp: Any = None) -> None:
-        if not (timeout > 0):
-            raise ValueError(f"timeout: expected a positive number of seconds, got {timeout!r}")
+        self.timeout = _seconds(timeout, "timeout")
+        if not isinstance(url, str):
+            raise InputTypeError(f"url: expected a string, udp://host:port or serial:///dev/..., got {type(url).__name__}")
         self.url = url
+        if robot is not None and not isinstance(robot, Robot):
+            raise InputTypeError(f"robot: expected a bravo7.Robot (e.g. Robot.preset(name)), got {type(robot).__name__}")
         self.robot = robot if robot is not None else Robot.bravo7()
-        self.timeout = float(timeout)
         if self.robot.encoder_map is None:
-            raise ValueError(f"robot: {self.robot.name!r} has no encoder map, so the arm's readings cannot be related to its q")
+            raise ArgumentError(f"robot: {self.robot.name!r} has no encoder map, so the arm's readings cannot be related to its q")
         sign, offset = self.robot.encoder_map
         self._sign, self._offset = np.asarray(sign, dtype=float), np.asarray(offset, dtype=float)
         #: Joints of the arm, and their devices, base to wrist.
@@ -165,16 +207,27 @@ class Arm:
         self.torque_per_amp = _checked_per_amp(torque_per_amp, self.dof) if torque_per_amp is not None else _preset_torque_per_amp(self.robot)
         parsed = urlparse(url)
         if parsed.scheme == "udp":
-            if parsed.hostname is None or parsed.port is None:
-                raise ValueError(f"url: expected udp://host:port, got {url!r}")
-            self._link: Any = _Udp(parsed.hostname, parsed.port)
+            try:
+                port = parsed.port
+            except ValueError:  # urllib's "Port out of range" or a port that is no number
+                port = None
+            if parsed.hostname is None or port is None or parsed.query:
+                raise ArgumentError(f"url: expected udp://host:port (a port in 0..=65535, no query), got {url!r}")
+            self._link: Any = _Udp(parsed.hostname, port)
         elif parsed.scheme == "serial":
             baud = 115200
-            if parsed.query.startswith("baud="):
-                baud = int(parsed.query[5:])
+            query = parse_qs(parsed.query, keep_blank_values=True)
+            # Only ?baud=N is read: another option would be ignored without a word.
+            if set(query) - {"baud"} or len(query.get("baud", [""])) != 1 or not parsed.path:
+                raise ArgumentError(f"url: expected serial:///dev/... with at most ?baud=N, got {url!r}")
+            if "baud" in query:
+                text = query["baud"][0]
+                if not (text.isdigit() and int(text) > 0):
+                    raise ArgumentError(f"url: expected ?baud= a positive whole number of bit/s, got {text!r} in {url!r}")
+                baud = int(text)
             self._link = _Serial(parsed.path, baud)
         else:
-            raise ValueError(f"url: expected udp://host:port or serial:///dev/..., got {url!r}")
+            raise ArgumentError(f"url: expected udp://host:port or serial:///dev/..., got {url!r}")
         self._lock = threading.Lock()
         self._arrived = threading.Condition(self._lock)
         # (device, packet id) -> (host time, packet)
@@ -231,14 +284,15 @@ class Arm:
         """Requests ``packet_ids`` (1 to 10) from each of ``devices`` (default every axis: the jaws
         and the joints) and waits for every reply; returns ``{(device, packet id): packet}``. Raises
         ``ArmTimeout`` naming what did not answer."""
-        devices = self._axes if devices is None else devices
-        ids = [int(i) for i in packet_ids]
+        devices = self._devices(devices)
+        ids = [_byte(i, "packet_ids") for i in packet_ids]
         if not 1 <= len(ids) <= 10:
-            raise ValueError(f"packet_ids: expected 1 to 10 ids, got {len(ids)}")
-        wanted = {(int(d), i) for d in devices for i in ids}
+            raise ArgumentError(f"packet_ids: expected 1 to 10 ids, got {len(ids)}")
+        wait = self.timeout if timeout is None else _seconds(timeout, "timeout")
+        wanted = {(d, i) for d in devices for i in ids}
         sent_at = time.monotonic()
-        self.send(*(Packet(int(d), PacketId.REQUEST, bytes(ids)) for d in devices))
-        deadline = sent_at + (self.timeout if timeout is None else timeout)
+        self.send(*(Packet(d, PacketId.REQUEST, bytes(ids)) for d in devices))
+        deadline = sent_at + wait
         with self._arrived:
             while True:
                 missing = {k for k in wanted if k not in self._latest or self._latest[k][0] < sent_at}
@@ -283,17 +337,21 @@ class Arm:
 
     # -- commands -------------------------------------------------------------------------------
     def _joints(self, values: Any, what: str) -> np.ndarray:
-        array = np.asarray(values, dtype=float)
+        array = _real_array(values, what)
         if array.shape != (self.dof,):
-            raise ValueError(f"{what}: expected shape ({self.dof},), got {array.shape}")
+            raise ShapeError(f"{what}: expected shape ({self.dof},), got {array.shape}")
         if not np.all(np.isfinite(array)):
-            raise ValueError(f"{what}: expected finite values, got {array.tolist()}")
+            raise NonFiniteError(f"{what}: expected finite values, got {array.tolist()}")
         return array
+
+    def _devices(self, devices: Optional[Sequence[int]]) -> tuple[int, ...]:
+        # Checked before anything is sent, so a bad id leaves no half-sent command behind.
+        return self._axes if devices is None else tuple(_byte(d, "devices") for d in devices)
 
     def set_mode(self, mode: int, devices: Optional[Sequence[int]] = None) -> None:
         """Sets the operating mode (``bravo7.reach.Mode``) of ``devices`` (default every axis)."""
-        devices = self._axes if devices is None else devices
-        self.send(*(Packet(int(d), PacketId.MODE, bytes([int(mode)])) for d in devices))
+        byte = _byte(mode, "mode")
+        self.send(*(Packet(d, PacketId.MODE, bytes([byte])) for d in self._devices(devices)))
 
     def command_position(self, q: Any, jaw: Optional[float] = None) -> None:
         """Position demands: model ``q`` (dof,) rad, and the jaws' opening in m. Demands beyond a
@@ -302,7 +360,7 @@ class Arm:
         reading = self._sign * (q - self._offset)
         packets = [Packet.from_floats(d, PacketId.POSITION, [r]) for d, r in zip(self.joint_devices, reading)]
         if jaw is not None:
-            packets.append(Packet.from_floats(_JAWS, PacketId.POSITION, [jaw * 1e3]))
+            packets.append(Packet.from_floats(_JAWS, PacketId.POSITION, [_finite(jaw, "jaw", "m") * 1e3]))
         with self._lock:
             self._q_command = q.copy()
         self.send(*packets)
@@ -312,7 +370,7 @@ class Arm:
         qd = self._joints(qd, "qd")
         packets = [Packet.from_floats(d, PacketId.VELOCITY, [r]) for d, r in zip(self.joint_devices, self._sign * qd)]
         if jaw is not None:
-            packets.append(Packet.from_floats(_JAWS, PacketId.VELOCITY, [jaw * 1e3]))
+            packets.append(Packet.from_floats(_JAWS, PacketId.VELOCITY, [_finite(jaw, "jaw", "m/s") * 1e3]))
         self.send(*packets)
 
     def command_current(self, current: Any, jaw: Optional[float] = None) -> None:
@@ -321,14 +379,16 @@ class Arm:
         amps = self._joints(current, "current")
         packets = [Packet.from_floats(d, PacketId.CURRENT, [r * 1e3]) for d, r in zip(self.joint_devices, self._sign * amps)]
         if jaw is not None:
-            packets.append(Packet.from_floats(_JAWS, PacketId.CURRENT, [jaw * 1e3]))
+            packets.append(Packet.from_floats(_JAWS, PacketId.CURRENT, [_finite(jaw, "jaw", "A") * 1e3]))
         self.send(*packets)
 
     def command_pose(self, pose: Any) -> None:
         """A kinematic position demand to the base computer: ``pose`` (4, 4), base ← tool, m."""
-        pose = np.asarray(pose, dtype=float)
-        if pose.shape != (4, 4) or not np.all(np.isfinite(pose)):
-            raise ValueError(f"pose: expected a finite (4, 4) transform, got shape {pose.shape}")
+        pose = _real_array(pose, "pose")
+        if pose.shape != (4, 4):
+            raise ShapeError(f"pose: expected shape (4, 4), a transform, got {pose.shape}")
+        if not np.all(np.isfinite(pose)):
+            raise NonFiniteError(f"pose: expected finite values, got {pose.tolist()}")
         r = pose[:3, :3]
         yaw, pitch, roll = np.arctan2(r[1, 0], r[0, 0]), np.arcsin(np.clip(-r[2, 0], -1, 1)), np.arctan2(r[2, 1], r[2, 2])
         x, y, z = pose[:3, 3] * 1e3
@@ -337,35 +397,50 @@ class Arm:
     def set_limits(self, device: int, *, position: Optional[Sequence[float]] = None, velocity: Optional[Sequence[float]] = None, current: Optional[Sequence[float]] = None) -> None:
         """Sets ``[min, max]`` limits of one device in its own readings: position rad (m for the
         jaws), velocity rad/s (m/s), current A. The arm keeps them within its factory limits."""
-        scale = 1e3 if int(device) == _JAWS else 1.0
+        device = _byte(device, "device")
+        scale = 1e3 if device == _JAWS else 1.0
         packets = []
-        for pid, pair, unit in ((PacketId.POSITION_LIMITS, position, scale), (PacketId.VELOCITY_LIMITS, velocity, scale), (PacketId.CURRENT_LIMITS, current, 1e3)):
+        for name, pid, pair, unit in (
+            ("position", PacketId.POSITION_LIMITS, position, scale),
+            ("velocity", PacketId.VELOCITY_LIMITS, velocity, scale),
+            ("current", PacketId.CURRENT_LIMITS, current, 1e3),
+        ):
             if pair is not None:
-                lo, hi = (float(v) for v in pair)
-                if not lo <= hi:
-                    raise ValueError(f"limits: expected [min, max] with min <= max, got {[lo, hi]}")
-                packets.append(Packet.from_floats(int(device), pid, [hi * unit, lo * unit]))  # the wire's order: [max, min]
+                limits = _real_array(pair, name)
+                if limits.shape != (2,):
+                    raise ShapeError(f"{name}: expected [min, max], shape (2,), got {limits.shape}")
+                lo, hi = (float(v) for v in limits)
+                if not (math.isfinite(lo) and math.isfinite(hi) and lo <= hi):
+                    raise ArgumentError(f"{name}: expected finite [min, max] with min <= max, got {[lo, hi]}")
+                packets.append(Packet.from_floats(device, pid, [hi * unit, lo * unit]))  # the wire's order: [max, min]
         self.send(*packets)
 
     def heartbeat(self, packet_ids: Sequence[int], hz: int, devices: Optional[Sequence[int]] = None) -> None:
         """Makes ``devices`` (default every axis) stream ``packet_ids`` (up to 10) at ``hz``
-        (1..255; 0 stops it)."""
-        devices = self._axes if devices is None else devices
-        ids = [int(i) for i in packet_ids]
-        if len(ids) > 10 or not 0 <= int(hz) <= 255:
-            raise ValueError(f"heartbeat: expected up to 10 ids and 0..255 Hz, got {len(ids)} ids at {hz}")
+        (whole Hz, 1..255; 0 stops it)."""
+        devices = self._devices(devices)
+        ids = [_byte(i, "packet_ids") for i in packet_ids]
+        if len(ids) > 10:
+            raise ArgumentError(f"packet_ids: expected up to 10 ids, got {len(ids)}")
+        rate = _byte(hz, "hz")  # whole Hz on the wire: 2.5 would become 2
         slots = bytes(ids + [0] * (10 - len(ids)))
         for d in devices:
-            self.send(Packet(int(d), PacketId.HEARTBEAT_FREQUENCY, bytes([int(hz)])), Packet(int(d), PacketId.HEARTBEAT_PACKETS, slots))
+            self.send(Packet(d, PacketId.HEARTBEAT_FREQUENCY, bytes([rate])), Packet(d, PacketId.HEARTBEAT_PACKETS, slots))
 
     def record(self, duration: float, hz: float = 100.0, on_sample: Optional[Callable[[ArmState], None]] = None) -> ArmLog:
         """Reads the arm at ``hz`` for ``duration`` s (``on_sample(state)`` may command it) and
         returns the log."""
-        if not (duration > 0 and hz > 0):
-            raise ValueError(f"record: expected positive duration and rate, got {duration}, {hz}")
+        duration = _seconds(duration, "duration")
+        rate = _real(hz)
+        if rate is None or not (math.isfinite(rate) and rate > 0):
+            raise ArgumentError(f"hz: expected a finite sampling rate > 0, Hz, got {hz!r}")
+        hz = rate
+        samples = int(round(duration * hz))
+        if samples < 1:
+            raise ArgumentError(f"duration: expected duration × hz to round to at least one sample, got {duration:g} s at {hz:g} Hz")
         rows: list[tuple[ArmState, np.ndarray]] = []
         start = time.monotonic()
-        for k in range(int(round(duration * hz))):
+        for k in range(samples):
             wake = start + k / hz
             pause = wake - time.monotonic()
             if pause > 0:

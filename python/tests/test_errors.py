@@ -113,3 +113,90 @@ def test_pickles_written_by_format_1_still_load():
     assert mk2 == expected and mk2 != bravo7.Robot.bravo7_mk2()
     q = random_q(mk2, np.random.default_rng(5), 10)
     assert np.array_equal(mk2.rnea(q, q, q), expected.rnea(q, q, q))
+
+
+# -- the Reach client (bravo7.reach.Arm) -----------------------------------------------------------
+@pytest.fixture
+def quiet_arm():
+    """A client of a UDP socket that never answers, and the socket (to see what reached it)."""
+    import socket
+
+    from bravo7.reach import Arm
+
+    quiet = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    quiet.bind(("127.0.0.1", 0))
+    quiet.settimeout(0.2)
+    arm = Arm(f"udp://127.0.0.1:{quiet.getsockname()[1]}", timeout=0.2)
+    yield arm, quiet
+    arm.close()
+    quiet.close()
+
+
+def test_the_clients_bad_commands_are_bravo7_errors_that_name_the_argument_and_send_nothing(quiet_arm):
+    import socket
+
+    from bravo7.reach import Mode, PacketId
+
+    arm, quiet = quiet_arm
+    cases = [
+        (lambda: arm.command_position(np.zeros(5)), bravo7.ShapeError, r"^q: expected shape \(6,\), got \(5,\)$"),
+        (lambda: arm.command_position([0, 0, np.nan, 0, 0, 0]), bravo7.NonFiniteError, r"^q: expected finite values, got \[0\.0, 0\.0, nan, 0\.0, 0\.0, 0\.0\]$"),
+        (lambda: arm.command_velocity("abcdef"), bravo7.InputTypeError, r"^qd: expected an array-like of real numbers, got str"),
+        (lambda: arm.command_current([1j] * 6), bravo7.InputTypeError, r"^current: expected an array-like of real numbers, got list of dtype complex128$"),
+        (lambda: arm.command_current([True] * 6), bravo7.InputTypeError, r"^current: expected an array-like of real numbers, got list of dtype bool$"),
+        (lambda: arm.command_position(np.zeros(6), jaw=float("nan")), bravo7.ArgumentError, r"^jaw: expected a finite value in m, got nan$"),
+        (lambda: arm.command_velocity(np.zeros(6), jaw="0.1"), bravo7.ArgumentError, r"^jaw: expected a finite value in m/s, got '0\.1'$"),
+        (lambda: arm.command_current(np.zeros(6), jaw=np.inf), bravo7.ArgumentError, r"^jaw: expected a finite value in A, got inf$"),
+        (lambda: arm.command_pose(np.eye(3)), bravo7.ShapeError, r"^pose: expected shape \(4, 4\), a transform, got \(3, 3\)$"),
+        (lambda: arm.command_pose(np.full((4, 4), np.inf)), bravo7.NonFiniteError, r"^pose: expected finite values, got \[\[inf"),
+        (lambda: arm.set_mode(300), bravo7.ArgumentError, r"^mode: expected an integer in 0\.\.=255, got 300$"),
+        (lambda: arm.set_mode(Mode.POSITION, devices=[0x02, 3.0]), bravo7.ArgumentError, r"^devices: expected an integer in 0\.\.=255, got 3\.0$"),
+        (lambda: arm.set_limits(0x02, position=[1.0, -1.0]), bravo7.ArgumentError, r"^position: expected finite \[min, max\] with min <= max, got \[1\.0, -1\.0\]$"),
+        (lambda: arm.set_limits(0x02, velocity=[0.1, 0.2, 0.3]), bravo7.ShapeError, r"^velocity: expected \[min, max\], shape \(2,\), got \(3,\)$"),
+        (lambda: arm.set_limits(0x02, current=[-1.0, np.inf]), bravo7.ArgumentError, r"^current: expected finite \[min, max\] with min <= max, got \[-1\.0, inf\]$"),
+        (lambda: arm.set_limits(256, position=[0.0, 1.0]), bravo7.ArgumentError, r"^device: expected an integer in 0\.\.=255, got 256$"),
+        (lambda: arm.heartbeat([PacketId.POSITION], 2.5), bravo7.ArgumentError, r"^hz: expected an integer in 0\.\.=255, got 2\.5$"),
+        (lambda: arm.heartbeat([PacketId.POSITION], 256), bravo7.ArgumentError, r"^hz: expected an integer in 0\.\.=255, got 256$"),
+        (lambda: arm.heartbeat(list(range(1, 12)), 10), bravo7.ArgumentError, r"^packet_ids: expected up to 10 ids, got 11$"),
+        (lambda: arm.heartbeat([0x103], 10), bravo7.ArgumentError, r"^packet_ids: expected an integer in 0\.\.=255, got 259$"),
+        (lambda: arm.request([]), bravo7.ArgumentError, r"^packet_ids: expected 1 to 10 ids, got 0$"),
+        (lambda: arm.request([PacketId.POSITION], devices=[-1]), bravo7.ArgumentError, r"^devices: expected an integer in 0\.\.=255, got -1$"),
+        (lambda: arm.request([PacketId.POSITION], timeout=-1), bravo7.ArgumentError, r"^timeout: expected a finite number of seconds > 0, got -1$"),
+        (lambda: arm.record(0.0), bravo7.ArgumentError, r"^duration: expected a finite number of seconds > 0, got 0\.0$"),
+        (lambda: arm.record(1.0, hz=float("inf")), bravo7.ArgumentError, r"^hz: expected a finite sampling rate > 0, Hz, got inf$"),
+        (lambda: arm.record(0.001, hz=100), bravo7.ArgumentError, r"^duration: expected duration × hz to round to at least one sample, got 0\.001 s at 100 Hz$"),
+    ]
+    for call, error, message in cases:
+        with pytest.raises(error, match=message):
+            call()
+    # Each was refused before a byte was sent (a half-sent command to some joints is worse than none).
+    with pytest.raises(socket.timeout):
+        quiet.recv(4096)
+    arm.set_mode(Mode.STANDBY, devices=[0x02])  # and the socket does hear a good one
+    assert quiet.recv(4096)
+
+
+@pytest.mark.parametrize(
+    "kwargs, error, message",
+    [
+        (dict(url="tcp://127.0.0.1:1"), bravo7.ArgumentError, r"^url: expected udp://host:port or serial:///dev/\.\.\., got 'tcp://127\.0\.0\.1:1'$"),
+        (dict(url="udp://127.0.0.1"), bravo7.ArgumentError, r"^url: expected udp://host:port \(a port in 0\.\.=65535, no query\), got 'udp://127\.0\.0\.1'$"),
+        (dict(url="udp://127.0.0.1:99999"), bravo7.ArgumentError, r"^url: expected udp://host:port .*got 'udp://127\.0\.0\.1:99999'$"),
+        (dict(url="udp://127.0.0.1:6789?baud=9600"), bravo7.ArgumentError, r"^url: expected udp://host:port \(a port in 0\.\.=65535, no query\)"),
+        (dict(url="serial:///dev/ttyUSB0?baud=fast"), bravo7.ArgumentError, r"^url: expected \?baud= a positive whole number of bit/s, got 'fast' in 'serial:///dev/ttyUSB0\?baud=fast'$"),
+        (dict(url="serial:///dev/ttyUSB0?baud=0"), bravo7.ArgumentError, r"^url: expected \?baud= a positive whole number of bit/s, got '0'"),
+        (dict(url="serial:///dev/ttyUSB0?speed=9600"), bravo7.ArgumentError, r"^url: expected serial:///dev/\.\.\. with at most \?baud=N, got 'serial:///dev/ttyUSB0\?speed=9600'$"),
+        (dict(url=6789), bravo7.InputTypeError, r"^url: expected a string, udp://host:port or serial:///dev/\.\.\., got int$"),
+        (dict(url="udp://127.0.0.1:9", timeout=0), bravo7.ArgumentError, r"^timeout: expected a finite number of seconds > 0, got 0$"),
+        (dict(url="udp://127.0.0.1:9", timeout=float("nan")), bravo7.ArgumentError, r"^timeout: expected a finite number of seconds > 0, got nan$"),
+        (dict(url="udp://127.0.0.1:9", timeout=True), bravo7.ArgumentError, r"^timeout: expected a finite number of seconds > 0, got True$"),
+        (dict(url="udp://127.0.0.1:9", robot="bravo7"), bravo7.InputTypeError, r"^robot: expected a bravo7\.Robot \(e\.g\. Robot\.preset\(name\)\), got str$"),
+        (dict(url="udp://127.0.0.1:9", robot=bravo7.Robot.thesis()), bravo7.ArgumentError, r"^robot: 'thesis' has no encoder map"),
+    ],
+)
+def test_the_client_refuses_a_bad_url_timeout_or_robot_naming_it(kwargs, error, message):
+    from bravo7.reach import Arm
+
+    assert issubclass(error, bravo7.Bravo7Error) and issubclass(error, ValueError)
+    with pytest.raises(error, match=message):
+        Arm(**kwargs)

@@ -257,13 +257,13 @@ def test_nothing_answering_is_a_clear_timeout_and_bad_arguments_name_themselves(
         with Arm(f"udp://127.0.0.1:{port}", timeout=0.2) as arm:
             with pytest.raises(ArmTimeout, match=r"no reply from udp://127.0.0.1:\d+ within 0.2 s: device 0x01 \(packets 0x02, 0x03, 0x05\), device 0x02"):
                 arm.read()
-            with pytest.raises(ValueError, match=r"q: expected shape \(6,\), got \(5,\)"):
+            with pytest.raises(bravo7.ShapeError, match=r"q: expected shape \(6,\), got \(5,\)"):
                 arm.command_position(np.zeros(5))
-            with pytest.raises(ValueError, match="q: expected finite values"):
+            with pytest.raises(bravo7.NonFiniteError, match="q: expected finite values"):
                 arm.command_position([0, 0, np.nan, 0, 0, 0])
     finally:
         quiet.close()
-    with pytest.raises(ValueError, match="url: expected udp://host:port or serial"):
+    with pytest.raises(bravo7.ArgumentError, match="url: expected udp://host:port or serial"):
         Arm("tcp://127.0.0.1:1")
     with pytest.raises(bravo7.ArgumentError, match="udp: expected"):
         VirtualArm(udp="localhost")
@@ -376,7 +376,7 @@ def test_our_client_reads_and_commands_the_four_joints_of_a_virtual_alpha_over_u
         state = arm.read()
         assert state.current[3] == pytest.approx(0.05, abs=1e-6)
         assert state.torque[3] == pytest.approx(0.05 * 0.0271 * 340.4, rel=1e-5)
-        with pytest.raises(ValueError, match=r"q: expected shape \(4,\), got \(6,\)"):
+        with pytest.raises(bravo7.ShapeError, match=r"q: expected shape \(4,\), got \(6,\)"):
             arm.command_position(np.zeros(6))
         log = arm.record(0.2, hz=50)
         counters = sim.status()["counters"]
