@@ -19,31 +19,34 @@ from urllib.parse import parse_qs, urlparse
 
 import numpy as np
 
-from bravo7._bravo7 import ArgumentError, FrameReader, InputTypeError, NonFiniteError, Robot, ShapeError, _virtual_arm_constants
+from bravo7._bravo7 import PRESETS, ArgumentError, FrameReader, InputTypeError, NonFiniteError, Robot, ShapeError, _reach_pose_to_end_pos
 from bravo7._codec import Mode, Packet, PacketId, decode, encode, joint_devices
 
 _JAWS = 0x01
 # 20 frames of at most 66 bytes stay well inside one Ethernet MTU.
 _FRAMES_PER_DATAGRAM = 20
-_CONSTANTS = _virtual_arm_constants()
-#: The Bravo 7's joint torque per motor current, N·m/A, joints 1..6 (V2.0 Table 6: torque constant ×
-#: gear ratio 120, an ideal gearbox). Any arm's: ``torque_per_amp(robot)``.
-TORQUE_PER_AMP = np.array(_CONSTANTS["torque_per_amp"])
-_TABLES: dict[str, tuple[float, ...]] = {name: tuple(k) for name, k in _CONSTANTS["torque_per_amp_tables"].items()}
+#: The Bravo 7's joint torque per motor current, N·m/A, joints 1..6 (its actuators, V2.0 Table 6:
+#: torque constant × gear ratio 120, an ideal gearbox). Any arm's: ``torque_per_amp(robot)``.
+TORQUE_PER_AMP = np.asarray(Robot.bravo7().torque_per_amp)
 
 
 def torque_per_amp(robot: Any) -> np.ndarray:
     """The joint torque per motor current (N·m/A, one per joint, base to wrist) of ``robot`` (a
-    ``Robot`` or a preset name), from its actuator document: the Bravo 7 presets V2.0 Table 6 (Kt ×
-    120), ``bravo5_mk2`` V2.0 Table 12 (Kt × 120), ``alpha5`` Alpha V7 Table 4 (Kt × Gr: 0.0134 ×
-    1754.4, 0.0271 × 340.4); each gearbox taken as ideal. A robot of another name (e.g. from a URDF)
-    has no table: an ``ArgumentError``."""
-    name = robot if isinstance(robot, str) else robot.name
-    if name not in _TABLES:
-        raise ArgumentError(
-            f"robot: expected a preset with an actuator table ({', '.join(sorted(_TABLES))}), got {name!r}: pass torque_per_amp (N·m/A, one per joint)"
-        )
-    return np.array(_TABLES[name])
+    ``Robot`` or a preset name): its actuators', ``robot.torque_per_amp`` — the presets carry their
+    documents' (the Bravo 7 presets V2.0 Table 6, Kt × 120; ``bravo5_mk2`` V2.0 Table 12, Kt × 120;
+    ``alpha5`` Alpha V7 Table 4, Kt × Gr: 0.0134 × 1754.4, 0.0271 × 340.4; each gearbox taken as
+    ideal), a renamed one keeps them. A robot without actuators (e.g. from a URDF) is an
+    ``ArgumentError``."""
+    if isinstance(robot, str):
+        if robot not in PRESETS:
+            raise ArgumentError(f"robot: expected a Robot or a preset name ({', '.join(PRESETS)}), got {robot!r}: pass torque_per_amp (N·m/A, one per joint)")
+        robot = Robot.preset(robot)
+    if not isinstance(robot, Robot):
+        raise InputTypeError(f"robot: expected a Robot or a preset name, got {type(robot).__name__}")
+    k = robot.torque_per_amp
+    if k is None:
+        raise ArgumentError(f"robot: {robot.name!r} carries no actuators (a preset does): pass torque_per_amp (N·m/A, one per joint)")
+    return np.asarray(k)
 
 
 _preset_torque_per_amp = torque_per_amp  # for Arm, whose argument of that name hides the function
@@ -389,10 +392,9 @@ class Arm:
             raise ShapeError(f"pose: expected shape (4, 4), a transform, got {pose.shape}")
         if not np.all(np.isfinite(pose)):
             raise NonFiniteError(f"pose: expected finite values, got {pose.tolist()}")
-        r = pose[:3, :3]
-        yaw, pitch, roll = np.arctan2(r[1, 0], r[0, 0]), np.arcsin(np.clip(-r[2, 0], -1, 1)), np.arctan2(r[2, 1], r[2, 2])
-        x, y, z = pose[:3, 3] * 1e3
-        self.send(Packet.from_floats(0x0E, PacketId.KM_END_POS, [x, y, z, yaw, pitch, roll]))
+        # [x, y, z, yaw, pitch, roll], mm and rad: the protocol's convention, kept once in Rust
+        # (bravo7_reach::kinematic), where the virtual arm reads it back.
+        self.send(Packet.from_floats(0x0E, PacketId.KM_END_POS, _reach_pose_to_end_pos(pose)))
 
     def set_limits(self, device: int, *, position: Optional[Sequence[float]] = None, velocity: Optional[Sequence[float]] = None, current: Optional[Sequence[float]] = None) -> None:
         """Sets ``[min, max]`` limits of one device in its own readings: position rad (m for the

@@ -103,7 +103,9 @@ def _same_but_actuators(old, today):
     assert old.torque_per_amp is None and today.torque_per_amp is not None
     assert old.to_urdf() == today.to_urdf() and old.to_mjcf() == today.to_mjcf()
     assert repr(old.bodies) == repr(today.bodies) and repr(old.dh_table) == repr(today.dh_table)
-    assert all(np.array_equal(a, b) for a, b in zip(old.encoder_map, today.encoder_map))
+    assert (old.encoder_map is None) == (today.encoder_map is None)
+    if today.encoder_map is not None:
+        assert all(np.array_equal(a, b) for a, b in zip(old.encoder_map, today.encoder_map))
     q = random_q(today, np.random.default_rng(5), 10)
     assert np.array_equal(old.fk(q), today.fk(q)) and np.array_equal(old.rnea(q, q, q), today.rnea(q, q, q))
 

@@ -96,5 +96,31 @@ def test_each_preset_has_its_documents_torque_per_amp():
     assert reach.torque_per_amp(bravo7.Robot.alpha5()) == pytest.approx([23.50896, 23.50896, 23.50896, 9.22484], rel=1e-12)
     for name in bravo7.PRESETS:
         assert reach.torque_per_amp(name).shape == (bravo7.Robot.preset(name).dof,)
-    with pytest.raises(bravo7.ArgumentError, match=r"robot: expected a preset with an actuator table \(alpha5, .*\), got 'my_arm'"):
+    with pytest.raises(bravo7.ArgumentError, match=r"robot: expected a Robot or a preset name \(thesis, .*\), got 'my_arm'"):
         reach.torque_per_amp("my_arm")
+    # The table is the model's: a renamed preset keeps it, a URDF model has none.
+    renamed = bravo7.Robot.from_urdf(bravo7.Robot.alpha5().to_urdf(), tip_link="tool")
+    with pytest.raises(bravo7.ArgumentError, match=r"robot: '.*' carries no actuators"):
+        reach.torque_per_amp(renamed)
+    assert bravo7.Robot.alpha5().torque_constant == pytest.approx([0.0134, 0.0134, 0.0134, 0.0271], rel=1e-12)
+    assert bravo7.Robot.alpha5().gear_ratio == pytest.approx([1754.4, 1754.4, 1754.4, 340.4], rel=1e-12)
+
+
+def test_the_kinematic_position_packet_is_extrinsic_roll_pitch_yaw():
+    """``Arm.command_pose``'s six floats, against a rotation built here from the angles (x, then y,
+    then z, about fixed axes), on random poses; a pose that is no rigid transform is named."""
+    from bravo7._bravo7 import _reach_pose_to_end_pos
+
+    rng = np.random.default_rng(3)
+    for _ in range(200):
+        roll, pitch, yaw = rng.uniform(-3.1, 3.1), rng.uniform(-1.5, 1.5), rng.uniform(-3.1, 3.1)
+        cx, sx, cy, sy, cz, sz = np.cos(roll), np.sin(roll), np.cos(pitch), np.sin(pitch), np.cos(yaw), np.sin(yaw)
+        rx = np.array([[1, 0, 0], [0, cx, -sx], [0, sx, cx]])
+        ry = np.array([[cy, 0, sy], [0, 1, 0], [-sy, 0, cy]])
+        rz = np.array([[cz, -sz, 0], [sz, cz, 0], [0, 0, 1]])
+        pose = np.eye(4)
+        pose[:3, :3], pose[:3, 3] = rz @ ry @ rx, rng.uniform(-1, 1, 3)
+        got = _reach_pose_to_end_pos(pose)
+        assert got == pytest.approx([*(pose[:3, 3] * 1e3), yaw, pitch, roll], abs=1e-9)
+    with pytest.raises(bravo7.ArgumentError, match="pose"):
+        _reach_pose_to_end_pos(np.diag([2.0, 1.0, 1.0, 1.0]))

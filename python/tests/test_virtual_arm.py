@@ -107,7 +107,7 @@ class FirmwareLaw:
         self.kp = 1.0 / FW["position_time_constant"]
         self.vmax = robot.velocity_limit
         self.effort = robot.effort_limit
-        self.per_amp = np.array(FW["torque_per_amp"])
+        self.per_amp = np.array([0.222, 0.222, 0.215, 0.215, 0.215, 0.209]) * 120.0  # V2.0 Table 6, Kt × 120
         self.mode, self.demand, self.integral = mode, demand.astype(np.float32).astype(float), integral.copy()
 
     def __call__(self, t, q, qd):

@@ -3,7 +3,6 @@
 
 use std::sync::Mutex;
 
-use bravo7_core::model::presets;
 use bravo7_core::sim::Integrator;
 use bravo7_virtual_arm::firmware::{FirmwareOptions, JawModel};
 use bravo7_virtual_arm::{Serial, ServerOptions, Status, VirtualArm as Server};
@@ -197,10 +196,8 @@ impl VirtualArmHandle {
     }
 }
 
-/// The firmware's constants Python reports and its tests use: the servo time constants, the
-/// Bravo 7 preset's torque per amp of each joint (``torque_per_amp``, N·m/A) and every preset's
-/// (``torque_per_amp_tables``: preset name → list, N·m/A; both read from the presets' actuators), the
-/// reading noise.
+/// The firmware's constants Python reports and its tests use: the servo time constants and the
+/// reading noise. (The joints' torque per amp is the model's: `Robot.torque_per_amp`.)
 #[pyfunction]
 pub fn _virtual_arm_constants(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     use bravo7_virtual_arm::firmware as fw;
@@ -209,15 +206,6 @@ pub fn _virtual_arm_constants(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     d.set_item("velocity_time_constant", fw::VELOCITY_TIME_CONSTANT)?;
     d.set_item("integral_time_constant", fw::INTEGRAL_TIME_CONSTANT)?;
     d.set_item("position_time_constant", fw::POSITION_TIME_CONSTANT)?;
-    let tables = PyDict::new(py);
-    for name in presets::PRESET_NAMES {
-        let model = presets::by_name(name).expect("a listed preset").map_err(crate::errors::core)?;
-        if let Some(k) = model.torque_per_amp() {
-            tables.set_item(name, k)?;
-        }
-    }
-    d.set_item("torque_per_amp", tables.get_item("bravo7")?)?;
-    d.set_item("torque_per_amp_tables", tables)?;
     d.set_item("max_joints", fw::MAX_JOINTS)?;
     d.set_item("position_quantum", fw::noise::POSITION_QUANTUM)?;
     Ok(d)
