@@ -1,4 +1,4 @@
-//! Reading noise (off with [`FirmwareOptions::noise`] = false). Our assumptions, not published
+//! Reading noise (off with [`super::FirmwareOptions::noise`] = false). Our assumptions, not published
 //! figures: 16-bit absolute joint encoders, 0.01 mm jaw resolution, 1 mA current resolution.
 
 use bravo7_core::random::Rng;

@@ -19,8 +19,8 @@ pub struct FirmwareOptions {
     /// The jaws.
     pub jaws: JawModel,
     /// Joint torque per motor current, N·m/A, one per joint, base to wrist (default None: the
-    /// model's actuators, [`Model::torque_per_amp`]; a model without them, e.g. from a URDF, needs
-    /// one here).
+    /// model's actuators, [`bravo7_core::model::Model::torque_per_amp`]; a model without them,
+    /// e.g. from a URDF, needs one here).
     pub torque_per_amp: Option<Vec<f64>>,
 }
 
