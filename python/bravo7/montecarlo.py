@@ -42,6 +42,7 @@ from typing import Any, Callable, Mapping, Optional, Sequence
 import numpy as np
 
 from . import Robot
+from ._smolt_tank import pick_up, tank_task
 
 __all__ = ["Tolerances", "SmoltTank", "SMOLT_TANK_UNITS", "sample", "run", "default_workers"]
 
@@ -376,8 +377,6 @@ class SmoltTank:
             raise ValueError(f"SmoltTank.integrator: expected one of {choices}, got {self.integrator!r}")
 
     def __call__(self, arm: Robot, nominal: Robot) -> dict[str, Any]:
-        from .scenarios.smolt_tank import pick_up, tank_task
-
         water = nominal.copy()
         water.set_medium("fresh_water")
         if nominal.medium["density"] != water.medium["density"] or arm.medium["density"] != water.medium["density"]:

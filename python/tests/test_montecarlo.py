@@ -241,3 +241,29 @@ def test_the_module_docstring_example_runs():
 
     failures, tried = doctest.testmod(mc, verbose=False)
     assert tried > 0 and failures == 0
+
+
+def test_the_monte_carlo_runs_the_smolt_tank_without_the_scenarios():
+    """The task lives in bravo7._smolt_tank, below both: neither it nor montecarlo imports the
+    scenarios (a floor above them), and a SmoltTank run loads none of them."""
+    import ast
+    import pathlib
+    import subprocess
+    import sys
+
+    from bravo7 import _smolt_tank
+
+    for module in (mc.__file__, _smolt_tank.__file__):
+        tree = ast.parse(pathlib.Path(module).read_text())
+        imported = [node.module or "" for node in ast.walk(tree) if isinstance(node, ast.ImportFrom)]
+        imported += [alias.name for node in ast.walk(tree) if isinstance(node, ast.Import) for alias in node.names]
+        assert not [m for m in imported if "scenarios" in m], (module, imported)
+    assert not [m for m in imported if "montecarlo" in m], imported  # _smolt_tank's
+    code = (
+        "import sys, bravo7; from bravo7 import montecarlo as mc; r = bravo7.Robot.bravo7(); r.set_medium('fresh_water'); "
+        "out = mc.SmoltTank()(mc.sample(r, 1), r); "
+        "print(sorted(m for m in sys.modules if m.startswith('bravo7.scenarios')), out['diverged'])"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip() == "[] False"

@@ -1,17 +1,29 @@
 """What the scenarios share: settings, reports, the thesis's states, the re-mapping between models'
-variables, simulation runs and the closed-loop metrics."""
+variables, simulation runs and the closed-loop metrics. The re-mapping, the runs, the joint error and
+the computed-torque gains live in ``bravo7._smolt_tank`` (the smolt-tank task needs them, and the
+Monte Carlo needs the task without the scenarios); they are re-exported here."""
 
 from __future__ import annotations
 
 import dataclasses
 import math
 import pathlib
-from typing import Any, Optional
+from typing import Any
 
 import numpy as np
 
-from .. import DivergenceError, Robot, Simulation
+from .. import Robot, Simulation
 from .._scenario_models import SCENARIO_MODELS
+from .._smolt_tank import (  # noqa: F401  (re-exported: the scenarios import them from here)
+    CT_KD,
+    CT_KP,
+    _joint_error,
+    _run,
+    _run_to_divergence,
+    _wrap,
+    model_to_thesis,
+    thesis_to_model,
+)
 
 Q_D = np.array([0.0, math.pi / 2, 0.0, 0.0, math.pi / 2, 0.0])
 """The thesis's zero configuration (eq. 7.11), in its variables."""
@@ -21,10 +33,6 @@ THESIS_INITIAL_STATES = {
     "sim2": Q_D + np.array([0.0, 0.5, 0.0, 0.0, 0.5, 0.0]),  # eq. 7.17
     "sim3": np.array([0.0, math.pi / 2, 0.0, math.pi / 2, math.pi / 2, math.pi / 2]),  # eq. 7.19
 }
-
-CT_KP, CT_KD = 100.0, 20.0
-"""Computed torque: 1/s², 1/s — every joint's error obeys e'' + 20 e' + 100 e = 0 (critically
-damped at 10 rad/s)."""
 
 
 @dataclasses.dataclass
@@ -68,85 +76,10 @@ class Report:
     files: list[pathlib.Path]
 
 
-def _bravo7_offsets(physical: Robot) -> np.ndarray:
-    """The 2020 table's joint offsets θ (the rows the thesis's Table 6.2 has without them)."""
-    table = physical.dh_table
-    assert table is not None, "the bravo7 preset is built from a DH table"
-    return np.asarray(table["theta"][: physical.dof], float)
-
-
-def _encoder(robot: Robot) -> tuple[np.ndarray, np.ndarray]:
-    mapping = robot.encoder_map
-    if mapping is None:
-        raise ValueError(f"model {robot.name!r} has no encoder map to relate it to the thesis's variables")
-    return mapping
-
-
-def _remap(q: np.ndarray, source: Robot, target: Robot) -> np.ndarray:
-    """``source``'s variables (rows of ``q``) as ``target``'s, through the arm's joint readings:
-    each model has ``q = sign · reading + offset``."""
-    (sign_s, offset_s), (sign_t, offset_t) = _encoder(source), _encoder(target)
-    return sign_t * ((np.asarray(q, float) - offset_s) / sign_s) + offset_t
-
-
-def thesis_to_model(robot: Robot, q_thesis: np.ndarray) -> np.ndarray:
-    """The thesis's joint variables as ``robot``'s: the same physical pose.
-
-    The thesis's Table 6.2 is the 2020 table without its joint offsets, so for ``bravo7``
-    ``q = q_thesis - theta_offset``; other models go through the arm's joint readings
-    (``bravo7``'s encoder map, then ``robot``'s).
-    """
-    physical = Robot.bravo7()
-    q_bravo7 = np.asarray(q_thesis, float) - _bravo7_offsets(physical)
-    if robot.name == "bravo7":
-        return q_bravo7
-    if robot.name == "thesis":
-        return np.asarray(q_thesis, float)
-    return _remap(q_bravo7, physical, robot)
-
-
-def model_to_thesis(robot: Robot, q: np.ndarray) -> np.ndarray:
-    """Inverse of :func:`thesis_to_model` (rows of ``q``)."""
-    physical = Robot.bravo7()
-    q = np.asarray(q, float)
-    if robot.name == "thesis":
-        return q
-    if robot.name != "bravo7":
-        q = _remap(q, robot, physical)
-    return q + _bravo7_offsets(physical)
-
-
-def _run(robot: Robot, q0, qd0, t_end, **kwargs) -> tuple[Optional[Simulation], Optional[str]]:
-    """A simulation, or the divergence message (an honest result, reported, not hidden)."""
-    sim, diverged = _run_to_divergence(robot, q0, qd0, t_end, **kwargs)
-    return (None, diverged) if diverged else (sim, None)
-
-
-def _run_to_divergence(robot: Robot, q0, qd0, t_end, **kwargs) -> tuple[Optional[Simulation], Optional[str]]:
-    """A simulation and, when it diverged, the message; the simulation is then the run up to its
-    divergence (``DivergenceError.simulation``), to be drawn as far as it went."""
-    try:
-        return robot.simulate(q0, qd0, t_end, **kwargs), None
-    except DivergenceError as e:
-        return getattr(e, "simulation", None), str(e)
-
-
 def _physical(settings: Settings, medium: str) -> Robot:
     robot = Robot.preset(settings.model)
     robot.set_medium(medium)
     return robot
-
-
-def _wrap(x: np.ndarray) -> np.ndarray:
-    return (x + np.pi) % (2 * np.pi) - np.pi
-
-
-def _joint_error(robot: Robot, q: np.ndarray, q_goal: np.ndarray) -> np.ndarray:
-    """``q − q_goal``, wrapped to [−π, π) on continuous joints (as the controllers wrap theirs)."""
-    e = np.asarray(q, float) - q_goal
-    continuous = np.array(robot.continuous, bool)
-    e[..., continuous] = _wrap(e[..., continuous])
-    return e
 
 
 def _metrics(robot: Robot, sim: Simulation, q_goal: np.ndarray, tail: float) -> dict[str, Any]:

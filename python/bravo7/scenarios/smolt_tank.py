@@ -3,44 +3,28 @@ near the tank floor, a grasp (0.5 kg dead smolt), and back, under computed torqu
 
 from __future__ import annotations
 
-import dataclasses
 import pathlib
-from typing import Optional
 
 import numpy as np
 
-from .. import ComputedTorque, Robot, SampledPath, Simulation, TrajectoryError
-from .common import CT_KD, CT_KP, Report, Settings, _joint_error, _run, model_to_thesis, thesis_to_model
+from .. import ComputedTorque, Robot, TrajectoryError
+from .._smolt_tank import (  # noqa: F401  (the task lives below the scenarios and the Monte Carlo; its names stay here too)
+    HOLD,
+    SMOLT_DENSITY,
+    SMOLT_MASS,
+    STOWED_Q,
+    TANK_DEPTH,
+    TRAVEL,
+    PickUp,
+    TankTask,
+    line_ends,
+    pick_up,
+    tank_task,
+    with_smolt,
+)
+from .common import CT_KD, CT_KP, Report, Settings, _run
 from .plotting import _begin, _legend, _save, animate
 from .reporting import write_csv
-
-STOWED_Q = np.array([-2.682, 2.404, 2.294, 2.862, 1.642, 2.972])
-"""``bravo7`` variables: folded, jaws pointing down (16° from vertical), the jaw tip 0.47 m from the
-base axis at the base's height. Chosen from seeded random configurations for a vertical line down
-that keeps every joint within its limits and under its speed limit."""
-TANK_DEPTH = 0.40
-"""m. The pick-up point lies this far below the stowed jaw tip (near the floor of the tank)."""
-SMOLT_MASS = 0.5
-"""kg, the dead fish after the grasp."""
-SMOLT_DENSITY = 1070.0
-"""kg/m³. Fish tissue is denser than water (~1050-1100 kg/m³); a dead smolt that has lost its swim
-bladder's air sinks, which is why it lies on the floor."""
-
-
-TRAVEL = 6.0
-"""s, each way along the line; at 3 s joint 5 would exceed its 45 °/s."""
-HOLD = 1.0
-"""s at rest at the floor (the grasp) and at the end."""
-
-
-def line_ends(robot: Robot, depth: float = TANK_DEPTH) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The task's line for ``robot`` (a Bravo 7 model): the stowed configuration ``STOWED_Q`` in its
-    variables, the stowed jaw-tip pose, and the pose ``depth`` m straight below it (4 × 4 each)."""
-    stowed_q = thesis_to_model(robot, model_to_thesis(Robot.bravo7(), STOWED_Q))
-    stowed = robot.fk(stowed_q)
-    floor = stowed.copy()
-    floor[2, 3] -= depth
-    return stowed_q, stowed, floor
 
 
 def task_path(robot: Robot, dt: float = 1e-3, travel: float = TRAVEL, hold: float = HOLD) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -56,113 +40,6 @@ def task_path(robot: Robot, dt: float = 1e-3, travel: float = TRAVEL, hold: floa
     qd = np.vstack([down.qd, np.zeros((rest, robot.dof)), up.qd[1:]])
     qdd = np.vstack([down.qdd, np.zeros((rest, robot.dof)), up.qdd[1:]])
     return dt * np.arange(q.shape[0]), q, qd, qdd
-
-
-@dataclasses.dataclass
-class TankTask:
-    """The smolt-tank task's motion for one model and control period, computed once and shared by
-    every run of it (scenario 4's, and each sampled arm of scenario 8): the line's ends, the two
-    Cartesian lines, and the reference at every output sample of a run."""
-
-    stowed_q: np.ndarray
-    """rad, the start (``STOWED_Q`` in the model's variables)."""
-    stowed: np.ndarray
-    """4 × 4, the stowed jaw-tip pose."""
-    floor: np.ndarray
-    """4 × 4, the pick-up pose ``TANK_DEPTH`` m below it."""
-    down: SampledPath
-    up: SampledPath
-    dt: float
-    """s, the control period and output step."""
-    q_ref: np.ndarray
-    """(N, dof) rad: the reference where the run's samples are (down and grasp, then up without the
-    repeated sample at the grasp's end)."""
-    tip_ref: np.ndarray
-    """(N, 3) m: the jaw tip at ``q_ref``."""
-
-    @property
-    def leg(self) -> float:
-        """s, each of the two simulated legs: the line and the hold after it."""
-        return TRAVEL + HOLD
-
-
-def _interpolate(path: SampledPath, t: np.ndarray) -> np.ndarray:
-    """The path's positions at times ``t`` (held at its ends), linearly between its samples."""
-    return np.column_stack([np.interp(t, path.t, path.q[:, j]) for j in range(path.q.shape[1])])
-
-
-def tank_task(robot: Robot, dt: float = 1e-3) -> TankTask:
-    """The task for ``robot`` (a Bravo 7 model; only its kinematics matter) at steps of ``dt`` s.
-    Raises ``TrajectoryError`` when a line cannot be followed."""
-    stowed_q, stowed, floor = line_ends(robot)
-    down = robot.cartesian_line(stowed_q, floor, TRAVEL, dt=dt)
-    # The way up starts where the line down ends (the payload changes no kinematics).
-    up = robot.cartesian_line(down.q[-1], stowed, TRAVEL, dt=dt)
-    # The times simulate() reports for each leg: k·dt up to round(t_end/dt)·dt.
-    t = dt * np.arange(int(round((TRAVEL + HOLD) / dt)) + 1)
-    # The lines' own linear interpolation (SampledPath.sample, to 1e-15 rad), vectorised: one
-    # sample() call per instant would cost 2 s here.
-    q_ref = np.vstack([_interpolate(down, t), _interpolate(up, t[1:])])
-    return TankTask(stowed_q, stowed, floor, down, up, dt, q_ref, robot.fk(q_ref)[:, :3, 3])
-
-
-def with_smolt(robot: Robot) -> Robot:
-    """A copy of ``robot`` carrying the smolt (``SMOLT_MASS`` at the tool origin, its volume)."""
-    carrying = robot.copy()
-    carrying.set_payload(SMOLT_MASS, com=[0.0, 0.0, 0.0], volume=SMOLT_MASS / SMOLT_DENSITY)
-    return carrying
-
-
-@dataclasses.dataclass
-class PickUp:
-    """One run of the task: down and grasp, then up with the smolt, and its tracking.
-
-    When a leg diverged, ``diverged`` says which and why, and only the legs before it are set."""
-
-    diverged: Optional[str]
-    first: Optional[Simulation] = None
-    second: Optional[Simulation] = None
-    t: Optional[np.ndarray] = None
-    q: Optional[np.ndarray] = None
-    qd: Optional[np.ndarray] = None
-    tau: Optional[np.ndarray] = None
-    """(N, dof) N·m; row k acts from sample k to k + 1."""
-    tip: Optional[np.ndarray] = None
-    tip_error: Optional[np.ndarray] = None
-    """(N,) m, the jaw tip's distance to the reference point at the same instant."""
-    off_line: Optional[np.ndarray] = None
-    """(N,) m, the jaw tip's distance to the line itself."""
-    joint_error: Optional[np.ndarray] = None
-    """(N,) rad, the largest joint's |q − q_ref| (wrapped on continuous joints)."""
-
-
-def pick_up(robot: Robot, task: TankTask, integrator: str = "auto", controller_model: Optional[Robot] = None) -> PickUp:
-    """The task run on ``robot`` (in fresh water) under computed torque (``CT_KP``, ``CT_KD``), the
-    smolt picked up at the floor, hard stops and saturation on. The controller computes with
-    ``controller_model`` (its smolt added after the grasp) when given, else with the plant's own
-    model exactly (scenario 4). Kinematics are ``task``'s: ``robot`` must share them."""
-    options = dict(dt=task.dt, integrator=integrator)
-    law = ComputedTorque(CT_KP, CT_KD, task.down, model=controller_model)
-    first, diverged = _run(robot, task.stowed_q, np.zeros(robot.dof), task.leg, controller=law, **options)
-    if first is None:
-        return PickUp(f"Diverged on the way down: {diverged}")
-    carrying = with_smolt(robot)
-    law = ComputedTorque(CT_KP, CT_KD, task.up, model=None if controller_model is None else with_smolt(controller_model))
-    second, diverged = _run(carrying, first.q[-1], first.qd[-1], task.leg, controller=law, **options)
-    if second is None:
-        return PickUp(f"Diverged on the way up: {diverged}", first)
-    t = np.concatenate([first.t, first.t[-1] + second.t[1:]])
-    q = np.vstack([first.q, second.q[1:]])
-    qd = np.vstack([first.qd, second.qd[1:]])
-    # tau row k acts from sample k to k+1: the first run's last row (its final command) never acted.
-    tau = np.vstack([first.tau[:-1], second.tau])
-    tip = robot.fk(q)[:, :3, 3]
-    tip_error = np.linalg.norm(tip - task.tip_ref, axis=1)  # against where the reference is at that instant
-    axis = (task.floor[:3, 3] - task.stowed[:3, 3]) / TANK_DEPTH
-    offset = tip - task.stowed[:3, 3]
-    off_line = np.linalg.norm(offset - np.outer(offset @ axis, axis), axis=1)  # distance to the line itself
-    joint_error = np.abs(_joint_error(robot, q, task.q_ref)).max(axis=1)
-    return PickUp(None, first, second, t, q, qd, tau, tip, tip_error, off_line, joint_error)
 
 
 def smolt_tank(out_dir: pathlib.Path, settings: Settings) -> Report:
