@@ -1,8 +1,23 @@
 //! A small, seeded pseudo-random generator (xoshiro256++ seeded by SplitMix64).
 //!
-//! bravo7 uses it wherever reproducibility matters: random test states, benchmark inputs and,
-//! later, IK restarts. It is fast, allocation-free and deterministic for a given seed on every
-//! platform; it is not for cryptography.
+//! bravo7 uses it wherever reproducibility matters: random test states, benchmark inputs and the
+//! starts of `ik::solve_all`; the IK restarts hash their target with its SplitMix64. It is fast,
+//! allocation-free and deterministic for a given seed on every platform; it is not for
+//! cryptography.
+
+/// SplitMix64's increment, 2⁶⁴ / φ rounded to odd.
+const GOLDEN_GAMMA: u64 = 0x9E37_79B9_7F4A_7C15;
+
+/// The output of SplitMix64 (Steele, Lea & Flood, 2014) whose state was `z` before the step: `z`
+/// advanced by the golden gamma, then mixed. Successive outputs come from states `z`, `z + γ`,
+/// `z + 2γ`, ...; applied to `h ^ word` it also hashes a stream of words (the IK restarts hash
+/// their target this way).
+pub(crate) fn splitmix64(z: u64) -> u64 {
+    let mut z = z.wrapping_add(GOLDEN_GAMMA);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
 
 /// xoshiro256++ generator (Blackman & Vigna, 2019).
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -16,11 +31,9 @@ impl Rng {
         // SplitMix64 spreads the seed over the 256-bit state (never all zero).
         let mut x = seed;
         let mut next = || {
-            x = x.wrapping_add(0x9E37_79B9_7F4A_7C15);
-            let mut z = x;
-            z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-            z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-            z ^ (z >> 31)
+            let z = splitmix64(x);
+            x = x.wrapping_add(GOLDEN_GAMMA);
+            z
         };
         Rng { s: [next(), next(), next(), next()] }
     }
@@ -72,6 +85,18 @@ mod tests {
             differs |= x != c.uniform(-2.0, 3.0);
         }
         assert!(differs);
+    }
+
+    /// SplitMix64 from seed 1234567, against the published sequence (the Rosetta Code task
+    /// "Pseudo-random numbers/Splitmix64"), not against this code's own output.
+    #[test]
+    fn splitmix64_matches_the_published_sequence() {
+        let expected = [6457827717110365317, 3203168211198807973, 9817491932198370423, 4593380528125082431, 16408922859458223821];
+        let mut x: u64 = 1234567;
+        for e in expected {
+            assert_eq!(splitmix64(x), e);
+            x = x.wrapping_add(GOLDEN_GAMMA);
+        }
     }
 
     #[test]

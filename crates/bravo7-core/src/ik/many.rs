@@ -3,10 +3,16 @@
 
 use nalgebra::IsometryMatrix3;
 
-use super::{check_work, joint_difference, solve, validate, IkOptions, IkReport, IkWorkspace, MAX_SOLUTIONS};
+use super::limits::joint_difference;
+use super::options::{check_work, validate, IkOptions};
+use super::solve::{solve, IkReport, IkWorkspace};
 use crate::error::{bad_argument, Error, Result};
 use crate::model::Model;
 use crate::random::Rng;
+
+/// The most distinct solutions [`solve_all`] keeps (a 6R arm has at most 16; the bound keeps the
+/// comparison of each new solution with the kept ones cheap).
+pub const MAX_SOLUTIONS: usize = 256;
 
 /// Solves many targets. `targets` holds `N` poses; `q0` one guess (`dof`) for all or one per target
 /// (`N × dof`); `q_out` receives `N × dof`, `reports` `N` entries. Every target is solved with
