@@ -266,3 +266,42 @@ fn more_candidates_never_return_a_farther_solution() {
     }
     assert!(restarted >= 30 && nearer >= 5, "restarted {restarted}, nearer {nearer}");
 }
+
+/// The IK's last corner (issue 21): the wrist pitch within 0.25 rad of its upper limit (the Bravo 7's
+/// q5, 0-based index 4, [0, 3.2]) with the elbow folded (index 1 in [2.2, 2.7], index 2 in [2.6, 3.0]),
+/// the other joints uniform within their limits; solved as a new user would, in a batch from
+/// mid-range with the default options. About 0.7 % of these stayed unconverged (`examples/ik_corner`:
+/// 144 of 20,000) in a flat valley around the nearly coincident roll axes before and after the wrist
+/// pitch (docs/ik.md); 400 seeded targets must now all converge, each answer within the limits and
+/// reaching its target by its own FK.
+#[test]
+fn a_folded_elbow_with_the_wrist_pitch_near_its_limit_is_solved() {
+    use bravo7::ik::{solve_batch, IkReport};
+    let model = bravo7::model::presets::bravo7().unwrap();
+    let n = model.dof();
+    let mut data = Data::new(&model);
+    let mut rng = Rng::new(21);
+    let upper = model.joints()[4].limits.upper;
+    let targets: Vec<_> = (0..400)
+        .map(|_| {
+            let mut q = random_q(&model, &mut rng);
+            q[4] = rng.uniform(upper - 0.25, upper);
+            q[1] = rng.uniform(2.2, 2.7);
+            q[2] = rng.uniform(2.6, 3.0);
+            *forward_kinematics(&model, &mut data, &q).unwrap()
+        })
+        .collect();
+    let empty = IkReport { converged: false, iterations: 0, restarts: 0, position_error: 0.0, orientation_error: 0.0 };
+    let (mut q, mut reports) = (vec![0.0; targets.len() * n], vec![empty; targets.len()]);
+    solve_batch(&model, &targets, &model.mid_range(), false, &IkOptions::default(), 0, &mut q, &mut reports).unwrap();
+    let failed: Vec<_> = reports.iter().enumerate().filter(|(_, r)| !r.converged).collect();
+    assert!(failed.is_empty(), "{} of {} not converged: {failed:?}", failed.len(), targets.len());
+    for (k, target) in targets.iter().enumerate() {
+        let answer = &q[k * n..(k + 1) * n];
+        for (x, j) in answer.iter().zip(model.joints()) {
+            assert!(*x >= j.limits.lower && *x <= j.limits.upper, "target {k}: {answer:?} outside the limits");
+        }
+        let (dp, dr) = pose_errors(forward_kinematics(&model, &mut data, answer).unwrap(), target);
+        assert!(dp <= 1.01e-6 && dr <= 1.01e-6, "target {k}: FK of the answer misses by {dp} m, {dr} rad");
+    }
+}

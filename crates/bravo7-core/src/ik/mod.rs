@@ -11,11 +11,14 @@
 //! weighted error; then `λ` halves, otherwise it quadruples and the step is retried. A revolute
 //! joint's limits are taken modulo 2π (a value past a limit whose ±2π copy is within the limits is
 //! admissible), and continuous joints wrap to [−π, π). When `λ` grows without progress, the error
-//! has not halved in [`STALL_WINDOW`] iterations, or an attempt runs out of iterations, the solver
-//! restarts from the next point of a low-discrepancy sequence shifted by a hash of the target and
-//! `seed`, so a target's answer depends on it, its guess and the options only (never on its place in
-//! a batch). Restarts take weighted least-norm steps that slow joints nearing a limit. docs/ik.md
-//! says why each of these is there.
+//! has not halved in [`STALL_WINDOW`] iterations (near the target: not fallen by a tenth), or an
+//! attempt runs out of iterations, the solver restarts from the next point of a low-discrepancy
+//! sequence shifted by a hash of the target and `seed`, so a target's answer depends on it, its guess
+//! and the options only (never on its place in a batch). Restarts take weighted least-norm steps that
+//! slow joints nearing a limit. When an attempt stops near the target at the same singular point as
+//! the previous attempt that stopped near it, and two joints' axes nearly coincide there, the next
+//! restarts sweep that pair's counter-rotation (a near self-motion) around a turn. docs/ik.md says
+//! why each of these is there.
 //!
 //! An unreachable target is not an error: the report says `converged = false` and the best
 //! configuration found is returned.

@@ -5,7 +5,7 @@ use nalgebra::{IsometryMatrix3, Matrix6, UnitQuaternion, Vector3, Vector6};
 
 use super::limits::{into_limits, joint_distance, limit_inverse_weight, limit_stop};
 use super::options::{check_work, validate, IkOptions};
-use super::restarts::Restarts;
+use super::restarts::{Restarts, Sweep};
 use crate::data::Data;
 use crate::error::{bad_argument, Error, Result};
 use crate::jacobian::{jacobian_at_frames, JacobianFrame};
@@ -40,6 +40,7 @@ pub struct IkWorkspace {
     inv_weight: Vec<f64>,
     dq: Vec<f64>,
     free: Vec<bool>,
+    fold: Vec<f64>,
 }
 
 impl IkWorkspace {
@@ -55,6 +56,7 @@ impl IkWorkspace {
             inv_weight: vec![1.0; n],
             dq: vec![0.0; n],
             free: vec![true; n],
+            fold: vec![0.0; n],
         }
     }
 }
@@ -107,6 +109,7 @@ fn solve_with(model: &Model, ik: &mut IkWorkspace, target: &IsometryMatrix3<f64>
     let n = model.dof();
     let joints = model.joints();
     let mut starts = Restarts::new(target, o.seed, n);
+    let mut sweep = Sweep::default();
     ik.q.copy_from_slice(q0);
     // Start inside the limits (a revolute joint out of them first tries its equivalent ±2π).
     for (qi, j) in ik.q.iter_mut().zip(joints) {
@@ -122,7 +125,9 @@ fn solve_with(model: &Model, ik: &mut IkWorkspace, target: &IsometryMatrix3<f64>
     for attempt in 0..=o.max_restarts {
         if attempt > 0 {
             report.restarts = attempt;
-            starts.next(model, &mut ik.q);
+            if !sweep.next(joints, &ik.fold, &mut ik.q) {
+                starts.next(model, &mut ik.q);
+            }
         }
         ik.dq.iter_mut().for_each(|d| *d = 0.0);
         let tool = *forward_kinematics(model, &mut ik.data, &ik.q)?;
@@ -138,6 +143,7 @@ fn solve_with(model: &Model, ik: &mut IkWorkspace, target: &IsometryMatrix3<f64>
         let mut stale = true;
         let mut checkpoint = cost;
         let mut polished = false;
+        let mut attempt_converged = false;
         // One pass more than the iterations, so that the last step taken is recorded too.
         for iteration in 0..=o.max_iterations {
             if cost < best_cost {
@@ -155,6 +161,7 @@ fn solve_with(model: &Model, ik: &mut IkWorkspace, target: &IsometryMatrix3<f64>
                     return Ok(report);
                 }
                 found += 1;
+                attempt_converged = true;
                 let distance = joint_distance(model, &ik.q, q0);
                 if distance < nearest_distance {
                     nearest_distance = distance;
@@ -167,9 +174,12 @@ fn solve_with(model: &Model, ik: &mut IkWorkspace, target: &IsometryMatrix3<f64>
                 break;
             }
             // Near a solution LM converges superlinearly; an attempt whose error has not halved in
-            // STALL_WINDOW iterations is creeping along a local minimum's floor: restart.
+            // STALL_WINDOW iterations is creeping along a local minimum's floor: restart. Near the
+            // target the cost need only fall by a tenth: there a nearly singular arm's steps along
+            // a long curved valley are short, yet lead to the solution (docs/ik.md).
             if iteration > 0 && iteration % STALL_WINDOW == 0 {
-                if cost > 0.5 * checkpoint && !polish(&mut polished, &mut lambda, pos, rot, o) {
+                let needed = if near_target(pos, rot, o) { NEAR_PROGRESS } else { 0.5 };
+                if cost > needed * checkpoint && !polish(&mut polished, &mut lambda, pos, rot, o) {
                     break;
                 }
                 checkpoint = cost;
@@ -251,6 +261,9 @@ fn solve_with(model: &Model, ik: &mut IkWorkspace, target: &IsometryMatrix3<f64>
                 }
             }
         }
+        if !attempt_converged && near_target(pos, rot, o) {
+            note_stall(model, ik, &mut sweep, o)?;
+        }
         if found >= o.candidates {
             break;
         }
@@ -259,6 +272,21 @@ fn solve_with(model: &Model, ik: &mut IkWorkspace, target: &IsometryMatrix3<f64>
         (report.position_error, report.orientation_error) = nearest_errors;
     }
     Ok(report)
+}
+
+/// Tells `sweep` where an attempt stopped near the target; at a point the previous such attempt
+/// stopped at too, the FK and Jacobian there (taken afresh: `ik.data` may hold a rejected trial's)
+/// decide whether the next restarts sweep a near self-motion. Out of line: rare, and kept out of
+/// the solver loop's code.
+#[cold]
+#[inline(never)]
+fn note_stall(model: &Model, ik: &mut IkWorkspace, sweep: &mut Sweep, o: &IkOptions) -> Result<()> {
+    if sweep.revisits(model.joints(), &ik.q, &mut ik.fold) {
+        forward_kinematics(model, &mut ik.data, &ik.q)?;
+        jacobian_at_frames(model, &mut ik.data, JacobianFrame::World);
+        sweep.decide(model.joints(), &ik.data.jacobian, o);
+    }
+    Ok(())
 }
 
 /// Once per attempt, an attempt that stalls close to the target (within [`POLISH_RANGE`] times the
@@ -277,5 +305,20 @@ fn polish(polished: &mut bool, lambda: &mut f64, pos: f64, rot: f64, o: &IkOptio
 /// How near the tolerances a stalled attempt must be for [`polish`].
 const POLISH_RANGE: f64 = 1e3;
 
-/// Iterations over which an attempt must halve its error to go on (else it restarts).
+/// Within this many times the tolerances an attempt is near the target: its cost need only come
+/// down to [`NEAR_PROGRESS`] of itself per [`STALL_WINDOW`], and where it stops is checked for a
+/// fold (1e4 × 1e-6: 1 cm and 0.01 rad by default; the valley floors measured lay at 0.2–5 mm).
+const NEAR_RANGE: f64 = 1e4;
+
+/// The fraction of its cost (half the squared weighted error) an attempt near the target must come
+/// down to per [`STALL_WINDOW`] (far from it: a half).
+const NEAR_PROGRESS: f64 = 0.9;
+
+/// Whether errors `pos` and `rot` are within [`NEAR_RANGE`] times the tolerances.
+fn near_target(pos: f64, rot: f64, o: &IkOptions) -> bool {
+    pos <= NEAR_RANGE * o.position_tolerance && rot <= NEAR_RANGE * o.orientation_tolerance
+}
+
+/// Iterations over which an attempt must halve its cost to go on, or near the target lower it by a
+/// tenth (else it restarts).
 pub const STALL_WINDOW: usize = 10;
