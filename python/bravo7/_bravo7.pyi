@@ -198,6 +198,8 @@ class Robot:
         weights: Optional[_ArrayLike] = None,
         seed: int = 0,
     ) -> _F64: ...
+    @staticmethod
+    def _ik_defaults() -> dict[str, Any]: ...
     def simulate(
         self,
         q0: _ArrayLike,

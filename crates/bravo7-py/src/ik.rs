@@ -19,7 +19,13 @@ impl Robot {
     /// and the one nearest ``q0`` is returned. ``seed`` shifts the restarts' sequence, which also
     /// depends on the target's bits: the same target gives the same answer in any call or batch. The
     /// GIL is released while solving.
-    #[pyo3(signature = (target, q0=None, *, position_tolerance=1e-6, orientation_tolerance=1e-6, max_iterations=100, max_restarts=50, candidates=2, mask=None, weights=None, seed=0))]
+    // The option defaults are the core's `IkOptions::default()`; the text signature (a literal, so
+    // that `help()` and `inspect` show the values) repeats them, and python/tests/test_ik_defaults.py
+    // checks it and the stubs against the core. The same for `ik_batch` and `ik_all`.
+    #[pyo3(
+        signature = (target, q0=None, *, position_tolerance=default_options().position_tolerance, orientation_tolerance=default_options().orientation_tolerance, max_iterations=default_options().max_iterations, max_restarts=default_options().max_restarts, candidates=default_options().candidates, mask=None, weights=None, seed=default_options().seed),
+        text_signature = "($self, target, q0=None, *, position_tolerance=1e-6, orientation_tolerance=1e-6, max_iterations=100, max_restarts=50, candidates=2, mask=None, weights=None, seed=0)"
+    )]
     #[allow(clippy::too_many_arguments)]
     fn ik(
         &self,
@@ -64,7 +70,10 @@ impl Robot {
     /// in order); otherwise the targets are spread over ``threads`` threads (0: all cores). Every target
     /// is solved with the same options (its restarts depend on the target and ``seed`` only), so
     /// ``ik_batch(T)[k]`` equals ``ik(T[k])`` bit for bit, whatever the thread count. The GIL is released.
-    #[pyo3(signature = (targets, q0=None, *, warm_start=false, threads=0, position_tolerance=1e-6, orientation_tolerance=1e-6, max_iterations=100, max_restarts=50, candidates=2, mask=None, weights=None, seed=0))]
+    #[pyo3(
+        signature = (targets, q0=None, *, warm_start=false, threads=0, position_tolerance=default_options().position_tolerance, orientation_tolerance=default_options().orientation_tolerance, max_iterations=default_options().max_iterations, max_restarts=default_options().max_restarts, candidates=default_options().candidates, mask=None, weights=None, seed=default_options().seed),
+        text_signature = "($self, targets, q0=None, *, warm_start=False, threads=0, position_tolerance=1e-6, orientation_tolerance=1e-6, max_iterations=100, max_restarts=50, candidates=2, mask=None, weights=None, seed=0)"
+    )]
     #[allow(clippy::too_many_arguments)]
     fn ik_batch<'py>(
         &self,
@@ -143,7 +152,10 @@ impl Robot {
     /// from seeded random configurations (the first from ``q0``), kept when converged and more than
     /// ``min_distance`` (rad, largest joint difference) from the others; shape ``(M, dof)``, nearest to
     /// ``q0`` first.
-    #[pyo3(signature = (target, q0=None, *, attempts=100, min_distance=1e-3, position_tolerance=1e-6, orientation_tolerance=1e-6, max_iterations=100, mask=None, weights=None, seed=0))]
+    #[pyo3(
+        signature = (target, q0=None, *, attempts=100, min_distance=1e-3, position_tolerance=default_options().position_tolerance, orientation_tolerance=default_options().orientation_tolerance, max_iterations=default_options().max_iterations, mask=None, weights=None, seed=default_options().seed),
+        text_signature = "($self, target, q0=None, *, attempts=100, min_distance=1e-3, position_tolerance=1e-6, orientation_tolerance=1e-6, max_iterations=100, mask=None, weights=None, seed=0)"
+    )]
     #[allow(clippy::too_many_arguments)]
     fn ik_all<'py>(
         &self,
@@ -171,6 +183,24 @@ impl Robot {
             py.detach(|| self.with_model_ik(|m, ws| ik::solve_all(m, ws, &target, &q0, attempts, min_distance, &options))).map_err(core)?;
         let flat: Vec<f64> = sols.iter().flatten().copied().collect();
         Ok(PyArray1::from_vec(py, flat).reshape([sols.len(), n])?.into_any())
+    }
+
+    /// The IK keywords' defaults as the core gives them (``IkOptions::default()``), a dict keyed by
+    /// the keyword names, for the tests that check the stubs and text signatures against them.
+    #[staticmethod]
+    #[pyo3(name = "_ik_defaults")]
+    fn ik_defaults(py: Python<'_>) -> PyResult<Bound<'_, pyo3::types::PyDict>> {
+        let d = default_options();
+        let out = pyo3::types::PyDict::new(py);
+        out.set_item("position_tolerance", d.position_tolerance)?;
+        out.set_item("orientation_tolerance", d.orientation_tolerance)?;
+        out.set_item("max_iterations", d.max_iterations)?;
+        out.set_item("max_restarts", d.max_restarts)?;
+        out.set_item("candidates", d.candidates)?;
+        out.set_item("mask", d.mask.to_vec())?;
+        out.set_item("weights", d.weights.to_vec())?;
+        out.set_item("seed", d.seed)?;
+        Ok(out)
     }
 }
 
@@ -205,15 +235,21 @@ fn ik_options(
     weights: Option<&Bound<'_, PyAny>>,
     seed: u64,
 ) -> PyResult<ik::IkOptions> {
+    let defaults = default_options();
     let mask = match mask {
-        None => [true; 6],
+        None => defaults.mask,
         Some(m) => m.try_into().map_err(|m: Vec<bool>| ShapeError::new_err(format!("mask: expected 6 values, got {}", m.len())))?,
     };
     let weights: [f64; 6] = match weights {
-        None => [1.0; 6],
+        None => defaults.weights,
         Some(w) => vector(w, "weights", 6)?.try_into().expect("checked length"),
     };
-    Ok(ik::IkOptions { position_tolerance, orientation_tolerance, max_iterations, max_restarts, mask, weights, seed, ..Default::default() })
+    Ok(ik::IkOptions { position_tolerance, orientation_tolerance, max_iterations, max_restarts, mask, weights, seed, ..defaults })
+}
+
+/// The one source of the IK keywords' defaults: the core's.
+fn default_options() -> ik::IkOptions {
+    ik::IkOptions::default()
 }
 
 /// The outcome of ``Robot.ik``.
