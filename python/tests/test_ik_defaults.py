@@ -26,6 +26,9 @@ OPTIONS = {
     "ik_all": ["position_tolerance", "orientation_tolerance", "max_iterations", "seed"],
 }
 NONE_MEANS_CORE = ["mask", "weights"]
+# `cartesian_line` solves its samples by IK with the core's options except these two tolerances,
+# keywords of its own with the same defaults (written out in crates/bravo7-py/src/sim.rs).
+TOLERANCES_ONLY = {"cartesian_line": ["position_tolerance", "orientation_tolerance"]}
 
 
 @pytest.fixture(scope="module")
@@ -50,23 +53,23 @@ def test_the_core_gives_every_option_default(core):
     assert len(core["mask"]) == 6 and len(core["weights"]) == 6
 
 
-@pytest.mark.parametrize("method", sorted(OPTIONS))
+@pytest.mark.parametrize("method", sorted(OPTIONS) + sorted(TOLERANCES_ONLY))
 def test_the_stubs_say_the_core_defaults(core, method):
     stub = stub_defaults(method)
-    for key in OPTIONS[method]:
+    for key in OPTIONS.get(method) or TOLERANCES_ONLY[method]:
         assert key in stub, f"{method}: {key} has no default in the stubs"
         assert stub[key] == core[key] and type(stub[key]) is type(core[key]), f"{method}: stub {key}={stub[key]!r}, core {core[key]!r}"
-    for key in NONE_MEANS_CORE:
+    for key in NONE_MEANS_CORE if method in OPTIONS else []:
         assert stub[key] is None, f"{method}: stub {key}={stub[key]!r}, expected None (the core's default)"
 
 
-@pytest.mark.parametrize("method", sorted(OPTIONS))
+@pytest.mark.parametrize("method", sorted(OPTIONS) + sorted(TOLERANCES_ONLY))
 def test_the_text_signatures_say_the_core_defaults(core, method):
     parameters = inspect.signature(getattr(bravo7.Robot, method)).parameters
-    for key in OPTIONS[method]:
+    for key in OPTIONS.get(method) or TOLERANCES_ONLY[method]:
         default = parameters[key].default
         assert default == core[key] and type(default) is type(core[key]), f"{method}: signature {key}={default!r}, core {core[key]!r}"
-    for key in NONE_MEANS_CORE:
+    for key in NONE_MEANS_CORE if method in OPTIONS else []:
         assert parameters[key].default is None
 
 
