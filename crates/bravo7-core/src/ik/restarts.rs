@@ -70,16 +70,16 @@ const SWEEP_STARTS: usize = 8;
 const SWEEP_STEP: f64 = std::f64::consts::FRAC_PI_4;
 
 /// Restarts along a near self-motion. Near a singular arm two revolute joints can have nearly
-/// coincident axes (a roll–pitch–roll wrist with its pitch near where the rolls align): turning one forward
-/// and the other back hardly moves the tool, so the error has a long, flat valley around that
-/// turn, with the solution somewhere along it and, elsewhere, singular points short of the target
-/// where the error's gradient vanishes (folds, local minima). Restarts drawn over the whole space
-/// keep sliding into the fold; once an attempt ends near the target at the same fold as the previous
-/// attempt that ended near it, the next [`SWEEP_STARTS`] restarts start from it with the pair
-/// counter-rotated around the turn (once per solve).
+/// coincident axes (a roll–pitch–roll wrist with its pitch near where the rolls align): turning
+/// one forward and the other back hardly moves the tool, so the error has a long, flat valley
+/// around that turn, with the solution somewhere along it and, elsewhere, singular points short of
+/// the target where the error's gradient vanishes (folds, local minima). Restarts drawn over the
+/// whole space keep sliding into the fold; once an attempt ends near the target at the same fold
+/// as the previous attempt that ended near it, the next [`SWEEP_STARTS`] restarts start from it
+/// with the pair counter-rotated around the turn (once per solve).
 #[derive(Debug, Default)]
 pub(super) struct Sweep {
-    /// A near-target singular stall has been stored in the fold buffer.
+    /// The last near-target stop is in the fold buffer.
     seen: bool,
     /// The fold was confirmed (its sweep chosen, or none possible): no further checks.
     decided: bool,
