@@ -21,6 +21,10 @@ random numbers are ``numpy.random.default_rng(s + i)``'s), whatever runs it — 
 of any size, any chunking, a Dask cluster of any shape: the same seeds give bit-identical results
 (tested). The results say each sample's seed, so one arm — the worst, say — can be rebuilt alone.
 
+What ``n`` arms can conclude: :func:`rate_upper_bound` (a property seen in ``k`` of ``n`` arms —
+none diverged, say — is rarer than this at a given confidence) and :func:`quantile_interval` (where
+a quantile of the results lies, between two of the sorted values), both distribution-free.
+
 Engines: locally a ``concurrent.futures.ProcessPoolExecutor`` over all cores (the standard
 library's; ``workers=1`` runs in this process); with ``client=`` a ``dask.distributed.Client``
 (``pip install "bravo7[cluster]"``, imported only then). Samples travel in chunks (several per task)
@@ -44,7 +48,7 @@ import numpy as np
 from . import Robot
 from ._smolt_tank import pick_up, tank_task
 
-__all__ = ["Tolerances", "SmoltTank", "SMOLT_TANK_UNITS", "sample", "run", "default_workers"]
+__all__ = ["Tolerances", "SmoltTank", "SMOLT_TANK_UNITS", "sample", "run", "default_workers", "rate_upper_bound", "quantile_interval"]
 
 
 @dataclasses.dataclass(frozen=True)
@@ -333,6 +337,62 @@ def run(
         with concurrent.futures.ProcessPoolExecutor(max_workers=min(local, len(chunks)), mp_context=context) as pool:
             parts = list(pool.map(_run_chunk, *zip(*[(task, robot, tolerances, seed, first, count) for first, count in chunks])))
     return _assemble([row for part in parts for row in part], seed)
+
+
+def _binomial_cdf(n: int, p: float) -> np.ndarray:
+    """``P(B <= k)`` for ``k = 0 .. n``, ``B ~ Binomial(n, p)``, ``0 < p < 1`` (the terms in logs:
+    no overflow of the binomial coefficients at large ``n``)."""
+    k = np.arange(1, n + 1)
+    log_choose = np.concatenate([[0.0], np.cumsum(np.log((n - k + 1) / k))])
+    k = np.arange(n + 1)
+    return np.minimum(np.cumsum(np.exp(log_choose + k * np.log(p) + (n - k) * np.log1p(-p))), 1.0)
+
+
+def _share(value: Any, name: str, what: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, numbers.Real) or not (0 < value < 1):
+        raise ValueError(f"{name}: expected {what} strictly between 0 and 1, got {value!r}")
+    return float(value)
+
+
+def rate_upper_bound(seen: int, n: int, confidence: float = 0.95) -> float:
+    """How common a property of the arms can be, seen in ``seen`` of ``n`` sampled arms: the
+    one-sided upper confidence bound (Clopper–Pearson) on its share, i.e. the share at which
+    ``seen`` or fewer of ``n`` would show with probability ``1 − confidence``. For ``seen = 0``
+    it is ``1 − (1 − confidence)^(1/n)``, about ``3/n`` at 95 % (the rule of three: no divergence
+    in 200 arms bounds the divergent share below 1.5 %)."""
+    n = _integer(n, "n", 1, "an integer >= 1 (the number of sampled arms)")
+    seen = _integer(seen, "seen", 0, f"an integer from 0 to n = {n}")
+    if seen > n:
+        raise ValueError(f"seen: expected an integer from 0 to n = {n}, got {seen}")
+    confidence = _share(confidence, "confidence", "a probability")
+    if seen == n:
+        return 1.0
+    if seen == 0:
+        return 1.0 - (1.0 - confidence) ** (1.0 / n)
+    low, high = seen / n, 1.0
+    for _ in range(60):  # bisection: P(B <= seen) falls as the share grows
+        middle = 0.5 * (low + high)
+        if _binomial_cdf(n, middle)[seen] > 1.0 - confidence:
+            low = middle
+        else:
+            high = middle
+    return high
+
+
+def quantile_interval(n: int, q: float, confidence: float = 0.95) -> tuple[Optional[int], Optional[int]]:
+    """Where the ``q``-quantile of a result lies, from ``n`` sampled arms: indices ``(low, high)``
+    into the ``n`` values sorted, such that ``[sorted[low], sorted[high]]`` covers the true quantile
+    with probability at least ``confidence`` whatever the distribution (the count of values below
+    it is Binomial(n, q); each side gets at most half of ``1 − confidence``). ``None`` on a side
+    that ``n`` values cannot bound: above the 95th percentile at 95 % takes at least 72 arms."""
+    n = _integer(n, "n", 1, "an integer >= 1 (the number of sampled arms)")
+    q = _share(q, "q", "a quantile's level")
+    confidence = _share(confidence, "confidence", "a probability")
+    cdf = _binomial_cdf(n, q)[:n]
+    tail = 0.5 * (1.0 - confidence)
+    below = np.nonzero(cdf <= tail)[0]
+    above = np.nonzero(cdf >= 1.0 - tail)[0]
+    return (int(below[-1]) if len(below) else None, int(above[0]) if len(above) else None)
 
 
 SMOLT_TANK_UNITS = {
