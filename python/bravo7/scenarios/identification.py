@@ -17,6 +17,11 @@ from .smolt_tank import task_path
 NOISE = 0.1
 """N·m, white noise on the synthetic torques (the issue's σ)."""
 SEED = 7
+CANDIDATES, ITERATIONS = 8, 20
+"""The excitation's optimisation: the best of 8 seeded random starts, then 20 L-BFGS-B iterations.
+Half the cost of 16 and 40 (the optimisation was most of the scenario's time; condition number
+5.2e4 against 4.85e4 for ``bravo7``); ``bravo7``'s held-out RMS errors stay below 0.005 N·m, a
+tenth of the half-noise bound the scenario checks."""
 
 
 def identification(out_dir: pathlib.Path, settings: Settings) -> Report:
@@ -27,7 +32,8 @@ def identification(out_dir: pathlib.Path, settings: Settings) -> Report:
     truth = ident.perturbed(robot, seed=SEED)
     base = ident.base_parameters(robot)
     duration, rate = (20.0, 250.0) if settings.quick else (60.0, 1000.0)
-    trajectory = ident.excitation(robot, base=base, candidates=4 if settings.quick else 16, iterations=2 if settings.quick else 40, seed=SEED)
+    candidates, iterations = (4, 2) if settings.quick else (CANDIDATES, ITERATIONS)
+    trajectory = ident.excitation(robot, base=base, candidates=candidates, iterations=iterations, seed=SEED)
     log, _ = ident.excitation_log(truth, trajectory, duration, rate, noise=NOISE, seed=SEED + 1)
     t, q, qd, qdd = task_path(robot)
     held_out, clean = ident.synthetic_log(truth, t, q, qd, qdd, noise=NOISE, seed=SEED + 2)
@@ -45,7 +51,8 @@ def identification(out_dir: pathlib.Path, settings: Settings) -> Report:
         "0.3–1 N·m Coulomb, 0.5–2 N·m·s/rad viscous) and the cylinders' drag and added-mass coefficients each scaled by "
         f"1 ± 0.2 (`bravo7.identify.perturbed`, seed {SEED}). Its log: {duration:g} s of an optimised excitation "
         f"({trajectory.harmonics} harmonics of {trajectory.base_frequency:g} Hz, condition number {trajectory.condition_number:.3g} "
-        f"over a period, from {trajectory.initial_condition_number:.3g} at the best random start) at {rate:g} Hz, torques with "
+        f"over a period after {iterations} L-BFGS-B iterations, from {trajectory.initial_condition_number:.3g} at the best of "
+        f"{candidates} random starts) at {rate:g} Hz, torques with "
         f"{NOISE} N·m white noise, positions quantised to a 14-bit encoder. Identified from the log alone, starting from the "
         f"nominal `{settings.model}`: {base.count} base parameters of {len(robot.parameter_names)}, WLS with standard "
         "deviations, then the physically consistent model.",
