@@ -11,9 +11,13 @@
   worker processes.
 - The near-empty task (one gravity-torque call) with one sample per task shows the per-task cost
   of each engine alone.
+- CPU time of the run (this process and the local pool's worker processes, which are waited for at
+  the end of each run; ``os.times``) and samples per CPU-second: other jobs on the cores lengthen the
+  wall time most, the CPU time less, so on a shared machine this says how much a run was slowed
+  (a Dask cluster's workers are not this process's children: no CPU time for those rows).
 The cluster's start-up is timed apart; each configuration runs ``--repeat`` times after a warm-up
-run and the best wall time counts (other jobs on a shared machine only ever add time); the load
-average is printed before and after.
+run and the best wall time counts (other jobs on a shared machine only ever add time), with that
+run's CPU time; the load average is printed before and after.
 """
 
 from __future__ import annotations
@@ -38,13 +42,26 @@ def near_empty(arm, nominal):
 REPEAT = 3
 
 
+def cpu_seconds() -> float:
+    """CPU time of this process and of its waited-for children (the local pool's workers), s."""
+    t = os.times()
+    return t.user + t.system + t.children_user + t.children_system
+
+
+CPU = {}
+"""Wall time of a timed() run -> its CPU time (for the rows)."""
+
+
 def timed(**kwargs):
-    """The run's results and its best wall time of REPEAT runs."""
+    """The run's results and its best wall time of REPEAT runs (CPU[best] is that run's CPU time)."""
     best = float("inf")
     for _ in range(REPEAT):
-        start = time.perf_counter()
+        start, cpu = time.perf_counter(), cpu_seconds()
         out = mc.run(**kwargs)
-        best = min(best, time.perf_counter() - start)
+        wall = time.perf_counter() - start
+        if wall < best:
+            best = wall
+            CPU[best] = cpu_seconds() - cpu
     return out, best
 
 
@@ -55,9 +72,11 @@ def one_process(task, robot, n: int):
     return out, wall, wall / n
 
 
-def row(label: str, n: int, tasks: int, slots: int, wall: float, w: float) -> str:
+def row(label: str, n: int, tasks: int, slots: int, wall: float, w: float, cpu: bool = True) -> str:
     overhead = (slots * wall - n * w) / tasks
-    return f"| {label} | {n} | {tasks} | {slots} | {wall:.2f} | {tasks / wall:.1f} | {n / wall:.1f} | {1000 * overhead:.1f} |"
+    used = CPU.get(wall) if cpu else None
+    spent = f"{used:.2f} | {n / used:.1f}" if used else "— | —"
+    return f"| {label} | {n} | {tasks} | {slots} | {wall:.2f} | {tasks / wall:.1f} | {n / wall:.1f} | {1000 * overhead:.1f} | {spent} |"
 
 
 def main() -> None:
@@ -77,8 +96,8 @@ def main() -> None:
     cores = mc.default_workers()
     print(f"load average before: {os.getloadavg()[0]:.2f}; {cores} cores")
     lines = [
-        "| engine, task (chunk) | samples | tasks | worker processes | wall [s] | tasks/s | samples/s | overhead per task [ms] |",
-        "|---|---|---|---|---|---|---|---|",
+        "| engine, task (chunk) | samples | tasks | worker processes | wall [s] | tasks/s | samples/s | overhead per task [ms] | CPU [s] | samples per CPU-s |",
+        "|---|---|---|---|---|---|---|---|---|---|",
     ]
     reference, wall, w = one_process(task, robot, n)
     lines.append(row("this process, smolt tank (all)", n, 1, 1, wall, w))
@@ -108,12 +127,12 @@ def main() -> None:
             tasks = min(n, 8)
             out, wall = timed(task=task, n=n, robot=robot, client=client)
             assert out.tobytes() == reference.tobytes()
-            lines.append(row(f"LocalCluster 2 workers, smolt tank ({n // tasks}–{-(-n // tasks)}, default)", n, tasks, 2, wall, w))
+            lines.append(row(f"LocalCluster 2 workers, smolt tank ({n // tasks}–{-(-n // tasks)}, default)", n, tasks, 2, wall, w, cpu=False))
             out, wall = timed(task=task, n=n, robot=robot, client=client, chunk_size=1)
             assert out.tobytes() == reference.tobytes()
-            lines.append(row("LocalCluster 2 workers, smolt tank (1)", n, n, 2, wall, w))
+            lines.append(row("LocalCluster 2 workers, smolt tank (1)", n, n, 2, wall, w, cpu=False))
             _, wall = timed(task=near_empty, n=m, robot=robot, client=client, chunk_size=1)
-            lines.append(row("LocalCluster 2 workers, near-empty (1)", m, m, 2, wall, w0))
+            lines.append(row("LocalCluster 2 workers, near-empty (1)", m, m, 2, wall, w0, cpu=False))
     print(f"LocalCluster start-up {started:.2f} s (not in the table); every run bit-identical to the one-process run")
     print(f"load average after: {os.getloadavg()[0]:.2f}")
     print("\n".join(lines))

@@ -5,9 +5,10 @@ configuration q_d = [0, pi/2, 0, 0, pi/2, 0].
 
 ``bravo7 scenarios --out DIR`` runs the eight scenarios of ``bravo7.scenarios`` (with a progress bar
 on a terminal) and writes per scenario a CSV, PNG plots and a GIF, and one ``summary.md``; one
-subcommand per scenario runs one. Options: ``--model``, ``--medium``, ``--integrator``, ``--dt`` —
-each subcommand accepts only those it reads —, ``--quick`` (a shortened run), ``--force`` (write into
-an ``--out`` that holds files). ``bravo7 identify LOG.csv ...`` fits a model to a log;
+subcommand per scenario runs one. Options: ``--model``, ``--medium``, ``--integrator``, ``--dt``,
+``--arms`` (the Monte Carlo's sampled arms) — each subcommand accepts only those it reads —,
+``--quick`` (a shortened run), ``--force`` (write into an ``--out`` that holds files); each
+scenario's wall and CPU time is printed at the end. ``bravo7 identify LOG.csv ...`` fits a model to a log;
 ``bravo7 virtual-arm`` runs a virtual arm (any preset but ``thesis``: a Bravo 7, the Bravo 5, the
 Alpha 5); ``bravo7 --version``; ``python -m bravo7`` is the same command. Bad input, an unusable ``--out`` or a closed pipe is one line on stderr and a
 non-zero exit.
@@ -174,6 +175,7 @@ def _main(argv: Optional[Sequence[str]] = None) -> int:
     p_info = sub.add_parser("info", help="print a model's tables and its FK at the thesis's pose q_d")
     p_info.add_argument("--model", default="bravo7", choices=PRESETS, help="preset to show (default: bravo7)")
     from . import scenarios  # matplotlib is imported only when a scenario draws
+    from .scenarios.monte_carlo import QUICK_SAMPLES, SAMPLES
 
     helps = {
         "scenarios": "run all eight scenarios and write summary.md",
@@ -184,13 +186,13 @@ def _main(argv: Optional[Sequence[str]] = None) -> int:
         "workspace": "5: a million configurations: reach and manipulability, FK throughput",
         "on-the-wire": "6: the smolt-tank pick-up through the Reach protocol, client against a virtual arm",
         "identification": "7: identification of a perturbed arm from its excitation; true vs identified, held-out torques",
-        "monte-carlo": "8: the smolt-tank task over 1,000 arms sampled within the documents' tolerances, all local cores",
+        "monte-carlo": "8: the smolt-tank task over arms sampled within the documents' tolerances (--arms), all local cores",
     }
     # The options each scenario reads (a subcommand accepts no other: `smolt-tank --medium air` would
     # otherwise be accepted and ignored, the smolt tank being water).
     all_options = {"model", "medium", "integrator", "dt"}
     uses = {
-        "scenarios": all_options,
+        "scenarios": all_options | {"arms"},
         "thesis-open-loop": all_options,
         "closed-loop": all_options,
         "energy": {"model", "medium"},
@@ -198,7 +200,7 @@ def _main(argv: Optional[Sequence[str]] = None) -> int:
         "workspace": {"model"},
         "on-the-wire": {"model"},
         "identification": {"model", "medium"},
-        "monte-carlo": {"model", "integrator", "dt"},
+        "monte-carlo": {"model", "integrator", "dt", "arms"},
     }
     for name, text in helps.items():
         p = sub.add_parser(name, help=text, description=text)
@@ -217,6 +219,10 @@ def _main(argv: Optional[Sequence[str]] = None) -> int:
                                 "such as bravo7_mk2, whose stiff friction diverges under rk4, else rk4; scenario 3 compares all)")
         if "dt" in uses[name]:
             p.add_argument("--dt", type=float, default=1e-3, help="control period and output step, s (default: 0.001)")
+        if "arms" in uses[name]:
+            p.add_argument("--arms", default=None, metavar="N",
+                           help=f"sampled arms of the Monte Carlo, scenario 8 (default: {SAMPLES}, {QUICK_SAMPLES} with --quick; "
+                                "1000 for the full study)")
         p.add_argument("--quick", action="store_true", help="a shortened run (for tests)")
     p_arm = sub.add_parser(
         "virtual-arm",
@@ -255,12 +261,24 @@ def _main(argv: Optional[Sequence[str]] = None) -> int:
     if args.command == "virtual-arm":
         return virtual_arm(args)
     defaults = scenarios.Settings()
+    arms = None
+    if getattr(args, "arms", None) is not None:
+        # Parsed here, not by argparse's int: "--arms 2.5" or "--arms 0" is named with what it expects.
+        try:
+            arms = int(args.arms, 10)
+        except ValueError:
+            arms = None
+        if arms is None or arms < 1:
+            parser.error(f"--arms: expected a whole number >= 1 (the sampled arms of scenario 8), got {args.arms!r}")
+        if arms > 2**63:
+            parser.error(f"--arms: expected at most 2**63 arms (their seeds are stored as int64), got {args.arms!r}")
     settings = scenarios.Settings(
         model=getattr(args, "model", defaults.model),
         medium=getattr(args, "medium", defaults.medium),
         integrator=getattr(args, "integrator", defaults.integrator),
         dt=getattr(args, "dt", defaults.dt),
         quick=args.quick,
+        arms=arms,
     )
     if not (settings.dt > 0 and math.isfinite(settings.dt)):
         parser.error(f"--dt: expected a finite step > 0 s, got {settings.dt}")
@@ -270,7 +288,11 @@ def _main(argv: Optional[Sequence[str]] = None) -> int:
         return 2
     only = None if args.command == "scenarios" else [args.command]
     # The progress bar redraws one line with "\r": only for a person at a terminal, not into a log.
-    scenarios.run_all(args.out, settings, only=only, progress=sys.stderr.isatty())
+    reports = scenarios.run_all(args.out, settings, only=only, progress=sys.stderr.isatty())
+    for r in reports:
+        if r.timing is not None:
+            beside = " (two at a time)" if r.timing.beside else ""
+            print(f"{r.title}: {r.timing.wall:.1f} s wall{beside}, CPU {r.timing.cpu:.1f} s + {r.timing.workers_cpu:.1f} s in worker processes")
     print(f"wrote {args.out}/summary.md")
     return 0
 

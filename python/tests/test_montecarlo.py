@@ -243,6 +243,59 @@ def test_the_module_docstring_example_runs():
     assert tried > 0 and failures == 0
 
 
+def test_the_rate_bound_is_clopper_pearsons_and_the_rule_of_three():
+    """rate_upper_bound against scipy's beta quantile (the Clopper–Pearson bound's closed form),
+    and the rule of three that the scenario's summary quotes."""
+    beta = pytest.importorskip("scipy.stats").beta
+    for seen, n in [(0, 1), (0, 8), (0, 200), (0, 1000), (1, 200), (3, 200), (7, 50), (199, 200), (2, 100_000)]:
+        for confidence in (0.95, 0.99):
+            expected = beta.ppf(confidence, seen + 1, n - seen)
+            assert abs(mc.rate_upper_bound(seen, n, confidence) - expected) < 1e-9 * max(1.0, expected * 1e3), (seen, n, confidence)
+    assert mc.rate_upper_bound(200, 200) == 1.0
+    # No failure in 200 arms: below 1.5 % (3/200) at 95 %; in 1,000: 0.3 %.
+    assert 0.0148 < mc.rate_upper_bound(0, 200) < 0.015 and abs(1000 * mc.rate_upper_bound(0, 1000) - 3) < 0.01
+
+
+def test_the_quantile_interval_covers_the_quantile_whatever_the_distribution():
+    binom = pytest.importorskip("scipy.stats").binom
+    for n, q in [(200, 0.95), (200, 0.5), (1000, 0.05), (1000, 0.95), (8, 0.95), (71, 0.95), (72, 0.95)]:
+        low, high = mc.quantile_interval(n, q)
+        # The definition, by scipy's binomial CDF F (of the count of values below the quantile):
+        # low is the last index with F(low) <= 2.5 %, high the first with F(high) >= 97.5 %.
+        cdf = binom.cdf(np.arange(n), n, q)
+        expected_low = np.nonzero(cdf <= 0.025)[0]
+        expected_high = np.nonzero(cdf >= 0.975)[0]
+        assert low == (expected_low[-1] if len(expected_low) else None), (n, q)
+        assert high == (expected_high[0] if len(expected_high) else None), (n, q)
+    # Above the 95th percentile 71 arms say nothing at 95 %, 72 do (0.95^72 < 2.5 %).
+    assert mc.quantile_interval(71, 0.95)[1] is None and mc.quantile_interval(72, 0.95)[1] == 71
+    # Coverage, drawn: 4,000 studies of 200 exponential values; the interval holds -ln(0.05) in
+    # as many of them as its exact coverage F(high) - F(low) says (>= 95 %), to 4 standard deviations.
+    low, high = mc.quantile_interval(200, 0.95)
+    coverage = binom.cdf(high, 200, 0.95) - binom.cdf(low, 200, 0.95)
+    values = np.sort(np.random.default_rng(5).exponential(size=(4000, 200)), axis=1)
+    truth = -np.log(0.05)
+    hit = ((values[:, low] <= truth) & (truth <= values[:, high])).mean()
+    assert coverage >= 0.95 and abs(hit - coverage) < 4 * np.sqrt(coverage * (1 - coverage) / 4000), (hit, coverage)
+
+
+def test_the_bounds_refuse_bad_input_by_name():
+    cases = [
+        (lambda: mc.rate_upper_bound(3, 2), ValueError, "seen: expected an integer from 0 to n = 2, got 3"),
+        (lambda: mc.rate_upper_bound(-1, 2), ValueError, "seen: expected an integer from 0 to n = 2, got -1"),
+        (lambda: mc.rate_upper_bound(0.5, 10), TypeError, "seen: expected an integer from 0 to n = 10, got 0.5 (float)"),
+        (lambda: mc.rate_upper_bound(0, 0), ValueError, "n: expected an integer >= 1 (the number of sampled arms), got 0"),
+        (lambda: mc.rate_upper_bound(0, 10, 1.0), ValueError, "confidence: expected a probability strictly between 0 and 1, got 1.0"),
+        (lambda: mc.quantile_interval(10, 1.5), ValueError, "q: expected a quantile's level strictly between 0 and 1, got 1.5"),
+        (lambda: mc.quantile_interval(True, 0.5), TypeError, "n: expected an integer >= 1 (the number of sampled arms), got True (bool)"),
+        (lambda: mc.quantile_interval(10, 0.5, "0.9"), ValueError, "confidence: expected a probability strictly between 0 and 1, got '0.9'"),
+    ]
+    for call, error, message in cases:
+        with pytest.raises(error) as e:
+            call()
+        assert message in str(e.value), str(e.value)
+
+
 def test_the_monte_carlo_runs_the_smolt_tank_without_the_scenarios():
     """The task lives in bravo7._smolt_tank, below both: neither it nor montecarlo imports the
     scenarios (a floor above them), and a SmoltTank run loads none of them."""

@@ -1,10 +1,13 @@
 """`bravo7 scenarios --out DIR`: every promised file, on a shortened run; the scenario numbers that
 can be checked independently."""
 
+import contextlib
+import io
 import pathlib
 import re
 import subprocess
 import sys
+import time
 
 import numpy as np
 import pytest
@@ -13,7 +16,7 @@ pytest.importorskip("matplotlib")
 from PIL import Image  # noqa: E402  (matplotlib depends on Pillow)
 
 import bravo7  # noqa: E402
-from bravo7 import scenarios  # noqa: E402
+from bravo7 import montecarlo, scenarios  # noqa: E402
 from bravo7.cli import main  # noqa: E402
 
 FOLDERS = ["1_thesis_open_loop", "2_closed_loop", "3_energy", "4_smolt_tank", "5_workspace"]
@@ -22,7 +25,13 @@ FOLDERS = ["1_thesis_open_loop", "2_closed_loop", "3_energy", "4_smolt_tank", "5
 @pytest.fixture(scope="module")
 def quick_run(tmp_path_factory):
     out = tmp_path_factory.mktemp("scenarios")
-    assert main(["scenarios", "--out", str(out), "--quick"]) == 0
+    printed = io.StringIO()
+    start = time.perf_counter()
+    with contextlib.redirect_stdout(printed):
+        assert main(["scenarios", "--out", str(out), "--quick"]) == 0
+    # What the command printed, and how long it took as the test saw it (kept beside its output).
+    (out / "stdout.txt").write_text(printed.getvalue())
+    (out / "seconds.txt").write_text(str(time.perf_counter() - start))
     return out
 
 
@@ -120,6 +129,7 @@ def test_the_identification_scenario_writes_its_table_plots_and_model(quick_run)
     section = summary[summary.index("## 7. Identification") :]
     assert "| base parameter | unit | nominal | true | identified (WLS) | σ |" in section
     assert section.count("\n| ") > 80  # a row per base parameter
+    assert "Every identified RMS error is within half the noise (0.05 N·m)" in section  # the scenario's conclusion
     bravo7.Robot.from_urdf((folder / "identified.urdf").read_text(), tip_link="tool")
 
 
@@ -166,3 +176,78 @@ def test_the_monte_carlo_scenario_writes_its_samples_and_histograms(quick_run):
     scenario_4 = float(re.search(r"largest jaw-tip tracking error \(to the reference point at the same instant\) \| ([\d.]+) mm", summary).group(1))
     nominal = float(re.search(r"\| largest jaw-tip tracking error \[mm\] \| ([\d.e-]+) \|", section).group(1))
     assert abs(nominal - scenario_4) < 1e-4 and (1000 * tip_max > 10 * nominal).all()
+
+
+def _number(pattern: str, text: str) -> float:
+    found = re.search(pattern, text)
+    assert found, pattern
+    return float(found.group(1))
+
+
+def test_each_scenario_says_its_wall_and_cpu_time(quick_run):
+    """The run's times, per scenario, in summary.md and on stdout: wall time and the CPU time of its
+    process and of the worker processes it started (the Monte Carlo's pool: the arms' CPU time). On
+    two cores the scenarios that time nothing ran two at a time, the others alone."""
+    summary = (quick_run / "summary.md").read_text()
+    section = summary[summary.index("## Run times") :]
+    printed = (quick_run / "stdout.txt").read_text()
+    titles = re.findall(r"^## (\d\. .+)$", summary, flags=re.M)
+    assert len(titles) == 8
+    two_cores = montecarlo.default_workers() >= 2
+    walls = []
+    for title, name in zip(titles, scenarios.SCENARIOS):
+        row = re.search(rf"^\| {re.escape(title)} \| (alone|two at a time) \| ([\d.]+) \| ([\d.]+) \| ([\d.]+) \|$", section, flags=re.M)
+        assert row, title
+        ran, (wall, cpu, workers) = row.group(1), map(float, row.groups()[1:])
+        walls.append(wall)
+        assert ran == ("two at a time" if two_cores and name in scenarios.SIDE_BY_SIDE else "alone"), title
+        beside = " (two at a time)" if ran != "alone" else ""
+        assert f"{title}: {wall:.1f} s wall{beside}, CPU {cpu:.1f} s + {workers:.1f} s in worker processes" in printed
+        # The Monte Carlo's arms run in its pool (8 arms, one process per core); the others start
+        # no workers (at most a helper program, such as matplotlib's font lookup).
+        if name == "monte-carlo":
+            assert workers > 0 or not two_cores, (title, workers)
+        else:
+            assert workers < 0.5, (title, workers)
+    total = re.search(r"(?m)^\| all \(the run itself\) \| \| ([\d.]+) \| ([\d.]+) \| ([\d.]+) \|$", section)
+    assert total, section
+    # The run takes at least its longest scenario, and no more than the test waited for it.
+    assert max(walls) <= float(total.group(1)) + 0.05 <= float((quick_run / "seconds.txt").read_text()) + 0.1
+    assert f"{float(total.group(1)):.1f} s in all" in summary and "load average" in section
+
+
+def test_the_monte_carlo_takes_its_arms_from_the_command_line(tmp_path, capsys):
+    """--arms sets scenario 8's sample count (a run of 3 here, quick) and the summary's bounds follow
+    it: no divergence in 3 arms bounds the divergent share only below 1 - 0.05^(1/3) = 63 %."""
+    out = tmp_path / "mc"
+    assert main(["monte-carlo", "--out", str(out), "--quick", "--arms", "3"]) == 0
+    csv = out / "8_monte_carlo" / "samples.csv"
+    data = np.loadtxt(csv, delimiter=",", ndmin=2, **_skip_header(csv))
+    assert data.shape[0] == 3 and list(data[:, 1]) == [0, 1, 2]
+    section = (out / "summary.md").read_text()
+    assert "on 3 arms sampled" in section
+    bound = _number(r"every run finished \(so fewer than ([\d.]+) % of such arms diverge, at 95 % confidence\)", section)
+    assert abs(bound - 100 * (1 - 0.05 ** (1 / 3))) < 0.5
+    arms_per_cpu = _number(r"s of CPU time in this process and its workers \(([\d.]+) arms per CPU-second", section)
+    assert 0 < arms_per_cpu < 1000
+    capsys.readouterr()
+
+
+def test_the_arms_are_refused_by_name_when_not_a_whole_number_above_zero(tmp_path, capsys):
+    for bad in ["0", "-3", "2.5", "many", "1e3", ""]:
+        with pytest.raises(SystemExit) as e:
+            main(["monte-carlo", "--out", str(tmp_path / "x"), "--arms", bad])
+        err = capsys.readouterr().err
+        assert e.value.code == 2 and f"--arms: expected a whole number >= 1 (the sampled arms of scenario 8), got {bad!r}" in err, err
+    with pytest.raises(SystemExit) as e:
+        main(["scenarios", "--out", str(tmp_path / "x"), "--arms", str(2**63 + 1)])
+    assert e.value.code == 2 and "--arms: expected at most 2**63 arms" in capsys.readouterr().err
+    # Only the commands that run the Monte Carlo take it.
+    with pytest.raises(SystemExit) as e:
+        main(["smolt-tank", "--out", str(tmp_path / "x"), "--arms", "5"])
+    assert e.value.code == 2 and "unrecognized arguments: --arms 5" in capsys.readouterr().err
+    assert not (tmp_path / "x").exists()  # refused before anything ran
+    for bad, error in [(0, ValueError), (-2, ValueError), (2.0, TypeError), (True, TypeError), ("5", TypeError)]:
+        with pytest.raises(error, match=r"arms: expected an integer >= 1 \(the sampled arms of scenario 8\) or None \(its default\), got"):
+            scenarios.Settings(arms=bad)
+    assert scenarios.Settings(arms=np.int64(4)).arms == 4

@@ -18,12 +18,16 @@ scenario 1 are in the thesis's variables so that the four variants share axes.
 
 from __future__ import annotations
 
+import concurrent.futures
+import multiprocessing
 import pathlib
 import time
+import warnings
 from typing import Callable, Optional, Sequence
 
 from .._scenario_models import SCENARIO_MODELS
-from .common import CT_KD, CT_KP, Q_D, THESIS_INITIAL_STATES, Report, Settings, model_to_thesis, thesis_to_model
+from .. import montecarlo as mc
+from .common import CT_KD, CT_KP, Q_D, THESIS_INITIAL_STATES, Report, Settings, Timing, _clock, _one_blas_thread, _since, model_to_thesis, thesis_to_model
 from .plotting import animate, plot_joints
 from .reporting import _progress, write_csv, write_summary
 
@@ -45,6 +49,7 @@ __all__ = [
     "PD_KP",
     "Q_D",
     "SCENARIOS",
+    "SIDE_BY_SIDE",
     "SCENARIO_MODELS",
     "SMOLT_DENSITY",
     "SMOLT_MASS",
@@ -54,6 +59,7 @@ __all__ = [
     "THESIS_INITIAL_STATES",
     "Report",
     "Settings",
+    "Timing",
     "animate",
     "closed_loop",
     "energy",
@@ -85,20 +91,64 @@ SCENARIOS: dict[str, Callable[[pathlib.Path, Settings], Report]] = {
 """Subcommand name → scenario function."""
 
 
+SIDE_BY_SIDE = ("identification", "thesis-open-loop", "smolt-tank", "closed-loop", "energy")
+"""The scenarios that run two at a time on two or more cores (in worker processes, longest first):
+each computes on one core and times nothing of its own. The workspace (which times FK on all
+cores), the wire (a real-time loop's jitter and latency) and the Monte Carlo (all cores) run alone."""
+
+
+def _folder(out: pathlib.Path, name: str) -> pathlib.Path:
+    return out / f"{list(SCENARIOS).index(name) + 1}_{name.replace('-', '_')}"
+
+
+def _run_one(name: str, out: pathlib.Path, settings: Settings, beside: bool = False) -> tuple[Report, list[tuple]]:
+    """One scenario with its timing, and the warnings it raised (a worker process hands them back
+    for the caller's filters to judge: the tests turn them into errors)."""
+    with warnings.catch_warnings(record=True) as caught, _one_blas_thread():
+        warnings.simplefilter("always")
+        began = _clock()
+        report = SCENARIOS[name](_folder(out, name), settings)
+        report.timing = _since(began)
+    report.timing.beside = beside
+    return report, [(str(w.message), w.category, w.filename, w.lineno) for w in caught]
+
+
 def run_all(out_dir, settings: Optional[Settings] = None, only: Optional[Sequence[str]] = None, progress: bool = True) -> list[Report]:
-    """Runs the scenarios (all, or those named in ``only``) into ``out_dir`` and writes summary.md."""
+    """Runs the scenarios (all, or those named in ``only``) into ``out_dir`` and writes summary.md;
+    each report carries its wall and CPU time (``Report.timing``). On two or more cores the
+    ``SIDE_BY_SIDE`` ones run two at a time in worker processes (started by ``spawn``: a script that
+    calls this needs the ``if __name__ == "__main__":`` guard), the others alone, after them."""
     settings = settings or Settings()
     out = pathlib.Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     names = list(only) if only else list(SCENARIOS)
-    reports = []
     start = time.perf_counter()
-    for k, name in enumerate(names):
+    began = _clock()
+    done: dict[str, Report] = {}
+
+    def finished(name: str, report: Report, caught: list[tuple]) -> None:
+        done[name] = report
+        for message, category, filename, lineno in caught:
+            warnings.warn_explicit(message, category, filename, lineno)
         if progress:
-            _progress(k, len(names), name, time.perf_counter() - start)
-        index = list(SCENARIOS).index(name) + 1
-        reports.append(SCENARIOS[name](out / f"{index}_{name.replace('-', '_')}", settings))
+            _progress(len(done), len(names), name, time.perf_counter() - start)
+
+    if progress:
+        _progress(0, len(names), names[0], 0.0)
+    together = [name for name in SIDE_BY_SIDE if name in names] if mc.default_workers() >= 2 else []
+    if len(together) >= 2:
+        # spawn, not fork, as the Monte Carlo's pool: a forked child can inherit a held lock.
+        context = multiprocessing.get_context("spawn")
+        with concurrent.futures.ProcessPoolExecutor(max_workers=2, mp_context=context) as pool:
+            futures = {pool.submit(_run_one, name, out, settings, True): name for name in together}
+            for future in concurrent.futures.as_completed(futures):
+                finished(futures[future], *future.result())
+    for name in names:
+        if name not in done:
+            finished(name, *_run_one(name, out, settings))
     if progress:
         _progress(len(names), len(names), "done", time.perf_counter() - start)
-    write_summary(out, settings, reports, time.perf_counter() - start)
+    reports = [done[name] for name in names]
+    total = _since(began)
+    write_summary(out, settings, reports, total.wall, total)
     return reports

@@ -1,9 +1,11 @@
-"""Scenario 8: the smolt-tank task (scenario 4) on 1,000 arms sampled within the documents'
-tolerances (``bravo7.montecarlo``), the controller computing with the nominal model: the spread of
-the tracking error and of the peak torques, histograms, and the worst arm with its seed."""
+"""Scenario 8: the smolt-tank task (scenario 4) on arms sampled within the documents' tolerances
+(``bravo7.montecarlo``; ``SAMPLES`` by default, ``--arms N`` for more), the controller computing
+with the nominal model: the spread of the tracking error and of the peak torques, histograms, the
+worst arm with its seed, and what that many arms can and cannot conclude (confidence bounds)."""
 
 from __future__ import annotations
 
+import os
 import pathlib
 import time
 
@@ -14,12 +16,19 @@ from .. import montecarlo as mc
 from .common import CT_KD, CT_KP, Report, Settings
 from .plotting import _begin, _save
 
-SAMPLES = 1000
-"""Sampled arms of the full run (the issue's number)."""
+SAMPLES = 200
+"""Sampled arms by default: what keeps ``bravo7 scenarios`` within its time (docs/montecarlo.md).
+The full study of the issue is ``--arms 1000``."""
 QUICK_SAMPLES = 8
 """Sampled arms of a ``--quick`` run."""
 SEED = 0
 """Sample ``i`` is ``bravo7.montecarlo.sample(robot, SEED + i)``."""
+CONFIDENCE = 0.95
+"""Of the bounds the summary states (``bravo7.montecarlo.rate_upper_bound``, ``quantile_interval``)."""
+
+
+def _percent(share: float) -> str:
+    return f"{100 * share:.2g} %"
 
 
 def _csv(path: pathlib.Path, results: np.ndarray, header: list[str]) -> None:
@@ -45,8 +54,11 @@ def _csv(path: pathlib.Path, results: np.ndarray, header: list[str]) -> None:
 
 def _row(label: str, nominal: float, values: np.ndarray, worst: int, scale: float = 1.0, digits: str = ".4g") -> str:
     q05, q50, q95 = np.quantile(values, [0.05, 0.5, 0.95]) * scale
+    low, high = mc.quantile_interval(len(values), 0.95)
+    ordered = np.sort(values) * scale
+    span = f"{'−∞' if low is None else format(ordered[low], digits)} – {'∞' if high is None else format(ordered[high], digits)}"
     return (
-        f"| {label} | {nominal * scale:{digits}} | {q50:{digits}} | {q05:{digits}} – {q95:{digits}} | "
+        f"| {label} | {nominal * scale:{digits}} | {q50:{digits}} | {q05:{digits}} – {q95:{digits}} | {span} | "
         f"{values.max() * scale:{digits}} | {values[worst] * scale:{digits}} |"
     )
 
@@ -56,7 +68,7 @@ def monte_carlo(out_dir: pathlib.Path, settings: Settings) -> Report:
     plt, out = _begin(out_dir)
     robot = Robot.preset(settings.model)
     robot.set_medium("fresh_water")
-    n = QUICK_SAMPLES if settings.quick else SAMPLES
+    n = settings.arms if settings.arms is not None else QUICK_SAMPLES if settings.quick else SAMPLES
     tolerances = mc.Tolerances()
     task = mc.SmoltTank(dt=settings.dt, integrator=settings.integrator)
     title = "8. Monte Carlo over the tolerances"
@@ -65,9 +77,13 @@ def monte_carlo(out_dir: pathlib.Path, settings: Settings) -> Report:
     except TrajectoryError as e:
         return Report("8_monte_carlo", title, [f"The path cannot be followed: {e}"], [])
     workers = mc.default_workers()
+    # CPU time as well as wall time: the workers' is what the arms cost, whatever else the cores ran.
+    before = os.times()
     start = time.perf_counter()
     results = mc.run(task, n, robot=robot, seed=SEED, tolerances=tolerances)
     seconds = time.perf_counter() - start
+    after = os.times()
+    cpu = sum(getattr(after, f) - getattr(before, f) for f in ("user", "system", "children_user", "children_system"))
     diverged = int(results["diverged"].sum())
     lines = [
         f"Scenario 4's task (`{settings.model}` in fresh water, the line down, the grasp, the line back with the smolt; "
@@ -83,8 +99,16 @@ def monte_carlo(out_dir: pathlib.Path, settings: Settings) -> Report:
         "(sources in docs/montecarlo.md).",
         "",
         f"{n} runs in {seconds:.1f} s on {workers} local process{'es' if workers > 1 else ''} "
-        f"({n / seconds:.1f} arms/s); "
-        + (f"{diverged} diverged (their rows in the CSV say so; the numbers below leave them out)." if diverged else "every run finished.")
+        f"({n / seconds:.1f} arms/s), {cpu:.1f} s of CPU time in this process and its workers "
+        f"({n / cpu if cpu > 0 else float('inf'):.1f} arms per CPU-second; other jobs on the cores lower this too, less than "
+        "the arms/s: a quiet Intel Xeon at 2.0 GHz does 11.6, docs/montecarlo.md); "
+        + (
+            f"{diverged} diverged (their rows in the CSV say so; the numbers below leave them out; the share of such arms "
+            f"that diverge is below {_percent(mc.rate_upper_bound(diverged, n))} at {100 * CONFIDENCE:g} % confidence)."
+            if diverged
+            else f"every run finished (so fewer than {_percent(mc.rate_upper_bound(0, n))} of such arms diverge, at "
+            f"{100 * CONFIDENCE:g} % confidence)."
+        )
         + (" The nominal arm diverged too." if nominal["diverged"] else ""),
         "",
     ]
@@ -107,9 +131,10 @@ def monte_carlo(out_dir: pathlib.Path, settings: Settings) -> Report:
         return Report("8_monte_carlo", title, lines, files)
     worst = int(np.argmax(ok["tip_error_max_m"]))
     worst_seed = int(ok["seed"][worst])
+    saturated = int((ok["saturated_periods"] > 0).sum())
     lines += [
-        "| quantity | nominal arm | median | 5 % – 95 % | largest | worst arm |",
-        "|---|---|---|---|---|---|",
+        f"| quantity | nominal arm | median | 5 % – 95 % | 95th percentile, {100 * CONFIDENCE:g} % interval | largest | worst arm |",
+        "|---|---|---|---|---|---|---|",
         _row("largest jaw-tip tracking error [mm]", nominal["tip_error_max_m"], ok["tip_error_max_m"], worst, 1000.0),
         _row("RMS jaw-tip tracking error [mm]", nominal["tip_error_rms_m"], ok["tip_error_rms_m"], worst, 1000.0),
         _row("largest jaw-tip distance from the line [mm]", nominal["off_line_max_m"], ok["off_line_max_m"], worst, 1000.0),
@@ -123,9 +148,23 @@ def monte_carlo(out_dir: pathlib.Path, settings: Settings) -> Report:
         f"The worst arm (largest jaw-tip tracking error) is sample {int(ok['sample'][worst])}, seed {worst_seed}: "
         f"{1000 * ok['tip_error_max_m'][worst]:.3f} mm against {1000 * nominal['tip_error_max_m']:.4f} mm for the nominal arm "
         f"(rebuild it with `bravo7.montecarlo.sample(robot, {worst_seed})`, `robot` the `{settings.model}` preset in fresh water). "
-        f"{int((ok['saturated_periods'] > 0).sum())} of {len(ok)} arms saturated an actuator; the largest peak torque is "
+        f"{saturated} of {len(ok)} arms saturated an actuator (the share of such arms that would is below "
+        f"{_percent(mc.rate_upper_bound(saturated, len(ok)))} at {100 * CONFIDENCE:g} % confidence); the largest peak torque is "
         f"{ok['peak_torque_ratio'].max():.2f} of its effort limit. A peak torque shared by many arms (the spike at the left "
         "of a torque histogram) is the first period's: the controller's nominal model at the common start, the same for every arm.",
+        "",
+        f"What {len(ok)} arms can and cannot conclude: a failure (divergence, saturation) seen in none of them is rarer than "
+        f"{_percent(mc.rate_upper_bound(0, len(ok)))} of such arms at {100 * CONFIDENCE:g} % confidence (about 3/{len(ok)}, the rule "
+        "of three) — rarer failures may exist unseen. The median and the 5 % and 95 % quantiles are estimates: the table's "
+        f"interval column is where the true 95th percentile lies at {100 * CONFIDENCE:g} % confidence (between two of the "
+        "sorted values, whatever the distribution; ∞ where too few arms lie above it). The largest value is only the largest "
+        f"of these {len(ok)}, not a bound: a further arm exceeds it with probability 1/{len(ok) + 1}."
+        + (
+            f" More arms narrow all of it: `--arms 1000` (the issue's study) puts the bound for an unseen failure at "
+            f"{_percent(mc.rate_upper_bound(0, 1000))}."
+            if len(ok) < 1000
+            else ""
+        ),
     ]
     fig, axes = plt.subplots(2, 4, figsize=(13, 6))
     panels = [("largest jaw-tip error (mm)", ok["tip_error_max_m"] * 1000, nominal["tip_error_max_m"] * 1000),

@@ -2,14 +2,15 @@
 
 from __future__ import annotations
 
+import os
 import pathlib
 import sys
-from typing import Sequence
+from typing import Optional, Sequence
 
 import numpy as np
 
 from .. import Robot, Simulation
-from .common import Report, Settings
+from .common import Report, Settings, Timing
 
 
 def write_csv(path: pathlib.Path, runs: Sequence[tuple[str, Simulation]], dof: int = 6, every: float = 0.01) -> None:
@@ -56,8 +57,42 @@ def _progress(done: int, total: int, label: str, elapsed: float, stream=sys.stde
     stream.flush()
 
 
-def write_summary(out_dir: pathlib.Path, settings: Settings, reports: Sequence[Report], seconds: float) -> pathlib.Path:
-    """``summary.md``: the settings, each scenario's numbers, and its figures linked."""
+def run_times(reports: Sequence[Report], total: Optional[Timing] = None) -> list[str]:
+    """summary.md's last section: each scenario's wall and CPU time (those ``run_all`` measured), the
+    whole run's (``total``), and the load the machine was under (none when no report is timed)."""
+    timed = [r for r in reports if r.timing is not None]
+    if not timed:
+        return []
+    lines = [
+        "## Run times",
+        "",
+        "| scenario | ran | wall [s] | CPU, its process [s] | CPU, worker processes [s] |",
+        "|---|---|---|---|---|",
+    ]
+    for r in timed:
+        assert r.timing is not None
+        ran = "two at a time" if r.timing.beside else "alone"
+        lines.append(f"| {r.title} | {ran} | {r.timing.wall:.1f} | {r.timing.cpu:.1f} | {r.timing.workers_cpu:.1f} |")
+    if total is not None:
+        lines.append(f"| all (the run itself) | | {total.wall:.1f} | {total.cpu:.1f} | {total.workers_cpu:.1f} |")
+    try:
+        load = f"the load average was {os.getloadavg()[0]:.1f} at the end, on {os.cpu_count()} cores"
+    except (AttributeError, OSError):  # not on Unix
+        load = "the load average is unknown here"
+    lines += [
+        "",
+        "Scenarios that ran two at a time overlap: their wall times add up to more than the run's. A scenario "
+        "run in a worker process has its CPU time in the 'its process' column; the run's own worker column "
+        "holds all its worker processes' CPU time (those scenarios' with the processes' start-up, and the "
+        f"Monte Carlo's arms). Other jobs on the cores lengthen wall time most, CPU time less ({load}).",
+        "",
+    ]
+    return lines
+
+
+def write_summary(out_dir: pathlib.Path, settings: Settings, reports: Sequence[Report], seconds: float, total: Optional[Timing] = None) -> pathlib.Path:
+    """``summary.md``: the settings, each scenario's numbers, and its figures linked; then the run
+    times (:func:`run_times`; ``total``: the whole run's)."""
     out = pathlib.Path(out_dir)
     text = [
         "# bravo7 scenarios",
@@ -84,6 +119,7 @@ def write_summary(out_dir: pathlib.Path, settings: Settings, reports: Sequence[R
             else:
                 text.append(f"- data: [{rel}]({rel})")
         text.append("")
+    text += run_times(reports, total)
     path = out / "summary.md"
     path.write_text("\n".join(text))
     return path
