@@ -349,7 +349,7 @@ def _binomial_cdf(n: int, p: float) -> np.ndarray:
 
 
 def _share(value: Any, name: str, what: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, numbers.Real) or not (0 < value < 1):
+    if isinstance(value, bool) or not isinstance(value, numbers.Real) or not (0 < float(value) < 1):
         raise ValueError(f"{name}: expected {what} strictly between 0 and 1, got {value!r}")
     return float(value)
 

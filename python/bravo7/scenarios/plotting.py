@@ -69,7 +69,8 @@ def animate(robot: Robot, q: np.ndarray, path: pathlib.Path, title: str, frames:
         fig.draw_artist(label)
         rgba = Image.frombuffer("RGBA", canvas.get_width_height(), bytes(canvas.buffer_rgba()), "raw", "RGBA", 0, 1)
         # As matplotlib's PillowWriter keeps an opaque frame: RGB, which Pillow turns into a GIF palette better.
-        images.append(rgba if rgba.getextrema()[3][0] < 255 else rgba.convert("RGB"))
+        opaque = int(np.asarray(rgba.getchannel("A")).min()) == 255  # the lowest alpha of the frame
+        images.append(rgba.convert("RGB") if opaque else rgba)
     images[0].save(path, save_all=True, append_images=images[1:], duration=int(1000 / 12), loop=0)  # 12 frames/s
     plt.close(fig)
 
