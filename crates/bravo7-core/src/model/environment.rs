@@ -212,12 +212,12 @@ impl Environment {
             check_magnitude("payload center_of_buoyancy", "m", p.center_of_buoyancy.as_slice(), false)?;
             check_magnitude("payload inertia", "kg·m²", p.inertia.inertia_com.as_slice(), false)?;
             let i = &p.inertia.inertia_com;
-            if (i - i.transpose()).amax() > 1e-12 || i.symmetric_eigenvalues().min() < -1e-12 {
+            let e = i.symmetric_eigenvalues();
+            if (i - i.transpose()).amax() > 1e-12 || e.min() < -1e-12 {
                 return Err(invalid("payload", format!("inertia about the COM must be symmetric positive semi-definite, got {i}")));
             }
             // Every real body's principal moments satisfy the triangle inequality (a point mass's
             // zeros and a thin rod's (0, I, I) included); a tensor that breaks it is no body.
-            let e = i.symmetric_eigenvalues();
             let mut m = [e[0], e[1], e[2]];
             m.sort_by(f64::total_cmp);
             let tolerance = 1e-9 * m[2].abs() + 1e-12;
