@@ -29,13 +29,13 @@ class VirtualArm:
     ``serial``: a device path, ``"pty"`` (a new pseudo-terminal, see ``serial_path``) or None.
     ``noise``: noise and quantisation on readings (seeded by ``seed``). ``start``: the posture it
     boots in, model ``q`` (dof,), rad (default ``READY_BRAVO7`` for ``bravo7``, else each joint 0.1 rad
-    inside its limits). ``integrator``: ``"rk4"``, or ``"implicit_euler"`` (the default when the
-    model has joint friction, whose stiffness RK4 cannot take at 1 kHz). ``trace``: periods to record
+    inside its limits). ``integrator``: None (the model's, ``robot.default_integrator``: implicit
+    Euler when the model has joint friction, whose stiffness RK4 cannot take at 1 kHz), ``"rk4"``
+    or ``"implicit_euler"``. ``trace``: periods to record
     for ``trace()``. ``jaw_stroke``: the jaws' opening range, m (default 10 mm for the MK2 presets
     ``bravo7_mk2``, ``bravo7_mk2_ft``, ``bravo5_mk2``, 35 mm otherwise: the MK2 and MK1 URDFs; no
     document gives the Alpha's jaws, which get the default). ``torque_per_amp``: (dof,) N·m/A
-    (default the preset's actuator table, ``bravo7.reach.torque_per_amp``; required for another
-    model). Use as a context manager, or call ``stop()``.
+    (default the model's actuators, ``robot.torque_per_amp``; required for a model without them). Use as a context manager, or call ``stop()``.
 
     >>> import bravo7
     >>> from bravo7.reach import VirtualArm, Arm
@@ -65,8 +65,6 @@ class VirtualArm:
             start = np.array(READY_BRAVO7)
         if jaw_stroke is None:
             jaw_stroke = JAW_STROKE_MK2 if self.robot.name in _MK2_JAWS else JAW_STROKE_MK1
-        if integrator is None:
-            integrator = self.robot.default_integrator  # implicit Euler for stiff joint friction
         self._arm = _VirtualArm(
             self.robot, udp=udp, serial=serial, baud=baud, noise=noise, seed=seed, integrator=integrator, start=start, trace=trace, jaw_stroke=jaw_stroke,
             torque_per_amp=torque_per_amp,
