@@ -39,6 +39,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import bravo7
+import bravo7.reach
 
 # ---- helpers --------------------------------------------------------------------------------------
 
@@ -781,6 +782,49 @@ WRONG_TYPES = {
 def test_option_of_the_wrong_type_is_refused_naming_it(case):
     fn, name = WRONG_TYPES[case]
     expect_error(fn, name, kinds=(bravo7.InputTypeError, ARG), typeerror_ok=True)
+
+
+# Every real-number keyword of the API, given a string: an InputTypeError whose own message (not
+# only a note PyO3 attaches) names the argument.
+REAL_ARGUMENTS = {
+    "set_medium density": lambda x: ROBOT.copy().set_medium(density=x),
+    "set_payload mass": lambda x: ROBOT.copy().set_payload(x),
+    "set_payload volume": lambda x: ROBOT.copy().set_payload(1.0, volume=x),
+    "set_hydrodynamics length": lambda x: ROBOT.copy().set_hydrodynamics(1, length=x, radius=0.05),
+    "set_hydrodynamics radius": lambda x: ROBOT.copy().set_hydrodynamics(1, length=0.1, radius=x),
+    "set_hydrodynamics drag_normal": lambda x: ROBOT.copy().set_hydrodynamics(1, length=0.1, radius=0.05, drag_normal=x),
+    "set_hydrodynamics drag_axial": lambda x: ROBOT.copy().set_hydrodynamics(1, length=0.1, radius=0.05, drag_axial=x),
+    "set_hydrodynamics drag_linear": lambda x: ROBOT.copy().set_hydrodynamics(1, length=0.1, radius=0.05, drag_linear=x),
+    "set_hydrodynamics added_mass": lambda x: ROBOT.copy().set_hydrodynamics(1, length=0.1, radius=0.05, added_mass=x),
+    "ik position_tolerance": lambda x: ROBOT.ik(TARGET, position_tolerance=x),
+    "ik orientation_tolerance": lambda x: ROBOT.ik(TARGET, orientation_tolerance=x),
+    "ik_batch position_tolerance": lambda x: ROBOT.ik_batch(TARGET[None], position_tolerance=x),
+    "ik_batch orientation_tolerance": lambda x: ROBOT.ik_batch(TARGET[None], orientation_tolerance=x),
+    "ik_all min_distance": lambda x: ROBOT.ik_all(TARGET, min_distance=x),
+    "ik_all position_tolerance": lambda x: ROBOT.ik_all(TARGET, position_tolerance=x),
+    "ik_all orientation_tolerance": lambda x: ROBOT.ik_all(TARGET, orientation_tolerance=x),
+    "simulate t_end": lambda x: ROBOT.simulate(Q, QDD, x),
+    "simulate dt": lambda x: ROBOT.simulate(Q, QDD, 0.01, dt=x),
+    "simulate rtol": lambda x: ROBOT.simulate(Q, QDD, 0.01, rtol=x),
+    "simulate atol": lambda x: ROBOT.simulate(Q, QDD, 0.01, atol=x),
+    "simulate max_speed": lambda x: ROBOT.simulate(Q, QDD, 0.01, max_speed=x),
+    "cartesian_line duration": lambda x: ROBOT.cartesian_line(Q, TARGET, x),
+    "cartesian_line dt": lambda x: ROBOT.cartesian_line(Q, TARGET, 1.0, dt=x),
+    "cartesian_line min_singular_value": lambda x: ROBOT.cartesian_line(Q, TARGET, 1.0, min_singular_value=x),
+    "cartesian_line position_tolerance": lambda x: ROBOT.cartesian_line(Q, TARGET, 1.0, position_tolerance=x),
+    "cartesian_line orientation_tolerance": lambda x: ROBOT.cartesian_line(Q, TARGET, 1.0, orientation_tolerance=x),
+    "Quintic.sample t": lambda x: bravo7.Quintic(QDD, Q, 1.0).sample(x),
+    "SampledPath.sample t": lambda x: bravo7.SampledPath(np.zeros((3, DOF)), 0.1).sample(x),
+    "VirtualArm jaw_stroke": lambda x: bravo7.reach.VirtualArm(ROBOT, udp=None, jaw_stroke=x),
+}
+
+
+@pytest.mark.parametrize("case", list(REAL_ARGUMENTS))
+@pytest.mark.parametrize("value", ["fast", [1.0]])
+def test_real_argument_of_the_wrong_type_is_an_input_type_error_naming_it(case, value):
+    name = case.split(" ")[1]
+    error = expect_error(lambda: REAL_ARGUMENTS[case](value), name, kinds=(bravo7.InputTypeError,))
+    assert "real number" in str(error), describe(error)
 
 
 # Finite but overflowing inputs: a finite result, or NonFiniteError / ArgumentError naming the argument.

@@ -215,6 +215,64 @@ pub fn count_arg(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<u64> {
         .map_err(|_| crate::errors::ArgumentError::new_err(format!("{what}: expected a non-negative integer below 2^64, got {value}")))
 }
 
+/// A real-number argument `what`, with errors that name it: PyO3's own conversion raises a
+/// `TypeError` whose message leaves the name out (it only adds a note). Accepts what PyO3 accepts
+/// (anything with `__float__`: ints, NumPy scalars); range and NaN checks are the core's.
+pub fn real_arg(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<f64> {
+    obj.extract::<f64>().map_err(|_| {
+        let type_name = obj.get_type().name().map(|n| n.to_string()).unwrap_or_else(|_| "?".into());
+        InputTypeError::new_err(format!("{what}: expected a real number, got {type_name}"))
+    })
+}
+
+/// Named extractors for `#[pyo3(from_py_with = ...)]`, one per real-number argument of the API;
+/// `opt::name` for those whose default is `None`.
+pub mod reals {
+    use pyo3::prelude::*;
+
+    macro_rules! named_reals {
+        ($($name:ident),*) => {$(
+            #[doc = concat!("`", stringify!($name), "`: a real number.")]
+            pub fn $name(obj: &Bound<'_, PyAny>) -> PyResult<f64> {
+                super::real_arg(obj, stringify!($name))
+            }
+        )*};
+    }
+    named_reals!(
+        mass,
+        volume,
+        position_tolerance,
+        orientation_tolerance,
+        min_distance,
+        t_end,
+        dt,
+        rtol,
+        atol,
+        max_speed,
+        duration,
+        min_singular_value,
+        t
+    );
+
+    /// Real-number arguments that may be `None`.
+    pub mod opt {
+        use pyo3::prelude::*;
+
+        macro_rules! named_optional_reals {
+            ($($name:ident),*) => {$(
+                #[doc = concat!("`", stringify!($name), "`: `None` or a real number.")]
+                pub fn $name(obj: &Bound<'_, PyAny>) -> PyResult<Option<f64>> {
+                    if obj.is_none() {
+                        return Ok(None);
+                    }
+                    super::super::real_arg(obj, stringify!($name)).map(Some)
+                }
+            )*};
+        }
+        named_optional_reals!(density, length, radius, drag_normal, drag_axial, drag_linear, added_mass, jaw_stroke);
+    }
+}
+
 /// Named extractors for `#[pyo3(from_py_with = ...)]`, one per integer argument of the API.
 pub mod counts {
     use pyo3::prelude::*;

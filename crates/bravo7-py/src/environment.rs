@@ -20,7 +20,7 @@ impl Robot {
     fn set_medium(
         &self,
         medium: Option<&str>,
-        density: Option<f64>,
+        #[pyo3(from_py_with = crate::convert::reals::opt::density)] density: Option<f64>,
         gravity: Option<&Bound<'_, PyAny>>,
         current: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<()> {
@@ -62,10 +62,10 @@ impl Robot {
     #[pyo3(signature = (mass, com=None, inertia=None, volume=0.0, center_of_buoyancy=None))]
     fn set_payload(
         &self,
-        mass: f64,
+        #[pyo3(from_py_with = crate::convert::reals::mass)] mass: f64,
         com: Option<&Bound<'_, PyAny>>,
         inertia: Option<&Bound<'_, PyAny>>,
-        volume: f64,
+        #[pyo3(from_py_with = crate::convert::reals::volume)] volume: f64,
         center_of_buoyancy: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<()> {
         let com = com.map(|c| vector(c, "com", 3)).transpose()?.map_or(Vector3::zeros(), Vector3::from_vec);
@@ -155,12 +155,12 @@ impl Robot {
         #[pyo3(from_py_with = crate::convert::counts::index)] index: usize,
         center: Option<&Bound<'_, PyAny>>,
         axis: Option<&Bound<'_, PyAny>>,
-        length: Option<f64>,
-        radius: Option<f64>,
-        drag_normal: Option<f64>,
-        drag_axial: Option<f64>,
-        drag_linear: Option<f64>,
-        added_mass: Option<f64>,
+        #[pyo3(from_py_with = crate::convert::reals::opt::length)] length: Option<f64>,
+        #[pyo3(from_py_with = crate::convert::reals::opt::radius)] radius: Option<f64>,
+        #[pyo3(from_py_with = crate::convert::reals::opt::drag_normal)] drag_normal: Option<f64>,
+        #[pyo3(from_py_with = crate::convert::reals::opt::drag_axial)] drag_axial: Option<f64>,
+        #[pyo3(from_py_with = crate::convert::reals::opt::drag_linear)] drag_linear: Option<f64>,
+        #[pyo3(from_py_with = crate::convert::reals::opt::added_mass)] added_mass: Option<f64>,
         remove: bool,
     ) -> PyResult<()> {
         let model = self.model();

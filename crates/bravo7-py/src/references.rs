@@ -59,7 +59,7 @@ impl Quintic {
     }
 
     /// ``(q, qd, qdd)`` at time ``t`` (s), each ``(dof,)``.
-    fn sample<'py>(&self, py: Python<'py>, t: f64) -> PyResult<Bound<'py, PyTuple>> {
+    fn sample<'py>(&self, py: Python<'py>, #[pyo3(from_py_with = crate::convert::reals::t)] t: f64) -> PyResult<Bound<'py, PyTuple>> {
         sample(py, &Reference::Quintic(self.inner.clone()), t)
     }
 
@@ -132,7 +132,7 @@ impl SampledPath {
     }
 
     /// ``(q, qd, qdd)`` at time ``t`` (s), each ``(dof,)``.
-    fn sample<'py>(&self, py: Python<'py>, t: f64) -> PyResult<Bound<'py, PyTuple>> {
+    fn sample<'py>(&self, py: Python<'py>, #[pyo3(from_py_with = crate::convert::reals::t)] t: f64) -> PyResult<Bound<'py, PyTuple>> {
         sample(py, &Reference::Sampled(self.inner.clone()), t)
     }
 

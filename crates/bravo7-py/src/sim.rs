@@ -250,15 +250,15 @@ impl Robot {
         py: Python<'_>,
         q0: &Bound<'_, PyAny>,
         qd0: &Bound<'_, PyAny>,
-        t_end: f64,
-        dt: f64,
+        #[pyo3(from_py_with = crate::convert::reals::t_end)] t_end: f64,
+        #[pyo3(from_py_with = crate::convert::reals::dt)] dt: f64,
         controller: Option<&Bound<'_, PyAny>>,
         integrator: &str,
-        rtol: f64,
-        atol: f64,
+        #[pyo3(from_py_with = crate::convert::reals::rtol)] rtol: f64,
+        #[pyo3(from_py_with = crate::convert::reals::atol)] atol: f64,
         joint_limits: &str,
         saturate: bool,
-        max_speed: f64,
+        #[pyo3(from_py_with = crate::convert::reals::max_speed)] max_speed: f64,
         energy: bool,
     ) -> PyResult<crate::sim::Simulation> {
         let model = self.model();
@@ -318,11 +318,11 @@ impl Robot {
         py: Python<'_>,
         q_start: &Bound<'_, PyAny>,
         goal: &Bound<'_, PyAny>,
-        duration: f64,
-        dt: f64,
-        min_singular_value: f64,
-        position_tolerance: f64,
-        orientation_tolerance: f64,
+        #[pyo3(from_py_with = crate::convert::reals::duration)] duration: f64,
+        #[pyo3(from_py_with = crate::convert::reals::dt)] dt: f64,
+        #[pyo3(from_py_with = crate::convert::reals::min_singular_value)] min_singular_value: f64,
+        #[pyo3(from_py_with = crate::convert::reals::position_tolerance)] position_tolerance: f64,
+        #[pyo3(from_py_with = crate::convert::reals::orientation_tolerance)] orientation_tolerance: f64,
     ) -> PyResult<crate::sim::SampledPath> {
         let model = self.model();
         let q_start = vector(q_start, "q_start", self.dof)?;

@@ -81,7 +81,7 @@ impl VirtualArmHandle {
         integrator: Option<&str>,
         start: Option<Bound<'_, PyAny>>,
         trace: usize,
-        jaw_stroke: Option<f64>,
+        #[pyo3(from_py_with = crate::convert::reals::opt::jaw_stroke)] jaw_stroke: Option<f64>,
         torque_per_amp: Option<Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         let model = (*robot.model()).clone();
