@@ -84,6 +84,42 @@ fn ik_solves_never_allocate() {
     }
 }
 
+/// The restarts that issue 21 added for the folded elbow with the wrist pitch near its upper limit
+/// (the counter-rotating sweep of two nearly coincident roll axes, `ik/restarts.rs`) run inside
+/// `solve` too: the class's targets (as in `tests/ik.rs`) solved with the default options, which
+/// reach the sweep on the targets that need it, allocate nothing.
+#[test]
+fn ik_restarts_of_the_folded_elbow_corner_never_allocate() {
+    use bravo7::ik::{solve, IkOptions};
+    let model = bravo7::model::presets::bravo7().unwrap();
+    let mut data = Data::new(&model);
+    let mut ws = bravo7::ik::IkWorkspace::new(&model);
+    let mut rng = Rng::new(21);
+    let upper = model.joints()[4].limits.upper;
+    let targets: Vec<_> = (0..400)
+        .map(|_| {
+            let mut q = support::random_q(&model, &mut rng);
+            q[4] = rng.uniform(upper - 0.25, upper);
+            q[1] = rng.uniform(2.2, 2.7);
+            q[2] = rng.uniform(2.6, 3.0);
+            *bravo7::kinematics::forward_kinematics(&model, &mut data, &q).unwrap()
+        })
+        .collect();
+    let q0 = model.mid_range();
+    let mut q = vec![0.0; model.dof()];
+    let options = IkOptions::default();
+    let mut restarted = 0;
+    let used = allocations_during(|| {
+        for t in &targets {
+            let report = solve(&model, &mut ws, t, &q0, &mut q, &options).unwrap();
+            restarted += usize::from(report.restarts > 0);
+        }
+    });
+    assert_eq!(used, 0, "{used} heap allocations in the corner's IK");
+    // The restart machinery did run (a corner class solved without any restart would prove nothing).
+    assert!(restarted >= 10, "only {restarted} of 400 corner targets needed a restart");
+}
+
 #[test]
 fn kinematics_calls_never_allocate() {
     for model in support::presets().into_iter().chain(support::unusual_models()) {
