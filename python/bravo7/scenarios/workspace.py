@@ -12,6 +12,9 @@ from .. import Robot
 from .common import Report, Settings
 from .plotting import _begin, _save, animate
 
+PLOTTED = 200_000
+"""Samples the figure's hexagons are binned from (a seeded random subset; the table uses all)."""
+
 
 def workspace(out_dir: pathlib.Path, settings: Settings) -> Report:
     """A million configurations through batch FK and Jacobians: reach and manipulability."""
@@ -51,14 +54,21 @@ def workspace(out_dir: pathlib.Path, settings: Settings) -> Report:
         f"| jaw-tip height range | {tip[:, 2].min():.3f} to {tip[:, 2].max():.3f} m |",
         f"| manipulability |det J|: median, 99th percentile | {np.median(w):.2e}, {np.percentile(w, 99):.2e} |",
         f"| near-singular (|det J| < 1e-4) | {100 * np.mean(w < 1e-4):.2f} % |",
+        "",
+        f"The figure bins {min(count, PLOTTED):,} of the samples (seeded, at random); the table is of all {count:,}.",
     ]
+    # The figure bins a seeded random subset: matplotlib's hexbin with C loops over the points in
+    # Python (2 × 1M appends, a third of the scenario's time); with 200,000 the median drawn
+    # hexagon's mean is still of ~30 samples. The table above is of all of them. Its own generator:
+    # `rng` goes on to pick the CSV's rows and the sweep, which stay as they were.
+    shown = np.random.default_rng([2026, 5]).choice(count, size=min(count, PLOTTED), replace=False)
     fig, (side, top) = plt.subplots(1, 2, figsize=(11, 5))
     for ax, (a, b), name in ((side, (0, 2), "side view (x-z, m)"), (top, (0, 1), "top view (x-y, m)")):
-        hb = ax.hexbin(tip[:, a], tip[:, b], C=w, reduce_C_function=np.mean, gridsize=70, cmap="viridis")
+        hb = ax.hexbin(tip[shown, a], tip[shown, b], C=w[shown], reduce_C_function=np.mean, gridsize=70, cmap="viridis")
         ax.set_aspect("equal")
         ax.set_title(name, fontsize=9)
         fig.colorbar(hb, ax=ax, label="mean |det J|")
-    fig.suptitle(f"Reachable jaw-tip positions of {settings.model}, coloured by manipulability")
+    fig.suptitle(f"Reachable jaw-tip positions of {settings.model}, coloured by manipulability ({len(shown):,} of the samples)")
     figure = _save(fig, out / "workspace.png")
     csv = out / "samples.csv"
     keep = rng.choice(count, size=min(count, 10_000), replace=False)
