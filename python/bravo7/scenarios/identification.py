@@ -17,6 +17,11 @@ from .smolt_tank import task_path
 NOISE = 0.1
 """N·m, white noise on the synthetic torques (the issue's σ)."""
 SEED = 7
+DURATION = 30.0
+"""s of the excitation logged at 1 kHz: three of its 10 s periods. 60 s before; half the log
+doubles the fit's noise variance (σ × √2), and the held-out RMS errors (0.001–0.005 N·m at 60 s)
+stay far below the half-noise bound, while the fit's time halves (issue 21: the main command
+within 2 minutes)."""
 CANDIDATES, ITERATIONS = 8, 20
 """The excitation's optimisation: the best of 8 seeded random starts, then 20 L-BFGS-B iterations.
 Half the cost of 16 and 40 (the optimisation was most of the scenario's time; condition number
@@ -31,7 +36,7 @@ def identification(out_dir: pathlib.Path, settings: Settings) -> Report:
     robot.set_medium(settings.medium)
     truth = ident.perturbed(robot, seed=SEED)
     base = ident.base_parameters(robot)
-    duration, rate = (20.0, 250.0) if settings.quick else (60.0, 1000.0)
+    duration, rate = (20.0, 250.0) if settings.quick else (DURATION, 1000.0)
     candidates, iterations = (4, 2) if settings.quick else (CANDIDATES, ITERATIONS)
     trajectory = ident.excitation(robot, base=base, candidates=candidates, iterations=iterations, seed=SEED)
     log, _ = ident.excitation_log(truth, trajectory, duration, rate, noise=NOISE, seed=SEED + 1)
