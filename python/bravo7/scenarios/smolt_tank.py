@@ -17,6 +17,7 @@ from .._smolt_tank import (  # noqa: F401  (the task lives below the scenarios a
     TRAVEL,
     PickUp,
     TankTask,
+    _interpolate,
     line_ends,
     pick_up,
     tank_task,
@@ -103,7 +104,7 @@ def smolt_tank(out_dir: pathlib.Path, settings: Settings) -> Report:
         lines.append(f"With a controller unaware of the smolt the way up diverged: {diverged}")
     else:
         runs.append(("up with the smolt, controller unaware of it", unaware))
-        up_ref = np.array([up.sample(s)[0] for s in unaware.t])
+        up_ref = _interpolate(up, unaware.t)  # up.sample at every instant, vectorised (one call each: 1 s)
         tip_unaware = robot.fk(unaware.q)[:, :3, 3]
         err_unaware = np.linalg.norm(tip_unaware - robot.fk(up_ref)[:, :3, 3], axis=1)
         err_aware = tip_error[len(first.t) - 1 :]
