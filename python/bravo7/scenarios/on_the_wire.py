@@ -1,6 +1,9 @@
 """Scenario 6: the smolt-tank pick-up of scenario 4 driven through the Reach protocol: our client
 streams position demands over loopback UDP to an in-process virtual Bravo 7, as control code would
-drive the real arm, and records what the arm reports."""
+drive the real arm, and records what the arm reports. The line is the upper half of scenario 4's, at
+its speeds (``DEPTH`` in ``TRAVEL`` s): the scenario runs on the wall clock, and its point (the
+protocol's round trips, the client loop's jitter, the arm's lag behind a moving demand) needs no
+more."""
 
 from __future__ import annotations
 
@@ -13,11 +16,18 @@ from .. import Robot, TrajectoryError
 from ..reach import Arm, VirtualArm
 from .common import Report, Settings
 from .plotting import _begin, _legend, _save
-from .smolt_tank import TANK_DEPTH, TRAVEL, line_ends
+from .smolt_tank import TANK_DEPTH, line_ends
+from .smolt_tank import TRAVEL as SCENARIO_4_TRAVEL
 
 STREAM_HZ = 100.0
 """Rate of the client's loop: one read (position, velocity, current of all seven axes) and one
 position demand per cycle."""
+DEPTH = TANK_DEPTH / 2
+"""m, the line down: half of scenario 4's."""
+TRAVEL = SCENARIO_4_TRAVEL / 2
+"""s, each way: half of scenario 4's, so that the demand moves at its speeds (a quintic's peak
+speed is 1.875 × depth / travel). The whole motion, with a second at the floor and one at the end,
+is 8 s of real time instead of 14 s (issue 21: the main command within 2 minutes)."""
 JAW_OPEN = 0.030
 """m, the jaws' opening on the way down; they close on the smolt at the floor."""
 
@@ -27,14 +37,15 @@ def on_the_wire(out_dir: pathlib.Path, settings: Settings) -> Report:
     plt, out = _begin(out_dir)
     robot = Robot.preset(settings.model)
     robot.set_medium("fresh_water")
-    depth = TANK_DEPTH / 4 if settings.quick else TANK_DEPTH
+    depth = TANK_DEPTH / 4 if settings.quick else DEPTH
     travel = 3.0 if settings.quick else TRAVEL
     stowed_q, stowed, floor = line_ends(robot, depth)
     lines = [
         f"`{settings.model}` in fresh water, as a virtual arm (`bravo7.reach.VirtualArm`, 1 kHz on the wall clock, readings "
         f"with noise). Our client (`bravo7.reach.Arm`, loopback UDP) runs a {STREAM_HZ:g} Hz loop: read every axis "
         f"(one REQUEST of position, velocity and current per device), then send the next position demand of the "
-        f"{depth} m line down ({travel:g} s) and back, jaws open {1000 * JAW_OPEN:g} mm on the way down and closed at the floor. "
+        f"{depth} m line down ({travel:g} s{'' if settings.quick else ': the upper half of scenario 4’s line, at its speeds'}) and back, "
+        f"jaws open {1000 * JAW_OPEN:g} mm on the way down and closed at the floor. "
         "The arm runs its own position loops (docs/virtual-arm.md); the client does no feedback of its own.",
         "",
     ]
