@@ -7,7 +7,7 @@ command exposes each as a subcommand and all of them as ``bravo7 scenarios --out
 
 One module per scenario (each says what it runs): 1. ``thesis_open_loop``, 2. ``closed_loop``,
 3. ``energy``, 4. ``smolt_tank``, 5. ``workspace``, 6. ``on_the_wire``, 7. ``identification``,
-8. ``monte_carlo`` (the smolt-tank task over 200 arms, ``--arms N`` for more, sampled within the
+8. ``monte_carlo`` (the smolt-tank task over 100 arms, ``--arms N`` for more, sampled within the
 documents' tolerances, by ``bravo7.montecarlo``); shared pieces in ``common`` (settings, reports,
 the re-mapping between models' variables, runs, metrics), ``plotting`` (matplotlib, figures, GIFs)
 and ``reporting`` (CSV, summary.md, progress bar). This package re-exports their public names.

@@ -16,9 +16,11 @@ from .. import montecarlo as mc
 from .common import CT_KD, CT_KP, Report, Settings
 from .plotting import _begin, _save
 
-SAMPLES = 200
-"""Sampled arms by default: what keeps ``bravo7 scenarios`` within its time (docs/montecarlo.md).
-The full study of the issue is ``--arms 1000``."""
+SAMPLES = 100
+"""Sampled arms by default: what keeps ``bravo7 scenarios`` within its time (docs/montecarlo.md):
+an arm costs ~0.24 s of CPU, and 200 were a third of the run. 100 still bound an unseen failure
+below 3 % and place the 95th percentile (between the 90th and the largest value, at 95 %); the
+summary says what they cannot conclude. The full study of the issue is ``--arms 1000``."""
 QUICK_SAMPLES = 8
 """Sampled arms of a ``--quick`` run."""
 SEED = 0
