@@ -154,6 +154,43 @@ def test_continuous_joints_are_drawn_wrapped_and_the_others_as_they_are():
     plt.close(fig)
 
 
+def test_the_gif_palette_keeps_few_colours_exactly_and_maps_the_rest_to_the_nearest(tmp_path):
+    """The GIFs' shared palette (scenarios.plotting._shared_palette): frames of at most 256 colours
+    come back pixel for pixel; with more, the 256 most common stay exact and every other pixel takes
+    the nearest of them, checked against a brute-force search written here."""
+    from bravo7.scenarios.plotting import _shared_palette
+
+    rng = np.random.default_rng(4)
+
+    def words(rgb):  # (h, w, 3) uint8 → r | g << 8 | b << 16, as the canvas's buffer reads
+        rgb = rgb.astype(np.uint32)
+        return rgb[..., 0] | rgb[..., 1] << 8 | rgb[..., 2] << 16
+
+    def decoded(image):
+        return np.asarray(image.convert("RGB"))
+
+    colours = rng.integers(0, 256, (200, 3), dtype=np.uint8)
+    frames = [colours[rng.integers(0, 200, (30, 40))] for _ in range(3)]
+    images = _shared_palette([words(f) for f in frames])
+    for frame, image in zip(frames, images):
+        assert image.mode == "P"
+        np.testing.assert_array_equal(decoded(image), frame)
+    # 300 common colours (40 pixels each) and 40 rare ones (1 pixel each), in one row: the counted
+    # pixels (every other column) hold ~20 of each common colour, so the palette is 256 of them.
+    common = rng.integers(0, 256, (300, 3), dtype=np.uint8)
+    rare = rng.integers(0, 256, (40, 3), dtype=np.uint8)
+    frame = rng.permutation(np.concatenate([np.repeat(common, 40, axis=0), rare])).reshape(1, -1, 3)
+    (image,) = _shared_palette([words(frame)])
+    out = decoded(image)
+    palette = np.unique(out.reshape(-1, 3), axis=0)
+    assert len(palette) <= 256
+    flat_in, flat_out = frame.reshape(-1, 3).astype(int), out.reshape(-1, 3).astype(int)
+    best = ((flat_in[:, None, :] - palette[None, :, :].astype(int)) ** 2).sum(axis=-1).min(axis=1)
+    np.testing.assert_array_equal(((flat_in - flat_out) ** 2).sum(axis=-1), best)  # no pixel has a nearer palette colour
+    kept = {tuple(c) for c in palette}
+    assert sum(tuple(c) in kept for c in common) == 256  # the common colours make the palette
+
+
 def test_the_monte_carlo_scenario_writes_its_samples_and_histograms(quick_run):
     """Scenario 8 (quick: 8 arms): one CSV row per arm with units, the histograms, the quantile table;
     its nominal arm is scenario 4's run, and the sampled arms, tracked by the nominal model's
