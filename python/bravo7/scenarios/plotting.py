@@ -88,7 +88,7 @@ def _shared_palette(frames: Sequence[np.ndarray]) -> list[Any]:
     """Opaque frames (``r | g << 8 | b << 16`` per pixel) as palette images that share one palette:
     every colour of the frames when there are at most 256, else the 256 most common (counted on
     every other row and column), each other colour drawn as its nearest (RGB distance) of those.
-    Pillow's GIF writer picked an adaptive palette per RGB frame, 90 % of a scenario's GIF time;
+    Pillow's GIF writer picked an adaptive palette per RGB frame, ~70 % of a GIF's time;
     the drawings have few colours (the figure's, and the antialiased edges between them), so one
     palette loses little: a mean error below 0.1 of 255 per channel where Pillow's own shared
     palette (``quantize(palette=...)``, a coarse colour cache) was 2.8."""
