@@ -51,6 +51,36 @@ pub mod packet_id {
     pub const KM_END_POS: u8 = 0xA1;
     /// End-effector velocity in the base frame, 6 floats `[x, y, z, rz, ry, rx]`, mm/s and rad/s.
     pub const KM_END_VEL: u8 = 0xA2;
+    /// Box obstacle 1 (workspace restrictions, §5.4), 6 floats `[x1, y1, z1, x2, y2, z2]`, mm: two
+    /// diagonally opposed corners in the base (global) frame. All zeros: no obstacle.
+    pub const BOX_OBSTACLE_1: u8 = 0xA5;
+    /// Box obstacle 2 (as [`BOX_OBSTACLE_1`]).
+    pub const BOX_OBSTACLE_2: u8 = 0xA6;
+    /// Box obstacle 3 (as [`BOX_OBSTACLE_1`]).
+    pub const BOX_OBSTACLE_3: u8 = 0xA7;
+    /// Box obstacle 4 (as [`BOX_OBSTACLE_1`]).
+    pub const BOX_OBSTACLE_4: u8 = 0xA8;
+    /// The four box obstacles' ids, slot order.
+    pub const BOX_OBSTACLES: [u8; 4] = [BOX_OBSTACLE_1, BOX_OBSTACLE_2, BOX_OBSTACLE_3, BOX_OBSTACLE_4];
+    /// Cylinder obstacle 1 (§5.4), 7 floats `[x1, y1, z1, x2, y2, z2, r]`, mm: the centres of the
+    /// cylinder's two end faces and its radius, base (global) frame. All zeros: no obstacle.
+    pub const CYLINDER_OBSTACLE_1: u8 = 0xAB;
+    /// Cylinder obstacle 2 (as [`CYLINDER_OBSTACLE_1`]).
+    pub const CYLINDER_OBSTACLE_2: u8 = 0xAC;
+    /// Cylinder obstacle 3 (as [`CYLINDER_OBSTACLE_1`]).
+    pub const CYLINDER_OBSTACLE_3: u8 = 0xAD;
+    /// Cylinder obstacle 4 (as [`CYLINDER_OBSTACLE_1`]).
+    pub const CYLINDER_OBSTACLE_4: u8 = 0xAE;
+    /// The four cylinder obstacles' ids, slot order.
+    pub const CYLINDER_OBSTACLES: [u8; 4] = [CYLINDER_OBSTACLE_1, CYLINDER_OBSTACLE_2, CYLINDER_OBSTACLE_3, CYLINDER_OBSTACLE_4];
+    /// Collision flag (§5.5), 3 bytes `[type, actuators, obstacle id]`: type none 0, sibling 1,
+    /// self 2, obstacle 3; the document's "number of previous actuators in collision"; the packet
+    /// id of the obstacle hit (0 if none). Read only.
+    pub const COLLISION_FLAG: u8 = 0xAF;
+    /// Collision coordinates (§5.5), 3 floats `[x, y, z]`, mm, base frame: where the flagged
+    /// collision is. The SDK's id 0xB1; the document's table says 0x64, which is its DEVICE ID
+    /// (see docs/protocol.md). Read only.
+    pub const COLLISION_COORDINATES: u8 = 0xB1;
     /// End-effector velocity in the end-effector frame, 6 floats `[x, y, z, rz, ry, rx]`.
     pub const KM_END_VEL_LOCAL: u8 = 0xCB;
     /// Force-torque sensor reading, 6 floats `[fx, fy, fz, tx, ty, tz]`, N and N·m.
