@@ -1,5 +1,5 @@
 //! The base computer (device 0x0E): its modes and kinematic demands (a pose solved by IK, a
-//! Cartesian velocity), and its readings.
+//! Cartesian velocity), and its readings; the workspace packets go to `workspace`.
 
 use bravo7_core::ik::{self, IkOptions};
 use bravo7_core::kinematics::forward_kinematics;
@@ -9,6 +9,7 @@ use nalgebra::Vector6;
 
 use super::device_packets::floats;
 use super::options::Drop;
+use super::workspace::is_workspace_packet;
 use super::Firmware;
 use crate::axis::ignores_control;
 
@@ -17,7 +18,16 @@ impl<'m> Firmware<'m> {
     pub(super) fn computer_packet(&mut self, packet: &Packet, reply: &mut dyn FnMut(Packet)) -> std::result::Result<(), Drop> {
         let data = packet.data();
         match packet.packet_id {
-            id::REQUEST => self.answer(device::COMPUTER, data, reply, Self::computer_reading),
+            id::REQUEST => {
+                let answered = self.answer(device::COMPUTER, data, reply, Self::computer_reading);
+                // A workspace id asked of an arm without workspace restrictions is unsupported.
+                if answered == Err(Drop::UnknownPacket) && !self.supports_workspace() && data.iter().any(|&p| is_workspace_packet(p)) {
+                    Err(Drop::Unsupported)
+                } else {
+                    answered
+                }
+            }
+            p if is_workspace_packet(p) => self.workspace_packet(packet),
             id::MODE => {
                 let [m] = data else { return Err(Drop::BadPayload) };
                 let joint_mode = match *m {
@@ -90,6 +100,7 @@ impl<'m> Firmware<'m> {
                 let [x, y, z, yaw, pitch, roll] = pose_to_end_pos(&pose);
                 Packet::from_floats(device_id, packet, &[x as f32, y as f32, z as f32, yaw as f32, pitch as f32, roll as f32]).ok()
             }
+            p if is_workspace_packet(p) => self.workspace_reading(device_id, p),
             _ => self.identity_reading(device_id, packet),
         }
     }

@@ -16,7 +16,8 @@
 //! joints' servo loops and the base computer's velocity demand: the simulator's controller),
 //! `jaws` (the jaws' own model), `noise` (the readings' noise and quanta), `identity` (the
 //! constants the arm reports), `device_packets` (what an axis device does with a packet and what
-//! it answers), `computer` (the base computer's kinematic packets); this file holds the firmware
+//! it answers), `computer` (the base computer's kinematic packets), `workspace` (the base
+//! computer's obstacles and collision status, stored and answered, not yet enforced); this file holds the firmware
 //! itself: its state, its period and its heartbeats, and the dispatch of a packet to a device.
 
 mod computer;
@@ -26,10 +27,12 @@ mod jaws;
 pub mod noise;
 mod options;
 mod servo;
+pub mod workspace;
 
 pub use jaws::JawModel;
 pub use options::{Counters, FirmwareOptions};
 pub use servo::{INTEGRAL_TIME_CONSTANT, POSITION_TIME_CONSTANT, VELOCITY_TIME_CONSTANT};
+pub use workspace::{BoxObstacle, Collision, CollisionKind, CylinderObstacle, Obstacles};
 
 use bravo7_core::dynamics::{gravity_torque, mass_matrix};
 use bravo7_core::ik::IkWorkspace;
@@ -70,6 +73,12 @@ pub struct Firmware<'m> {
     /// A CRC error since HARDWARE_STATUS was last read (the COMMS CRC ERROR flag).
     crc_flag: bool,
     next_status: f64,
+    /// The workspace restrictions' obstacles (stored and answered; not yet enforced).
+    obstacles: Obstacles,
+    /// Writes of `obstacles` so far (the server saves its state file when this changes).
+    obstacle_changes: u64,
+    /// What COLLISION FLAG / COORDINATES report: set only by the enforcement, still to come.
+    collision: Collision,
 }
 
 /// Byte A of HARDWARE_STATUS: COMMS CRC ERROR.
@@ -175,6 +184,9 @@ impl<'m> Firmware<'m> {
             counters: Counters::default(),
             crc_flag: false,
             next_status: 0.0,
+            obstacles: Obstacles::default(),
+            obstacle_changes: 0,
+            collision: Collision::NONE,
         })
     }
 
@@ -315,6 +327,9 @@ impl<'m> Firmware<'m> {
                 let results = &results[..axes + 1];
                 if results.iter().any(|r| r.is_ok()) {
                     Ok(())
+                } else if results.contains(&Err(Drop::Unsupported)) {
+                    // A workspace packet on an arm without them: what it is, not "unknown".
+                    Err(Drop::Unsupported)
                 } else {
                     results[0]
                 }
@@ -335,6 +350,7 @@ impl<'m> Firmware<'m> {
             Err(Drop::OutOfLimits) => self.counters.out_of_limits += 1,
             Err(Drop::Ignored) => self.counters.ignored += 1,
             Err(Drop::Unreachable) => self.counters.unreachable += 1,
+            Err(Drop::Unsupported) => self.counters.unsupported += 1,
         }
     }
 }

@@ -59,6 +59,9 @@ pub struct Counters {
     pub ignored: u64,
     /// Kinematic position targets the inverse kinematics could not reach within the limits.
     pub unreachable: u64,
+    /// Packets of a feature this arm does not have (workspace restrictions on an arm of fewer
+    /// than five joints).
+    pub unsupported: u64,
 }
 
 impl Counters {
@@ -74,6 +77,7 @@ impl Counters {
             + self.out_of_limits
             + self.ignored
             + self.unreachable
+            + self.unsupported
     }
 }
 
@@ -86,4 +90,5 @@ pub(super) enum Drop {
     OutOfLimits,
     Ignored,
     Unreachable,
+    Unsupported,
 }
