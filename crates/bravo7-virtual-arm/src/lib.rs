@@ -9,6 +9,7 @@
 //! - [`firmware`]: the `n + 1` axis devices, the base computer and the physics; packets in, packets
 //!   out, one 1 ms period at a time. No I/O: testable without a socket.
 //! - [`server`]: the firmware on the wall clock, over UDP and a serial line (or a pseudo-terminal).
+//! - [`state`]: the state file that keeps the obstacles across a restart.
 //!
 //! The protocol's codec and ids are `bravo7_reach`. Everything the firmware does that the
 //! documents do not say (gains, the jaws' model, noise, standby) is written in docs/virtual-arm.md.
@@ -20,6 +21,7 @@
 pub mod axis;
 pub mod firmware;
 pub mod server;
+pub mod state;
 
 pub use firmware::{Counters, Firmware, FirmwareOptions, JawModel, PERIOD};
 pub use server::{Serial, ServerOptions, Status, Trace, VirtualArm};

@@ -12,11 +12,16 @@
 //! period that starts more than one period after its due time counts as late; if the loop falls
 //! more than [`RESYNC_AFTER`] behind (a stalled machine), it starts the schedule afresh and counts
 //! a resync instead of racing to catch up.
+//!
+//! With a state file ([`ServerOptions::state`], see `state.rs`) the obstacles it holds are loaded
+//! before the loop starts, and the file is rewritten (atomically) after each packet batch that set
+//! an obstacle.
 
 use std::io::{ErrorKind, Read, Write};
 
 use serialport::SerialPort;
 use std::net::{SocketAddr, UdpSocket};
+use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
@@ -25,7 +30,8 @@ use std::time::{Duration, Instant};
 use bravo7_core::model::Model;
 use bravo7_reach::{FrameReader, Packet, MAX_FRAME};
 
-use crate::firmware::{Counters, Firmware, FirmwareOptions, PERIOD};
+use crate::firmware::{Counters, Firmware, FirmwareOptions, Obstacles, PERIOD};
+use crate::state;
 
 /// Clients remembered for heartbeats.
 pub const MAX_CLIENTS: usize = 16;
@@ -46,6 +52,9 @@ pub struct ServerOptions {
     pub serial: Option<Serial>,
     /// Periods kept in the trace (0: none).
     pub trace_capacity: usize,
+    /// The state file (`state.rs`): the obstacles are loaded from it at start (none if it does not
+    /// exist yet) and written to it whenever one is set. None: nothing is kept across a restart.
+    pub state: Option<PathBuf>,
 }
 
 /// A serial line for the virtual arm.
@@ -80,6 +89,8 @@ pub struct Status {
     pub counters: Counters,
     /// Datagrams or serial writes that failed to send.
     pub send_errors: u64,
+    /// Writes of the state file that failed (the obstacles stay set in the running arm).
+    pub state_errors: u64,
 }
 
 impl Status {
@@ -123,10 +134,19 @@ type Port = Box<dyn serialport::SerialPort>;
 impl VirtualArm {
     /// Starts a virtual arm of `model` (owned by its thread) listening where `server` says.
     /// Errors (a busy port, a missing serial device, a model the firmware cannot run: see
-    /// [`Firmware::new`]) come back
-    /// here, before anything runs.
+    /// [`Firmware::new`]; a state file that cannot be read, is malformed or holds obstacles this
+    /// arm cannot take) come back here, before anything runs.
     pub fn start(model: Model, firmware: FirmwareOptions, server: ServerOptions) -> Result<Self, String> {
-        Firmware::new(&model, &firmware).map_err(|e| e.to_string())?;
+        let mut check = Firmware::new(&model, &firmware).map_err(|e| e.to_string())?;
+        let kept = match &server.state {
+            Some(path) => {
+                let kept = state::load(path)?;
+                check.set_obstacles(kept).map_err(|e| format!("state file {}: {e}", path.display()))?;
+                kept
+            }
+            None => Obstacles::default(),
+        };
+        drop(check);
         let udp = match server.udp {
             Some(addr) => {
                 let socket = UdpSocket::bind(addr).map_err(|e| format!("udp: cannot bind {addr}: {e}"))?;
@@ -161,7 +181,8 @@ impl VirtualArm {
             .name("bravo7-virtual-arm".into())
             .spawn(move || {
                 let _pty_end = keep_open; // the other end of a pseudo-terminal stays open while we run
-                run(&model, &firmware, udp, serial, server.trace_capacity, &thread_shared, &thread_stop)
+                let state = server.state.map(|path| (path, kept));
+                run(&model, &firmware, udp, serial, server.trace_capacity, state, &thread_shared, &thread_stop)
             })
             .map_err(|e| e.to_string())?;
         Ok(VirtualArm { stop, thread: Some(thread), shared, udp: udp_addr, serial_path })
@@ -275,16 +296,36 @@ fn feed_frames(firmware: &mut Firmware, reader: &mut FrameReader, bytes: &[u8], 
     firmware.reject_oversized((reader.oversized - before) as u64);
 }
 
+/// Writes the state file if the obstacles changed since it was last written (a failure is
+/// counted; the next change tries again).
+fn keep_state(firmware: &Firmware, state: &Option<(PathBuf, Obstacles)>, saved: &mut u64, status: &mut Status) {
+    if let Some((path, _)) = state {
+        if firmware.obstacle_changes() != *saved {
+            *saved = firmware.obstacle_changes();
+            if state::save(path, firmware.obstacles()).is_err() {
+                status.state_errors += 1;
+            }
+        }
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
 fn run(
     model: &Model,
     options: &FirmwareOptions,
     udp: Option<UdpSocket>,
     serial: Option<Port>,
     trace_capacity: usize,
+    state: Option<(PathBuf, Obstacles)>,
     shared: &Shared,
     stop: &AtomicBool,
 ) -> Result<(), String> {
     let mut firmware = Firmware::new(model, options).map_err(|e| e.to_string())?;
+    if let Some((_, kept)) = &state {
+        firmware.set_obstacles(*kept)?; // checked in start()
+    }
+    // The file already holds what was loaded: only a later change is written.
+    let mut saved = firmware.obstacle_changes();
     let mut out = Outbox { udp, serial, clients: Vec::with_capacity(MAX_CLIENTS), send_errors: 0 };
     let mut serial_reader = FrameReader::default();
     let period = Duration::from_nanos(1_000_000);
@@ -330,6 +371,7 @@ fn run(
                         for p in &replies {
                             out.send_udp(p, from);
                         }
+                        keep_state(&firmware, &state, &mut saved, &mut status);
                         busy += t0.elapsed();
                     }
                     Err(e) if matches!(e.kind(), ErrorKind::WouldBlock | ErrorKind::TimedOut | ErrorKind::Interrupted) => {}
@@ -351,6 +393,7 @@ fn run(
                             for p in &replies {
                                 out.send_serial(p);
                             }
+                            keep_state(&firmware, &state, &mut saved, &mut status);
                             busy += t0.elapsed();
                         }
                         Ok(_) => {}
