@@ -44,6 +44,17 @@ fn periods_packets_and_heartbeats_never_allocate_for_six_or_four_joints() {
         packets.push(Packet::new(device::COMPUTER, id::REQUEST, &[id::KM_END_POS]).unwrap());
         packets.push(Packet::from_floats(device::COMPUTER, id::KM_END_VEL, &[5.0, 0.0, -5.0, 0.0, 0.0, 0.01]).unwrap());
         packets.push(Packet::new(0x42, id::POSITION, &[0; 4]).unwrap());
+        // The workspace packets: taken, refused (flat box, NaN radius), read back, ignored; on a
+        // four-joint arm all unsupported.
+        packets.push(Packet::from_floats(device::COMPUTER, id::BOX_OBSTACLE_1, &[100.0, 100.0, 100.0, 200.0, 200.0, 200.0]).unwrap());
+        packets.push(Packet::from_floats(device::COMPUTER, id::BOX_OBSTACLE_2, &[100.0, 100.0, 100.0, 100.0, 200.0, 200.0]).unwrap());
+        packets.push(Packet::from_floats(device::COMPUTER, id::CYLINDER_OBSTACLE_1, &[0.0, 0.0, 0.0, 0.0, 0.0, 100.0, f32::NAN]).unwrap());
+        packets.push(Packet::from_floats(device::ALL, id::CYLINDER_OBSTACLE_2, &[0.0, 0.0, 0.0, 0.0, 0.0, 100.0, 50.0]).unwrap());
+        let mut workspace_ids = id::BOX_OBSTACLES.to_vec();
+        workspace_ids.extend(id::CYLINDER_OBSTACLES);
+        workspace_ids.extend([id::COLLISION_FLAG, id::COLLISION_COORDINATES]);
+        packets.push(Packet::new(device::COMPUTER, id::REQUEST, &workspace_ids).unwrap());
+        packets.push(Packet::new(device::COMPUTER, id::COLLISION_FLAG, &[0, 0, 0]).unwrap());
         let hold = Packet::new(device::ALL, id::MODE, &[mode::POSITION_HOLD]).unwrap();
         let mut replies = 0usize;
         let mut beats = 0usize;
@@ -69,5 +80,11 @@ fn periods_packets_and_heartbeats_never_allocate_for_six_or_four_joints() {
         );
         let unknown_per_period = if last == 0x07 { 1 } else { 1 + 4 * (0x07 - last as u64) };
         assert_eq!(c.unknown_device, 200 * unknown_per_period, "{}: {c:?}", model.name());
+        if arm.supports_workspace() {
+            assert!(arm.obstacles().boxes[0].is_some() && arm.obstacles().cylinders[1].is_some(), "{}", model.name());
+            assert_eq!((c.unsupported, c.ignored), (0, 200), "{}: {c:?}", model.name());
+        } else {
+            assert_eq!(c.unsupported, 200 * 6, "{}: {c:?}", model.name());
+        }
     }
 }

@@ -55,28 +55,69 @@ pub struct CylinderObstacle {
     pub radius: f64,
 }
 
-fn check_point(what: &str, p: &[f64; 3]) -> Result<(), String> {
+/// What is wrong with an obstacle: found without allocating (the packet path runs in the
+/// firmware's period), worded only for an error message.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Fault {
+    /// The first (0) or second (1) point is not finite.
+    NonFinite(usize),
+    /// The first or second point lies beyond [`MAX_COORDINATE`].
+    TooFar(usize),
+    /// A box with zero extent along an axis.
+    Flat,
+    /// A cylinder whose end centres coincide.
+    SameEnds,
+    /// A cylinder's radius not in (0, [`MAX_COORDINATE`]].
+    Radius,
+}
+
+fn point_fault(k: usize, p: &[f64; 3]) -> Option<Fault> {
     if !p.iter().all(|v| v.is_finite()) {
-        return Err(format!("{what}: expected finite coordinates, m, got {p:?}"));
+        Some(Fault::NonFinite(k))
+    } else if !p.iter().all(|v| v.abs() <= MAX_COORDINATE) {
+        Some(Fault::TooFar(k))
+    } else {
+        None
     }
-    if !p.iter().all(|v| v.abs() <= MAX_COORDINATE) {
-        return Err(format!("{what}: expected coordinates within ±{MAX_COORDINATE} m, got {p:?}"));
+}
+
+fn box_fault(a: &[f64; 3], b: &[f64; 3]) -> Option<Fault> {
+    point_fault(0, a).or(point_fault(1, b)).or(if (0..3).any(|k| a[k] == b[k]) { Some(Fault::Flat) } else { None })
+}
+
+fn cylinder_fault(a: &[f64; 3], b: &[f64; 3], radius: f64) -> Option<Fault> {
+    point_fault(0, a).or(point_fault(1, b)).or(if a == b {
+        Some(Fault::SameEnds)
+    } else if !(radius > 0.0 && radius <= MAX_COORDINATE) {
+        Some(Fault::Radius)
+    } else {
+        None
+    })
+}
+
+/// The error message of `fault` for points named `names` (m).
+fn describe(fault: Fault, names: [&str; 2], a: &[f64; 3], b: &[f64; 3], radius: f64) -> String {
+    let point = |k: usize| if k == 0 { a } else { b };
+    match fault {
+        Fault::NonFinite(k) => format!("{}: expected finite coordinates, m, got {:?}", names[k], point(k)),
+        Fault::TooFar(k) => format!("{}: expected coordinates within ±{MAX_COORDINATE} m, got {:?}", names[k], point(k)),
+        Fault::Flat => format!(
+            "{}, {}: expected opposite corners of a box (a non-zero extent along x, y and z), got {a:?} and {b:?}",
+            names[0], names[1]
+        ),
+        Fault::SameEnds => format!("{}, {}: expected two distinct end centres, got {a:?} twice", names[0], names[1]),
+        Fault::Radius => format!("radius: expected a radius in (0, {MAX_COORDINATE}] m, got {radius}"),
     }
-    Ok(())
 }
 
 impl BoxObstacle {
     /// A box from two opposite corners (m), checked: finite, within [`MAX_COORDINATE`], a
     /// non-zero extent along every axis.
     pub fn new(corner1: [f64; 3], corner2: [f64; 3]) -> Result<Self, String> {
-        check_point("corner1", &corner1)?;
-        check_point("corner2", &corner2)?;
-        if (0..3).any(|k| corner1[k] == corner2[k]) {
-            return Err(format!(
-                "corner1, corner2: expected opposite corners of a box (a non-zero extent along x, y and z), got {corner1:?} and {corner2:?}"
-            ));
+        match box_fault(&corner1, &corner2) {
+            Some(fault) => Err(describe(fault, ["corner1", "corner2"], &corner1, &corner2, 0.0)),
+            None => Ok(BoxObstacle { corners: [corner1, corner2] }),
         }
-        Ok(BoxObstacle { corners: [corner1, corner2] })
     }
 
     /// The packet's six floats, mm.
@@ -90,15 +131,10 @@ impl CylinderObstacle {
     /// A cylinder from its end faces' centres and its radius (m), checked: finite, within
     /// [`MAX_COORDINATE`], distinct ends, a radius > 0.
     pub fn new(end1: [f64; 3], end2: [f64; 3], radius: f64) -> Result<Self, String> {
-        check_point("end1", &end1)?;
-        check_point("end2", &end2)?;
-        if end1 == end2 {
-            return Err(format!("end1, end2: expected two distinct end centres, got {end1:?} twice"));
+        match cylinder_fault(&end1, &end2, radius) {
+            Some(fault) => Err(describe(fault, ["end1", "end2"], &end1, &end2, radius)),
+            None => Ok(CylinderObstacle { ends: [end1, end2], radius }),
         }
-        if !(radius > 0.0 && radius <= MAX_COORDINATE) {
-            return Err(format!("radius: expected a radius in (0, {MAX_COORDINATE}] m, got {radius}"));
-        }
-        Ok(CylinderObstacle { ends: [end1, end2], radius })
     }
 
     /// The packet's seven floats, mm.
@@ -246,19 +282,28 @@ impl<'m> Firmware<'m> {
             return Err(Drop::Unsupported);
         }
         let data = packet.data();
+        // Checked whole before the slot is written (and without allocating: this runs in the period).
         if let Some(k) = box_slot(packet.packet_id) {
             let v = floats::<6>(data)?;
             self.obstacles.boxes[k] = if v.iter().all(|&x| x == 0.0) {
                 None
             } else {
-                Some(BoxObstacle::new(point_m(&v[..3]), point_m(&v[3..])).map_err(|_| Drop::BadPayload)?)
+                let (a, b) = (point_m(&v[..3]), point_m(&v[3..]));
+                if box_fault(&a, &b).is_some() {
+                    return Err(Drop::BadPayload);
+                }
+                Some(BoxObstacle { corners: [a, b] })
             };
         } else if let Some(k) = cylinder_slot(packet.packet_id) {
             let v = floats::<7>(data)?;
             self.obstacles.cylinders[k] = if v.iter().all(|&x| x == 0.0) {
                 None
             } else {
-                Some(CylinderObstacle::new(point_m(&v[..3]), point_m(&v[3..6]), v[6] * 1e-3).map_err(|_| Drop::BadPayload)?)
+                let (a, b, radius) = (point_m(&v[..3]), point_m(&v[3..6]), v[6] * 1e-3);
+                if cylinder_fault(&a, &b, radius).is_some() {
+                    return Err(Drop::BadPayload);
+                }
+                Some(CylinderObstacle { ends: [a, b], radius })
             };
         } else {
             // COLLISION FLAG and COORDINATES: "Transmit: command will be ignored."
