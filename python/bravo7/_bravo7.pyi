@@ -365,6 +365,7 @@ class _VirtualArm:
         trace: int = ...,
         jaw_stroke: Optional[float] = ...,
         torque_per_amp: Any = ...,
+        state: Union[str, PathLike[str], None] = ...,
     ) -> Self: ...
     @property
     def udp_address(self) -> Optional[tuple[str, int]]: ...

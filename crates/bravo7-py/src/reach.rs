@@ -88,6 +88,16 @@ pub fn _reach_constants(py: Python<'_>) -> PyResult<Bound<'_, pyo3::types::PyDic
         ("KM_END_POS", p::KM_END_POS),
         ("KM_END_VEL", p::KM_END_VEL),
         ("KM_END_VEL_LOCAL", p::KM_END_VEL_LOCAL),
+        ("BOX_OBSTACLE_1", p::BOX_OBSTACLE_1),
+        ("BOX_OBSTACLE_2", p::BOX_OBSTACLE_2),
+        ("BOX_OBSTACLE_3", p::BOX_OBSTACLE_3),
+        ("BOX_OBSTACLE_4", p::BOX_OBSTACLE_4),
+        ("CYLINDER_OBSTACLE_1", p::CYLINDER_OBSTACLE_1),
+        ("CYLINDER_OBSTACLE_2", p::CYLINDER_OBSTACLE_2),
+        ("CYLINDER_OBSTACLE_3", p::CYLINDER_OBSTACLE_3),
+        ("CYLINDER_OBSTACLE_4", p::CYLINDER_OBSTACLE_4),
+        ("COLLISION_FLAG", p::COLLISION_FLAG),
+        ("COLLISION_COORDINATES", p::COLLISION_COORDINATES),
         ("FORCE_TORQUE", p::FORCE_TORQUE),
     ];
     let modes: &[(&str, u8)] = &[

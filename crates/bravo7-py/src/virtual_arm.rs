@@ -34,6 +34,7 @@ fn status_dict<'py>(py: Python<'py>, s: &Status) -> PyResult<Bound<'py, PyDict>>
     d.set_item("margin", if s.periods > 0 { s.margin() } else { f64::NAN })?;
     d.set_item("clients", s.clients)?;
     d.set_item("send_errors", s.send_errors)?;
+    d.set_item("state_errors", s.state_errors)?;
     let c = s.counters;
     let counters = PyDict::new(py);
     for (name, value) in [
@@ -50,6 +51,7 @@ fn status_dict<'py>(py: Python<'py>, s: &Status) -> PyResult<Bound<'py, PyDict>>
         ("out_of_limits", c.out_of_limits),
         ("ignored", c.ignored),
         ("unreachable", c.unreachable),
+        ("unsupported", c.unsupported),
         ("dropped", c.dropped()),
     ] {
         counters.set_item(name, value)?;
@@ -66,9 +68,10 @@ impl VirtualArmHandle {
     /// (default the MK1 jaws' 35 mm); ``torque_per_amp``: (dof,) N·m/A (default the model's actuators',
     /// ``robot.torque_per_amp``; required for a model without them); ``integrator``: None or
     /// ``"auto"`` (the model's: ``robot.default_integrator``), ``"rk4"``, ``"implicit_euler"``,
-    /// ``"semi_implicit_euler"``.
+    /// ``"semi_implicit_euler"``; ``state``: the state file's path (the obstacles kept across a
+    /// restart) or None.
     #[new]
-    #[pyo3(signature = (robot, *, udp=Some("127.0.0.1:0".to_string()), serial=None, baud=115200, noise=true, seed=0, integrator=None, start=None, trace=0, jaw_stroke=None, torque_per_amp=None))]
+    #[pyo3(signature = (robot, *, udp=Some("127.0.0.1:0".to_string()), serial=None, baud=115200, noise=true, seed=0, integrator=None, start=None, trace=0, jaw_stroke=None, torque_per_amp=None, state=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
@@ -83,6 +86,7 @@ impl VirtualArmHandle {
         trace: usize,
         jaw_stroke: Option<f64>,
         torque_per_amp: Option<Bound<'_, PyAny>>,
+        state: Option<std::path::PathBuf>,
     ) -> PyResult<Self> {
         let model = (*robot.model()).clone();
         // None or "auto": the model's integrator (the core's rule, Integrator::for_model).
@@ -130,7 +134,7 @@ impl VirtualArmHandle {
             jaws: JawModel { stroke: jaw_stroke, ..JawModel::default() },
             torque_per_amp,
         };
-        let options = ServerOptions { udp: udp_addr, serial, trace_capacity: trace };
+        let options = ServerOptions { udp: udp_addr, serial, trace_capacity: trace, state };
         let server = py.detach(|| Server::start(model, firmware, options)).map_err(ArgumentError::new_err)?;
         let udp = server.udp_addr().map(|a| (a.ip().to_string(), a.port()));
         let serial = server.serial_path().map(str::to_string);
