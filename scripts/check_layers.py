@@ -9,7 +9,7 @@ Rust floors, bottom to top:
   core:        error, math, random  <  model  <  spatial  <  data, batch  <  kinematics  <  jacobian
                <  dynamics  <  ik  <  sim
   reach:       codec, ids, kinematic (one floor: the protocol crate depends on no other of ours)
-  virtual arm: axis  <  firmware  <  server
+  virtual arm: axis  <  firmware  <  state  <  server
   binding:     errors  <  convert  <  robot  <  batch_calls, describe, pickle, build, kinematics,
                dynamics, regressor, environment, ik, references, reach, virtual_arm  <  controllers
                <  sim
@@ -39,7 +39,7 @@ CRATES = pathlib.Path(__file__).resolve().parents[1] / "crates"
 PICTURES = {
     "bravo7-core": [["error", "math", "random"], ["model"], ["spatial"], ["data", "batch"], ["kinematics"], ["jacobian"], ["dynamics"], ["ik"], ["sim"]],
     "bravo7-reach": [["codec", "ids", "kinematic"]],
-    "bravo7-virtual-arm": [["axis"], ["firmware"], ["server"]],
+    "bravo7-virtual-arm": [["axis"], ["firmware"], ["state"], ["server"]],
     "bravo7-py": [["errors"], ["convert"], ["robot"], ["batch_calls", "describe", "pickle", "build", "kinematics", "dynamics", "regressor", "environment", "ik", "references", "reach", "virtual_arm"], ["controllers"], ["sim"]],
 }
 PACKAGE = pathlib.Path(__file__).resolve().parents[1] / "python" / "bravo7"
