@@ -19,10 +19,20 @@ from urllib.parse import parse_qs, urlparse
 
 import numpy as np
 
-from bravo7._bravo7 import PRESETS, ArgumentError, FrameReader, InputTypeError, NonFiniteError, Robot, ShapeError, _reach_pose_to_end_pos
+from bravo7._bravo7 import PRESETS, ArgumentError, FrameReader, InputTypeError, NonFiniteError, ProtocolError, Robot, ShapeError, _reach_pose_to_end_pos
 from bravo7._codec import Mode, Packet, PacketId, decode, encode, joint_devices
 
 _JAWS = 0x01
+# The base computer: kinematics and the workspace restrictions (v1.12.5 Table 3).
+_COMPUTER = 0x0E
+#: The obstacle slots of each kind (v1.12.5 §5.4: up to four boxes and four cylinders).
+OBSTACLE_SLOTS = 4
+_BOX_IDS = (PacketId.BOX_OBSTACLE_1, PacketId.BOX_OBSTACLE_2, PacketId.BOX_OBSTACLE_3, PacketId.BOX_OBSTACLE_4)
+_CYLINDER_IDS = (PacketId.CYLINDER_OBSTACLE_1, PacketId.CYLINDER_OBSTACLE_2, PacketId.CYLINDER_OBSTACLE_3, PacketId.CYLINDER_OBSTACLE_4)
+# The farthest an obstacle may reach, m (the virtual arm's bound: 10 km, the core's bound on a shape).
+_MAX_COORDINATE = 1e4
+#: The COLLISION FLAG's types (v1.12.5 Table 38), by their byte.
+COLLISION_TYPES = {0: "none", 1: "sibling", 2: "self", 3: "obstacle"}
 # 20 frames of at most 66 bytes stay well inside one Ethernet MTU.
 _FRAMES_PER_DATAGRAM = 20
 #: The Bravo 7's joint torque per motor current, N·m/A, joints 1..6 (its actuators, V2.0 Table 6:
@@ -94,6 +104,65 @@ def _finite(value: Any, what: str, unit: str) -> float:
     number = _real(value)
     if number is None or not math.isfinite(number):
         raise ArgumentError(f"{what}: expected a finite value in {unit}, got {value!r}")
+    return number
+
+
+@dataclass(frozen=True)
+class BoxObstacle:
+    """A box the arm must keep out of (workspace restrictions, v1.12.5 §5.4): two diagonally
+    opposed corners ``corner1``, ``corner2`` (3,), m, in the arm's base (global) frame."""
+
+    corner1: np.ndarray
+    corner2: np.ndarray
+
+
+@dataclass(frozen=True)
+class CylinderObstacle:
+    """A cylinder the arm must keep out of: the centres of its end faces ``end1``, ``end2`` (3,), m,
+    base frame, and its ``radius``, m."""
+
+    end1: np.ndarray
+    end2: np.ndarray
+    radius: float
+
+
+@dataclass(frozen=True)
+class Obstacles:
+    """The arm's workspace restrictions: ``boxes`` and ``cylinders``, four slots each (index 1..4,
+    stored at ``[index - 1]``), None where a slot is clear."""
+
+    boxes: tuple[Optional[BoxObstacle], ...]
+    cylinders: tuple[Optional[CylinderObstacle], ...]
+
+
+@dataclass(frozen=True)
+class Collision:
+    """The arm's collision status (COLLISION FLAG and COLLISION COORDINATES, v1.12.5 §5.5).
+    ``kind``: ``"none"``, ``"sibling"``, ``"self"`` or ``"obstacle"``; ``actuators``: the document's
+    "number of previous actuators in collision"; ``obstacle_id``: the packet id of the obstacle in
+    collision (0 if none); ``point`` (3,): where, m, base frame."""
+
+    kind: str
+    actuators: int
+    obstacle_id: int
+    point: np.ndarray
+
+
+def _point(value: Any, what: str) -> np.ndarray:
+    p = _real_array(value, what)
+    if p.shape != (3,):
+        raise ShapeError(f"{what}: expected a point [x, y, z], shape (3,), m, got shape {p.shape}")
+    if not np.all(np.isfinite(p)):
+        raise NonFiniteError(f"{what}: expected finite coordinates, m, got {p.tolist()}")
+    if not np.all(np.abs(p) <= _MAX_COORDINATE):
+        raise ArgumentError(f"{what}: expected coordinates within ±{_MAX_COORDINATE:g} m, got {p.tolist()}")
+    return p
+
+
+def _slot(index: Any) -> int:
+    number = None if isinstance(index, bool) or not isinstance(index, numbers.Integral) else int(index)
+    if number is None or not 1 <= number <= OBSTACLE_SLOTS:
+        raise ArgumentError(f"index: expected an obstacle slot 1..={OBSTACLE_SLOTS}, got {index!r}")
     return number
 
 
@@ -396,6 +465,85 @@ class Arm:
         # (bravo7_reach::kinematic), where the virtual arm reads it back.
         self.send(Packet.from_floats(0x0E, PacketId.KM_END_POS, _reach_pose_to_end_pos(pose)))
 
+    # -- workspace restrictions (v1.12.5 §5.4, §5.5) -----------------------------------------
+    def _workspace(self, what: str) -> None:
+        # The document: "not available for manipulators with less than 5 functions" (the Bravo 5
+        # and the Alpha 5, issue 22): refuse here rather than wait for a reply that never comes.
+        if self.dof < 5:
+            raise ArgumentError(f"{what}: {self.robot.name!r} ({self.dof} joints) has no workspace restrictions (obstacles need an arm of 5 or more joints, e.g. a Bravo 7)")
+
+    def set_box_obstacle(self, index: int, corner1: Any, corner2: Any) -> None:
+        """Sets box obstacle ``index`` (1..4, packet 0xA5..0xA8) to the box of two diagonally
+        opposed corners ``corner1``, ``corner2`` (3,), m, in the arm's base frame (sent in mm). The
+        corners must differ along x, y and z. The arm saves it; it replaces what the slot held."""
+        self._workspace("set_box_obstacle")
+        slot = _slot(index)
+        a, b = _point(corner1, "corner1"), _point(corner2, "corner2")
+        if np.any(a == b):
+            raise ArgumentError(f"corner1, corner2: expected opposite corners of a box (different x, y and z), got {a.tolist()} and {b.tolist()}")
+        self.send(Packet.from_floats(_COMPUTER, _BOX_IDS[slot - 1], [float(v) * 1e3 for v in (*a, *b)]))
+
+    def set_cylinder_obstacle(self, index: int, end1: Any, end2: Any, radius: float) -> None:
+        """Sets cylinder obstacle ``index`` (1..4, packet 0xAB..0xAE) to the cylinder whose end
+        faces are centred at ``end1`` and ``end2`` (3,), m, base frame, of ``radius`` m (sent in mm)."""
+        self._workspace("set_cylinder_obstacle")
+        slot = _slot(index)
+        a, b = _point(end1, "end1"), _point(end2, "end2")
+        if np.array_equal(a, b):
+            raise ArgumentError(f"end1, end2: expected two distinct end centres, got {a.tolist()} twice")
+        r = _real(radius)
+        if r is None or not (math.isfinite(r) and 0 < r <= _MAX_COORDINATE):
+            raise ArgumentError(f"radius: expected a finite radius in (0, {_MAX_COORDINATE:g}] m, got {radius!r}")
+        self.send(Packet.from_floats(_COMPUTER, _CYLINDER_IDS[slot - 1], [float(v) * 1e3 for v in (*a, *b, r)]))
+
+    def clear_obstacle(self, kind: str, index: int) -> None:
+        """Clears obstacle ``index`` (1..4) of ``kind`` (``"box"`` or ``"cylinder"``): sends the
+        slot all zeros, which the virtual arm reads as "no obstacle" (the document does not say how
+        to clear one; see docs/protocol.md)."""
+        self._workspace("clear_obstacle")
+        if kind not in ("box", "cylinder"):
+            raise ArgumentError(f"kind: expected 'box' or 'cylinder', got {kind!r}")
+        slot = _slot(index)
+        if kind == "box":
+            self.send(Packet.from_floats(_COMPUTER, _BOX_IDS[slot - 1], [0.0] * 6))
+        else:
+            self.send(Packet.from_floats(_COMPUTER, _CYLINDER_IDS[slot - 1], [0.0] * 7))
+
+    def obstacles(self, timeout: Optional[float] = None) -> Obstacles:
+        """Reads the eight obstacle slots back from the arm (one REQUEST), in m; an all-zero slot
+        is clear (None)."""
+        self._workspace("obstacles")
+        replies = self.request(_BOX_IDS + _CYLINDER_IDS, (_COMPUTER,), timeout)
+
+        def values(pid: int, n: int) -> Optional[np.ndarray]:
+            v = np.array(replies[(_COMPUTER, pid)].floats(), dtype=float)
+            if v.shape != (n,):
+                raise ProtocolError(f"packet {pid:#04x}: expected {n} floats, got {v.size}")
+            return None if not np.any(v) else v * 1e-3
+
+        boxes: list[Optional[BoxObstacle]] = []
+        for pid in _BOX_IDS:
+            v = values(pid, 6)
+            boxes.append(None if v is None else BoxObstacle(v[:3], v[3:]))
+        cylinders: list[Optional[CylinderObstacle]] = []
+        for pid in _CYLINDER_IDS:
+            v = values(pid, 7)
+            cylinders.append(None if v is None else CylinderObstacle(v[:3], v[3:6], float(v[6])))
+        return Obstacles(tuple(boxes), tuple(cylinders))
+
+    def collision(self, timeout: Optional[float] = None) -> Collision:
+        """Reads the collision status (COLLISION FLAG 0xAF and COLLISION COORDINATES 0xB1). The
+        virtual arm does not enforce its obstacles yet and always answers "none"."""
+        self._workspace("collision")
+        replies = self.request([PacketId.COLLISION_FLAG, PacketId.COLLISION_COORDINATES], (_COMPUTER,), timeout)
+        flag = replies[(_COMPUTER, PacketId.COLLISION_FLAG)].data
+        point = np.array(replies[(_COMPUTER, PacketId.COLLISION_COORDINATES)].floats(), dtype=float)
+        if len(flag) != 3 or point.shape != (3,):
+            raise ProtocolError(f"collision: expected 3 bytes and 3 floats, got {len(flag)} bytes and {point.size} floats")
+        if flag[0] not in COLLISION_TYPES:
+            raise ProtocolError(f"collision: unknown collision type {flag[0]:#04x} (expected 0..3)")
+        return Collision(kind=COLLISION_TYPES[flag[0]], actuators=flag[1], obstacle_id=flag[2], point=point * 1e-3)
+
     def set_limits(self, device: int, *, position: Optional[Sequence[float]] = None, velocity: Optional[Sequence[float]] = None, current: Optional[Sequence[float]] = None) -> None:
         """Sets ``[min, max]`` limits of one device in its own readings: position rad (m for the
         jaws), velocity rad/s (m/s), current A. The arm keeps them within its factory limits."""
@@ -481,4 +629,18 @@ class Arm:
         self.close()
 
 
-__all__ = ["Arm", "ArmState", "ArmLog", "ArmTimeout", "TORQUE_PER_AMP", "Mode", "torque_per_amp"]
+__all__ = [
+    "Arm",
+    "ArmState",
+    "ArmLog",
+    "ArmTimeout",
+    "TORQUE_PER_AMP",
+    "Mode",
+    "torque_per_amp",
+    "BoxObstacle",
+    "CylinderObstacle",
+    "Obstacles",
+    "Collision",
+    "COLLISION_TYPES",
+    "OBSTACLE_SLOTS",
+]

@@ -3,11 +3,12 @@ loop runs on a Rust thread)."""
 
 from __future__ import annotations
 
-from typing import Any, Optional
+import os
+from typing import Any, Optional, Union
 
 import numpy as np
 
-from bravo7._bravo7 import Robot, _VirtualArm
+from bravo7._bravo7 import ArgumentError, Robot, _VirtualArm
 
 #: The jaws' stroke, m: the MK1 and MK2 URDFs' push-rod ranges.
 JAW_STROKE_MK1 = 0.035
@@ -35,7 +36,12 @@ class VirtualArm:
     ``bravo7_mk2``, ``bravo7_mk2_ft``, ``bravo5_mk2``, 35 mm otherwise: the MK2 and MK1 URDFs; no
     document gives the Alpha's jaws, which get the default). ``torque_per_amp``: (dof,) N·m/A
     (default the preset's actuator table, ``bravo7.reach.torque_per_amp``; required for another
-    model). Use as a context manager, or call ``stop()``.
+    model). ``state``: a file that keeps the arm's workspace restrictions (its box and cylinder
+    obstacles) across a restart, as the real arm's flash does: loaded at start (none if it does
+    not exist yet), rewritten atomically whenever an obstacle is set; a malformed file is an
+    ``ArgumentError`` naming it (docs/virtual-arm.md gives the format). The obstacles are stored
+    and answered, **not yet enforced**: the arm still moves through them. Use as a context manager,
+    or call ``stop()``.
 
     >>> import bravo7
     >>> from bravo7.reach import VirtualArm, Arm
@@ -59,7 +65,10 @@ class VirtualArm:
         trace: int = 0,
         jaw_stroke: Optional[float] = None,
         torque_per_amp: Any = None,
+        state: Union[str, "os.PathLike[str]", None] = None,
     ) -> None:
+        if state is not None and not isinstance(state, (str, os.PathLike)):
+            raise ArgumentError(f"state: expected a file path (str or os.PathLike) or None, got {type(state).__name__}")
         self.robot = robot if robot is not None else Robot.bravo7()
         if start is None and self.robot.name == "bravo7":
             start = np.array(READY_BRAVO7)
@@ -69,7 +78,7 @@ class VirtualArm:
             integrator = self.robot.default_integrator  # implicit Euler for stiff joint friction
         self._arm = _VirtualArm(
             self.robot, udp=udp, serial=serial, baud=baud, noise=noise, seed=seed, integrator=integrator, start=start, trace=trace, jaw_stroke=jaw_stroke,
-            torque_per_amp=torque_per_amp,
+            torque_per_amp=torque_per_amp, state=None if state is None else os.fspath(state),
         )
 
     @property

@@ -113,11 +113,17 @@ def virtual_arm(args: argparse.Namespace) -> int:
     robot = Robot.preset(args.model)
     robot.set_medium(args.medium)
     udp = None if args.udp == "none" else args.udp
-    arm = VirtualArm(robot, udp=udp, serial=args.serial, baud=args.baud, noise=not args.no_noise, seed=args.seed)
+    try:
+        arm = VirtualArm(robot, udp=udp, serial=args.serial, baud=args.baud, noise=not args.no_noise, seed=args.seed, state=args.state)
+    except ValueError as e:  # bravo7's errors are ValueErrors: a busy port, a malformed --state file
+        print(f"bravo7 virtual-arm: {e}", file=sys.stderr)
+        return 2
     where = [f"udp {arm.udp_address[0]}:{arm.udp_address[1]}"] if arm.udp_address else []
     if arm.serial_path:
         where.append(f"serial {arm.serial_path}")
     print(f"virtual {ARM_NAMES[args.model]} ({args.model}, {args.medium}, {robot.dof} joints: devices 0x01..{robot.dof + 1:#04x}) on {' and '.join(where)}; Ctrl-C stops it", flush=True)
+    if args.state is not None:
+        print(f"obstacles kept in {args.state} (stored and answered, not yet enforced)", flush=True)
 
     def report(status: dict) -> None:
         c = status["counters"]
@@ -236,6 +242,8 @@ def _main(argv: Optional[Sequence[str]] = None) -> int:
     p_arm.add_argument("--baud", type=int, default=115200, help="serial baud rate (default: 115200)")
     p_arm.add_argument("--no-noise", action="store_true", help="exact readings (no noise or quantisation)")
     p_arm.add_argument("--seed", type=int, default=0, help="seed of the reading noise (default: 0)")
+    p_arm.add_argument("--state", default=None, metavar="FILE",
+                       help="keep the workspace restrictions (obstacles) in FILE across restarts: loaded at start, rewritten when one is set (JSON, m)")
     p_arm.add_argument("--duration", type=float, default=None, help="stop after this many seconds (default: run until Ctrl-C)")
     p_arm.add_argument("--report-every", type=float, default=5.0, help="seconds between status lines (default: 5)")
     p_id = sub.add_parser(

@@ -24,7 +24,20 @@ from __future__ import annotations
 # virtual arm; this module only gathers their public names.
 from bravo7._bravo7 import FrameReader, ProtocolError
 from bravo7._codec import CURRENT, JOINT_DEVICES, MAX_JOINTS, MODE, POSITION, REQUEST, VELOCITY, Device, Mode, Packet, PacketId, decode, encode, joint_devices
-from bravo7._client import TORQUE_PER_AMP, Arm, ArmLog, ArmState, ArmTimeout, torque_per_amp
+from bravo7._client import (
+    COLLISION_TYPES,
+    OBSTACLE_SLOTS,
+    TORQUE_PER_AMP,
+    Arm,
+    ArmLog,
+    ArmState,
+    ArmTimeout,
+    BoxObstacle,
+    Collision,
+    CylinderObstacle,
+    Obstacles,
+    torque_per_amp,
+)
 from bravo7._virtual_arm import VirtualArm
 
 __all__ = [
@@ -45,6 +58,12 @@ __all__ = [
     "ArmState",
     "ArmLog",
     "ArmTimeout",
+    "BoxObstacle",
+    "CylinderObstacle",
+    "Obstacles",
+    "Collision",
+    "COLLISION_TYPES",
+    "OBSTACLE_SLOTS",
     "TORQUE_PER_AMP",
     "POSITION",
     "VELOCITY",
