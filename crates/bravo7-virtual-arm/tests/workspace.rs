@@ -348,3 +348,22 @@ fn obstacles_set_over_the_wire_are_kept_across_a_restart() {
     assert!(kept.boxes[1].is_none() && kept.cylinders[2].is_some());
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn a_state_file_that_cannot_be_written_is_counted_and_the_obstacle_stays_set() {
+    let dir = scratch("unwritable");
+    // A folder that does not exist: nothing to load (a first run), and every write fails.
+    let path = dir.join("missing").join("arm.json");
+    let socket = UdpSocket::bind("127.0.0.1:0").unwrap();
+    socket.set_read_timeout(Some(Duration::from_millis(20))).unwrap();
+    let mut arm = start(presets::bravo7().unwrap(), &path);
+    let to = arm.udp_addr().unwrap();
+    exchange(&socket, to, Packet::from_floats(device::COMPUTER, id::BOX_OBSTACLE_4, &box_mm(3)).unwrap(), 0);
+    let replies = exchange(&socket, to, Packet::new(device::COMPUTER, id::REQUEST, &[id::BOX_OBSTACLE_4]).unwrap(), 1);
+    assert_eq!(replies.len(), 1);
+    assert_eq!(floats_of(&replies[0]), box_mm(3).to_vec(), "set in the running arm");
+    let status = arm.stop().unwrap();
+    assert_eq!((status.state_errors, status.counters.commands), (1, 1), "{status:?}");
+    assert!(!path.exists() && !dir.join("missing").exists());
+    std::fs::remove_dir_all(&dir).unwrap();
+}
