@@ -6,11 +6,11 @@ modules of the Python package python/bravo7, against the floors below. An arrow 
 Prints the picture.
 
 Rust floors, bottom to top:
-  core:        error, math, random  <  model  <  spatial  <  data, batch  <  kinematics  <  jacobian
+  core:        error, math, random  <  collision  <  model  <  spatial  <  data, batch  <  kinematics  <  jacobian
                <  dynamics  <  ik  <  sim
   reach:       codec, ids, kinematic (one floor: the protocol crate depends on no other of ours)
   virtual arm: axis  <  firmware  <  server
-  binding:     errors  <  convert  <  robot  <  batch_calls, describe, pickle, build, kinematics,
+  binding:     errors  <  convert  <  robot  <  batch_calls, collision, describe, pickle, build, kinematics,
                dynamics, regressor, environment, ik, references, reach, virtual_arm  <  controllers
                <  sim
 Test-only imports (after the first `#[cfg(test)]` of a file) are left out.
@@ -37,10 +37,10 @@ import sys
 
 CRATES = pathlib.Path(__file__).resolve().parents[1] / "crates"
 PICTURES = {
-    "bravo7-core": [["error", "math", "random"], ["model"], ["spatial"], ["data", "batch"], ["kinematics"], ["jacobian"], ["dynamics"], ["ik"], ["sim"]],
+    "bravo7-core": [["error", "math", "random"], ["collision"], ["model"], ["spatial"], ["data", "batch"], ["kinematics"], ["jacobian"], ["dynamics"], ["ik"], ["sim"]],
     "bravo7-reach": [["codec", "ids", "kinematic"]],
     "bravo7-virtual-arm": [["axis"], ["firmware"], ["server"]],
-    "bravo7-py": [["errors"], ["convert"], ["robot"], ["batch_calls", "describe", "pickle", "build", "kinematics", "dynamics", "regressor", "environment", "ik", "references", "reach", "virtual_arm"], ["controllers"], ["sim"]],
+    "bravo7-py": [["errors"], ["convert"], ["robot"], ["batch_calls", "collision", "describe", "pickle", "build", "kinematics", "dynamics", "regressor", "environment", "ik", "references", "reach", "virtual_arm"], ["controllers"], ["sim"]],
 }
 PACKAGE = pathlib.Path(__file__).resolve().parents[1] / "python" / "bravo7"
 PYTHON_FLOORS = [

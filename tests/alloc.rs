@@ -185,3 +185,46 @@ fn a_whole_simulation_allocates_its_output_only() {
         assert_eq!(short, long, "{}: {short} allocations for 10 steps, {long} for 500", model.name());
     }
 }
+
+#[test]
+fn signed_distances_never_allocate_for_any_pair_overlapping_or_not() {
+    use bravo7::collision::{signed_distance, Shape};
+    use nalgebra::{Rotation3, Translation3, Vector3};
+    let shapes = [
+        Shape::sphere(0.1).unwrap(),
+        Shape::capsule(0.05, 0.3).unwrap(),
+        Shape::cylinder(0.08, 0.25).unwrap(),
+        Shape::cuboid([0.2, 0.1, 0.3]).unwrap(),
+        Shape::half_space().unwrap(),
+        Shape::tank_wall(0.5).unwrap(),
+    ];
+    let mut rng = Rng::new(5);
+    // Close placements (most overlap, so EPA runs) and far ones, for every ordered pair.
+    let poses: Vec<IsometryMatrix3<f64>> = (0..64)
+        .map(|k| {
+            let s = if k % 2 == 0 { 0.05 } else { 0.6 };
+            let t = Vector3::new(rng.uniform(-s, s), rng.uniform(-s, s), rng.uniform(-s, s));
+            let w = Vector3::new(rng.uniform(-3.0, 3.0), rng.uniform(-3.0, 3.0), rng.uniform(-3.0, 3.0));
+            IsometryMatrix3::from_parts(Translation3::from(t), Rotation3::new(w))
+        })
+        .collect();
+    let mut overlapping = 0;
+    let mut queries = 0;
+    let used = allocations_during(|| {
+        for a in &shapes {
+            for b in &shapes {
+                if a.is_unbounded() && b.is_unbounded() {
+                    continue;
+                }
+                for pair in poses.chunks_exact(2) {
+                    let r = signed_distance(a, &pair[0], b, &pair[1]).unwrap();
+                    overlapping += usize::from(r.distance < 0.0);
+                    queries += 1;
+                    std::hint::black_box(r);
+                }
+            }
+        }
+    });
+    assert_eq!(used, 0, "{used} heap allocations in {queries} signed distances");
+    assert!(overlapping > queries / 4, "only {overlapping} of {queries} overlap: EPA barely tried");
+}

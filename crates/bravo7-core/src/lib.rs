@@ -5,6 +5,8 @@
 //!
 //! ## Architecture (floors that only import downward: `scripts/check_layers.py`)
 //! - [`error`], [`math`], [`random`]: errors, small linear algebra, the seeded generator.
+//! - [`collision`]: collision shapes and the signed distance between any two (closed forms,
+//!   GJK, EPA), with witness points and normal.
 //! - [`model`]: the immutable [`Model`] (joints, placements, bodies, limits, actuators,
 //!   environment), built from DH tables ([`model::dh`]), URDF ([`model::urdf`]) or the shipped
 //!   presets ([`model::presets`]); URDF and MJCF export.
@@ -46,6 +48,7 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod batch;
+pub mod collision;
 pub mod data;
 pub mod dynamics;
 pub mod error;

@@ -1,0 +1,197 @@
+//! Collision geometry: shapes and the signed distance between any two of them, with no heap
+//! allocation.
+//!
+//! ## Conventions
+//! - Every [`Shape`] is given in its own frame; a pose is `world ← shape frame`
+//!   ([`IsometryMatrix3`], as every pose of the crate), SI units (m). A pose farther than
+//!   [`MAX_POSE_DISTANCE`] (10 km) from the origin is an error.
+//! - [`Shape::Capsule`]'s `length` excludes the caps (coal's convention); [`Shape::Cylinder`]'s
+//!   is the full length (URDF's and coal's); [`Shape::Cuboid`] takes full side lengths (URDF's
+//!   `<box size>`). All are centred on their frame's origin with their axis along z.
+//! - [`Shape::HalfSpace`] is the solid `z ≤ 0` of its frame (free space `+z`); [`Shape::TankWall`]
+//!   is the solid outside the infinite cylinder of `radius` about z (free space inside).
+//! - [`PairDistance`]: `distance` is signed, negative when the solids overlap (minus the
+//!   penetration depth); `point_a` is on a's surface, `point_b` on b's, both in the world frame;
+//!   `normal` is unit, from a towards b, with `point_b − point_a = distance · normal` (also when
+//!   negative), and `d(distance)/dt = normalᵀ (v_b − v_a)` for the velocities of the solids at the
+//!   witness points: the distance Jacobian is `normalᵀ (J_b − J_a)` at those points.
+//! - For the tank wall, `distance = radius − max ρ` with ρ the distance from its axis over the
+//!   other shape: when the shape pokes through the wall, minus the depth of its deepest point
+//!   beyond the wall surface.
+//!
+//! ## Method
+//! Spheres and capsules are a point and a segment inflated by their radius, so their pairs are a
+//! closed form of point/segment against point/segment; a sphere against a box or a cylinder is the
+//! closed form of a point against the solid. Any bounded shape against the half-space is its
+//! support point along the half-space's inward normal; against the tank wall it is the point
+//! farthest from the axis, at an extreme point of the shape (ρ is convex): an end of the segment,
+//! a corner of the box, or the farthest point of one of the cylinder's two rims (a degree-2
+//! trigonometric polynomial, maximised by Newton steps to rounding). The other pairs (capsule,
+//! cylinder or box against cylinder or box) run GJK on the cores (the capsule's segment), exact in
+//! finite steps for polytopes and stopped at a bound gap of [`GJK_TOLERANCE`] for cylinders, and,
+//! when the cores overlap, EPA in fixed-capacity arrays, exact for polytopes and stopped at
+//! [`EPA_TOLERANCE`] (or [`MAX_VERTICES`] vertices) for cylinders. Each pair is computed in the
+//! frame of one shape, so poses far from the origin lose no digits between the two.
+//!
+//! ## Why not parry
+//! parry3d-f64 (0.22.1, the last on nalgebra) is the Rust field's library. Measured on the Intel
+//! Xeon @ 2.00 GHz of the project (scratch crate outside the repository, 100,000 random
+//! placements): see docs/collision.md, "Why not parry", for the numbers. Its `distance` is 0 for
+//! every overlapping pair (no depth, no normal: useless for a distance Jacobian that must push the
+//! arm out), and its `contact` (the signed query) allocates on overlapping pairs that need EPA.
+//! The shapes here are few, and their closed forms are exact and shorter than parry's generic
+//! dispatch.
+
+mod closed;
+mod epa;
+mod gjk;
+mod shape;
+
+use nalgebra::{IsometryMatrix3, Vector3};
+
+use crate::error::{bad_argument, Result};
+use closed::CoreResult;
+use shape::Core;
+
+pub use epa::{EPA_TOLERANCE, MAX_VERTICES};
+pub use gjk::GJK_TOLERANCE;
+pub use shape::{Shape, MAX_POSE_DISTANCE};
+
+/// The signed distance between two solids, with witness points and normal (see the module docs).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PairDistance {
+    /// Signed distance, m: negative when the solids overlap (minus the penetration depth).
+    pub distance: f64,
+    /// The witness point on a's surface, world frame, m.
+    pub point_a: Vector3<f64>,
+    /// The witness point on b's surface, world frame, m.
+    pub point_b: Vector3<f64>,
+    /// Unit normal from a towards b, world frame: `point_b − point_a = distance · normal`.
+    pub normal: Vector3<f64>,
+}
+
+/// The signed distance between shape `a` at `pose_a` and shape `b` at `pose_b` (poses
+/// `world ← shape frame`). Errors: a shape with a bad size, a non-finite pose or one farther than
+/// 10 km, and a pair of two unbounded shapes (half-spaces and tank walls), whose distance is
+/// not a single number.
+pub fn signed_distance(a: &Shape, pose_a: &IsometryMatrix3<f64>, b: &Shape, pose_b: &IsometryMatrix3<f64>) -> Result<PairDistance> {
+    a.validate("a")?;
+    b.validate("b")?;
+    shape::check_pose("pose_a", pose_a)?;
+    shape::check_pose("pose_b", pose_b)?;
+    if a.is_unbounded() && b.is_unbounded() {
+        return Err(bad_argument(
+            "a, b",
+            format!(
+                "expected at least one bounded shape (sphere, capsule, cylinder, box), got {} and {}: the distance between two unbounded shapes is not defined here",
+                a.kind(),
+                b.kind()
+            ),
+        ));
+    }
+    // One order per pair (lower rank first, then a total order of the sizes and poses), so that
+    // d(a, b) and d(b, a) agree to the bit.
+    let result = if first(a, pose_a, b, pose_b) { pair(a, pose_a, b, pose_b) } else { pair(b, pose_b, a, pose_a).swapped() };
+    Ok(PairDistance { distance: result.d, point_a: result.pa, point_b: result.pb, normal: result.n })
+}
+
+/// True when `(a, pose_a)` goes first in the pair's computation.
+fn first(a: &Shape, pose_a: &IsometryMatrix3<f64>, b: &Shape, pose_b: &IsometryMatrix3<f64>) -> bool {
+    if a.rank() != b.rank() {
+        return a.rank() < b.rank();
+    }
+    let sizes = |s: &Shape| match *s {
+        Shape::Sphere { radius } | Shape::TankWall { radius } => [radius, 0.0, 0.0],
+        Shape::Capsule { radius, length } | Shape::Cylinder { radius, length } => [radius, length, 0.0],
+        Shape::Cuboid { size } => [size.x, size.y, size.z],
+        Shape::HalfSpace => [0.0; 3],
+    };
+    let key = |s: &Shape, p: &IsometryMatrix3<f64>| {
+        let (r, t) = (p.rotation.matrix(), &p.translation.vector);
+        let mut k = [0.0; 15];
+        k[..3].copy_from_slice(&sizes(s));
+        k[3..6].copy_from_slice(t.as_slice());
+        k[6..].copy_from_slice(r.as_slice());
+        k
+    };
+    let (ka, kb) = (key(a, pose_a), key(b, pose_b));
+    for (x, y) in ka.iter().zip(&kb) {
+        match x.total_cmp(y) {
+            std::cmp::Ordering::Less => return true,
+            std::cmp::Ordering::Greater => return false,
+            std::cmp::Ordering::Equal => {}
+        }
+    }
+    true
+}
+
+/// The pair with `a` first (lower rank), in the world frame.
+fn pair(a: &Shape, pose_a: &IsometryMatrix3<f64>, b: &Shape, pose_b: &IsometryMatrix3<f64>) -> CoreResult {
+    // b's pose in a's frame, for the closed forms against the unbounded b and the convex pairs.
+    let in_frame = |frame: &IsometryMatrix3<f64>, other: &IsometryMatrix3<f64>| frame.inv_mul(other);
+    let to_world = |pose: &IsometryMatrix3<f64>, r: CoreResult| {
+        CoreResult {
+            d: r.d,
+            pa: (pose * nalgebra::Point3::from(r.pa)).coords,
+            pb: (pose * nalgebra::Point3::from(r.pb)).coords,
+            n: pose.rotation * r.n,
+        }
+        .into_world()
+    };
+    let (core_a, ra) = a.core();
+    if b.is_unbounded() {
+        // Computed in b's frame, with the bounded a second, then swapped back.
+        let rel = in_frame(pose_b, pose_a);
+        let (rot, t) = (rel.rotation.matrix(), &rel.translation.vector);
+        let r = match *b {
+            Shape::HalfSpace => closed::half_space_shape(&core_a, ra, rot, t),
+            Shape::TankWall { radius } => closed::tank_wall_shape(radius, &core_a, ra, rot, t),
+            _ => unreachable!("b is unbounded"),
+        };
+        return to_world(pose_b, r).swapped();
+    }
+    let (core_b, rb) = b.core();
+    let rel = in_frame(pose_a, pose_b);
+    let (rot, t) = (*rel.rotation.matrix(), rel.translation.vector);
+    let r = match (core_a, core_b) {
+        (Core::Point | Core::Segment { .. }, Core::Point | Core::Segment { .. }) => {
+            let (pa, da) = segment_of(&core_a, &Vector3::zeros(), &Vector3::z());
+            let (pb, db) = segment_of(&core_b, &t, &rot.column(2).into_owned());
+            closed::segment_segment(pa, da, pb, db)
+        }
+        (Core::Point, Core::Cuboid { half }) => {
+            // In the box's frame: the sphere's centre there.
+            let c = rot.tr_mul(&-t);
+            let r = closed::box_point(&half, &c).swapped();
+            return to_world(pose_b, r).inflated(ra, rb);
+        }
+        (Core::Point, Core::Cylinder { radius, half }) => {
+            let c = rot.tr_mul(&-t);
+            let r = closed::cylinder_point(radius, half, &c).swapped();
+            return to_world(pose_b, r).inflated(ra, rb);
+        }
+        _ => {
+            let diff = gjk::Difference { a: &core_a, b: &core_b, rot, t };
+            match gjk::gjk(&diff) {
+                gjk::Gjk::Separated(r) => r,
+                gjk::Gjk::Overlap(simplex) => epa::epa(&diff, &simplex),
+            }
+        }
+    };
+    to_world(pose_a, r).inflated(ra, rb)
+}
+
+/// A point or segment core as `p + s d`, `s ∈ [0, 1]`, for a core at `centre` with axis `axis`.
+fn segment_of(core: &Core, centre: &Vector3<f64>, axis: &Vector3<f64>) -> (Vector3<f64>, Vector3<f64>) {
+    match *core {
+        Core::Segment { half } => (centre - half * axis, 2.0 * half * axis),
+        _ => (*centre, Vector3::zeros()),
+    }
+}
+
+impl CoreResult {
+    /// Renormalises the normal after a rotation (which keeps it unit to rounding only).
+    fn into_world(self) -> CoreResult {
+        CoreResult { n: self.n / self.n.norm(), ..self }
+    }
+}
