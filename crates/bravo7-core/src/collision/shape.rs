@@ -1,6 +1,7 @@
 //! The shapes, their validation and their support functions.
 
 use nalgebra::{IsometryMatrix3, Vector3};
+use serde::{Deserialize, Serialize};
 
 use crate::error::{bad_argument, Result};
 
@@ -8,8 +9,9 @@ use crate::error::{bad_argument, Result};
 /// are a unit mistake (mm for m), and the distance arithmetic would lose its sub-micrometre digits.
 pub const MAX_POSE_DISTANCE: f64 = 10_000.0;
 
-/// A solid, given in its own frame (see the module docs for the conventions of each).
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// A solid, given in its own frame (see the module docs for the conventions of each). Serde reads
+/// the sizes as stored: validate a read shape (models do, on load).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub enum Shape {
     /// A ball of `radius` m centred at the origin.
     Sphere {
