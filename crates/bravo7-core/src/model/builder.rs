@@ -179,6 +179,7 @@ impl ModelBuilder {
             actuators: None,
             dh_table: self.dh_table,
             environment,
+            collision: super::CollisionGeometry::new(n),
             dynamics: derived::DynamicsCache::default(),
         };
         validate_parts(&model)?;

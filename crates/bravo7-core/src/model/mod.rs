@@ -26,6 +26,7 @@ pub(crate) mod derived;
 pub mod dh;
 mod encoder;
 pub mod environment;
+pub mod geometry;
 pub mod inertia;
 mod joint;
 pub mod mjcf_export;
@@ -42,6 +43,7 @@ pub use body::{Body, Hydrodynamics, HydrodynamicsChange};
 pub use builder::ModelBuilder;
 pub use encoder::EncoderMap;
 pub use environment::{Environment, JointFriction, Medium, Payload, GRAVITY, MAX_MAGNITUDE};
+pub use geometry::{CollisionGeometry, CollisionObject};
 pub use inertia::Inertia;
 pub use joint::{Joint, JointKind, JointLimits, JointSpec, MAX_DOF};
 
@@ -62,6 +64,7 @@ struct StoredModel {
     actuators: Option<Vec<Actuator>>,
     dh_table: Option<dh::DhTable>,
     environment: Environment,
+    collision: CollisionGeometry,
 }
 
 impl TryFrom<StoredModel> for Model {
@@ -80,6 +83,7 @@ impl TryFrom<StoredModel> for Model {
             actuators: m.actuators,
             dh_table: m.dh_table,
             environment: m.environment,
+            collision: m.collision,
             dynamics: DynamicsCache::default(),
         }
         .validated()
@@ -106,7 +110,7 @@ impl TryFrom<StoredModelWithoutActuators> for Model {
     type Error = crate::error::Error;
 
     fn try_from(m: StoredModelWithoutActuators) -> Result<Model> {
-        StoredModel {
+        StoredModelWithoutGeometry {
             name: m.name,
             joints: m.joints,
             base: m.base,
@@ -123,8 +127,50 @@ impl TryFrom<StoredModelWithoutActuators> for Model {
     }
 }
 
-/// A named frame of the model, for [`crate::Data::frame_pose`].
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// A [`Model`] as stored before models carried their collision geometry (format 2 of the Python
+/// binding's pickles): the same fields but `collision`. It converts (validated) into a model
+/// without collision objects.
+#[derive(Deserialize)]
+pub struct StoredModelWithoutGeometry {
+    name: String,
+    joints: Vec<Joint>,
+    base: IsometryMatrix3<f64>,
+    chain: chain::Chain,
+    link_offsets: Vec<IsometryMatrix3<f64>>,
+    tool_offset: IsometryMatrix3<f64>,
+    bodies: Vec<Body>,
+    encoder: Option<EncoderMap>,
+    actuators: Option<Vec<Actuator>>,
+    dh_table: Option<dh::DhTable>,
+    environment: Environment,
+}
+
+impl TryFrom<StoredModelWithoutGeometry> for Model {
+    type Error = crate::error::Error;
+
+    fn try_from(m: StoredModelWithoutGeometry) -> Result<Model> {
+        let dof = m.joints.len();
+        StoredModel {
+            name: m.name,
+            joints: m.joints,
+            base: m.base,
+            chain: m.chain,
+            link_offsets: m.link_offsets,
+            tool_offset: m.tool_offset,
+            bodies: m.bodies,
+            encoder: m.encoder,
+            actuators: m.actuators,
+            dh_table: m.dh_table,
+            environment: m.environment,
+            collision: CollisionGeometry::new(dof),
+        }
+        .try_into()
+    }
+}
+
+/// A named frame of the model, for [`crate::Data::frame_pose`] (and the frame a
+/// [`CollisionObject`] rides on).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub enum Frame {
     /// Frame {0}, fixed to the base.
     Base,
@@ -158,6 +204,8 @@ pub struct Model {
     dh_table: Option<dh::DhTable>,
     /// Medium, payload, friction, armature.
     environment: Environment,
+    /// The solids on the model's frames and the pairs never checked (empty unless given).
+    collision: CollisionGeometry,
     /// Per-joint dynamic parameters derived from the bodies and the environment: not serialised,
     /// rebuilt by [`Model::validated`] after loading.
     #[serde(skip)]
@@ -365,6 +413,20 @@ impl Model {
         Ok(self)
     }
 
+    /// The collision objects on the model's frames and the allowed pairs (empty for a model built
+    /// from a DH table or a URDF; the presets carry the manufacturer's URDF primitives).
+    pub fn collision_geometry(&self) -> &CollisionGeometry {
+        &self.collision
+    }
+
+    /// A copy of the model with other collision geometry, validated against the model's frames
+    /// (the geometry must be for `dof` joints, see [`CollisionGeometry::new`]).
+    pub fn with_collision_geometry(mut self, geometry: CollisionGeometry) -> Result<Self> {
+        geometry.validate_for(self.dof())?;
+        self.collision = geometry;
+        Ok(self)
+    }
+
     /// Checks that `q` has `dof` finite entries.
     pub fn check_q(&self, what: &'static str, q: &[f64]) -> Result<()> {
         crate::error::check_vector(what, q, self.dof())
@@ -374,6 +436,7 @@ impl Model {
     /// after deserialisation).
     pub fn validated(mut self) -> Result<Self> {
         builder::validate_parts(&self)?;
+        self.collision.validate_for(self.dof())?;
         // Models stored before the rule: a revolute joint without end stops is continuous.
         for j in &mut self.joints {
             j.continuous |= Joint::turns_without_end(j.kind, &j.limits);
