@@ -287,16 +287,37 @@ def size_text(o):
     return f"{o['kind']} r {1e3 * s['radius'][0]:.2f} l {1e3 * s['length'][0]:.2f}"
 
 
+def rust_table(result):
+    """The preset's primitives as the Rust table of model/presets/urdf_collision.rs (m, rad)."""
+    objects = result["objects"]
+    lines = [f"/// {result['source']}, for `{result['preset']}`.", "#[rustfmt::skip]", f"const {result['preset'].upper()}: [Primitive; {len(objects)}] = ["]
+    for o in objects:
+        if o["kind"] == "box":
+            shape = "Solid::Cuboid([{:.6}, {:.6}, {:.6}])".format(*o["size"]["size"])
+        else:
+            shape = f"Solid::Cylinder {{ radius: {o['size']['radius'][0]:.6}, length: {o['size']['length'][0]:.8} }}"
+        xyz = ", ".join(f"{v:.9f}" for v in o["translation"])
+        rotation = ", ".join(f"{v:.9f}" for v in o["scaled_axis"])
+        name = f"{o['urdf_link']}/{o['urdf_index']}"
+        lines.append(f'    Primitive {{ name: "{name}", frame: {o["frame_index"]}, xyz: [{xyz}], rotation: [{rotation}], shape: {shape} }},')
+    lines.append("];")
+    return "\n".join(lines)
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--readings", type=int, default=1000)
     parser.add_argument("--seed", type=int, default=22)
     parser.add_argument("--json", type=pathlib.Path, help="also write the result here")
+    parser.add_argument("--rust", action="store_true", help="print the tables of model/presets/urdf_collision.rs instead")
     args = parser.parse_args(argv)
     results = {}
     for preset in SOURCES:
         result = derive(preset, args.readings, args.seed)
         results[preset] = result
+        if args.rust:
+            print(rust_table(result))
+            continue
         print(f"\n{preset}  ({result['source']}, {args.readings} readings, seed {args.seed})")
         print(f"  {'URDF link #':34} {'shape (mm)':26} {'frame':7} {'xyz (mm)':>26} {'rpy (rad)':>24}  spread mm / deg  next best: mm / deg")
         for o in result["objects"]:
@@ -308,7 +329,8 @@ def main(argv=None):
                 f"  {o['runner_up']} {1e3 * o['runner_up_position_spread']:.1f} / {math.degrees(o['runner_up_rotation_spread']):.0f}"
             )
     results["thesis"] = dict(results["bravo7"], preset="thesis", reused_from="bravo7")
-    print("\nthesis: the same arm as bravo7, its geometry reused")
+    if not args.rust:
+        print("\nthesis: the same arm as bravo7, its geometry reused")
     if args.json:
         args.json.write_text(json.dumps(results, indent=1) + "\n")
         print(f"written to {args.json}")

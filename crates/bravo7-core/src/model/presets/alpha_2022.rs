@@ -99,7 +99,8 @@ pub fn alpha5() -> Result<Model> {
             smoothing_velocity: 0.01,
         })
         .collect();
-    manufacturer_model(alpha5_table(), &ALPHA5_BODIES, false, rot_z(PI), None, identity_encoder(4), Some(friction), &ALPHA5_ACTUATORS)
+    manufacturer_model(alpha5_table(), &ALPHA5_BODIES, false, rot_z(PI), None, identity_encoder(4), Some(friction), &ALPHA5_ACTUATORS)?
+        .with_collision_geometry(urdf_collision::alpha5_geometry()?)
 }
 
 /// The Alpha 5's actuators, joints 1..4 (Alpha V7 Table 4, actuators 0..3): torque constants 0.0134,

@@ -113,5 +113,6 @@ pub fn bravo7() -> Result<Model> {
         encoder,
         None,
         &BRAVO7_ACTUATORS,
-    )
+    )?
+    .with_collision_geometry(urdf_collision::bravo7_geometry()?)
 }

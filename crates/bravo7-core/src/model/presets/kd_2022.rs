@@ -146,7 +146,8 @@ pub fn bravo7_mk2() -> Result<Model> {
         identity_encoder(6),
         Some(vec![BRAVO_MK2_FRICTION; 6]),
         &BRAVO7_ACTUATORS,
-    )
+    )?
+    .with_collision_geometry(urdf_collision::bravo7_mk2_geometry()?)
 }
 
 /// The force-torque sensor assembly that replaces the MK2's link 6 (V2.0 Table 3, mass, COM and ICOM;
@@ -189,7 +190,8 @@ pub fn bravo7_mk2_ft() -> Result<Model> {
         identity_encoder(6),
         Some(vec![BRAVO_MK2_FRICTION; 6]),
         &BRAVO7_ACTUATORS,
-    )
+    )?
+    .with_collision_geometry(urdf_collision::bravo7_mk2_ft_geometry()?)
 }
 
 /// V2.0 Table 8 and Table 10, the Bravo 5's bodies 0..5 (base, four links, jaws): the document prints
@@ -244,7 +246,8 @@ pub fn bravo5_mk2() -> Result<Model> {
         identity_encoder(4),
         Some(vec![BRAVO_MK2_FRICTION; 4]),
         &BRAVO5_ACTUATORS,
-    )
+    )?
+    .with_collision_geometry(urdf_collision::bravo5_mk2_geometry()?)
 }
 
 /// The Bravo 7's actuators, joints 1..6 (V2.0 Table 6, actuators 1–6): torque constants 0.222,

@@ -3,7 +3,8 @@
 //! litres → m³, SolidWorks products of inertia → standard tensor signs, tensors about a link frame's
 //! origin → about the COM. One file per source: `thesis_2021` (the thesis), `kd_2020` (the 2020
 //! document), `kd_2022` (V2.0, 2022: the MK2 arms), `alpha_2022` (Alpha V7), `integration_manual`
-//! (the speed and effort limits); this file holds the rules they share and [`by_name`].
+//! (the speed and effort limits), `urdf_collision` (the manufacturer's URDFs' collision primitives,
+//! one table per URDF); this file holds the rules they share and [`by_name`].
 //!
 //! | preset | source | purpose |
 //! |---|---|---|
@@ -51,6 +52,7 @@ mod integration_manual;
 mod kd_2020;
 mod kd_2022;
 mod thesis_2021;
+mod urdf_collision;
 
 pub use alpha_2022::*;
 pub use integration_manual::*;

@@ -41,5 +41,5 @@ pub fn thesis() -> Result<Model> {
         });
     }
     // The thesis models the same arm: its actuators are the Bravo 7's.
-    b.build()?.with_actuators(Some(BRAVO7_ACTUATORS.to_vec()))
+    b.build()?.with_actuators(Some(BRAVO7_ACTUATORS.to_vec()))?.with_collision_geometry(urdf_collision::bravo7_geometry()?)
 }
