@@ -199,17 +199,29 @@ def rpy_of(r):
 
 
 def scaled_axis(r):
-    """The rotation vector (axis × angle, rad) of a rotation matrix, for nalgebra's ``Rotation3::new``."""
-    angle = rotation_angle(r)
-    if angle < 1e-12:
+    """The rotation vector (axis × angle, rad, angle ≤ π) of a rotation matrix, for nalgebra's
+    ``Rotation3::new``: through the unit quaternion (Shepperd's choice of the largest component),
+    accurate at every angle, π included."""
+    t = np.trace(r)
+    k = int(np.argmax([t, r[0, 0], r[1, 1], r[2, 2]]))
+    if k == 0:
+        w = math.sqrt(1.0 + t) / 2
+        v = np.array([r[2, 1] - r[1, 2], r[0, 2] - r[2, 0], r[1, 0] - r[0, 1]]) / (4 * w)
+    else:
+        i = k - 1
+        j, m = (i + 1) % 3, (i + 2) % 3
+        v = np.zeros(3)
+        v[i] = math.sqrt(1.0 + r[i, i] - r[j, j] - r[m, m]) / 2
+        w = (r[m, j] - r[j, m]) / (4 * v[i])
+        v[j] = (r[j, i] + r[i, j]) / (4 * v[i])
+        v[m] = (r[m, i] + r[i, m]) / (4 * v[i])
+    if w < 0:  # q and −q are the same rotation: take the one of angle ≤ π
+        w, v = -w, -v
+    s = np.linalg.norm(v)
+    if s == 0.0:
         return [0.0, 0.0, 0.0]
-    if angle > math.pi - 1e-6:
-        # Near π the antisymmetric part vanishes: the axis is the eigenvector of eigenvalue 1.
-        w, v = np.linalg.eigh((r + r.T) / 2)
-        axis = v[:, np.argmax(w)]
-        return [float(c * angle) for c in axis]
-    axis = np.array([r[2, 1] - r[1, 2], r[0, 2] - r[2, 0], r[1, 0] - r[0, 1]]) / (2 * math.sin(angle))
-    return [float(c * angle) for c in axis]
+    angle = 2 * math.atan2(s, w)
+    return [float(c * angle / s) for c in v]
 
 
 def frame_name(i):
