@@ -129,6 +129,44 @@ def test_pickles_written_by_format_1_still_load():
     assert not np.array_equal(mk2.gravity_torque(np.zeros(6)), plain.gravity_torque(np.zeros(6)))
 
 
+def test_pickles_written_by_format_2_still_load_without_collision_geometry():
+    """Pickles stored with format bravo7-model/2 (python/tests/fixtures, written by the build before
+    models carried collision geometry) load into today's models less their collision objects: the
+    actuators are kept, and the rest equals today's model as format 1's fixtures do."""
+    import pathlib
+
+    fixtures = pathlib.Path(__file__).with_name("fixtures")
+    for file, today in [
+        ("thesis-v2.pickle", bravo7.Robot.thesis()),
+        ("alpha5-v2.pickle", bravo7.Robot.alpha5()),
+        ("bravo7_mk2-v2.pickle", bravo7.Robot.bravo7_mk2()),
+    ]:
+        old = pickle.loads((fixtures / file).read_bytes())
+        if file.startswith("bravo7_mk2"):
+            today.set_medium("sea_water", current=[0.1, 0.0, 0.0])
+            today.set_payload(0.5, com=[0, 0, 0.03], volume=4e-4)
+        assert old.collision_objects == [] and old.allowed_collision_pairs == [], file
+        assert len(today.collision_objects) > 0 and old != today, file
+        assert np.array_equal(old.torque_per_amp, today.torque_per_amp), file
+        assert old.to_urdf() == today.to_urdf() and old.to_mjcf() == today.to_mjcf(), file
+        assert repr(old.bodies) == repr(today.bodies) and repr(old.dh_table) == repr(today.dh_table), file
+        q = random_q(today, np.random.default_rng(6), 10)
+        assert np.array_equal(old.fk(q), today.fk(q)) and np.array_equal(old.rnea(q, q, q), today.rnea(q, q, q)), file
+
+
+def test_a_pickle_of_format_3_carries_the_collision_geometry():
+    """Today's pickles keep the collision objects and allowed pairs, placements bit for bit."""
+    for name in bravo7.PRESETS:
+        robot = bravo7.Robot.preset(name)
+        back = pickle.loads(pickle.dumps(robot))
+        assert back == robot
+        assert back.allowed_collision_pairs == robot.allowed_collision_pairs
+        before, after = robot.collision_objects, back.collision_objects
+        assert [o["name"] for o in after] == [o["name"] for o in before] and len(before) > 0
+        assert all(np.array_equal(a["placement"], b["placement"]) for a, b in zip(after, before))
+        assert robot.__reduce__()[1][0].startswith(b"bravo7-model/3\n")
+
+
 def test_a_pickle_of_format_2_carries_the_actuators():
     """Today's pickles keep the actuators: the Alpha 5's torque per amp after a round trip is its
     document's K_t x G (Alpha V7 Table 4), not the Bravo's."""

@@ -416,7 +416,7 @@ def tampered_loads(robot, payload=None, notes=None):
 ONE_JOINT_URDF = '<robot name="one"><link name="a"/><link name="b"/>' + _joint("j", "a", "b") + "</robot>"
 
 
-HEADER = b"bravo7-model/2\n"
+HEADER = b"bravo7-model/3\n"
 
 
 def _varint(data, pos):

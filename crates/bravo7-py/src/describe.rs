@@ -122,6 +122,54 @@ impl Robot {
         Ok(list)
     }
 
+    /// The collision objects on the model's frames (empty for a DH table or URDF; the presets carry
+    /// their manufacturer URDF's ``<collision>`` primitives, docs/collision.md): a list of dicts with
+    /// ``name``, ``frame`` (the index ``frame_pose`` takes: 0 the base, k link frame k, dof + 1 the
+    /// tool), ``placement`` (4 × 4, frame ← shape, m), ``shape`` (``"sphere"``, ``"capsule"``,
+    /// ``"cylinder"``, ``"box"``, ``"half_space"`` or ``"tank_wall"``) and its sizes in m:
+    /// ``radius`` and ``length`` (a capsule's without its caps, a cylinder's full), ``size`` (a box's
+    /// full sides).
+    #[getter]
+    fn collision_objects<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+        use bravo7_core::collision::Shape;
+        use bravo7_core::model::Frame;
+        let model = self.model();
+        let list = PyList::empty(py);
+        for o in model.collision_geometry().objects() {
+            let d = PyDict::new(py);
+            d.set_item("name", &o.name)?;
+            let frame = match o.frame {
+                Frame::Base => 0,
+                Frame::Link(i) => i + 1,
+                Frame::Tool => model.dof() + 1,
+            };
+            d.set_item("frame", frame)?;
+            let m = o.placement.to_homogeneous();
+            let rows: Vec<Vec<f64>> = (0..4).map(|r| (0..4).map(|c| m[(r, c)]).collect()).collect();
+            d.set_item("placement", PyArray2::from_vec2(py, &rows)?)?;
+            d.set_item("shape", o.shape.kind())?;
+            match o.shape {
+                Shape::Sphere { radius } | Shape::TankWall { radius } => d.set_item("radius", radius)?,
+                Shape::Capsule { radius, length } | Shape::Cylinder { radius, length } => {
+                    d.set_item("radius", radius)?;
+                    d.set_item("length", length)?;
+                }
+                Shape::Cuboid { size } => d.set_item("size", PyArray1::from_slice(py, size.as_slice()))?,
+                Shape::HalfSpace => {}
+            }
+            list.append(d)?;
+        }
+        Ok(list)
+    }
+
+    /// The allowed (never checked) pairs of collision objects, as ``(i, j)`` indices into
+    /// ``collision_objects`` with ``i < j``, sorted: the parts of one link, neighbouring links, and
+    /// the pairs a preset measured in contact (docs/collision.md).
+    #[getter]
+    fn allowed_collision_pairs(&self) -> Vec<(usize, usize)> {
+        self.model().collision_geometry().allowed_pairs().to_vec()
+    }
+
     /// The DH table the model was built from (None for URDF models): a dict with ``convention`` and
     /// arrays ``d``, ``theta`` (offset or constant angle), ``a``, ``alpha`` (m, rad) and ``joint_types``.
     #[getter]

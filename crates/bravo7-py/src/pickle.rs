@@ -1,6 +1,6 @@
 //! Pickling a `Robot`: the model in postcard behind a versioned header, validated again on load.
 
-use bravo7_core::model::{Model, StoredModelWithoutActuators};
+use bravo7_core::model::{Model, StoredModelWithoutActuators, StoredModelWithoutGeometry};
 use pyo3::prelude::*;
 use pyo3::types::PyBytes;
 
@@ -22,8 +22,12 @@ impl Robot {
 
 /// What a pickled model's bytes start with: the format's name and version. The rest is the model
 /// in postcard (a maintained serde format); the derived dynamic parameters are not in it and are
-/// rebuilt, and the model is validated again, on load. Format 2 stores the model's actuators.
-const PICKLE_MAGIC: &[u8] = b"bravo7-model/2\n";
+/// rebuilt, and the model is validated again, on load. Format 3 stores the model's collision
+/// geometry (format 2 added its actuators).
+const PICKLE_MAGIC: &[u8] = b"bravo7-model/3\n";
+
+/// Format 2: the model as stored before it carried collision geometry; such a pickle loads without it.
+const PICKLE_MAGIC_2: &[u8] = b"bravo7-model/2\n";
 
 /// Format 1: the model as stored before it carried actuators; such a pickle loads without them.
 const PICKLE_MAGIC_1: &[u8] = b"bravo7-model/1\n";
@@ -53,6 +57,9 @@ pub fn _robot_from_bytes(data: &Bound<'_, PyAny>, notes: &Bound<'_, PyAny>) -> P
     let malformed = |e: postcard::Error| ModelError::new_err(format!("data: malformed pickled model: {e}"));
     let (model, rest): (Model, &[u8]) = if let Some(body) = bytes.strip_prefix(PICKLE_MAGIC) {
         postcard::take_from_bytes(body).map_err(malformed)?
+    } else if let Some(body) = bytes.strip_prefix(PICKLE_MAGIC_2) {
+        let (stored, rest): (StoredModelWithoutGeometry, &[u8]) = postcard::take_from_bytes(body).map_err(malformed)?;
+        (Model::try_from(stored).map_err(core)?, rest)
     } else if let Some(body) = bytes.strip_prefix(PICKLE_MAGIC_1) {
         let (stored, rest): (StoredModelWithoutActuators, &[u8]) = postcard::take_from_bytes(body).map_err(malformed)?;
         (Model::try_from(stored).map_err(core)?, rest)
