@@ -14,6 +14,8 @@ use super::gjk::{closest_triangle, Difference, Simplex, Vertex};
 pub const EPA_TOLERANCE: f64 = 1e-12;
 /// How far in front of a face, m, a new point must be to remove it.
 const VISIBLE: f64 = 0.0;
+/// Faces this close to the nearest one's distance, m, tie with it (coplanar faces).
+const TIE: f64 = 1e-12;
 /// Vertices of the expanding polytope.
 pub const MAX_VERTICES: usize = 128;
 /// A closed triangulated polytope of V vertices has 2V − 4 faces.
@@ -97,6 +99,11 @@ impl Polytope {
     /// Removes the faces seen from `w` reachable from face `f` (entered across its edge `entry`),
     /// collecting the horizon in order (a depth-first walk around each face's edges).
     fn silhouette(&mut self, f: usize, entry: usize, w: &Vector3<f64>, horizon: &mut Horizon) {
+        if f >= MAX_FACES {
+            // An unlinked edge (a first polytope that was not closed): give up the expansion.
+            horizon.overflow = true;
+            return;
+        }
         if !self.faces[f].alive {
             return;
         }
@@ -122,6 +129,9 @@ impl Polytope {
 
     /// The index of the edge of face `g` that borders face `f`.
     fn edge_towards(&self, g: usize, f: usize) -> usize {
+        if g >= MAX_FACES {
+            return 0;
+        }
         (0..3).find(|&m| self.faces[g].adj[m] == f).unwrap_or(0)
     }
 }
@@ -164,15 +174,6 @@ pub(crate) fn epa(diff: &Difference<'_>, simplex: &Simplex) -> CoreResult {
         // with the polytope as it was.
         let closed = horizon.n >= 3 && (0..horizon.n).all(|t| edges[t].1 == edges[(t + 1) % horizon.n].0);
         if horizon.overflow || !closed {
-            if std::env::var("EPADBG").is_ok() {
-                eprintln!(
-                    "EPA open horizon n={} nv={} gap={:e} edges={:?}",
-                    horizon.n,
-                    p.nv,
-                    new.w.dot(&face.n) - face.d,
-                    &horizon.edges[..horizon.n]
-                );
-            }
             p.faces = saved;
             break face;
         }
@@ -204,28 +205,33 @@ pub(crate) fn epa(diff: &Difference<'_>, simplex: &Simplex) -> CoreResult {
 
     // The face's point nearest the origin (its projection, clamped into the triangle by Voronoi
     // regions: no ill-conditioned barycentric solve on the thin faces of curved cores), split
-    // back into the points of A and B.
-    let mut s = Simplex { n: 3, ..Simplex::default() };
-    for (k, &v) in nearest.v.iter().enumerate() {
-        s.v[k] = p.vertices[v];
+    // back into the points of A and B. Coplanar faces (box and segment differences) tie on the
+    // distance: the one that holds the projection is taken.
+    let mut best: Option<(f64, Face, Vector3<f64>, Vector3<f64>)> = None;
+    for f in p.faces.iter().filter(|f| f.alive && f.d <= nearest.d + TIE) {
+        let mut s = Simplex { n: 3, ..Simplex::default() };
+        for (k, &v) in f.v.iter().enumerate() {
+            s.v[k] = p.vertices[v];
+        }
+        closest_triangle(&mut s, 0, 1, 2);
+        let (pa, pb) =
+            (0..s.n).fold((Vector3::zeros(), Vector3::zeros()), |(pa, pb), k| (pa + s.weights[k] * s.v[k].a, pb + s.weights[k] * s.v[k].b));
+        let miss = ((pb - pa) - f.d * f.n).norm();
+        if best.as_ref().is_none_or(|b| miss < b.0) {
+            best = Some((miss, *f, pa, pb));
+        }
     }
-    closest_triangle(&mut s, 0, 1, 2);
-    let (mut pa, mut pb) =
-        (0..s.n).fold((Vector3::zeros(), Vector3::zeros()), |(pa, pb), k| (pa + s.weights[k] * s.v[k].a, pb + s.weights[k] * s.v[k].b));
+    let (_, nearest, mut pa, mut pb) = best.unwrap_or((0.0, nearest, Vector3::zeros(), Vector3::zeros()));
     // The depth and normal are the face's; the residual of the witness points (rounding, or the
     // clamp) is shared between them so that p_b − p_a = d n holds.
     let residual = (pb - pa) - nearest.d * nearest.n;
-    if std::env::var("EPADBG").is_ok() && residual.norm() > 1e-12 {
-        eprintln!("EPA residual {:e} nv={}", residual.norm(), p.nv);
-    }
     pa += 0.5 * residual;
     pb -= 0.5 * residual;
     CoreResult { d: -nearest.d, pa, pb, n: -nearest.n }
 }
 
 /// Builds the first polytope around the origin: GJK's tetrahedron when it has one, else its
-/// simplex grown to a triangle through the origin and closed by the support points on either side
-/// (a double pyramid).
+/// simplex grown to a triangle through the origin and closed by a support point off its plane.
 fn start(diff: &Difference<'_>, p: &mut Polytope) {
     let w = |p: &Polytope, k: usize| p.vertices[k].w;
     if p.nv == 4 {
@@ -278,13 +284,16 @@ fn start(diff: &Difference<'_>, p: &mut Polytope) {
         p.vertices[2] = best.1;
         p.nv = 3;
     }
+    // The origin lies in the triangle (GJK's closest point): with the support point on the side
+    // farther from its plane, a tetrahedron (convex, so consistently wound) that holds the origin
+    // on its boundary; EPA then pushes that face out.
     let normal = (w(p, 1) - w(p, 0)).cross(&(w(p, 2) - w(p, 0))).normalize();
-    p.vertices[3] = diff.support(&normal);
-    p.vertices[4] = diff.support(&-normal);
-    p.nv = 5;
-    let centre = (0..5).fold(Vector3::zeros(), |acc, k| acc + w(p, k)) / 5.0;
-    let mut ids = [0; 6];
-    for (k, f) in [[0, 1, 3], [1, 2, 3], [2, 0, 3], [0, 1, 4], [1, 2, 4], [2, 0, 4]].into_iter().enumerate() {
+    let (up, down) = (diff.support(&normal), diff.support(&-normal));
+    p.vertices[3] = if (up.w - w(p, 0)).dot(&normal) >= (w(p, 0) - down.w).dot(&normal) { up } else { down };
+    p.nv = 4;
+    let centre = (0..4).fold(Vector3::zeros(), |acc, k| acc + w(p, k)) / 4.0;
+    let mut ids = [0; 4];
+    for (k, f) in [[0, 1, 2], [0, 3, 1], [0, 2, 3], [1, 3, 2]].into_iter().enumerate() {
         ids[k] = p.add_face(f, Some(&centre)).unwrap_or(0);
     }
     p.link(&ids);
