@@ -40,12 +40,17 @@ struct Horizon {
     edges: [(usize, usize, usize, usize); MAX_EDGES],
     n: usize,
     overflow: bool,
+    /// The faces removed, to put back if the expansion is given up.
+    removed: [usize; MAX_FACES],
+    nr: usize,
 }
 
 struct Polytope {
     vertices: [Vertex; MAX_VERTICES],
     nv: usize,
     faces: [Face; MAX_FACES],
+    /// Slots `top..` have never been used: the scans stop there.
+    top: usize,
 }
 
 impl Polytope {
@@ -68,7 +73,14 @@ impl Polytope {
             // A sliver: never the nearest, never seen (it goes with its neighbours).
             (Vector3::zeros(), f64::INFINITY)
         };
-        let slot = self.faces.iter().position(|f| !f.alive)?;
+        let slot = match self.faces[..self.top].iter().position(|f| !f.alive) {
+            Some(slot) => slot,
+            None if self.top < MAX_FACES => {
+                self.top += 1;
+                self.top - 1
+            }
+            None => return None,
+        };
         self.faces[slot] = Face { v, adj: [usize::MAX; 3], n, d, alive: true };
         Some(slot)
     }
@@ -119,6 +131,8 @@ impl Polytope {
             return;
         }
         self.faces[f].alive = false;
+        horizon.removed[horizon.nr] = f;
+        horizon.nr += 1;
         for step in 1..3 {
             let k = (entry + step) % 3;
             let g = self.faces[f].adj[k];
@@ -139,16 +153,16 @@ impl Polytope {
 /// The penetration of overlapping cores from GJK's last simplex (whose hull holds the origin):
 /// `d = −depth`, normal from `A` towards `B`.
 pub(crate) fn epa(diff: &Difference<'_>, simplex: &Simplex) -> CoreResult {
-    let mut p = Polytope { vertices: [Vertex::default(); MAX_VERTICES], nv: 0, faces: [Face::default(); MAX_FACES] };
+    let mut p = Polytope { vertices: [Vertex::default(); MAX_VERTICES], nv: 0, faces: [Face::default(); MAX_FACES], top: 0 };
     for k in 0..simplex.n {
         p.vertices[k] = simplex.v[k];
     }
     p.nv = simplex.n;
     start(diff, &mut p);
 
-    let mut horizon = Horizon { edges: [(0, 0, 0, 0); MAX_EDGES], n: 0, overflow: false };
+    let mut horizon = Horizon { edges: [(0, 0, 0, 0); MAX_EDGES], n: 0, overflow: false, removed: [0; MAX_FACES], nr: 0 };
     let nearest = loop {
-        let (fi, face) = match p.faces.iter().enumerate().filter(|(_, f)| f.alive).min_by(|x, y| x.1.d.total_cmp(&y.1.d)) {
+        let (fi, face) = match p.faces[..p.top].iter().enumerate().filter(|(_, f)| f.alive).min_by(|x, y| x.1.d.total_cmp(&y.1.d)) {
             Some((i, f)) => (i, *f),
             None => unreachable!("the polytope always has faces"),
         };
@@ -160,10 +174,11 @@ pub(crate) fn epa(diff: &Difference<'_>, simplex: &Simplex) -> CoreResult {
             break face;
         }
         // Remove the connected faces that see the new point; their border is the horizon.
-        let saved = p.faces;
         horizon.n = 0;
         horizon.overflow = false;
         p.faces[fi].alive = false;
+        horizon.removed[0] = fi;
+        horizon.nr = 1;
         for k in 0..3 {
             let g = face.adj[k];
             let back = p.edge_towards(g, fi);
@@ -174,7 +189,9 @@ pub(crate) fn epa(diff: &Difference<'_>, simplex: &Simplex) -> CoreResult {
         // with the polytope as it was.
         let closed = horizon.n >= 3 && (0..horizon.n).all(|t| edges[t].1 == edges[(t + 1) % horizon.n].0);
         if horizon.overflow || !closed {
-            p.faces = saved;
+            for &f in &horizon.removed[..horizon.nr] {
+                p.faces[f].alive = true;
+            }
             break face;
         }
         let iw = p.nv;
@@ -190,8 +207,8 @@ pub(crate) fn epa(diff: &Difference<'_>, simplex: &Simplex) -> CoreResult {
             }
         }
         if full {
-            p.faces = saved;
-            p.nv -= 1;
+            // Cannot happen: a closed polytope of V ≤ MAX_VERTICES vertices has 2V − 4 < MAX_FACES
+            // faces. Stop with the last nearest face.
             break face;
         }
         let m = horizon.n;
@@ -208,7 +225,7 @@ pub(crate) fn epa(diff: &Difference<'_>, simplex: &Simplex) -> CoreResult {
     // back into the points of A and B. Coplanar faces (box and segment differences) tie on the
     // distance: the one that holds the projection is taken.
     let mut best: Option<(f64, Face, Vector3<f64>, Vector3<f64>)> = None;
-    for f in p.faces.iter().filter(|f| f.alive && f.d <= nearest.d + TIE) {
+    for f in p.faces[..p.top].iter().filter(|f| f.alive && f.d <= nearest.d + TIE) {
         let mut s = Simplex { n: 3, ..Simplex::default() };
         for (k, &v) in f.v.iter().enumerate() {
             s.v[k] = p.vertices[v];
