@@ -2,6 +2,9 @@
 //! (symmetry, witness points on the surfaces by each shape's own implicit function written here,
 //! `p_b − p_a = d n`, the derivative along random motions), hand-worked cases and the errors.
 
+// `!(x < tol)` also fails on NaN, which is the point; the kinds are indexed by number on purpose.
+#![allow(clippy::neg_cmp_op_on_partial_ord, clippy::needless_range_loop)]
+
 use bravo7::collision::{signed_distance, PairDistance, Shape};
 use bravo7::random::Rng;
 use nalgebra::{IsometryMatrix3, Rotation3, Translation3, UnitQuaternion, Vector3, Vector4};

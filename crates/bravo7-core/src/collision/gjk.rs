@@ -69,6 +69,8 @@ impl Simplex {
 }
 
 /// What GJK found.
+// Returned by value once per query and never stored: boxing the simplex would allocate.
+#[allow(clippy::large_enum_variant)]
 pub(crate) enum Gjk {
     /// Separated cores: the closest pair, in the working frame.
     Separated(CoreResult),

@@ -34,13 +34,20 @@
 //! frame of one shape, so poses far from the origin lose no digits between the two.
 //!
 //! ## Why not parry
-//! parry3d-f64 (0.22.1, the last on nalgebra) is the Rust field's library. Measured on the Intel
-//! Xeon @ 2.00 GHz of the project (scratch crate outside the repository, 100,000 random
-//! placements): see docs/collision.md, "Why not parry", for the numbers. Its `distance` is 0 for
-//! every overlapping pair (no depth, no normal: useless for a distance Jacobian that must push the
-//! arm out), and its `contact` (the signed query) allocates on overlapping pairs that need EPA.
-//! The shapes here are few, and their closed forms are exact and shorter than parry's generic
-//! dispatch.
+//! parry3d-f64 (0.22.1, the last release on nalgebra) is the Rust field's library. Measured on the
+//! project's Intel Xeon @ 2.00 GHz (loaded machine; scratch crate outside the repository, 100,000
+//! random placements, the same poses for both): its `distance` is 0 for every overlapping pair (no
+//! depth, no normal: useless for a distance Jacobian that must push the arm out), and its signed
+//! `contact` allocates ~10.7 times per overlapping query and takes 17–25 µs for capsule–box and
+//! cylinder–box at 81 % overlap, where this module takes 4.4–7.4 µs (capsule) and 12–22 µs
+//! (cylinder) with no allocation; 1.1–1.5 µs against parry's 4–5 µs when apart (capsule–box).
+//! The numbers and the method are in docs/collision.md. The shapes here are few, and their
+//! closed forms are exact and shorter than parry's generic dispatch.
+//!
+//! ## Known limit
+//! EPA on overlapping cylinder pairs (cylinder against capsule, cylinder or box) is not yet robust:
+//! on ~0.1 % of random placements it stops at its capacity or on a horizon that rounding opened,
+//! with witness points off the surface.
 
 mod closed;
 mod epa;
