@@ -95,8 +95,7 @@ fn check(a: &Shape, pa: &IsometryMatrix3<f64>, b: &Shape, pb: &IsometryMatrix3<f
 const KINDS: [&str; 4] = ["sphere", "capsule", "cylinder", "box"];
 
 /// Overlapping pairs that run EPA on a cylinder (cylinder against capsule, cylinder or box): EPA on
-/// curved cores is not yet robust (a few per cent of such placements stop early with a wrong face),
-/// so they are checked apart, in the ignored test below, until it is.
+/// curved cores iterates, so they are checked in tests of their own.
 fn curved_epa(a: &Shape, b: &Shape, r: &PairDistance) -> bool {
     let gjk = |s: &Shape| matches!(s, Shape::Capsule { .. } | Shape::Cylinder { .. } | Shape::Cuboid { .. });
     let cylinder = matches!(a, Shape::Cylinder { .. }) || matches!(b, Shape::Cylinder { .. });
@@ -122,10 +121,8 @@ fn every_pair_meets_the_conventions_and_is_symmetric() {
     conventions(false);
 }
 
-/// The overlapping cylinder pairs that EPA handles on curved cores (known to fail today on a few per
-/// cent of the placements: run with `cargo test --test collision -- --ignored`).
+/// The overlapping cylinder pairs that EPA handles on curved cores.
 #[test]
-#[ignore = "EPA on overlapping cylinder pairs is not yet robust"]
 fn overlapping_cylinder_pairs_meet_the_conventions() {
     conventions(true);
 }
@@ -178,7 +175,6 @@ fn the_distance_changes_at_the_normal_speed_of_the_witness_points() {
 
 /// The same for the overlapping cylinder pairs of EPA on curved cores (see [`curved_epa`]).
 #[test]
-#[ignore = "EPA on overlapping cylinder pairs is not yet robust"]
 fn overlapping_cylinder_pairs_change_at_the_normal_speed() {
     speeds(true);
 }

@@ -8,10 +8,11 @@
 use nalgebra::Vector3;
 
 use super::closed::{perpendicular, CoreResult};
-use super::gjk::{closest_triangle, Difference, Simplex, Vertex};
+use super::gjk::{closest_triangle, Difference, Simplex, Vertex, FLAT};
 
-/// The largest gap between the support point and the nearest face at EPA's end, m.
-pub const EPA_TOLERANCE: f64 = 1e-12;
+/// The largest gap between the support point and the nearest face at EPA's end, m. Tighter, the
+/// normals of small faces on a curved core carry rounding that keeps the gap from closing.
+pub const EPA_TOLERANCE: f64 = 1e-10;
 /// How far in front of a face, m, a new point must be to remove it.
 const VISIBLE: f64 = 0.0;
 /// Faces this close to the nearest one's distance, m, tie with it (coplanar faces).
@@ -252,8 +253,14 @@ pub(crate) fn epa(diff: &Difference<'_>, simplex: &Simplex) -> CoreResult {
 fn start(diff: &Difference<'_>, p: &mut Polytope) {
     let w = |p: &Polytope, k: usize| p.vertices[k].w;
     if p.nv == 4 {
-        let volume = (w(p, 1) - w(p, 0)).cross(&(w(p, 2) - w(p, 0))).dot(&(w(p, 3) - w(p, 0)));
-        if volume.abs() > 1e-30 {
+        // Not flat: each vertex clear of the opposite face's plane (else the orientation of the
+        // faces, taken from the centre, cannot be trusted).
+        let scale = (1..4).map(|k| (w(p, k) - w(p, 0)).norm()).fold(0.0, f64::max);
+        let solid = [(0, 1, 2, 3), (0, 2, 3, 1), (0, 3, 1, 2), (1, 3, 2, 0)].iter().all(|&(i, j, k, o)| {
+            let n = (w(p, j) - w(p, i)).cross(&(w(p, k) - w(p, i)));
+            (w(p, o) - w(p, i)).dot(&n).abs() > FLAT * scale * n.norm()
+        });
+        if solid {
             let centre = (w(p, 0) + w(p, 1) + w(p, 2) + w(p, 3)) / 4.0;
             let mut ids = [0; 4];
             for (k, f) in [[0, 1, 2], [0, 3, 1], [0, 2, 3], [1, 3, 2]].into_iter().enumerate() {

@@ -14,6 +14,8 @@ use super::shape::Core;
 pub const GJK_TOLERANCE: f64 = 1e-12;
 /// Below this distance, m, the cores are treated as touching or overlapping and EPA takes over.
 pub(crate) const OVERLAP: f64 = 1e-13;
+/// A tetrahedron whose vertex is within this fraction of its size of the opposite face is flat.
+pub(crate) const FLAT: f64 = 1e-9;
 /// Iterations before GJK gives its best estimate (never reached in the tests: curved pairs need
 /// a few tens).
 const MAX_ITERATIONS: usize = 128;
@@ -162,12 +164,15 @@ fn closest_tetrahedron(s: &mut Simplex) -> bool {
     const FACES: [(usize, usize, usize, usize); 4] = [(0, 1, 2, 3), (0, 2, 3, 1), (0, 3, 1, 2), (1, 3, 2, 0)];
     let original = *s;
     let mut best: Option<(f64, Simplex)> = None;
+    let scale = (1..4).map(|k| (w[k] - w[0]).norm()).fold(0.0, f64::max);
     for (i, j, k, o) in FACES {
         let n = (w[j] - w[i]).cross(&(w[k] - w[i]));
         let origin_side = -w[i].dot(&n);
         let other_side = (w[o] - w[i]).dot(&n);
-        // A flat tetrahedron has no inside: every face is then tried.
-        let outside = other_side == 0.0 || origin_side * other_side < 0.0;
+        // A flat tetrahedron (a vertex within rounding of the opposite face's plane) has no
+        // inside that its signs could tell: every face is then tried.
+        let flat = other_side.abs() <= FLAT * scale * n.norm();
+        let outside = flat || origin_side * other_side < 0.0;
         if outside {
             let mut trial = original;
             closest_triangle(&mut trial, i, j, k);

@@ -39,16 +39,11 @@
 //! random placements, the same poses for both): its `distance` is 0 for every overlapping pair (no
 //! depth, no normal: useless for a distance Jacobian that must push the arm out), and its signed
 //! `contact` allocates ~10.7 times per overlapping query and takes 17–25 µs for capsule–box and
-//! cylinder–box at 81 % overlap, where this module takes 4.4–7.4 µs (capsule) and 12–22 µs
+//! cylinder–box at 81 % overlap, where this module takes 4.4–8.8 µs (capsule) and 12–27 µs
 //! (cylinder) with no allocation; 1.1–1.5 µs against parry's 4–5 µs when apart (capsule–box).
 //! The numbers and the method are in docs/collision.md. The shapes here are few, and their
 //! closed forms are exact and shorter than parry's generic dispatch.
 //!
-//! ## Known limit
-//! EPA on overlapping cylinder pairs (cylinder against capsule, cylinder or box) is not yet robust:
-//! on ~0.1 % of random placements it stops at its capacity or on a horizon that rounding opened,
-//! with witness points off the surface.
-
 mod closed;
 mod epa;
 mod gjk;
