@@ -2,7 +2,8 @@
 //!
 //! Thin by design: argument conversion and checks (`convert`), GIL release around batch work, error
 //! mapping (`errors`), the Reach protocol's codec (`reach`) and the virtual arm's server
-//! (`virtual_arm`, from bravo7-virtual-arm), the `Robot` class (`robot`, with its methods by topic in `build`,
+//! (`virtual_arm`, from bravo7-virtual-arm), the collision shapes and their signed distance
+//! (`collision`), the `Robot` class (`robot`, with its methods by topic in `build`,
 //! `kinematics`, `dynamics`, `regressor`, `environment`, `ik` and `sim`), the references and results of
 //! simulations (`sim`) and the built-in controllers (`controllers`).
 //! Every algorithm lives in bravo7-core.
@@ -10,6 +11,7 @@
 
 mod batch_calls;
 mod build;
+mod collision;
 mod controllers;
 mod convert;
 mod describe;
@@ -52,6 +54,9 @@ fn _bravo7(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<controllers::ComputedTorque>()?;
     m.add_class::<controllers::JointImpedance>()?;
     m.add_class::<sim::Simulation>()?;
+    m.add_class::<collision::PyShape>()?;
+    m.add_class::<collision::PairDistance>()?;
+    m.add_function(wrap_pyfunction!(collision::signed_distance, m)?)?;
     m.add_function(wrap_pyfunction!(pickle::_robot_from_bytes, m)?)?;
     m.add_function(wrap_pyfunction!(reach::_reach_encode, m)?)?;
     m.add_function(wrap_pyfunction!(reach::_reach_decode, m)?)?;
