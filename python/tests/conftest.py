@@ -1,5 +1,6 @@
 import os
 import pathlib
+import time
 
 import numpy as np
 import pytest
@@ -43,3 +44,14 @@ def random_q(robot, rng, count):
     lo = np.where(np.isfinite(robot.lower), robot.lower, -np.pi)
     hi = np.where(np.isfinite(robot.upper), robot.upper, np.pi)
     return rng.uniform(lo, hi, size=(count, robot.dof))
+
+
+def wait_until(predicate, seconds: float) -> bool:
+    """Polls ``predicate`` every 10 ms until it is true (True) or ``seconds`` have passed (False):
+    a bounded wait for the loopback servers of the virtual-arm tests."""
+    deadline = time.monotonic() + seconds
+    while time.monotonic() < deadline:
+        if predicate():
+            return True
+        time.sleep(0.01)
+    return False

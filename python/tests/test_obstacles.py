@@ -17,16 +17,8 @@ import pytest
 import bravo7
 from bravo7 import cli
 from bravo7.reach import Arm, BoxObstacle, CylinderObstacle, Packet, PacketId, VirtualArm
+from conftest import wait_until
 
-
-
-def wait_until(predicate, seconds: float) -> bool:
-    deadline = time.monotonic() + seconds
-    while time.monotonic() < deadline:
-        if predicate():
-            return True
-        time.sleep(0.01)
-    return False
 
 # Values chosen to be exact in f32 mm, so the wire's read-back is exact in mm.
 BOXES = [

@@ -16,6 +16,7 @@ import pytest
 import bravo7
 from bravo7.reach import JOINT_DEVICES, Arm, ArmTimeout, Mode, PacketId, VirtualArm
 from bravo7._bravo7 import _virtual_arm_constants
+from conftest import wait_until
 
 FW = _virtual_arm_constants()
 READY = np.array([-3.1, 1.6, 1.6, 0.0, 1.6, 0.0])
@@ -27,13 +28,6 @@ def water_robot() -> bravo7.Robot:
     return robot
 
 
-def wait_until(predicate, seconds: float) -> bool:
-    deadline = time.monotonic() + seconds
-    while time.monotonic() < deadline:
-        if predicate():
-            return True
-        time.sleep(0.01)
-    return False
 
 
 # -- pybravo, written by someone else ----------------------------------------------------------
