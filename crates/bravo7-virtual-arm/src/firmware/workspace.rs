@@ -23,9 +23,10 @@ use super::Firmware;
 pub const BOXES: usize = 4;
 /// Cylinder obstacle slots (0xAB..=0xAE).
 pub const CYLINDERS: usize = 4;
-/// The largest coordinate or radius an obstacle may have, m (10 km: the core's bound on a shape's
-/// placement, issue 22; beyond it nothing on a Reach arm's scale is meant).
-pub const MAX_COORDINATE: f64 = 1e4;
+/// The largest coordinate or radius an obstacle may have, m: the core's bound on a shape's
+/// placement ([`bravo7_core::collision::MAX_POSE_DISTANCE`], 10 km), so that every stored obstacle
+/// is one the core's geometry accepts.
+pub const MAX_COORDINATE: f64 = bravo7_core::collision::MAX_POSE_DISTANCE;
 /// The fewest joints an arm has for workspace restrictions (see [`supports_workspace`]).
 pub const MIN_WORKSPACE_JOINTS: usize = 5;
 
