@@ -1,10 +1,7 @@
 //! Joint-space mass matrix (composite rigid bodies) and Coriolis matrix, world coordinates.
 
-use nalgebra::{DMatrix, Matrix3, Matrix6, Vector3, Vector6};
+use nalgebra::{DMatrix, Matrix6, Vector6};
 
-use crate::kinematics::joint_sin_cos;
-use crate::math::BLOCK;
-use crate::model::chain::Placement;
 use crate::model::JointKind;
 
 use super::world::{check, setup, total_inertia, BodyInertia};
@@ -31,31 +28,8 @@ fn mass_matrix_local<'d>(model: &Model, data: &'d mut Data, q: &[f64]) -> Result
     data.check_model(model)?;
     model.check_q("q", q)?;
     let n = model.dof();
-    let chain = model.chain();
     let joints = model.joints();
-    // Placements X_i = P_i · Tz(q_i if prismatic) · Rz(θ_i), θ_i = q_i (revolute) + offset.
-    for start in (0..n).step_by(BLOCK) {
-        let end = (start + BLOCK).min(n);
-        let (sin, cos) = joint_sin_cos(model, q, start, end);
-        for i in start.max(1)..end {
-            let (s, c) = (sin[i - start], cos[i - start]);
-            let (r, mut p) = match chain.steps[i].placement {
-                Placement::Dh { a, d, cos_alpha: ca, sin_alpha: sa } => {
-                    // Rx(α) · Rz(θ)
-                    (Matrix3::new(c, -s, 0.0, ca * s, ca * c, -sa, sa * s, sa * c, ca), Vector3::new(a, 0.0, d))
-                }
-                Placement::General(g) => {
-                    let x = &chain.general[g];
-                    (x.rotation.matrix() * Matrix3::new(c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0), x.translation.vector)
-                }
-            };
-            if joints[i].kind == JointKind::Prismatic {
-                p += r.column(2) * q[i];
-            }
-            data.dyn_.xr[i] = r;
-            data.dyn_.xp[i] = p;
-        }
-    }
+    super::placements::joint_placements(model, q, &mut data.dyn_.xr, &mut data.dyn_.xp);
     let dyn_ = &model.dynamics().joints;
     let dd = &mut data.dyn_;
     let mut composite = super::inertial_inertia(&dyn_[n - 1]);
@@ -211,47 +185,10 @@ pub fn coriolis_matrix<'d>(model: &Model, data: &'d mut Data, q: &[f64], v: &[f6
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::model::{presets, Body, Hydrodynamics, Inertia, JointKind, JointLimits, JointSpec, Medium, ModelBuilder, Payload};
+    use crate::dynamics::test_chains::random_chain;
+    use crate::model::{presets, Inertia, Medium, Payload};
     use crate::random::Rng;
-    use nalgebra::{IsometryMatrix3, Rotation3, Translation3, Unit};
-
-    /// A random chain with generic, parallel and nearly parallel axes, prismatic joints, and a body
-    /// on every joint.
-    fn random_chain(rng: &mut Rng, n: usize) -> Model {
-        let mut b = ModelBuilder::new("random");
-        for i in 0..n {
-            let axis = Unit::new_normalize(Vector3::new(rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0)));
-            let rotation = match i % 3 {
-                0 => Rotation3::from_axis_angle(&axis, rng.uniform(-3.0, 3.0)),
-                1 => Rotation3::from_axis_angle(&Vector3::x_axis(), 1e-6), // nearly parallel: general placement
-                _ => Rotation3::identity(),                                // parallel
-            };
-            let origin = IsometryMatrix3::from_parts(
-                Translation3::new(rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3)),
-                rotation,
-            );
-            let kind = if i % 4 == 3 { JointKind::Prismatic } else { JointKind::Revolute };
-            let spec = JointSpec { name: format!("j{i}"), kind, axis: Vector3::z(), continuous: false, limits: JointLimits::NONE };
-            b = b.joint(spec, origin, IsometryMatrix3::identity());
-            let com = Vector3::new(rng.uniform(-0.1, 0.1), rng.uniform(-0.1, 0.1), rng.uniform(-0.1, 0.1));
-            let inertia = Matrix3::from_diagonal(&Vector3::new(0.02, 0.03, 0.04));
-            b = b.body(Body {
-                name: format!("b{i}"),
-                joint: Some(i),
-                inertia: Inertia::new(rng.uniform(0.5, 2.0), com, inertia),
-                volume: 0.0,
-                center_of_buoyancy: com,
-                // A cylinder in any direction (used in a fluid only).
-                hydrodynamics: Some(Hydrodynamics::cylinder(
-                    Vector3::new(rng.uniform(-0.2, 0.2), rng.uniform(-0.2, 0.2), rng.uniform(-0.2, 0.2)),
-                    Vector3::new(rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0)),
-                    rng.uniform(0.05, 0.5),
-                    rng.uniform(0.01, 0.08),
-                )),
-            });
-        }
-        b.build().unwrap()
-    }
+    use nalgebra::{Matrix3, Vector3};
 
     #[test]
     fn local_and_world_crba_agree() {

@@ -3,7 +3,8 @@
 //! forces in `fluid`, the shared world-frame setup in `world`).
 //!
 //! The algorithms run in world coordinates (see [`crate::spatial`]) on the joint frames computed by
-//! forward kinematics — the mass matrix in the joint frames — and never allocate. Besides the rigid bodies they include what the model's
+//! forward kinematics — the mass matrix, and RNEA in air, in the joint frames along the DH-reduced
+//! placements (`placements.rs`) — and never allocate. Besides the rigid bodies they include what the model's
 //! [`crate::model::Environment`] describes: buoyancy, drag and added mass in a fluid, a payload at the tool,
 //! joint friction and armature.
 //!
@@ -18,8 +19,11 @@ mod crba;
 mod energy;
 mod fluid;
 mod gravity;
+mod placements;
 pub mod regressor;
 mod rnea;
+#[cfg(test)]
+mod test_chains;
 mod world;
 
 pub use aba::{aba, aba_with_wrenches};

@@ -1,13 +1,14 @@
-//! Inverse dynamics by the recursive Newton–Euler algorithm (world coordinates).
+//! Inverse dynamics by the recursive Newton–Euler algorithm: in the joint frames in air, in world
+//! coordinates in a fluid or with external wrenches.
 
-use nalgebra::{DVector, Vector6};
+use nalgebra::{DVector, Vector3, Vector6};
 
 use super::fluid::{add_fluid_forces, record_motion};
 use super::world::{body_bias, check, gravity_acceleration, setup, subtract_external_forces, BodyInertia};
 use crate::data::Data;
 use crate::error::{check_result, Result};
-use crate::model::Model;
-use crate::spatial::cross_motion;
+use crate::model::{JointKind, Model};
+use crate::spatial::{cross_force, cross_motion};
 
 /// Joint torques (N·m, or N for prismatic joints) for positions `q`, velocities `v` and accelerations
 /// `a` (each `dof` long, rad, rad/s, rad/s²), with the model's environment (gravity, buoyancy, drag,
@@ -54,6 +55,23 @@ fn rnea_impl<'d>(
     a: &[f64],
     fext: Option<&[Vector6<f64>]>,
 ) -> Result<&'d DVector<f64>> {
+    if model.dynamics().water || fext.is_some() {
+        rnea_world(model, data, q, v, a, fext)
+    } else {
+        rnea_joint_frames(model, data, q, v, a)
+    }
+}
+
+/// RNEA in world coordinates on the forward-kinematics frames: what the fluid's forces (computed on
+/// the cylinders' world geometry) and external wrenches (given in world axes) need.
+fn rnea_world<'d>(
+    model: &Model,
+    data: &'d mut Data,
+    q: &[f64],
+    v: &[f64],
+    a: &[f64],
+    fext: Option<&[Vector6<f64>]>,
+) -> Result<&'d DVector<f64>> {
     check(model, "qd", v)?;
     check(model, "qdd", a)?;
     setup(model, data, q, BodyInertia::WithRods)?;
@@ -85,4 +103,118 @@ fn rnea_impl<'d>(
         data.dyn_.tau[i] = data.dyn_.s[i].dot(&total) + jd.friction.torque(v[i]) + jd.armature * a[i];
     }
     Ok(&data.dyn_.tau)
+}
+
+/// RNEA in the joint frames, for a model in air without external wrenches: each body's inertia stays
+/// the constant one of its joint frame (no forward kinematics, no inertia moved to world axes), and
+/// motions are carried down, forces up, the DH-reduced placements (`X_i = P_i Tz Rz(θ_i)`). The joint
+/// moves about (revolute) or along (prismatic) its frame's `z`, so `S_i` is a unit vector and
+/// `τ_i = S_iᵀ f_i` one component of the force. Gravity enters as the base acceleration `[−g; 0]`,
+/// taken into joint frame 0.
+fn rnea_joint_frames<'d>(model: &Model, data: &'d mut Data, q: &[f64], v: &[f64], a: &[f64]) -> Result<&'d DVector<f64>> {
+    data.check_model(model)?;
+    model.check_q("q", q)?;
+    check(model, "qd", v)?;
+    check(model, "qdd", a)?;
+    let n = model.dof();
+    let joints = model.joints();
+    let dyn_ = model.dynamics();
+    let dd = &mut data.dyn_;
+    super::placements::joint_placements(model, q, &mut dd.xr, &mut dd.xp);
+    let g0 = dd.xr[0].tr_mul(&dyn_.gravity);
+    let (mut w, mut lin) = (Vector3::zeros(), Vector3::zeros());
+    let (mut dw, mut dlin) = (Vector3::zeros(), -g0);
+    for i in 0..n {
+        if i > 0 {
+            // Motion transform into frame i: ω' = Rᵀ ω, v' = Rᵀ (v + ω × p), for velocity and acceleration.
+            let (r, p) = (&dd.xr[i], &dd.xp[i]);
+            lin = r.tr_mul(&(lin + w.cross(p)));
+            w = r.tr_mul(&w);
+            dlin = r.tr_mul(&(dlin + dw.cross(p)));
+            dw = r.tr_mul(&dw);
+        }
+        let (qd, qdd) = (v[i], a[i]);
+        match joints[i].kind {
+            JointKind::Revolute => {
+                // a += v × S q̇ + S q̈ with S = [0; z]; v += S q̇.
+                dlin += Vector3::new(lin.y, -lin.x, 0.0) * qd;
+                dw += Vector3::new(w.y * qd, -w.x * qd, qdd);
+                w.z += qd;
+            }
+            JointKind::Prismatic => {
+                // S = [z; 0].
+                dlin += Vector3::new(w.y * qd, -w.x * qd, qdd);
+                lin.z += qd;
+            }
+        }
+        // f = I a + v ×* (I v), with I the joint's constant inertia.
+        let inertia = super::inertial_inertia(&dyn_.joints[i]);
+        let vel = Vector6::new(lin.x, lin.y, lin.z, w.x, w.y, w.z);
+        let acc = Vector6::new(dlin.x, dlin.y, dlin.z, dw.x, dw.y, dw.z);
+        dd.f[i] = inertia.mul(&acc) + cross_force(&vel, &inertia.mul(&vel));
+    }
+    let mut f = Vector6::zeros();
+    for i in (0..n).rev() {
+        if i + 1 < n {
+            // Force transform into frame i: F' = R F, n' = R n + p × F'.
+            let (r, p) = (&dd.xr[i + 1], &dd.xp[i + 1]);
+            let force = r * f.fixed_rows::<3>(0);
+            let moment = r * f.fixed_rows::<3>(3) + p.cross(&force);
+            f = Vector6::new(force.x, force.y, force.z, moment.x, moment.y, moment.z);
+        }
+        f += dd.f[i];
+        let jd = &dyn_.joints[i];
+        let component = match joints[i].kind {
+            JointKind::Revolute => f[5],
+            JointKind::Prismatic => f[2],
+        };
+        dd.tau[i] = component + jd.friction.torque(v[i]) + jd.armature * a[i];
+    }
+    Ok(&data.dyn_.tau)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::dynamics::test_chains::random_chain;
+    use crate::model::{presets, Inertia, Payload};
+    use crate::random::Rng;
+    use nalgebra::Matrix3;
+
+    /// The joint-frame RNEA against the world-coordinate one, in air, on every preset (with and without
+    /// a payload and joint friction) and on random chains with prismatic joints and general placements.
+    #[test]
+    fn joint_frame_and_world_rnea_agree_in_air() {
+        let mut rng = Rng::new(31);
+        let mut models: Vec<Model> = presets::PRESET_NAMES.iter().map(|n| presets::by_name(n).unwrap().unwrap()).collect();
+        for n in 1..=8 {
+            models.push(random_chain(&mut rng, n));
+        }
+        let payload = Payload {
+            inertia: Inertia::new(0.7, Vector3::new(0.01, -0.02, 0.04), Matrix3::from_diagonal(&Vector3::new(1e-3, 2e-3, 1.5e-3))),
+            volume: 0.0,
+            center_of_buoyancy: Vector3::zeros(),
+        };
+        let mut checked = 0;
+        for model in models {
+            let loaded = model.clone().with_payload(Some(payload)).unwrap();
+            for model in [model, loaded] {
+                assert!(!model.dynamics().water);
+                let mut data = Data::new(&model);
+                let dof = model.dof();
+                let mut x = vec![0.0; 3 * dof];
+                for _ in 0..300 {
+                    rng.fill_uniform(&mut x, -3.0, 3.0);
+                    let (q, rest) = x.split_at(dof);
+                    let (v, a) = rest.split_at(dof);
+                    let local = rnea_joint_frames(&model, &mut data, q, v, a).unwrap().clone();
+                    let world = rnea_world(&model, &mut data, q, v, a, None).unwrap();
+                    let scale = world.amax().max(1.0);
+                    assert!((&local - world).amax() <= 1e-12 * scale, "{}: {:e}", model.name(), (&local - world).amax() / scale);
+                    checked += 1;
+                }
+            }
+        }
+        assert_eq!(checked, 2 * 300 * (presets::PRESET_NAMES.len() + 8));
+    }
 }

@@ -1,0 +1,45 @@
+//! Random kinematic chains for the dynamics' tests: what the presets do not have (prismatic joints,
+//! general and nearly parallel placements, a cylinder in any direction).
+
+use nalgebra::{IsometryMatrix3, Matrix3, Rotation3, Translation3, Unit, Vector3};
+
+use crate::model::{Body, Hydrodynamics, Inertia, JointKind, JointLimits, JointSpec, Model, ModelBuilder};
+use crate::random::Rng;
+
+/// A random chain with generic, parallel and nearly parallel axes, prismatic joints, and a body
+/// on every joint.
+pub(crate) fn random_chain(rng: &mut Rng, n: usize) -> Model {
+    let mut b = ModelBuilder::new("random");
+    for i in 0..n {
+        let axis = Unit::new_normalize(Vector3::new(rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0)));
+        let rotation = match i % 3 {
+            0 => Rotation3::from_axis_angle(&axis, rng.uniform(-3.0, 3.0)),
+            1 => Rotation3::from_axis_angle(&Vector3::x_axis(), 1e-6), // nearly parallel: general placement
+            _ => Rotation3::identity(),                                // parallel
+        };
+        let origin = IsometryMatrix3::from_parts(
+            Translation3::new(rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3)),
+            rotation,
+        );
+        let kind = if i % 4 == 3 { JointKind::Prismatic } else { JointKind::Revolute };
+        let spec = JointSpec { name: format!("j{i}"), kind, axis: Vector3::z(), continuous: false, limits: JointLimits::NONE };
+        b = b.joint(spec, origin, IsometryMatrix3::identity());
+        let com = Vector3::new(rng.uniform(-0.1, 0.1), rng.uniform(-0.1, 0.1), rng.uniform(-0.1, 0.1));
+        let inertia = Matrix3::from_diagonal(&Vector3::new(0.02, 0.03, 0.04));
+        b = b.body(Body {
+            name: format!("b{i}"),
+            joint: Some(i),
+            inertia: Inertia::new(rng.uniform(0.5, 2.0), com, inertia),
+            volume: 0.0,
+            center_of_buoyancy: com,
+            // A cylinder in any direction (used in a fluid only).
+            hydrodynamics: Some(Hydrodynamics::cylinder(
+                Vector3::new(rng.uniform(-0.2, 0.2), rng.uniform(-0.2, 0.2), rng.uniform(-0.2, 0.2)),
+                Vector3::new(rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0)),
+                rng.uniform(0.05, 0.5),
+                rng.uniform(0.01, 0.08),
+            )),
+        });
+    }
+    b.build().unwrap()
+}
