@@ -64,7 +64,7 @@ fn aba_impl<'d>(
         data.dyn_.c[i] = cross_motion(&vel, &sq);
         data.dyn_.f[i] = body_bias(data, i, &vel);
         if water {
-            record_motion(model, &mut data.dyn_, i, &vel, &(-a_g));
+            record_motion(model, &mut data.dyn_, i, &vel, &(-a_g), &model.dynamics().current);
         } else {
             data.dyn_.ia[i] = data.dyn_.inertia[i].matrix();
         }

@@ -1,5 +1,5 @@
 //! The water's forces on each body: buoyancy, drag and added mass of its hydrodynamic cylinders
-//! (the model is documented in [`crate::model::body`]), in world coordinates. All vanish in air.
+//! (the model is documented in [`crate::model::body`]), in world coordinates or (RNEA) in the joints' frames. All vanish in air.
 
 use nalgebra::{IsometryMatrix3, Vector3, Vector6};
 #[cfg(test)]
@@ -81,25 +81,62 @@ pub(crate) fn add_fluid_forces(model: &Model, data: &mut Data) {
     if !dyn_.water {
         return;
     }
-    let (g, current) = (&dyn_.gravity, dyn_.current);
     let dd = &mut data.dyn_;
     for (i, jd) in dyn_.joints.iter().enumerate() {
-        // Buoyancy −ρV g at the centre of buoyancy (the body needs that much less) and −I_rod a_g.
-        let mut force = g * jd.lift_mass;
-        let mut moment = dd.lift_moment[i].cross(g);
-        if dyn_.flowing {
-            let wc = dd.v[i].fixed_rows::<3>(3).cross(&current);
-            force -= wc * jd.rod_mass;
-            moment -= dd.rod_moment[i].cross(&wc);
-        }
-        dd.f[i] += Vector6::new(force.x, force.y, force.z, moment.x, moment.y, moment.z);
+        let w = dd.v[i].fixed_rows::<3>(3).into_owned();
+        dd.f[i] += lift_force(model, jd, &dyn_.gravity, &dd.lift_moment[i], &dyn_.current, &dd.rod_moment[i], &w);
     }
-    for (group, lanes) in dyn_.cylinder_groups.iter().zip(&dd.cylinder_lanes) {
+    add_cylinder_forces(model, dd);
+}
+
+/// Body `i`'s buoyancy with its rods' `−I_rod a_g` (the lift) and, in a current, its rods'
+/// velocity-product correction (see [`add_fluid_forces`]), in any one frame: gravity `g`, the lift's
+/// first moment `lift_moment`, the current `current`, the rods' first moment `rod_moment` and the
+/// body's angular velocity `w` all in that frame's axes, moments about its origin.
+#[inline(always)]
+pub(crate) fn lift_force(
+    model: &Model,
+    jd: &crate::model::derived::JointDynamics,
+    g: &Vector3<f64>,
+    lift_moment: &Vector3<f64>,
+    current: &Vector3<f64>,
+    rod_moment: &Vector3<f64>,
+    w: &Vector3<f64>,
+) -> Vector6<f64> {
+    // Buoyancy −ρV g at the centre of buoyancy (the body needs that much less) and −I_rod a_g.
+    let mut force = g * jd.lift_mass;
+    let mut moment = lift_moment.cross(g);
+    if model.dynamics().flowing {
+        let wc = w.cross(current);
+        force -= wc * jd.rod_mass;
+        moment -= rod_moment.cross(&wc);
+    }
+    Vector6::new(force.x, force.y, force.z, moment.x, moment.y, moment.z)
+}
+
+/// The lines' added mass and the drag of every cylinder (see [`add_fluid_forces`]), on the geometry
+/// and motion in their lanes, added to their bodies' forces `dd.f` (in the lanes' frame).
+#[inline]
+pub(crate) fn add_cylinder_forces(model: &Model, dd: &mut DynamicsData) {
+    for (group, lanes) in model.dynamics().cylinder_groups.iter().zip(&dd.cylinder_lanes) {
         // Unused lanes hold zeros or an earlier model's values; their coefficients are zero and
         // they are never read back.
         let forces = cylinder_forces(group, lanes);
         for l in 0..group.count {
             dd.f[group.joint[l]] += Vector6::from_fn(|k, _| forces[k][l]);
+        }
+    }
+}
+
+/// The cylinders' centres and axes in their joints' frames (the model's own, constant) into their
+/// lanes: for the dynamics that run in the joint frames (RNEA).
+#[inline]
+pub(crate) fn place_cylinders_in_joint_frames(model: &Model, dd: &mut DynamicsData) {
+    for (k, cyl) in model.dynamics().cylinders.iter().enumerate() {
+        let (group, l) = lane_of(k);
+        let lanes = &mut dd.cylinder_lanes[group];
+        for e in 0..3 {
+            (lanes.c[e][l], lanes.u[e][l]) = (cyl.center[e], cyl.axis[e]);
         }
     }
 }
@@ -124,11 +161,12 @@ fn lane_of(k: usize) -> (usize, usize) {
     (k / LANES, k % LANES)
 }
 
-/// Body `i`'s velocity `v` (world, about the origin) and the acceleration its added mass responds
-/// to, `x`, for [`add_fluid_forces`]: into `dd.v` and its cylinders' lanes (the velocity there
-/// relative to the current). In the forward pass, where they are computed.
+/// Body `i`'s velocity `v` and the acceleration its added mass responds to, `x`, for
+/// [`add_fluid_forces`]: into `dd.v` and its cylinders' lanes (the velocity there relative to the
+/// current `current`). All in the frame of the lanes' geometry (world, or the joint's frame), about
+/// its origin. In the forward pass, where they are computed.
 #[inline]
-pub(crate) fn record_motion(model: &Model, dd: &mut DynamicsData, i: usize, v: &Vector6<f64>, x: &Vector6<f64>) {
+pub(crate) fn record_motion(model: &Model, dd: &mut DynamicsData, i: usize, v: &Vector6<f64>, x: &Vector6<f64>, current: &Vector3<f64>) {
     let dyn_ = model.dynamics();
     dd.v[i] = *v;
     let (start, end) = dyn_.cylinder_ranges[i];
@@ -136,7 +174,7 @@ pub(crate) fn record_motion(model: &Model, dd: &mut DynamicsData, i: usize, v: &
         let (group, l) = lane_of(k);
         let lanes = &mut dd.cylinder_lanes[group];
         for e in 0..3 {
-            lanes.v[e][l] = v[e] - dyn_.current[e];
+            lanes.v[e][l] = v[e] - current[e];
             lanes.v[e + 3][l] = v[e + 3];
             lanes.x[e][l] = x[e];
             lanes.x[e + 3][l] = x[e + 3];
@@ -351,7 +389,7 @@ mod tests {
                     let mut six = || Vector6::from_fn(|_, _| rng.uniform(-3.0, 3.0));
                     let motion: Vec<(Vector6<f64>, Vector6<f64>)> = (0..n).map(|_| (six(), six())).collect();
                     for (i, (v, x)) in motion.iter().enumerate() {
-                        record_motion(&model, &mut with_rods.dyn_, i, v, x);
+                        record_motion(&model, &mut with_rods.dyn_, i, v, x, &model.dynamics().current);
                         with_rods.dyn_.f[i] = Vector6::zeros();
                     }
                     add_fluid_forces(&model, &mut with_rods);

@@ -3,7 +3,7 @@
 //! forces in `fluid`, the shared world-frame setup in `world`).
 //!
 //! The algorithms run in world coordinates (see [`crate::spatial`]) on the joint frames computed by
-//! forward kinematics — the mass matrix, and RNEA in air, in the joint frames along the DH-reduced
+//! forward kinematics — the mass matrix and RNEA in the joint frames along the DH-reduced
 //! placements (`placements.rs`) — and never allocate. Besides the rigid bodies they include what the model's
 //! [`crate::model::Environment`] describes: buoyancy, drag and added mass in a fluid, a payload at the tool,
 //! joint friction and armature.

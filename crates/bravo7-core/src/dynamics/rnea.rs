@@ -1,9 +1,9 @@
-//! Inverse dynamics by the recursive Newton–Euler algorithm: in the joint frames in air, in world
-//! coordinates in a fluid or with external wrenches.
+//! Inverse dynamics by the recursive Newton–Euler algorithm: in the joint frames, or in world
+//! coordinates with external wrenches.
 
 use nalgebra::{DVector, Vector3, Vector6};
 
-use super::fluid::{add_fluid_forces, record_motion};
+use super::fluid::{add_cylinder_forces, add_fluid_forces, lift_force, place_cylinders_in_joint_frames, record_motion};
 use super::world::{body_bias, check, gravity_acceleration, setup, subtract_external_forces, BodyInertia};
 use crate::data::Data;
 use crate::error::{check_result, Result};
@@ -55,15 +55,14 @@ fn rnea_impl<'d>(
     a: &[f64],
     fext: Option<&[Vector6<f64>]>,
 ) -> Result<&'d DVector<f64>> {
-    if model.dynamics().water || fext.is_some() {
-        rnea_world(model, data, q, v, a, fext)
-    } else {
-        rnea_joint_frames(model, data, q, v, a)
+    match fext {
+        Some(_) => rnea_world(model, data, q, v, a, fext),
+        None => rnea_joint_frames(model, data, q, v, a),
     }
 }
 
-/// RNEA in world coordinates on the forward-kinematics frames: what the fluid's forces (computed on
-/// the cylinders' world geometry) and external wrenches (given in world axes) need.
+/// RNEA in world coordinates on the forward-kinematics frames: for external wrenches (given in world
+/// axes at the link origins), and the reference the joint-frame RNEA is tested against.
 fn rnea_world<'d>(
     model: &Model,
     data: &'d mut Data,
@@ -87,7 +86,7 @@ fn rnea_world<'d>(
         acc += s * a[i] + cross_motion(&vel, &sq);
         data.dyn_.f[i] = data.dyn_.inertia[i].mul(&acc) + body_bias(data, i, &vel);
         if water {
-            record_motion(model, &mut data.dyn_, i, &vel, &(acc - a_g));
+            record_motion(model, &mut data.dyn_, i, &vel, &(acc - a_g), &model.dynamics().current);
         }
     }
     add_fluid_forces(model, data);
@@ -105,12 +104,14 @@ fn rnea_world<'d>(
     Ok(&data.dyn_.tau)
 }
 
-/// RNEA in the joint frames, for a model in air without external wrenches: each body's inertia stays
-/// the constant one of its joint frame (no forward kinematics, no inertia moved to world axes), and
-/// motions are carried down, forces up, the DH-reduced placements (`X_i = P_i Tz Rz(θ_i)`). The joint
-/// moves about (revolute) or along (prismatic) its frame's `z`, so `S_i` is a unit vector and
-/// `τ_i = S_iᵀ f_i` one component of the force. Gravity enters as the base acceleration `[−g; 0]`,
-/// taken into joint frame 0.
+/// RNEA in the joint frames, without external wrenches: each body's inertia (with its cylinders'
+/// rods in a fluid) stays the constant one of its joint frame (no forward kinematics, no inertia
+/// moved to world axes), and motions are carried down, forces up, the DH-reduced placements
+/// (`X_i = P_i Tz Rz(θ_i)`). The joint moves about (revolute) or along (prismatic) its frame's `z`,
+/// so `S_i` is a unit vector and `τ_i = S_iᵀ f_i` one component of the force. Gravity enters as the
+/// base acceleration `[−g; 0]`; in a fluid gravity and the current are free vectors carried down
+/// with the motions, and the fluid's forces are computed on the cylinders' constant geometry in their
+/// joints' frames.
 fn rnea_joint_frames<'d>(model: &Model, data: &'d mut Data, q: &[f64], v: &[f64], a: &[f64]) -> Result<&'d DVector<f64>> {
     data.check_model(model)?;
     model.check_q("q", q)?;
@@ -119,11 +120,20 @@ fn rnea_joint_frames<'d>(model: &Model, data: &'d mut Data, q: &[f64], v: &[f64]
     let n = model.dof();
     let joints = model.joints();
     let dyn_ = model.dynamics();
+    let water = dyn_.water;
+    if water {
+        data.check_cylinders(model)?;
+    }
     let dd = &mut data.dyn_;
     super::placements::joint_placements(model, q, &mut dd.xr, &mut dd.xp);
-    let g0 = dd.xr[0].tr_mul(&dyn_.gravity);
+    // Gravity and the current in the axes of the current joint frame.
+    let mut g = dd.xr[0].tr_mul(&dyn_.gravity);
+    let mut current = if dyn_.flowing { dd.xr[0].tr_mul(&dyn_.current) } else { Vector3::zeros() };
+    if water {
+        place_cylinders_in_joint_frames(model, dd);
+    }
     let (mut w, mut lin) = (Vector3::zeros(), Vector3::zeros());
-    let (mut dw, mut dlin) = (Vector3::zeros(), -g0);
+    let (mut dw, mut dlin) = (Vector3::zeros(), -g);
     for i in 0..n {
         if i > 0 {
             // Motion transform into frame i: ω' = Rᵀ ω, v' = Rᵀ (v + ω × p), for velocity and acceleration.
@@ -132,6 +142,12 @@ fn rnea_joint_frames<'d>(model: &Model, data: &'d mut Data, q: &[f64], v: &[f64]
             w = r.tr_mul(&w);
             dlin = r.tr_mul(&(dlin + dw.cross(p)));
             dw = r.tr_mul(&dw);
+            if water {
+                g = r.tr_mul(&g);
+                if dyn_.flowing {
+                    current = r.tr_mul(&current);
+                }
+            }
         }
         let (qd, qdd) = (v[i], a[i]);
         match joints[i].kind {
@@ -152,6 +168,15 @@ fn rnea_joint_frames<'d>(model: &Model, data: &'d mut Data, q: &[f64], v: &[f64]
         let vel = Vector6::new(lin.x, lin.y, lin.z, w.x, w.y, w.z);
         let acc = Vector6::new(dlin.x, dlin.y, dlin.z, dw.x, dw.y, dw.z);
         dd.f[i] = inertia.mul(&acc) + cross_force(&vel, &inertia.mul(&vel));
+        if water {
+            let jd = &dyn_.joints[i];
+            dd.f[i] += lift_force(model, jd, &g, &jd.lift_moment, &current, &jd.rod_h, &w);
+            // The added mass responds to the true acceleration, acc − [−g; 0].
+            record_motion(model, dd, i, &vel, &Vector6::new(dlin.x + g.x, dlin.y + g.y, dlin.z + g.z, dw.x, dw.y, dw.z), &current);
+        }
+    }
+    if water {
+        add_cylinder_forces(model, dd);
     }
     let mut f = Vector6::zeros();
     for i in (0..n).rev() {
@@ -177,7 +202,7 @@ fn rnea_joint_frames<'d>(model: &Model, data: &'d mut Data, q: &[f64], v: &[f64]
 mod tests {
     use super::*;
     use crate::dynamics::test_chains::random_chain;
-    use crate::model::{presets, Inertia, Payload};
+    use crate::model::{presets, Inertia, Medium, Payload};
     use crate::random::Rng;
     use nalgebra::Matrix3;
 
@@ -216,5 +241,42 @@ mod tests {
             }
         }
         assert_eq!(checked, 2 * 300 * (presets::PRESET_NAMES.len() + 8));
+    }
+
+    /// The same in fresh water with a payload and in sea water with a current: buoyancy, drag and
+    /// added mass on the cylinders' joint-frame geometry against their world geometry.
+    #[test]
+    fn joint_frame_and_world_rnea_agree_in_water() {
+        let mut rng = Rng::new(37);
+        let mut models: Vec<Model> = presets::PRESET_NAMES.iter().map(|n| presets::by_name(n).unwrap().unwrap()).collect();
+        for n in 1..=8 {
+            models.push(random_chain(&mut rng, n));
+        }
+        let payload = Payload {
+            inertia: Inertia::new(0.5, Vector3::new(0.02, 0.0, 0.03), Matrix3::from_diagonal(&Vector3::new(1e-3, 2e-3, 1.5e-3))),
+            volume: 4e-4,
+            center_of_buoyancy: Vector3::new(0.02, 0.0, 0.02),
+        };
+        let mut with_cylinders = 0;
+        for model in models {
+            let wet = model.clone().with_medium(Medium::fresh_water()).unwrap().with_payload(Some(payload)).unwrap();
+            let current = wet.clone().with_medium(Medium { current: Vector3::new(0.3, -0.2, 0.05), ..Medium::sea_water() }).unwrap();
+            for model in [wet, current] {
+                with_cylinders += usize::from(!model.dynamics().cylinders.is_empty());
+                let mut data = Data::new(&model);
+                let dof = model.dof();
+                let mut x = vec![0.0; 3 * dof];
+                for _ in 0..300 {
+                    rng.fill_uniform(&mut x, -3.0, 3.0);
+                    let (q, rest) = x.split_at(dof);
+                    let (v, a) = rest.split_at(dof);
+                    let local = rnea_joint_frames(&model, &mut data, q, v, a).unwrap().clone();
+                    let world = rnea_world(&model, &mut data, q, v, a, None).unwrap();
+                    let scale = world.amax().max(1.0);
+                    assert!((&local - world).amax() <= 1e-12 * scale, "{}: {:e}", model.name(), (&local - world).amax() / scale);
+                }
+            }
+        }
+        assert!(with_cylinders >= 2 * (presets::PRESET_NAMES.len() - 1 + 8), "{with_cylinders}");
     }
 }
