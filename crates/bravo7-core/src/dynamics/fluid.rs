@@ -86,7 +86,7 @@ pub(crate) fn add_fluid_forces(model: &Model, data: &mut Data) {
         let w = dd.v[i].fixed_rows::<3>(3).into_owned();
         dd.f[i] += lift_force(model, jd, &dyn_.gravity, &dd.lift_moment[i], &dyn_.current, &dd.rod_moment[i], &w);
     }
-    add_cylinder_forces(model, dd);
+    add_cylinder_forces(model, dd, CylinderGeometry::World);
 }
 
 /// Body `i`'s buoyancy with its rods' `−I_rod a_g` (the lift) and, in a current, its rods'
@@ -114,29 +114,29 @@ pub(crate) fn lift_force(
     Vector6::new(force.x, force.y, force.z, moment.x, moment.y, moment.z)
 }
 
+/// Where [`add_cylinder_forces`] finds the cylinders' geometry.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum CylinderGeometry {
+    /// World coordinates, placed in the lanes by the setup ([`place_cylinders`]).
+    World,
+    /// The joints' frames: the model's own, constant (`CylinderGroup::center`, `axis`).
+    JointFrames,
+}
+
 /// The lines' added mass and the drag of every cylinder (see [`add_fluid_forces`]), on the geometry
-/// and motion in their lanes, added to their bodies' forces `dd.f` (in the lanes' frame).
+/// `geometry` and the motion in their lanes (in the same frames), added to their bodies' forces `dd.f`.
 #[inline]
-pub(crate) fn add_cylinder_forces(model: &Model, dd: &mut DynamicsData) {
+pub(crate) fn add_cylinder_forces(model: &Model, dd: &mut DynamicsData, geometry: CylinderGeometry) {
     for (group, lanes) in model.dynamics().cylinder_groups.iter().zip(&dd.cylinder_lanes) {
         // Unused lanes hold zeros or an earlier model's values; their coefficients are zero and
         // they are never read back.
-        let forces = cylinder_forces(group, lanes);
+        let (c, u) = match geometry {
+            CylinderGeometry::World => (&lanes.c, &lanes.u),
+            CylinderGeometry::JointFrames => (&group.center, &group.axis),
+        };
+        let forces = cylinder_forces(group, c, u, lanes);
         for l in 0..group.count {
             dd.f[group.joint[l]] += Vector6::from_fn(|k, _| forces[k][l]);
-        }
-    }
-}
-
-/// The cylinders' centres and axes in their joints' frames (the model's own, constant) into their
-/// lanes: for the dynamics that run in the joint frames (RNEA).
-#[inline]
-pub(crate) fn place_cylinders_in_joint_frames(model: &Model, dd: &mut DynamicsData) {
-    for (k, cyl) in model.dynamics().cylinders.iter().enumerate() {
-        let (group, l) = lane_of(k);
-        let lanes = &mut dd.cylinder_lanes[group];
-        for e in 0..3 {
-            (lanes.c[e][l], lanes.u[e][l]) = (cyl.center[e], cyl.axis[e]);
         }
     }
 }
@@ -186,11 +186,16 @@ pub(crate) fn record_motion(model: &Model, dd: &mut DynamicsData, i: usize, v: &
 /// cylinder's force and its moment about the world origin, `[coordinate][lane]`. One loop over the
 /// lanes of straight-line scalar code, which the compiler vectorises across them.
 #[inline(always)]
-fn cylinder_forces(group: &CylinderGroup, lanes: &CylinderLanes) -> [[f64; LANES]; 6] {
+fn cylinder_forces(
+    group: &CylinderGroup,
+    centers: &[[f64; LANES]; 3],
+    axes: &[[f64; LANES]; 3],
+    lanes: &CylinderLanes,
+) -> [[f64; LANES]; 6] {
     let mut out = [[0.0; LANES]; 6];
     for l in 0..LANES {
         let three = |a: &[[f64; LANES]], o: usize| Vector3::new(a[o][l], a[o + 1][l], a[o + 2][l]);
-        let (c, u) = (three(&lanes.c, 0), three(&lanes.u, 0));
+        let (c, u) = (three(centers, 0), three(axes, 0));
         let (vl, w, xl, xw) = (three(&lanes.v, 0), three(&lanes.v, 3), three(&lanes.x, 0), three(&lanes.x, 3));
         // The relative velocity at the centre, along the axis (α) and normal to it.
         let vc = vl + w.cross(&c);

@@ -3,7 +3,7 @@
 
 use nalgebra::{DVector, Vector3, Vector6};
 
-use super::fluid::{add_cylinder_forces, add_fluid_forces, lift_force, place_cylinders_in_joint_frames, record_motion};
+use super::fluid::{add_cylinder_forces, add_fluid_forces, lift_force, record_motion, CylinderGeometry};
 use super::world::{body_bias, check, gravity_acceleration, setup, subtract_external_forces, BodyInertia};
 use crate::data::Data;
 use crate::error::{check_result, Result};
@@ -129,9 +129,6 @@ fn rnea_joint_frames<'d>(model: &Model, data: &'d mut Data, q: &[f64], v: &[f64]
     // Gravity and the current in the axes of the current joint frame.
     let mut g = dd.xr[0].tr_mul(&dyn_.gravity);
     let mut current = if dyn_.flowing { dd.xr[0].tr_mul(&dyn_.current) } else { Vector3::zeros() };
-    if water {
-        place_cylinders_in_joint_frames(model, dd);
-    }
     let (mut w, mut lin) = (Vector3::zeros(), Vector3::zeros());
     let (mut dw, mut dlin) = (Vector3::zeros(), -g);
     for i in 0..n {
@@ -176,7 +173,7 @@ fn rnea_joint_frames<'d>(model: &Model, data: &'d mut Data, q: &[f64], v: &[f64]
         }
     }
     if water {
-        add_cylinder_forces(model, dd);
+        add_cylinder_forces(model, dd, CylinderGeometry::JointFrames);
     }
     let mut f = Vector6::zeros();
     for i in (0..n).rev() {

@@ -60,6 +60,10 @@ pub(crate) struct CylinderGroup {
     pub quadratic_normal: [f64; LANES],
     /// Twice `Cylinder::quadratic_axial`: both Gauss points' end-face drag.
     pub quadratic_axial_both: [f64; LANES],
+    /// The cylinders' centres (m) and unit axes in their joints' frames, `[coordinate][lane]`: the
+    /// geometry of the dynamics that run in the joint frames (RNEA), constant.
+    pub center: [[f64; LANES]; 3],
+    pub axis: [[f64; LANES]; 3],
 }
 
 impl CylinderGroup {
@@ -74,6 +78,8 @@ impl CylinderGroup {
             linear: lane(&|c| c.linear),
             quadratic_normal: lane(&|c| c.quadratic_normal),
             quadratic_axial_both: lane(&|c| 2.0 * c.quadratic_axial),
+            center: std::array::from_fn(|e| lane(&|c| c.center[e])),
+            axis: std::array::from_fn(|e| lane(&|c| c.axis[e])),
         }
     }
 }
