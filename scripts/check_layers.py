@@ -7,7 +7,7 @@ Prints the picture.
 
 Rust floors, bottom to top:
   core:        error, math, random  <  collision  <  model  <  spatial  <  data, batch  <  kinematics  <  jacobian
-               <  dynamics  <  ik  <  sim
+               <  dynamics, clearance  <  ik  <  sim
   reach:       codec, ids, kinematic (one floor: the protocol crate depends on no other of ours)
   virtual arm: axis  <  firmware  <  state  <  server
   binding:     errors  <  convert  <  robot  <  batch_calls, collision, describe, pickle, build, kinematics,
@@ -37,7 +37,7 @@ import sys
 
 CRATES = pathlib.Path(__file__).resolve().parents[1] / "crates"
 PICTURES = {
-    "bravo7-core": [["error", "math", "random"], ["collision"], ["model"], ["spatial"], ["data", "batch"], ["kinematics"], ["jacobian"], ["dynamics"], ["ik"], ["sim"]],
+    "bravo7-core": [["error", "math", "random"], ["collision"], ["model"], ["spatial"], ["data", "batch"], ["kinematics"], ["jacobian"], ["dynamics", "clearance"], ["ik"], ["sim"]],
     "bravo7-reach": [["codec", "ids", "kinematic"]],
     "bravo7-virtual-arm": [["axis"], ["firmware"], ["state"], ["server"]],
     "bravo7-py": [["errors"], ["convert"], ["robot"], ["batch_calls", "collision", "describe", "pickle", "build", "kinematics", "dynamics", "regressor", "environment", "ik", "references", "reach", "virtual_arm"], ["controllers"], ["sim"]],

@@ -264,3 +264,30 @@ fn signed_distances_never_allocate_for_any_pair_overlapping_or_not() {
     assert_eq!(used, 0, "{used} heap allocations in {queries} signed distances");
     assert!(overlapping > queries / 4, "only {overlapping} of {queries} overlap: EPA barely tried");
 }
+
+#[test]
+fn the_arms_clearance_never_allocates() {
+    use bravo7::clearance::{checked_pair_count, closest_pair, pair_distance_jacobian, pair_distances};
+    use bravo7::collision::PairDistance;
+    use bravo7::model::presets;
+    for name in ["bravo7", "bravo7_mk2_ft", "alpha5"] {
+        let model = presets::by_name(name).unwrap().unwrap();
+        let mut data = Data::new(&model);
+        let blank = PairDistance { distance: 0.0, point_a: Default::default(), point_b: Default::default(), normal: Default::default() };
+        let mut out = vec![blank; checked_pair_count(&model)];
+        let mut row = vec![0.0; model.dof()];
+        let mut rng = Rng::new(8);
+        let qs: Vec<Vec<f64>> = (0..50).map(|_| (0..model.dof()).map(|_| rng.uniform(-3.0, 3.0)).collect()).collect();
+        let pairs: Vec<(usize, usize)> = model.collision_geometry().checked_pairs().take(20).collect();
+        let used = allocations_during(|| {
+            for q in &qs {
+                pair_distances(&model, &mut data, q, &mut out).unwrap();
+                std::hint::black_box(closest_pair(&model, &mut data, q).unwrap());
+                for &(i, j) in &pairs {
+                    std::hint::black_box(pair_distance_jacobian(&model, &mut data, q, i, j, &mut row).unwrap());
+                }
+            }
+        });
+        assert_eq!(used, 0, "{name}: {used} heap allocations");
+    }
+}

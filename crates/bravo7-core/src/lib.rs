@@ -16,6 +16,8 @@
 //! - [`kinematics`] and [`jacobian`]: forward kinematics, Jacobians and `J̇ q̇`.
 //! - [`dynamics`]: RNEA, CRBA, ABA, gravity, Coriolis, energy, in air or under water (buoyancy,
 //!   drag, added mass, currents) with joint friction and armature; the regressor.
+//! - [`clearance`]: the signed distances of the arm's checked collision pairs at a configuration,
+//!   the closest pair and a pair's distance Jacobian.
 //! - [`ik`]: inverse kinematics (damped least squares with joint limits and restarts).
 //! - [`sim`]: integrators, controllers, trajectories, the simulation loop.
 //!
@@ -48,6 +50,7 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod batch;
+pub mod clearance;
 pub mod collision;
 pub mod data;
 pub mod dynamics;
