@@ -56,6 +56,20 @@ pub fn pair_distances(model: &Model, data: &mut Data, q: &[f64], out: &mut [Pair
     Ok(())
 }
 
+/// [`pair_distances`]' signed distances alone (m), into `out` (length [`checked_pair_count`]): what a
+/// batch over many configurations stores.
+pub fn pair_distance_values(model: &Model, data: &mut Data, q: &[f64], out: &mut [f64]) -> Result<()> {
+    let count = checked_pair_count(model);
+    if out.len() != count {
+        return Err(Error::SizeMismatch { what: "out (one per checked pair)", expected: count, got: out.len() });
+    }
+    forward_kinematics(model, data, q)?;
+    for (slot, (i, j)) in out.iter_mut().zip(model.collision_geometry().checked_pairs()) {
+        *slot = distance_on_frames(model, data, i, j)?.distance;
+    }
+    Ok(())
+}
+
 /// The checked pair with the smallest signed distance at `q` (the first of equals), or `None` when
 /// the model has no checked pair.
 pub fn closest_pair(model: &Model, data: &mut Data, q: &[f64]) -> Result<Option<ClosestPair>> {

@@ -1,5 +1,6 @@
 //! `Shape`, `PairDistance` and `signed_distance`: the collision geometry of bravo7-core.
 
+use bravo7_core::clearance;
 use bravo7_core::collision::{self, Shape};
 use numpy::PyArray1;
 use pyo3::prelude::*;
@@ -138,4 +139,56 @@ pub fn signed_distance(a: &PyShape, pose_a: &Bound<'_, PyAny>, b: &PyShape, pose
     let pb = transform(pose_b, "pose_b")?;
     let result = collision::signed_distance(&a.shape, &pa, &b.shape, &pb).map_err(core)?;
     Ok(PairDistance { distance: result.distance, result })
+}
+
+#[pymethods]
+impl crate::robot::Robot {
+    /// The object pairs whose distances ``collision_distances`` returns, in its order: every pair
+    /// ``(i, j)``, ``i < j``, of ``collision_objects`` that ``allowed_collision_pairs`` does not hold.
+    #[getter]
+    fn checked_collision_pairs(&self) -> Vec<(usize, usize)> {
+        self.model().collision_geometry().checked_pairs().collect()
+    }
+
+    /// Signed distances (m, negative when two objects overlap) of every checked collision pair at
+    /// ``q``: shape ``(P,)`` for ``q`` of shape ``(dof,)``, ``(N, P)`` for ``(N, dof)``, with
+    /// ``P = len(checked_collision_pairs)`` in that order. Batches release the GIL (``threads=`` as
+    /// for ``fk``); ``out=`` takes a float64 array of the result's shape.
+    #[pyo3(signature = (q, *, threads=None, out=None))]
+    fn collision_distances<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        #[pyo3(from_py_with = crate::convert::counts::threads_opt)] threads: Option<usize>,
+        out: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let pairs = clearance::checked_pair_count(&self.model());
+        self.map_configurations(py, threads, out, [("q", q)], &[pairs], |model, data, x, out| clearance::pair_distance_values(model, data, x[0], out))
+    }
+
+    /// The closest checked collision pair at ``q`` (shape ``(dof,)``): ``(i, j, PairDistance)`` with
+    /// object indices ``i < j`` into ``collision_objects`` and their distance, witness points and
+    /// normal (from ``i`` towards ``j``, world frame); ``None`` when no pair is checked.
+    fn closest_collision_pair(&self, q: &Bound<'_, PyAny>) -> PyResult<Option<(usize, usize, PairDistance)>> {
+        let q = vector(q, "q", self.dof)?;
+        let found = self.with_workspace(|model, data| clearance::closest_pair(model, data, &q)).map_err(core)?;
+        Ok(found.map(|c| (c.first, c.second, PairDistance { distance: c.distance.distance, result: c.distance })))
+    }
+
+    /// The signed distance of collision objects ``i`` and ``j`` (indices into ``collision_objects``,
+    /// any two different ones) at ``q`` and its Jacobian: ``(PairDistance, J)`` with ``J`` of shape
+    /// ``(dof,)`` (m/rad, m/m for prismatic joints), ``J = normalᵀ (J_j(point_b) − J_i(point_a))``
+    /// from the witness points' world linear-velocity Jacobians: ``d(distance)/dt = J · qd``.
+    fn collision_distance_jacobian<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        i: usize,
+        j: usize,
+    ) -> PyResult<(PairDistance, Bound<'py, PyArray1<f64>>)> {
+        let q = vector(q, "q", self.dof)?;
+        let mut row = vec![0.0; self.dof];
+        let d = self.with_workspace(|model, data| clearance::pair_distance_jacobian(model, data, &q, i, j, &mut row)).map_err(core)?;
+        Ok((PairDistance { distance: d.distance, result: d }, PyArray1::from_vec(py, row)))
+    }
 }
