@@ -163,7 +163,9 @@ impl crate::robot::Robot {
         out: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let pairs = clearance::checked_pair_count(&self.model());
-        self.map_configurations(py, threads, out, [("q", q)], &[pairs], |model, data, x, out| clearance::pair_distance_values(model, data, x[0], out))
+        self.map_configurations(py, threads, out, [("q", q)], &[pairs], |model, data, x, out| {
+            clearance::pair_distance_values(model, data, x[0], out)
+        })
     }
 
     /// The closest checked collision pair at ``q`` (shape ``(dof,)``): ``(i, j, PairDistance)`` with
