@@ -28,12 +28,14 @@ pub(crate) struct Vertex {
     pub b: Vector3<f64>,
 }
 
-/// The Minkowski difference `B − A`: `A` at the origin of the working frame, `B` at `rot`, `t`.
+/// The Minkowski difference `B − A`: `A` at the origin of the working frame, `B` at `rot`, `t`,
+/// with `B` inflated by a ball of radius `inflate` (0 for the shapes themselves).
 pub(crate) struct Difference<'c> {
     pub a: &'c Core,
     pub b: &'c Core,
     pub rot: Matrix3<f64>,
     pub t: Vector3<f64>,
+    pub inflate: f64,
 }
 
 impl Difference<'_> {
@@ -41,7 +43,13 @@ impl Difference<'_> {
     #[inline]
     pub(crate) fn support(&self, d: &Vector3<f64>) -> Vertex {
         let a = self.a.support(&-d);
-        let b = self.rot * self.b.support(&self.rot.tr_mul(d)) + self.t;
+        let mut b = self.rot * self.b.support(&self.rot.tr_mul(d)) + self.t;
+        if self.inflate > 0.0 {
+            let len = d.norm();
+            if len > 0.0 {
+                b += (self.inflate / len) * d;
+            }
+        }
         Vertex { w: b - a, a, b }
     }
 }

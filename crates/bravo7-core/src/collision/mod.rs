@@ -173,14 +173,65 @@ fn pair(a: &Shape, pose_a: &IsometryMatrix3<f64>, b: &Shape, pose_b: &IsometryMa
             return to_world(pose_b, r).inflated(ra, rb);
         }
         _ => {
-            let diff = gjk::Difference { a: &core_a, b: &core_b, rot, t };
-            match gjk::gjk(&diff) {
+            let diff = gjk::Difference { a: &core_a, b: &core_b, rot, t, inflate: 0.0 };
+            let r = match gjk::gjk(&diff) {
                 gjk::Gjk::Separated(r) => r,
                 gjk::Gjk::Overlap(simplex) => epa::epa(&diff, &simplex),
+            };
+            if r.d.abs() < TOUCHING {
+                touching_normal(&diff, r)
+            } else {
+                r
             }
         }
     };
     to_world(pose_a, r).inflated(ra, rb)
+}
+
+/// Below this |distance|, m, the GJK/EPA normal is checked against the one of the inflated pair
+/// (see [`touching_normal`]).
+const TOUCHING: f64 = 1e-6;
+/// The radius, m, by which b's core is inflated for the normal at contact.
+const TOUCH_INFLATION: f64 = 1e-2;
+/// How far, m, b is moved out along the rough normal at contact for GJK's exact direction.
+const TOUCH_SHIFT: f64 = 1e-3;
+
+/// The normal of (nearly) touching cores. At contact, the direction `(p_b − p_a) / |p_b − p_a|`
+/// of GJK and the face normal of EPA's (then flat) first polytope are ill-conditioned: the error of
+/// a witness point over a distance near 0. B inflated by a ball of radius ρ has the same normal
+/// (the nearest boundary point of `D ⊕ ρ·ball` from the origin is the one of `D` moved by ρ
+/// along the same normal, inside or outside `D`), at the depth `ρ − d`, where EPA is well
+/// conditioned; GJK on the pair moved apart along that normal then gives it exactly for polytopes.
+/// Of GJK/EPA's normal and these two, the one that the support function says separates best is
+/// kept: `min_{w ∈ D} nᵀw` (`≤ d` for every unit `n`, `= d` for a contact normal). Three GJK/EPA
+/// runs more, only for |d| < [`TOUCHING`].
+fn touching_normal(diff: &gjk::Difference<'_>, r: CoreResult) -> CoreResult {
+    let inflated = gjk::Difference { inflate: TOUCH_INFLATION, ..*diff };
+    let rough = match gjk::gjk(&inflated) {
+        gjk::Gjk::Overlap(simplex) => epa::epa(&inflated, &simplex).n,
+        gjk::Gjk::Separated(_) => return r,
+    };
+    // EPA on the rounded pair stops at a gap of EPA_TOLERANCE: its normal is off by ~1e-4 rad.
+    // b moved out by TOUCH_SHIFT along it is apart, and GJK's direction there is exact for
+    // polytopes (a face's normal, or an edge pair's, does not change with the shift).
+    let shifted = gjk::Difference { t: diff.t + TOUCH_SHIFT * rough, ..*diff };
+    let polished = match gjk::gjk(&shifted) {
+        gjk::Gjk::Separated(s) => s.n,
+        gjk::Gjk::Overlap(_) => rough,
+    };
+    let separation = |n: &Vector3<f64>| diff.support(&-n).w.dot(n);
+    let mut n = r.n;
+    for candidate in [rough, polished] {
+        if separation(&candidate) > separation(&n) {
+            n = candidate;
+        }
+    }
+    if n == r.n {
+        return r;
+    }
+    // The witness points keep their middle and take p_b − p_a = d n (they move by at most |d|).
+    let middle = 0.5 * (r.pa + r.pb);
+    CoreResult { d: r.d, pa: middle - 0.5 * r.d * n, pb: middle + 0.5 * r.d * n, n }
 }
 
 /// A point or segment core as `p + s d`, `s ∈ [0, 1]`, for a core at `centre` with axis `axis`.
