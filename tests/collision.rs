@@ -369,3 +369,88 @@ fn bad_sizes_far_poses_and_two_unbounded_shapes_are_errors_that_name_them() {
     let m = signed_distance(&s, &id, &Shape::Sphere { radius: -1.0 }, &id).unwrap_err().to_string();
     assert!(m.starts_with("b radius"), "{m}");
 }
+
+/// A rotation that maps axes onto axes (parallel faces and axes on purpose).
+fn axis_rotation(rng: &mut Rng) -> Rotation3<f64> {
+    let mut perm = [0usize, 1, 2];
+    for i in (1..3).rev() {
+        let j = ((rng.next_f64() * (i + 1) as f64) as usize).min(i);
+        perm.swap(i, j);
+    }
+    let mut m = nalgebra::Matrix3::zeros();
+    for i in 0..3 {
+        m[(i, perm[i])] = if rng.next_f64() < 0.5 { -1.0 } else { 1.0 };
+    }
+    if m.determinant() < 0.0 {
+        m.column_mut(0).neg_mut();
+    }
+    Rotation3::from_matrix_unchecked(m)
+}
+
+/// The farthest extent of a bounded shape along the unit `u` (its support function, the textbook
+/// formulas), world frame.
+fn extent(shape: &Shape, pose: &IsometryMatrix3<f64>, u: &Vector3<f64>) -> f64 {
+    let l = pose.rotation.inverse() * u;
+    let local = match *shape {
+        Shape::Sphere { radius } => radius,
+        Shape::Capsule { radius, length } => radius + 0.5 * length * l.z.abs(),
+        Shape::Cylinder { radius, length } => radius * l.x.hypot(l.y) + 0.5 * length * l.z.abs(),
+        Shape::Cuboid { size } => 0.5 * (size.x * l.x.abs() + size.y * l.y.abs() + size.z * l.z.abs()),
+        Shape::HalfSpace | Shape::TankWall { .. } => unreachable!("bounded shapes only"),
+    };
+    local + u.dot(&pose.translation.vector)
+}
+
+/// The gap between a and b across the plane normal to the unit `n` (a below, b above): the signed
+/// distance for the contact normal, less for any other direction.
+fn gap_along(a: &Shape, pa: &IsometryMatrix3<f64>, b: &Shape, pb: &IsometryMatrix3<f64>, n: &Vector3<f64>) -> f64 {
+    -extent(b, pb, &-n) - extent(a, pa, n)
+}
+
+/// Touching placements built as the coal test builds them: a random placement (a fifth with
+/// axis-aligned rotations), b moved back along the normal by the distance. At contact the normal
+/// must be a contact normal: the plane normal to it separates the two shapes (by their support
+/// functions, written here), b moved by `+eps` along it is `eps` apart, and by `−eps` it is not
+/// apart (it overlaps by at most `eps`; less where the normal is one of a vertex's or an edge's
+/// cone of contact normals, as on boxes).
+#[test]
+fn touching_solids_get_the_contact_normal() {
+    const EPS: f64 = 1e-6;
+    let mut rng = Rng::new(24);
+    let pairs = [(1, 1), (1, 2), (1, 3), (2, 2), (2, 3), (3, 3), (0, 2), (0, 3)];
+    for (ka, kb) in pairs {
+        // Cylinder pairs iterate: near contact their distance is good to ~5e-7 m (measured: the
+        // placements moved to contact are up to 5.4e-7 m apart by the code, and as much off in
+        // the moved ones), which bounds both checks there. The other pairs are exact.
+        let tol = if ka == 2 || kb == 2 { 1e-6 } else { 1e-12 };
+        let (mut worst_d, mut worst_plane, mut worst_eps) = (0.0f64, 0.0f64, 0.0f64);
+        for k in 0..2000 {
+            let parallel = k % 5 == 0;
+            let rot = |rng: &mut Rng| if parallel { axis_rotation(rng) } else { random_rotation(rng) };
+            let spread = [0.08, 0.25, 0.8][k % 3];
+            let ta = Vector3::new(rng.uniform(-0.2, 0.2), rng.uniform(-0.2, 0.2), rng.uniform(-0.2, 0.2));
+            let tb = Vector3::new(rng.uniform(-spread, spread), rng.uniform(-spread, spread), rng.uniform(-spread, spread));
+            let pa = IsometryMatrix3::from_parts(Translation3::from(ta), rot(&mut rng));
+            let pb = IsometryMatrix3::from_parts(Translation3::from(tb), rot(&mut rng));
+            let (a, b) = (bounded(&mut rng, ka), bounded(&mut rng, kb));
+            let r0 = signed_distance(&a, &pa, &b, &pb).unwrap();
+            let pb = Translation3::from(-r0.distance * r0.normal) * pb;
+            let r = signed_distance(&a, &pa, &b, &pb).unwrap();
+            let plane = -gap_along(&a, &pa, &b, &pb, &r.normal);
+            let moved = |s: f64| signed_distance(&a, &pa, &b, &(Translation3::from(s * r.normal) * pb)).unwrap().distance;
+            let (up, down) = (moved(EPS), moved(-EPS));
+            let eps_err = (up - EPS).abs().max((down - down.clamp(-EPS, 0.0)).abs());
+            assert!(
+                r.distance.abs() <= tol && plane <= tol && eps_err <= tol / 2.0,
+                "{} vs {} #{k}: distance {:e}, plane normal to n overlapped by {plane:e}, b moved by ±{EPS:e} along n: {up:e}, {down:e}\n{a:?} {pa}\n{b:?} {pb}\n{r:?}",
+                KINDS[ka],
+                KINDS[kb],
+                r.distance
+            );
+            worst_d = worst_d.max(r.distance.abs());
+            worst_plane = worst_plane.max(plane);
+            worst_eps = worst_eps.max(eps_err);
+        }
+        println!("{} vs {}: worst |d| {worst_d:.1e}, plane {worst_plane:.1e}, ±eps {worst_eps:.1e} m", KINDS[ka], KINDS[kb]);
+    }
+}
