@@ -172,8 +172,8 @@ def compare_pair(ka, kb, seed):
         moved[:3, 3] += 0.001 * r.normal
         changed = abs(bravo7.signed_distance(sa, ma, sb, moved).distance - d) > max(tol_d, 1e-4)
         if not changed and abs(d) < 1e-6:
-            # KNOWN DEFECT (docs/collision.md, "Known limits"): at exact touching, EPA's normal can be wrong (moving
-            # along it goes deeper). Counted and bounded below, not hidden.
+            # At exact touching, a normal along which b does not move apart (counted; none allowed: the defect of
+            # GJK/EPA's normal at contact fixed, docs/collision.md, "Known limits").
             counts["touching_normal_wrong"] = counts.get("touching_normal_wrong", 0) + 1
             changed = True
         moved_failures += changed
@@ -183,7 +183,7 @@ def compare_pair(ka, kb, seed):
     # coal's EPA slips (measured: ~5 % of the overlapping sphere-cylinder placements) leave the comparison
     # of nearly every placement.
     assert counts.get("coal_epa_deeper", 0) <= N // 10, counts
-    assert counts.get("touching_normal_wrong", 0) <= N // 1000, counts
+    assert counts.get("touching_normal_wrong", 0) == 0, counts
     return worst, counts
 
 
