@@ -30,7 +30,9 @@
 //! cylinder or box against cylinder or box) run GJK on the cores (the capsule's segment), exact in
 //! finite steps for polytopes and stopped at a bound gap of [`GJK_TOLERANCE`] for cylinders, and,
 //! when the cores overlap, EPA in fixed-capacity arrays, exact for polytopes and stopped at
-//! [`EPA_TOLERANCE`] (or [`MAX_VERTICES`] vertices) for cylinders. Each pair is computed in the
+//! [`EPA_TOLERANCE`] (or [`MAX_VERTICES`] vertices) for cylinders. At contact (|d| < 1e-6 m) their
+//! normal is checked against that of EPA on the pair with b inflated by a ball (the same normal,
+//! well conditioned) and of GJK on the pair moved apart along it. Each pair is computed in the
 //! frame of one shape, so poses far from the origin lose no digits between the two.
 //!
 //! ## Why not parry
