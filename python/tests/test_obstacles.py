@@ -78,8 +78,9 @@ def test_the_client_sets_reads_back_and_clears_every_obstacle():
         collision = arm.collision()
         assert (collision.kind, collision.actuators, collision.obstacle_id) == ("none", 0, 0)
         np.testing.assert_array_equal(collision.point, [0.0, 0.0, 0.0])
-        counters = sim.status()["counters"]
-        assert counters["commands"] == 11 and counters["dropped"] == 0, counters
+        # The sets and clears are not answered: the arm's counters catch up on its own thread.
+        assert wait_until(lambda: sim.status()["counters"]["commands"] == 11, 2.0), sim.status()["counters"]
+        assert sim.status()["counters"]["dropped"] == 0
 
 
 def test_a_malformed_obstacle_sent_raw_is_refused_and_counted():
