@@ -55,3 +55,19 @@ def wait_until(predicate, seconds: float) -> bool:
             return True
         time.sleep(0.01)
     return False
+
+
+def tight_coal_request(coal):
+    """coal's distance request with its iterations' tolerances set tight (its defaults are 1e-6 and 1e-6) and
+    the duality gap in absolute terms (coal's default criterion is relative, which leaves near-touching
+    curved pairs off by ~1e-7 m): what the coal tests compare with."""
+    req = coal.DistanceRequest()
+    req.enable_signed_distance = True
+    req.gjk_tolerance = 1e-12
+    req.epa_tolerance = 1e-12
+    req.gjk_convergence_criterion = coal.GJKConvergenceCriterion.DualityGap
+    req.gjk_convergence_criterion_type = coal.GJKConvergenceCriterionType.Absolute
+    req.gjk_max_iterations = 1000
+    req.epa_max_iterations = 1000
+    return req
+

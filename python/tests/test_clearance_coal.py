@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 import bravo7
+from conftest import tight_coal_request
 
 coal = pytest.importorskip("coal", reason="coal (pip install coal, pulled in by pin) is the reference here")
 
@@ -27,24 +28,12 @@ def coal_shape(o):
     return coal.Box(*o["size"])
 
 
-def request():
-    req = coal.DistanceRequest()
-    req.enable_signed_distance = True
-    req.gjk_tolerance = 1e-12
-    req.epa_tolerance = 1e-12
-    req.gjk_convergence_criterion = coal.GJKConvergenceCriterion.DualityGap
-    req.gjk_convergence_criterion_type = coal.GJKConvergenceCriterionType.Absolute
-    req.gjk_max_iterations = 1000
-    req.epa_max_iterations = 1000
-    return req
-
-
 def coal_distances(robot, shapes, q):
     """coal's distance of every checked pair at q, on poses composed from fk_all and the placements."""
     frames = robot.fk_all(q)
     objects = robot.collision_objects
     poses = [frames[o["frame"]] @ o["placement"] for o in objects]
-    req = request()
+    req = tight_coal_request(coal)
     out = []
     for i, j in robot.checked_collision_pairs:
         res = coal.DistanceResult()

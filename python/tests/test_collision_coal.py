@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 
 import bravo7
+from conftest import tight_coal_request
 
 coal = pytest.importorskip("coal", reason="coal (pip install coal, pulled in by pin) is the reference here")
 
@@ -95,22 +96,7 @@ def placements(rng, n):
     return out
 
 
-def tight_request():
-    """coal's request with its iterations' tolerances set tight (its defaults are 1e-6 and 1e-6)."""
-    req = coal.DistanceRequest()
-    req.enable_signed_distance = True
-    req.gjk_tolerance = 1e-12
-    req.epa_tolerance = 1e-12
-    # The duality gap in absolute terms: coal's default criterion is relative, which leaves
-    # near-touching curved pairs off by ~1e-7 m.
-    req.gjk_convergence_criterion = coal.GJKConvergenceCriterion.DualityGap
-    req.gjk_convergence_criterion_type = coal.GJKConvergenceCriterionType.Absolute
-    req.gjk_max_iterations = 1000
-    req.epa_max_iterations = 1000
-    return req
-
-
-REQUEST = tight_request()
+REQUEST = tight_coal_request(coal)
 
 
 def coal_distance(ga, ma, gb, mb):
@@ -248,7 +234,7 @@ def test_tank_wall_against_coal_mesh_and_dense_sampling(kind):
     radius, segments = 0.6, 4096
     mesh, chord = tank_wall_mesh(radius, segments, height=3.0)
     wall = bravo7.Shape.tank_wall(radius)
-    req = tight_request()
+    req = tight_coal_request(coal)
     worst_mesh = worst_dense = 0.0
     inside = poking = moved_failures = 0
     for k in range(N):

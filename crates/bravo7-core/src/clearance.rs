@@ -45,27 +45,25 @@ fn distance_on_frames(model: &Model, data: &Data, first: usize, second: usize) -
 /// Writes into `out` (length [`checked_pair_count`]) the signed distance of every checked pair at
 /// configuration `q` (`dof` values, rad or m), in the order of `checked_pairs`.
 pub fn pair_distances(model: &Model, data: &mut Data, q: &[f64], out: &mut [PairDistance]) -> Result<()> {
-    let count = checked_pair_count(model);
-    if out.len() != count {
-        return Err(Error::SizeMismatch { what: "out (one per checked pair)", expected: count, got: out.len() });
-    }
-    forward_kinematics(model, data, q)?;
-    for (slot, (i, j)) in out.iter_mut().zip(model.collision_geometry().checked_pairs()) {
-        *slot = distance_on_frames(model, data, i, j)?;
-    }
-    Ok(())
+    for_each_checked_pair(model, data, q, out, |slot, d| *slot = d)
 }
 
 /// [`pair_distances`]' signed distances alone (m), into `out` (length [`checked_pair_count`]): what a
 /// batch over many configurations stores.
 pub fn pair_distance_values(model: &Model, data: &mut Data, q: &[f64], out: &mut [f64]) -> Result<()> {
+    for_each_checked_pair(model, data, q, out, |slot, d| *slot = d.distance)
+}
+
+/// Forward kinematics at `q`, then `store` of every checked pair's distance into its slot of `out`
+/// (checked to be one per pair).
+fn for_each_checked_pair<T>(model: &Model, data: &mut Data, q: &[f64], out: &mut [T], store: impl Fn(&mut T, PairDistance)) -> Result<()> {
     let count = checked_pair_count(model);
     if out.len() != count {
         return Err(Error::SizeMismatch { what: "out (one per checked pair)", expected: count, got: out.len() });
     }
     forward_kinematics(model, data, q)?;
     for (slot, (i, j)) in out.iter_mut().zip(model.collision_geometry().checked_pairs()) {
-        *slot = distance_on_frames(model, data, i, j)?.distance;
+        store(slot, distance_on_frames(model, data, i, j)?);
     }
     Ok(())
 }
