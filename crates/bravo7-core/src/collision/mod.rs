@@ -222,10 +222,11 @@ fn touching_normal(diff: &gjk::Difference<'_>, r: CoreResult) -> CoreResult {
         gjk::Gjk::Overlap(_) => rough,
     };
     let separation = |n: &Vector3<f64>| diff.support(&-n).w.dot(n);
-    let mut n = r.n;
+    let (mut n, mut best) = (r.n, separation(&r.n));
     for candidate in [rough, polished] {
-        if separation(&candidate) > separation(&n) {
-            n = candidate;
+        let s = separation(&candidate);
+        if s > best {
+            (n, best) = (candidate, s);
         }
     }
     if n == r.n {
