@@ -4,6 +4,7 @@ use nalgebra::{DMatrix, Matrix6, Vector6};
 
 use crate::model::JointKind;
 
+use super::placements::{force_to_parent, joint_component};
 use super::world::{check, setup, total_inertia, BodyInertia};
 use crate::data::Data;
 use crate::error::Result;
@@ -43,14 +44,11 @@ fn mass_matrix_local<'d>(model: &Model, data: &'d mut Data, q: &[f64]) -> Result
             }
             JointKind::Prismatic => Vector6::new(0.0, 0.0, composite.mass, h.y, -h.x, 0.0),
         };
-        dd.mass[(j, j)] = component(joints[j].kind, &f) + dyn_[j].armature;
+        dd.mass[(j, j)] = joint_component(joints[j].kind, &f) + dyn_[j].armature;
         for k in (0..j).rev() {
             // Carry the force from frame k+1 to frame k.
-            let (r, p) = (&dd.xr[k + 1], &dd.xp[k + 1]);
-            let lin = r * f.fixed_rows::<3>(0);
-            let ang = r * f.fixed_rows::<3>(3) + p.cross(&lin);
-            f = Vector6::new(lin.x, lin.y, lin.z, ang.x, ang.y, ang.z);
-            let m = component(joints[k].kind, &f);
+            f = force_to_parent(&dd.xr[k + 1], &dd.xp[k + 1], &f);
+            let m = joint_component(joints[k].kind, &f);
             dd.mass[(k, j)] = m;
             dd.mass[(j, k)] = m;
         }
@@ -103,15 +101,6 @@ fn line_terms(model: &Model, dd: &mut crate::data::DynamicsData) {
         for k in 0..l {
             dd.mass[(l, k)] = dd.mass[(k, l)];
         }
-    }
-}
-
-/// `S · f` for a joint moving about or along its frame's z.
-#[inline(always)]
-fn component(kind: JointKind, f: &Vector6<f64>) -> f64 {
-    match kind {
-        JointKind::Revolute => f[5],
-        JointKind::Prismatic => f[2],
     }
 }
 
@@ -185,18 +174,15 @@ pub fn coriolis_matrix<'d>(model: &Model, data: &'d mut Data, q: &[f64], v: &[f6
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::dynamics::test_chains::random_chain;
-    use crate::model::{presets, Inertia, Medium, Payload};
+    use crate::dynamics::test_chains::{presets_and_random_chains, wet_payload};
+    use crate::model::{presets, Medium};
     use crate::random::Rng;
-    use nalgebra::{Matrix3, Vector3};
+    use nalgebra::Vector3;
 
     #[test]
     fn local_and_world_crba_agree() {
         let mut rng = Rng::new(5);
-        let mut models: Vec<Model> = presets::PRESET_NAMES.iter().map(|n| presets::by_name(n).unwrap().unwrap()).collect();
-        for n in 1..=8 {
-            models.push(random_chain(&mut rng, n));
-        }
+        let models = presets_and_random_chains(&mut rng);
         for model in models {
             let mut data = Data::new(&model);
             for _ in 0..200 {
@@ -214,15 +200,8 @@ mod tests {
     #[test]
     fn local_and_world_crba_agree_in_water() {
         let mut rng = Rng::new(13);
-        let mut models: Vec<Model> = presets::PRESET_NAMES.iter().map(|n| presets::by_name(n).unwrap().unwrap()).collect();
-        for n in 1..=8 {
-            models.push(random_chain(&mut rng, n));
-        }
-        let payload = Payload {
-            inertia: Inertia::new(0.5, Vector3::new(0.02, 0.0, 0.03), Matrix3::from_diagonal(&Vector3::new(1e-3, 2e-3, 1.5e-3))),
-            volume: 4e-4,
-            center_of_buoyancy: Vector3::new(0.02, 0.0, 0.02),
-        };
+        let models = presets_and_random_chains(&mut rng);
+        let payload = wet_payload();
         let mut with_cylinders = 0;
         for model in models {
             let wet = model.clone().with_medium(Medium::fresh_water()).unwrap().with_payload(Some(payload)).unwrap();

@@ -2,7 +2,7 @@
 //! algorithms (the mass matrix, RNEA in air) carry motions, forces and inertias along, instead of
 //! running forward kinematics and moving every inertia to world coordinates.
 
-use nalgebra::{Matrix3, Vector3};
+use nalgebra::{Matrix3, Vector3, Vector6};
 
 use crate::kinematics::joint_sin_cos;
 use crate::math::BLOCK;
@@ -43,5 +43,23 @@ pub(crate) fn joint_placements(model: &Model, q: &[f64], xr: &mut [Matrix3<f64>]
             xr[i] = r;
             xp[i] = p;
         }
+    }
+}
+
+/// A spatial force `f` of joint frame `i` carried into frame `i − 1` by its placement (`r`, `p` as
+/// [`joint_placements`] writes them): `F' = R F`, `n' = R n + p × F'`.
+#[inline(always)]
+pub(crate) fn force_to_parent(r: &Matrix3<f64>, p: &Vector3<f64>, f: &Vector6<f64>) -> Vector6<f64> {
+    let force = r * f.fixed_rows::<3>(0);
+    let moment = r * f.fixed_rows::<3>(3) + p.cross(&force);
+    Vector6::new(force.x, force.y, force.z, moment.x, moment.y, moment.z)
+}
+
+/// `S · f` for a joint moving about (revolute) or along (prismatic) its frame's z, `f` in that frame.
+#[inline(always)]
+pub(crate) fn joint_component(kind: JointKind, f: &Vector6<f64>) -> f64 {
+    match kind {
+        JointKind::Revolute => f[5],
+        JointKind::Prismatic => f[2],
     }
 }

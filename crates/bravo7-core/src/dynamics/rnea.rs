@@ -4,6 +4,7 @@
 use nalgebra::{DVector, Vector3, Vector6};
 
 use super::fluid::{add_cylinder_forces, add_fluid_forces, lift_force, record_motion, CylinderGeometry};
+use super::placements::{force_to_parent, joint_component};
 use super::world::{body_bias, check, gravity_acceleration, setup, subtract_external_forces, BodyInertia};
 use crate::data::Data;
 use crate::error::{check_result, Result};
@@ -178,19 +179,11 @@ fn rnea_joint_frames<'d>(model: &Model, data: &'d mut Data, q: &[f64], v: &[f64]
     let mut f = Vector6::zeros();
     for i in (0..n).rev() {
         if i + 1 < n {
-            // Force transform into frame i: F' = R F, n' = R n + p × F'.
-            let (r, p) = (&dd.xr[i + 1], &dd.xp[i + 1]);
-            let force = r * f.fixed_rows::<3>(0);
-            let moment = r * f.fixed_rows::<3>(3) + p.cross(&force);
-            f = Vector6::new(force.x, force.y, force.z, moment.x, moment.y, moment.z);
+            f = force_to_parent(&dd.xr[i + 1], &dd.xp[i + 1], &f);
         }
         f += dd.f[i];
         let jd = &dyn_.joints[i];
-        let component = match joints[i].kind {
-            JointKind::Revolute => f[5],
-            JointKind::Prismatic => f[2],
-        };
-        dd.tau[i] = component + jd.friction.torque(v[i]) + jd.armature * a[i];
+        dd.tau[i] = joint_component(joints[i].kind, &f) + jd.friction.torque(v[i]) + jd.armature * a[i];
     }
     Ok(&data.dyn_.tau)
 }
@@ -198,20 +191,36 @@ fn rnea_joint_frames<'d>(model: &Model, data: &'d mut Data, q: &[f64], v: &[f64]
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::dynamics::test_chains::random_chain;
+    use crate::dynamics::test_chains::{presets_and_random_chains, wet_payload};
     use crate::model::{presets, Inertia, Medium, Payload};
     use crate::random::Rng;
     use nalgebra::Matrix3;
+
+    /// The joint-frame RNEA against the world-coordinate one on 300 random states of `model`
+    /// (positions, velocities and accelerations in ±3), to 1e-12 of the torques' scale; returns the
+    /// number of states.
+    fn assert_joint_frames_match_world(model: &Model, rng: &mut Rng) -> usize {
+        let mut data = Data::new(model);
+        let dof = model.dof();
+        let mut x = vec![0.0; 3 * dof];
+        for _ in 0..300 {
+            rng.fill_uniform(&mut x, -3.0, 3.0);
+            let (q, rest) = x.split_at(dof);
+            let (v, a) = rest.split_at(dof);
+            let local = rnea_joint_frames(model, &mut data, q, v, a).unwrap().clone();
+            let world = rnea_world(model, &mut data, q, v, a, None).unwrap();
+            let scale = world.amax().max(1.0);
+            assert!((&local - world).amax() <= 1e-12 * scale, "{}: {:e}", model.name(), (&local - world).amax() / scale);
+        }
+        300
+    }
 
     /// The joint-frame RNEA against the world-coordinate one, in air, on every preset (with and without
     /// a payload and joint friction) and on random chains with prismatic joints and general placements.
     #[test]
     fn joint_frame_and_world_rnea_agree_in_air() {
         let mut rng = Rng::new(31);
-        let mut models: Vec<Model> = presets::PRESET_NAMES.iter().map(|n| presets::by_name(n).unwrap().unwrap()).collect();
-        for n in 1..=8 {
-            models.push(random_chain(&mut rng, n));
-        }
+        let models = presets_and_random_chains(&mut rng);
         let payload = Payload {
             inertia: Inertia::new(0.7, Vector3::new(0.01, -0.02, 0.04), Matrix3::from_diagonal(&Vector3::new(1e-3, 2e-3, 1.5e-3))),
             volume: 0.0,
@@ -222,19 +231,7 @@ mod tests {
             let loaded = model.clone().with_payload(Some(payload)).unwrap();
             for model in [model, loaded] {
                 assert!(!model.dynamics().water);
-                let mut data = Data::new(&model);
-                let dof = model.dof();
-                let mut x = vec![0.0; 3 * dof];
-                for _ in 0..300 {
-                    rng.fill_uniform(&mut x, -3.0, 3.0);
-                    let (q, rest) = x.split_at(dof);
-                    let (v, a) = rest.split_at(dof);
-                    let local = rnea_joint_frames(&model, &mut data, q, v, a).unwrap().clone();
-                    let world = rnea_world(&model, &mut data, q, v, a, None).unwrap();
-                    let scale = world.amax().max(1.0);
-                    assert!((&local - world).amax() <= 1e-12 * scale, "{}: {:e}", model.name(), (&local - world).amax() / scale);
-                    checked += 1;
-                }
+                checked += assert_joint_frames_match_world(&model, &mut rng);
             }
         }
         assert_eq!(checked, 2 * 300 * (presets::PRESET_NAMES.len() + 8));
@@ -245,33 +242,15 @@ mod tests {
     #[test]
     fn joint_frame_and_world_rnea_agree_in_water() {
         let mut rng = Rng::new(37);
-        let mut models: Vec<Model> = presets::PRESET_NAMES.iter().map(|n| presets::by_name(n).unwrap().unwrap()).collect();
-        for n in 1..=8 {
-            models.push(random_chain(&mut rng, n));
-        }
-        let payload = Payload {
-            inertia: Inertia::new(0.5, Vector3::new(0.02, 0.0, 0.03), Matrix3::from_diagonal(&Vector3::new(1e-3, 2e-3, 1.5e-3))),
-            volume: 4e-4,
-            center_of_buoyancy: Vector3::new(0.02, 0.0, 0.02),
-        };
+        let models = presets_and_random_chains(&mut rng);
+        let payload = wet_payload();
         let mut with_cylinders = 0;
         for model in models {
             let wet = model.clone().with_medium(Medium::fresh_water()).unwrap().with_payload(Some(payload)).unwrap();
             let current = wet.clone().with_medium(Medium { current: Vector3::new(0.3, -0.2, 0.05), ..Medium::sea_water() }).unwrap();
             for model in [wet, current] {
                 with_cylinders += usize::from(!model.dynamics().cylinders.is_empty());
-                let mut data = Data::new(&model);
-                let dof = model.dof();
-                let mut x = vec![0.0; 3 * dof];
-                for _ in 0..300 {
-                    rng.fill_uniform(&mut x, -3.0, 3.0);
-                    let (q, rest) = x.split_at(dof);
-                    let (v, a) = rest.split_at(dof);
-                    let local = rnea_joint_frames(&model, &mut data, q, v, a).unwrap().clone();
-                    let world = rnea_world(&model, &mut data, q, v, a, None).unwrap();
-                    let scale = world.amax().max(1.0);
-                    assert!((&local - world).amax() <= 1e-12 * scale, "{}: {:e}", model.name(), (&local - world).amax() / scale);
-                }
+                assert_joint_frames_match_world(&model, &mut rng);
             }
         }
         assert!(with_cylinders >= 2 * (presets::PRESET_NAMES.len() - 1 + 8), "{with_cylinders}");

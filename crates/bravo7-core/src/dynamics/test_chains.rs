@@ -3,7 +3,7 @@
 
 use nalgebra::{IsometryMatrix3, Matrix3, Rotation3, Translation3, Unit, Vector3};
 
-use crate::model::{Body, Hydrodynamics, Inertia, JointKind, JointLimits, JointSpec, Model, ModelBuilder};
+use crate::model::{presets, Body, Hydrodynamics, Inertia, JointKind, JointLimits, JointSpec, Model, ModelBuilder, Payload};
 use crate::random::Rng;
 
 /// A random chain with generic, parallel and nearly parallel axes, prismatic joints, and a body
@@ -42,4 +42,23 @@ pub(crate) fn random_chain(rng: &mut Rng, n: usize) -> Model {
         });
     }
     b.build().unwrap()
+}
+
+/// Every preset, then random chains of 1 to 8 joints drawn from `rng`: the models the joint-frame
+/// algorithms are compared with the world-coordinate ones on.
+pub(crate) fn presets_and_random_chains(rng: &mut Rng) -> Vec<Model> {
+    let mut models: Vec<Model> = presets::PRESET_NAMES.iter().map(|n| presets::by_name(n).unwrap().unwrap()).collect();
+    for n in 1..=8 {
+        models.push(random_chain(rng, n));
+    }
+    models
+}
+
+/// A payload with volume (so buoyant) and its centre of buoyancy off its COM, for the tests in a fluid.
+pub(crate) fn wet_payload() -> Payload {
+    Payload {
+        inertia: Inertia::new(0.5, Vector3::new(0.02, 0.0, 0.03), Matrix3::from_diagonal(&Vector3::new(1e-3, 2e-3, 1.5e-3))),
+        volume: 4e-4,
+        center_of_buoyancy: Vector3::new(0.02, 0.0, 0.02),
+    }
 }
