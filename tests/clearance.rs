@@ -5,13 +5,28 @@
 use bravo7::clearance::{checked_pair_count, closest_pair, pair_distance_jacobian, pair_distances};
 use bravo7::collision::{signed_distance, PairDistance, Shape};
 use bravo7::kinematics::all_frame_poses;
-use bravo7::model::presets;
+use bravo7::model::{presets, CollisionObject};
 use bravo7::random::Rng;
 use bravo7::{Data, Error, Frame, Model};
 use nalgebra::IsometryMatrix3;
 
+/// A preset with obstacles in the world added: a floor 0.4 m below the base, a tilted box beside it,
+/// a tank wall of radius 1.1 m and a ball above; each checked against every link, by the presets' rule.
 fn preset(name: &str) -> Model {
-    presets::by_name(name).unwrap().unwrap()
+    let model = presets::by_name(name).unwrap().unwrap();
+    let mut geometry = model.collision_geometry().clone();
+    let box_pose = IsometryMatrix3::new(nalgebra::Vector3::new(0.35, -0.3, 0.1), nalgebra::Vector3::new(0.2, -0.4, 0.7));
+    let obstacles = [
+        ("floor", IsometryMatrix3::translation(0.0, 0.0, -0.4), Shape::half_space()),
+        ("crate", box_pose, Shape::cuboid([0.2, 0.3, 0.25])),
+        ("tank", IsometryMatrix3::identity(), Shape::tank_wall(1.1)),
+        ("buoy", IsometryMatrix3::translation(0.1, 0.2, 0.8), Shape::sphere(0.1)),
+    ];
+    for (name, placement, shape) in obstacles {
+        let k = geometry.add(CollisionObject { name: name.into(), frame: Frame::World, placement, shape: shape.unwrap() }).unwrap();
+        geometry.allow_same_and_adjacent_frames_of(k);
+    }
+    model.with_collision_geometry(geometry).unwrap()
 }
 
 /// A configuration drawn within the limits (±π where a joint has none).
@@ -55,6 +70,7 @@ fn every_checked_pair_and_the_closest_on_every_preset() {
                     Frame::Base => frames[0],
                     Frame::Link(i) => frames[i + 1],
                     Frame::Tool => frames[model.dof() + 1],
+                    Frame::World => IsometryMatrix3::identity(),
                 };
                 frame * object.placement
             };

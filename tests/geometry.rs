@@ -42,6 +42,7 @@ fn body(frame: Frame, dof: usize) -> usize {
         Frame::Base => 0,
         Frame::Link(i) => i + 1,
         Frame::Tool => dof,
+        Frame::World => panic!("the presets carry no world objects"),
     }
 }
 
@@ -279,6 +280,34 @@ fn adding_removing_attaching_and_allowing_validate_and_name_what_is_wrong() {
     g.allow_same_and_adjacent_frames();
     assert_eq!(g.allowed_pairs(), [(0, 1)]);
     assert!(g.same_or_adjacent(0, 1));
+}
+
+#[test]
+fn world_obstacles_are_checked_against_every_link_but_not_against_the_base_or_each_other() {
+    let mut g = CollisionGeometry::new(6);
+    let names = ["base", "world_a", "world_b", "link0", "link1", "tool"];
+    let frames = [Frame::Base, Frame::World, Frame::World, Frame::Link(0), Frame::Link(1), Frame::Tool];
+    for (name, frame) in names.iter().zip(frames) {
+        g.add(cylinder(name, frame)).unwrap();
+    }
+    g.allow_same_and_adjacent_frames();
+    // Fixed to each other: base–world and world–world; the chain's neighbours: base–link0, link0–link1.
+    assert_eq!(g.allowed_pairs(), [(0, 1), (0, 2), (0, 3), (1, 2), (3, 4)]);
+    // The obstacles are checked against link 0 (which swings by the base) and everything after it.
+    let checked: Vec<_> = g.checked_pairs().filter(|&(i, j)| i == 1 || j == 1).collect();
+    assert_eq!(checked, [(1, 3), (1, 4), (1, 5)]);
+    // One object's rule alone gives the same pairs as the whole rule, for that object.
+    let mut one = g.clone();
+    for &(i, j) in g.allowed_pairs() {
+        one.disallow(i, j).unwrap();
+    }
+    one.allow_same_and_adjacent_frames_of(1);
+    assert_eq!(one.allowed_pairs(), [(0, 1), (1, 2)]);
+    // The world frame's pose is the identity whatever the model's base transform.
+    let model = preset("bravo7");
+    let mut data = Data::new(&model);
+    forward_kinematics(&model, &mut data, &[0.3; 6]).unwrap();
+    assert_eq!(data.frame_pose(&model, Frame::World), IsometryMatrix3::identity());
 }
 
 #[test]

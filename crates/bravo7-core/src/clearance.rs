@@ -118,7 +118,7 @@ pub fn pair_distance_jacobian(
 /// when the frame is link `i ≥ j` or the tool, by `z_j × (p − o_j)` (revolute) or `z_j` (prismatic).
 fn add_point_jacobian(model: &Model, data: &Data, frame: Frame, p: &Vector3<f64>, n: &Vector3<f64>, sign: f64, row: &mut [f64]) {
     let moved_by = match frame {
-        Frame::Base => 0,
+        Frame::Base | Frame::World => 0,
         Frame::Link(i) => i + 1,
         Frame::Tool => model.dof(),
     };

@@ -158,6 +158,7 @@ impl Data {
             Frame::Base => *model.base(),
             Frame::Link(i) => self.joint_frames[i] * model.link_offset(i),
             Frame::Tool => self.tool,
+            Frame::World => IsometryMatrix3::identity(),
         }
     }
 

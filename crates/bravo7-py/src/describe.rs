@@ -125,7 +125,7 @@ impl Robot {
     /// The collision objects on the model's frames (empty for a DH table or URDF; the presets carry
     /// their manufacturer URDF's ``<collision>`` primitives, docs/collision.md): a list of dicts with
     /// ``name``, ``frame`` (the index ``frame_pose`` takes: 0 the base, k link frame k, dof + 1 the
-    /// tool), ``placement`` (4 × 4, frame ← shape, m), ``shape`` (``"sphere"``, ``"capsule"``,
+    /// tool; ``"world"`` for an obstacle in the world frame), ``placement`` (4 × 4, frame ← shape, m), ``shape`` (``"sphere"``, ``"capsule"``,
     /// ``"cylinder"``, ``"box"``, ``"half_space"`` or ``"tank_wall"``) and its sizes in m:
     /// ``radius`` and ``length`` (a capsule's without its caps, a cylinder's full), ``size`` (a box's
     /// full sides).
@@ -138,12 +138,12 @@ impl Robot {
         for o in model.collision_geometry().objects() {
             let d = PyDict::new(py);
             d.set_item("name", &o.name)?;
-            let frame = match o.frame {
-                Frame::Base => 0,
-                Frame::Link(i) => i + 1,
-                Frame::Tool => model.dof() + 1,
-            };
-            d.set_item("frame", frame)?;
+            match o.frame {
+                Frame::Base => d.set_item("frame", 0)?,
+                Frame::Link(i) => d.set_item("frame", i + 1)?,
+                Frame::Tool => d.set_item("frame", model.dof() + 1)?,
+                Frame::World => d.set_item("frame", "world")?,
+            }
             let m = o.placement.to_homogeneous();
             let rows: Vec<Vec<f64>> = (0..4).map(|r| (0..4).map(|c| m[(r, c)]).collect()).collect();
             d.set_item("placement", PyArray2::from_vec2(py, &rows)?)?;

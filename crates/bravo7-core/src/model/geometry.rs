@@ -3,8 +3,8 @@
 //!
 //! # Frames and units
 //! Each [`CollisionObject`] rides on one frame of the model: [`Frame::Base`] (frame {0}),
-//! [`Frame::Link`]`(i)` (the frame moved by joint `i`, 0-based) or [`Frame::Tool`] (rigid on the
-//! last link). Its `placement` is `frame ← shape` (m), the shape given in its own frame (see
+//! [`Frame::Link`]`(i)` (the frame moved by joint `i`, 0-based), [`Frame::Tool`] (rigid on the
+//! last link) or [`Frame::World`] (an obstacle in the arm's surroundings). Its `placement` is `frame ← shape` (m), the shape given in its own frame (see
 //! [`Shape`]: a cylinder's axis and a capsule's segment along z, a box's full sides). The object's
 //! world pose is `world ← frame` ([`crate::Data::frame_pose`]) times its placement.
 //!
@@ -64,14 +64,23 @@ impl TryFrom<StoredGeometry> for CollisionGeometry {
     }
 }
 
-/// The rigid body a frame belongs to: 0 the base, `i + 1` link `i`; the tool is rigid on the last
-/// link, so it shares its body.
+/// The rigid body a frame belongs to: 0 the base (and the world, to which the base is bolted), `i + 1`
+/// link `i`; the tool is rigid on the last link, so it shares its body.
 fn body_of(frame: Frame, dof: usize) -> usize {
     match frame {
-        Frame::Base => 0,
+        Frame::Base | Frame::World => 0,
         Frame::Link(i) => i + 1,
         Frame::Tool => dof,
     }
+}
+
+/// True when frames `a` and `b` are on one rigid body or on bodies one joint apart. The world is the
+/// base's body but has no joint to link 0: an obstacle beside the base is checked against link 0,
+/// which can swing into it, and against every link after it.
+fn same_or_adjacent_frames(a: Frame, b: Frame, dof: usize) -> bool {
+    let (i, j) = (body_of(a, dof), body_of(b, dof));
+    let world_to_chain = (a == Frame::World && j > 0) || (b == Frame::World && i > 0);
+    i.abs_diff(j) <= 1 && !world_to_chain
 }
 
 /// Checks a placement: finite, a proper rotation (to 1e-9), within [`MAX_POSE_DISTANCE`] of the
@@ -235,25 +244,31 @@ impl CollisionGeometry {
     }
 
     /// Allows every pair of objects on the same rigid body or on bodies one joint apart (the base
-    /// and link 0, link `i` and link `i + 1`; the tool is part of the last link): the parts of one
-    /// link overlap and neighbours touch at their joint by construction.
+    /// and link 0, link `i` and link `i + 1`; the tool is part of the last link; world objects are
+    /// on the base's body but not next to link 0): the parts of one link overlap, neighbours touch
+    /// at their joint by construction, and objects fixed to the world and the base never move
+    /// relative to each other.
     pub fn allow_same_and_adjacent_frames(&mut self) {
-        let n = self.objects.len();
-        for i in 0..n {
-            for j in i + 1..n {
-                let (a, b) = (body_of(self.objects[i].frame, self.dof), body_of(self.objects[j].frame, self.dof));
-                if a.abs_diff(b) <= 1 {
-                    // In range and distinct by construction.
-                    let _ = self.allow(i, j);
-                }
+        for k in 0..self.objects.len() {
+            self.allow_same_and_adjacent_frames_of(k);
+        }
+    }
+
+    /// [`CollisionGeometry::allow_same_and_adjacent_frames`] for the pairs of object `k` only: what
+    /// a newly added object needs (an object index out of range is no change).
+    pub fn allow_same_and_adjacent_frames_of(&mut self, k: usize) {
+        for other in 0..self.objects.len() {
+            if other != k && k < self.objects.len() && self.same_or_adjacent(k, other) {
+                // In range and distinct by construction.
+                let _ = self.allow(k, other);
             }
         }
     }
 
-    /// True when objects `i` and `j` are on the same rigid body or on bodies one joint apart.
+    /// True when objects `i` and `j` are on the same rigid body or on bodies one joint apart (see
+    /// [`CollisionGeometry::allow_same_and_adjacent_frames`]).
     pub fn same_or_adjacent(&self, i: usize, j: usize) -> bool {
-        let (a, b) = (body_of(self.objects[i].frame, self.dof), body_of(self.objects[j].frame, self.dof));
-        a.abs_diff(b) <= 1
+        same_or_adjacent_frames(self.objects[i].frame, self.objects[j].frame, self.dof)
     }
 
     /// Checks everything again (after deserialising, or against a model of `dof` joints with

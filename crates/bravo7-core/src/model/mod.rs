@@ -178,6 +178,9 @@ pub enum Frame {
     Link(usize),
     /// The tool frame.
     Tool,
+    /// The world frame itself (identity pose): what a [`CollisionObject`] that is an obstacle in the
+    /// arm's surroundings (a tank wall, the floor, a frame box) rides on. Fixed, as the base is.
+    World,
 }
 
 /// An immutable, validated robot model. Build it with [`ModelBuilder`], [`dh::DhTable`],
