@@ -2,7 +2,7 @@
 //! on poses composed here from `all_frame_poses`, the closest pair against the minimum, the distance
 //! Jacobian against central finite differences, and the refusals.
 
-use bravo7::clearance::{checked_pair_count, closest_pair, pair_distance_jacobian, pair_distances};
+use bravo7::clearance::{check_path, checked_pair_count, closest_pair, in_collision, pair_distance_jacobian, pair_distance_values, pair_distances};
 use bravo7::collision::{signed_distance, PairDistance, Shape};
 use bravo7::kinematics::all_frame_poses;
 use bravo7::model::{presets, CollisionObject};
@@ -86,6 +86,52 @@ fn every_checked_pair_and_the_closest_on_every_preset() {
             assert_eq!((closest.first, closest.second), pairs[k], "{name}");
             assert_eq!(closest.distance.distance, min);
         }
+    }
+}
+
+/// The margin test and the path check against the minimum of every pair's distance: the same answer
+/// at margins around the configurations' closest distances, the first sample and its closest pair.
+#[test]
+fn the_margin_test_and_the_path_check_agree_with_every_pair() {
+    let mut rng = Rng::new(47);
+    for name in presets::PRESET_NAMES {
+        let model = preset(name);
+        let mut data = Data::new(&model);
+        let mut values = vec![0.0; checked_pair_count(&model)];
+        let mut path = Vec::new();
+        let mut minima = Vec::new();
+        for _ in 0..60 {
+            let q = random_q(&model, &mut rng);
+            pair_distance_values(&model, &mut data, &q, &mut values).unwrap();
+            let min = values.iter().copied().fold(f64::INFINITY, f64::min);
+            // Just above and just below the closest distance, and far either side.
+            for (margin, expected) in [(min + 1e-9, true), (min - 1e-9, false), (min + 0.5, true), (min - 0.5, false)] {
+                assert_eq!(in_collision(&model, &mut data, &q, margin).unwrap(), expected, "{name} margin {margin} min {min}");
+            }
+            path.extend_from_slice(&q);
+            minima.push(min);
+        }
+        for margin in [-0.02, 0.0, 0.01, 0.05] {
+            let expected = minima.iter().position(|&m| m < margin);
+            let got = check_path(&model, &mut data, &path, margin).unwrap();
+            assert_eq!(got.map(|c| c.sample), expected, "{name} margin {margin}");
+            if let Some(contact) = got {
+                let q = &path[contact.sample * model.dof()..][..model.dof()];
+                let closest = closest_pair(&model, &mut data, q).unwrap().unwrap();
+                assert_eq!((contact.pair.first, contact.pair.second, contact.pair.distance.distance), (closest.first, closest.second, minima[contact.sample]));
+            }
+        }
+    }
+    let model = preset("bravo7");
+    let mut data = Data::new(&model);
+    let e = check_path(&model, &mut data, &[0.0; 7], 0.01).unwrap_err().to_string();
+    assert!(e.contains("path") && e.contains("N × 6") && e.contains("got 7"), "{e}");
+    let mut nan = vec![0.1; 12];
+    nan[8] = f64::NAN;
+    let e = check_path(&model, &mut data, &nan, 0.01).unwrap_err().to_string();
+    assert!(e.contains("path") && e.contains("element 8"), "{e}");
+    for bad in [f64::NAN, f64::INFINITY] {
+        assert!(in_collision(&model, &mut data, &[0.1; 6], bad).unwrap_err().to_string().contains("margin"));
     }
 }
 

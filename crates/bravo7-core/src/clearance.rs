@@ -1,14 +1,19 @@
 //! The arm's clearance at a configuration: the signed distance of every checked pair of its
 //! collision objects ([`crate::model::CollisionGeometry::checked_pairs`], in that order), the
-//! closest pair, and a pair's distance Jacobian. No allocation.
+//! closest pair, whether any pair is closer than a margin, the first sample of a path that is, and
+//! a pair's distance Jacobian. No allocation.
+//!
+//! The closest pair, the margin test and the path check skip a pair unseen when a lower bound on its
+//! distance (the gap between bounding balls, [`crate::collision::Shape::bounding_radius`]) already
+//! rules it out; what they return is what computing every pair would give.
 //!
 //! Conventions are [`crate::collision`]'s: distances in m, negative when two objects overlap; the
 //! witness points and the normal (from the pair's first object towards its second) in world axes.
 //! An object's world pose is its frame's pose after forward kinematics times its placement.
 
-use nalgebra::{IsometryMatrix3, Vector3};
+use nalgebra::{IsometryMatrix3, Point3, Vector3};
 
-use crate::collision::{signed_distance, PairDistance};
+use crate::collision::{signed_distance, PairDistance, Shape};
 use crate::data::Data;
 use crate::error::{bad_argument, Error, Result};
 use crate::kinematics::forward_kinematics;
@@ -37,7 +42,7 @@ fn object_pose(model: &Model, data: &Data, k: usize) -> IsometryMatrix3<f64> {
 }
 
 /// The signed distance of objects `first` and `second` on the frames of the last forward kinematics.
-fn distance_on_frames(model: &Model, data: &Data, first: usize, second: usize) -> Result<PairDistance> {
+pub(crate) fn distance_on_frames(model: &Model, data: &Data, first: usize, second: usize) -> Result<PairDistance> {
     let objects = model.collision_geometry().objects();
     signed_distance(&objects[first].shape, &object_pose(model, data, first), &objects[second].shape, &object_pose(model, data, second))
 }
@@ -72,14 +77,105 @@ fn for_each_checked_pair<T>(model: &Model, data: &mut Data, q: &[f64], out: &mut
 /// the model has no checked pair.
 pub fn closest_pair(model: &Model, data: &mut Data, q: &[f64]) -> Result<Option<ClosestPair>> {
     forward_kinematics(model, data, q)?;
+    closest_on_frames(model, data, f64::INFINITY)
+}
+
+/// The closest checked pair on the frames of the last forward kinematics among those closer than
+/// `below` (m); a pair whose lower bound is not below the best so far cannot be strictly closer, so
+/// it is skipped.
+fn closest_on_frames(model: &Model, data: &Data, below: f64) -> Result<Option<ClosestPair>> {
     let mut closest: Option<ClosestPair> = None;
     for (i, j) in model.collision_geometry().checked_pairs() {
+        let best = closest.map_or(below, |c| c.distance.distance);
+        if lower_bound_on_frames(model, data, i, j) >= best {
+            continue;
+        }
         let distance = distance_on_frames(model, data, i, j)?;
-        if closest.is_none_or(|c| distance.distance < c.distance.distance) {
+        if distance.distance < best {
             closest = Some(ClosestPair { first: i, second: j, distance });
         }
     }
     Ok(closest)
+}
+
+/// True when some checked pair's signed distance at `q` is below `margin` (m; 0 for "overlapping",
+/// a positive margin for "closer than"). Stops at the first such pair.
+pub fn in_collision(model: &Model, data: &mut Data, q: &[f64], margin: f64) -> Result<bool> {
+    check_margin(margin)?;
+    forward_kinematics(model, data, q)?;
+    for (i, j) in model.collision_geometry().checked_pairs() {
+        if lower_bound_on_frames(model, data, i, j) < margin && distance_on_frames(model, data, i, j)?.distance < margin {
+            return Ok(true);
+        }
+    }
+    Ok(false)
+}
+
+/// Where a path first comes closer than its margin: the sample's index and its closest pair.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PathContact {
+    /// Index of the first sample (row of the path) with a checked pair closer than the margin.
+    pub sample: usize,
+    /// The closest checked pair at that sample.
+    pub pair: ClosestPair,
+}
+
+/// The first sample of `path` (`N × dof` values, row-major: one configuration per row) at which a
+/// checked pair is closer than `margin` (m), with the closest pair there; `None` when every sample
+/// keeps the margin. Only the samples are checked, not the motion between them: sample finely
+/// enough that no object moves more than the margin between two samples.
+pub fn check_path(model: &Model, data: &mut Data, path: &[f64], margin: f64) -> Result<Option<PathContact>> {
+    check_margin(margin)?;
+    let dof = model.dof();
+    if dof == 0 || path.len() % dof != 0 {
+        return Err(bad_argument("path", format!("expected N × {dof} values (one configuration per row), got {}", path.len())));
+    }
+    // The flat index of a NaN names its sample: row = index / dof.
+    crate::error::check_vector("path", path, path.len())?;
+    for (sample, q) in path.chunks_exact(dof).enumerate() {
+        forward_kinematics(model, data, q)?;
+        if let Some(pair) = closest_on_frames(model, data, margin)? {
+            return Ok(Some(PathContact { sample, pair }));
+        }
+    }
+    Ok(None)
+}
+
+fn check_margin(margin: f64) -> Result<()> {
+    if !margin.is_finite() {
+        return Err(bad_argument("margin", format!("expected a finite distance in m, got {margin}")));
+    }
+    Ok(())
+}
+
+/// A lower bound on the signed distance of objects `first` and `second` on the frames of the last
+/// forward kinematics (see [`distance_lower_bound`]).
+pub(crate) fn lower_bound_on_frames(model: &Model, data: &Data, first: usize, second: usize) -> f64 {
+    let objects = model.collision_geometry().objects();
+    distance_lower_bound(&objects[first].shape, &object_pose(model, data, first), &objects[second].shape, &object_pose(model, data, second))
+}
+
+/// A lower bound on the signed distance of `a` at `pose_a` and `b` at `pose_b` from the bounding ball
+/// of each bounded shape: the gap between the two balls, or between a ball and a half-space's plane
+/// or a tank wall's cylinder. A shape inside a ball is no closer to, nor deeper in, anything than the
+/// ball. `−∞` for two unbounded shapes (a pair the distance refuses).
+pub(crate) fn distance_lower_bound(a: &Shape, pose_a: &IsometryMatrix3<f64>, b: &Shape, pose_b: &IsometryMatrix3<f64>) -> f64 {
+    match (a.bounding_radius(), b.bounding_radius()) {
+        (Some(ra), Some(rb)) => (pose_a.translation.vector - pose_b.translation.vector).norm() - ra - rb,
+        (Some(r), None) => gap_to_unbounded(&pose_a.translation.vector, r, b, pose_b),
+        (None, Some(r)) => gap_to_unbounded(&pose_b.translation.vector, r, a, pose_a),
+        (None, None) => f64::NEG_INFINITY,
+    }
+}
+
+/// The gap between the ball of radius `r` about `centre` (world) and the unbounded `shape` at `pose`.
+fn gap_to_unbounded(centre: &Vector3<f64>, r: f64, shape: &Shape, pose: &IsometryMatrix3<f64>) -> f64 {
+    let local = pose.inverse_transform_point(&Point3::from(*centre));
+    match *shape {
+        Shape::HalfSpace => local.z - r,
+        Shape::TankWall { radius } => radius - local.x.hypot(local.y) - r,
+        _ => f64::NEG_INFINITY,
+    }
 }
 
 /// The signed distance of objects `first` and `second` (any two different objects) at `q`, and its
@@ -108,10 +204,17 @@ pub fn pair_distance_jacobian(
     }
     forward_kinematics(model, data, q)?;
     let distance = distance_on_frames(model, data, first, second)?;
-    jacobian.fill(0.0);
-    add_point_jacobian(model, data, objects[second].frame, &distance.point_b, &distance.normal, 1.0, jacobian);
-    add_point_jacobian(model, data, objects[first].frame, &distance.point_a, &distance.normal, -1.0, jacobian);
+    distance_jacobian_on_frames(model, data, first, second, &distance, jacobian);
     Ok(distance)
+}
+
+/// Writes into `row` (`dof` values) the Jacobian of `distance`, the pair `first`, `second`'s on the
+/// frames of the last forward kinematics: `nᵀ (J_second(p_b) − J_first(p_a))`.
+pub(crate) fn distance_jacobian_on_frames(model: &Model, data: &Data, first: usize, second: usize, distance: &PairDistance, row: &mut [f64]) {
+    let objects = model.collision_geometry().objects();
+    row.fill(0.0);
+    add_point_jacobian(model, data, objects[second].frame, &distance.point_b, &distance.normal, 1.0, row);
+    add_point_jacobian(model, data, objects[first].frame, &distance.point_a, &distance.normal, -1.0, row);
 }
 
 /// Adds `sign · nᵀ J(p)` to `row`, for the point `p` (world) fixed to `frame`: joint `j` moves it
@@ -130,5 +233,51 @@ fn add_point_jacobian(model: &Model, data: &Data, frame: Frame, p: &Vector3<f64>
             JointKind::Prismatic => z,
         };
         *entry += sign * n.dot(&velocity);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::random::Rng;
+    use nalgebra::Vector3;
+
+    fn random_pose(rng: &mut Rng, spread: f64) -> IsometryMatrix3<f64> {
+        let t = Vector3::new(rng.uniform(-spread, spread), rng.uniform(-spread, spread), rng.uniform(-spread, spread));
+        let r = Vector3::new(rng.uniform(-3.0, 3.0), rng.uniform(-3.0, 3.0), rng.uniform(-3.0, 3.0));
+        IsometryMatrix3::new(t, r)
+    }
+
+    /// The broad phase's bound never exceeds the distance (it would skip a pair that matters), and
+    /// it is tight for two spheres and a sphere on the half-space; a bound too high by 1 mm fails.
+    #[test]
+    fn the_lower_bound_is_below_the_distance_for_every_pair_of_shapes() {
+        let shapes = [
+            Shape::sphere(0.05).unwrap(),
+            Shape::capsule(0.04, 0.2).unwrap(),
+            Shape::cylinder(0.045, 0.15).unwrap(),
+            Shape::cuboid([0.1, 0.2, 0.05]).unwrap(),
+            Shape::half_space().unwrap(),
+            Shape::tank_wall(0.6).unwrap(),
+        ];
+        let mut rng = Rng::new(53);
+        let (mut pairs, mut tight) = (0, 0);
+        for a in &shapes {
+            for b in &shapes {
+                if a.is_unbounded() && b.is_unbounded() {
+                    continue;
+                }
+                for _ in 0..2000 {
+                    let (pa, pb) = (random_pose(&mut rng, 0.3), random_pose(&mut rng, 0.3));
+                    let bound = distance_lower_bound(a, &pa, b, &pb);
+                    let d = signed_distance(a, &pa, b, &pb).unwrap().distance;
+                    assert!(bound <= d + 1e-12, "{} vs {}: bound {bound} above the distance {d}", a.kind(), b.kind());
+                    assert!(bound + 1e-3 > d || !matches!((a, b), (Shape::Sphere { .. }, Shape::Sphere { .. }) | (Shape::Sphere { .. }, Shape::HalfSpace)));
+                    tight += usize::from((d - bound).abs() < 1e-12);
+                    pairs += 1;
+                }
+            }
+        }
+        assert!(pairs > 60_000 && tight >= 4000, "{pairs} placements, {tight} tight");
     }
 }

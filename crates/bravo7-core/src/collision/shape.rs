@@ -123,6 +123,18 @@ impl Shape {
         matches!(self, Shape::HalfSpace | Shape::TankWall { .. })
     }
 
+    /// The radius of a ball about the shape frame's origin that holds the shape (m): `None` for the
+    /// unbounded ones. What a broad phase bounds a distance with.
+    pub fn bounding_radius(&self) -> Option<f64> {
+        match *self {
+            Shape::Sphere { radius } => Some(radius),
+            Shape::Capsule { radius, length } => Some(radius + 0.5 * length),
+            Shape::Cylinder { radius, length } => Some(radius.hypot(0.5 * length)),
+            Shape::Cuboid { size } => Some(0.5 * size.norm()),
+            Shape::HalfSpace | Shape::TankWall { .. } => None,
+        }
+    }
+
     /// The shape's name, as in its constructor.
     pub fn kind(&self) -> &'static str {
         match self {
