@@ -2,7 +2,9 @@
 //! on poses composed here from `all_frame_poses`, the closest pair against the minimum, the distance
 //! Jacobian against central finite differences, and the refusals.
 
-use bravo7::clearance::{check_path, checked_pair_count, closest_pair, in_collision, pair_distance_jacobian, pair_distance_values, pair_distances};
+use bravo7::clearance::{
+    check_path, checked_pair_count, closest_pair, in_collision, pair_distance_jacobian, pair_distance_values, pair_distances,
+};
 use bravo7::collision::{signed_distance, PairDistance, Shape};
 use bravo7::kinematics::all_frame_poses;
 use bravo7::model::{presets, CollisionObject};
@@ -118,7 +120,10 @@ fn the_margin_test_and_the_path_check_agree_with_every_pair() {
             if let Some(contact) = got {
                 let q = &path[contact.sample * model.dof()..][..model.dof()];
                 let closest = closest_pair(&model, &mut data, q).unwrap().unwrap();
-                assert_eq!((contact.pair.first, contact.pair.second, contact.pair.distance.distance), (closest.first, closest.second, minima[contact.sample]));
+                assert_eq!(
+                    (contact.pair.first, contact.pair.second, contact.pair.distance.distance),
+                    (closest.first, closest.second, minima[contact.sample])
+                );
             }
         }
     }

@@ -127,7 +127,7 @@ pub struct PathContact {
 pub fn check_path(model: &Model, data: &mut Data, path: &[f64], margin: f64) -> Result<Option<PathContact>> {
     check_margin(margin)?;
     let dof = model.dof();
-    if dof == 0 || path.len() % dof != 0 {
+    if dof == 0 || !path.len().is_multiple_of(dof) {
         return Err(bad_argument("path", format!("expected N × {dof} values (one configuration per row), got {}", path.len())));
     }
     // The flat index of a NaN names its sample: row = index / dof.
@@ -210,7 +210,14 @@ pub fn pair_distance_jacobian(
 
 /// Writes into `row` (`dof` values) the Jacobian of `distance`, the pair `first`, `second`'s on the
 /// frames of the last forward kinematics: `nᵀ (J_second(p_b) − J_first(p_a))`.
-pub(crate) fn distance_jacobian_on_frames(model: &Model, data: &Data, first: usize, second: usize, distance: &PairDistance, row: &mut [f64]) {
+pub(crate) fn distance_jacobian_on_frames(
+    model: &Model,
+    data: &Data,
+    first: usize,
+    second: usize,
+    distance: &PairDistance,
+    row: &mut [f64],
+) {
     let objects = model.collision_geometry().objects();
     row.fill(0.0);
     add_point_jacobian(model, data, objects[second].frame, &distance.point_b, &distance.normal, 1.0, row);
@@ -272,7 +279,10 @@ mod tests {
                     let bound = distance_lower_bound(a, &pa, b, &pb);
                     let d = signed_distance(a, &pa, b, &pb).unwrap().distance;
                     assert!(bound <= d + 1e-12, "{} vs {}: bound {bound} above the distance {d}", a.kind(), b.kind());
-                    assert!(bound + 1e-3 > d || !matches!((a, b), (Shape::Sphere { .. }, Shape::Sphere { .. }) | (Shape::Sphere { .. }, Shape::HalfSpace)));
+                    assert!(
+                        bound + 1e-3 > d
+                            || !matches!((a, b), (Shape::Sphere { .. }, Shape::Sphere { .. }) | (Shape::Sphere { .. }, Shape::HalfSpace))
+                    );
                     tight += usize::from((d - bound).abs() < 1e-12);
                     pairs += 1;
                 }

@@ -30,6 +30,11 @@ pub struct IkOptions {
     /// restarts of a target depend on the target and this seed only, never on where the target sits
     /// in a batch (default 0).
     pub seed: u64,
+    /// When set (m), a solution counts as converged only if every checked pair of the model's
+    /// collision objects (self and world obstacles, [`crate::model::CollisionGeometry`]) keeps at
+    /// least this signed distance, and each step is corrected to keep clear (see
+    /// `ik/clearance.rs`, docs/ik.md). Default `None`: the geometry is not looked at.
+    pub min_distance: Option<f64>,
 }
 
 impl Default for IkOptions {
@@ -43,6 +48,7 @@ impl Default for IkOptions {
             mask: [true; 6],
             weights: [1.0; 6],
             seed: 0,
+            min_distance: None,
         }
     }
 }
@@ -71,6 +77,11 @@ fn validate_options(o: &IkOptions) -> Result<()> {
     // Bounded so that the weighted error of any target within the model's reach stays finite.
     if let Some(w) = o.weights.iter().find(|w| !(**w > 0.0 && **w <= crate::model::MAX_MAGNITUDE)) {
         return Err(bad_argument("weights", format!("expected numbers in (0, {:e}], got {w}", crate::model::MAX_MAGNITUDE)));
+    }
+    if let Some(d) = o.min_distance {
+        if !d.is_finite() || d.abs() > 1.0 {
+            return Err(bad_argument("min_distance", format!("expected a finite distance in m within ±1, got {d}")));
+        }
     }
     if !o.mask.iter().any(|&m| m) {
         return Err(bad_argument("mask", "expected at least one task axis, got none"));

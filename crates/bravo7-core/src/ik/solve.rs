@@ -3,6 +3,7 @@
 
 use nalgebra::{IsometryMatrix3, Matrix6, UnitQuaternion, Vector3, Vector6};
 
+use super::clearance::{penalty, shortfall, ClearanceRows, APPROACH};
 use super::limits::{into_limits, joint_distance, limit_inverse_weight, limit_stop};
 use super::options::{check_work, validate, IkOptions};
 use super::restarts::{Restarts, Sweep};
@@ -41,6 +42,7 @@ pub struct IkWorkspace {
     dq: Vec<f64>,
     free: Vec<bool>,
     fold: Vec<f64>,
+    clearance: ClearanceRows,
 }
 
 impl IkWorkspace {
@@ -57,6 +59,7 @@ impl IkWorkspace {
             dq: vec![0.0; n],
             free: vec![true; n],
             fold: vec![0.0; n],
+            clearance: ClearanceRows::new(n),
         }
     }
 }
@@ -78,6 +81,19 @@ fn task_error(tool: &IsometryMatrix3<f64>, target: &IsometryMatrix3<f64>, o: &Ik
         e[k] *= o.weights[k].sqrt();
     }
     (e, pos.sqrt(), rot.sqrt())
+}
+
+/// The merit of the configuration of the last forward kinematics: the task's cost plus, with
+/// [`IkOptions::min_distance`], the clearance penalty; and whether the clearance is kept.
+fn merit(model: &Model, data: &Data, e: &Vector6<f64>, o: &IkOptions) -> Result<(f64, bool)> {
+    let cost = 0.5 * e.norm_squared();
+    match o.min_distance {
+        None => Ok((cost, true)),
+        Some(d) => {
+            let short = shortfall(model, data, d)?;
+            Ok((cost + penalty(short), short == 0.0))
+        }
+    }
 }
 
 /// Solves for `q` (written to `q_out`, `dof` values) such that the tool pose reaches `target`
@@ -132,7 +148,8 @@ fn solve_with(model: &Model, ik: &mut IkWorkspace, target: &IsometryMatrix3<f64>
         ik.dq.iter_mut().for_each(|d| *d = 0.0);
         let tool = *forward_kinematics(model, &mut ik.data, &ik.q)?;
         let (mut e, mut pos, mut rot) = task_error(&tool, target, o);
-        let mut cost = 0.5 * e.norm_squared();
+        let (mut cost, mut clear) = merit(model, &ik.data, &e, o)?;
+        let mut approach = APPROACH;
         if !cost.is_finite() {
             return Err(bad_argument("target", format!("too far from the arm for its error to be computed (position error {pos} m)")));
         }
@@ -152,7 +169,7 @@ fn solve_with(model: &Model, ik: &mut IkWorkspace, target: &IsometryMatrix3<f64>
                 report.position_error = pos;
                 report.orientation_error = rot;
             }
-            if pos <= o.position_tolerance && rot <= o.orientation_tolerance {
+            if pos <= o.position_tolerance && rot <= o.orientation_tolerance && clear {
                 report.converged = true;
                 if attempt == 0 {
                     ik.nearest.copy_from_slice(&ik.q);
@@ -195,6 +212,10 @@ fn solve_with(model: &Model, ik: &mut IkWorkspace, target: &IsometryMatrix3<f64>
                     for c in 0..n {
                         jm[(k, c)] *= s;
                     }
+                }
+                if let Some(d) = o.min_distance {
+                    // The same frames: the pairs near this configuration constrain its steps.
+                    ik.clearance.collect(model, &ik.data, d)?;
                 }
                 stale = false;
             }
@@ -243,19 +264,24 @@ fn solve_with(model: &Model, ik: &mut IkWorkspace, target: &IsometryMatrix3<f64>
                     break;
                 }
             }
+            if let Some(d) = o.min_distance {
+                ik.clearance.correct(ik.data.jacobian.as_slice(), lambda, d, approach, &mut ik.dq);
+            }
             for c in 0..n {
                 ik.q_try[c] = into_limits(&joints[c], ik.q[c] + ik.dq[c]);
             }
             let tool_try = *forward_kinematics(model, &mut ik.data, &ik.q_try)?;
             let (e_try, pos_try, rot_try) = task_error(&tool_try, target, o);
-            let cost_try = 0.5 * e_try.norm_squared();
+            let (cost_try, clear_try) = merit(model, &ik.data, &e_try, o)?;
             if cost_try < cost {
                 std::mem::swap(&mut ik.q, &mut ik.q_try);
-                (e, pos, rot, cost) = (e_try, pos_try, rot_try, cost_try);
+                (e, pos, rot, cost, clear) = (e_try, pos_try, rot_try, cost_try, clear_try);
                 lambda = (lambda * 0.5).max(1e-12);
+                approach = APPROACH;
                 stale = true;
             } else {
                 lambda *= 4.0;
+                approach *= 0.5;
                 if lambda > 1e6 && !polish(&mut polished, &mut lambda, pos, rot, o) {
                     break; // stalled: restart
                 }
