@@ -76,7 +76,7 @@ fn ik_solves_never_allocate() {
         let mut q = vec![0.0; model.dof()];
         let options = IkOptions { max_restarts: 3, ..IkOptions::default() };
         // With the clearance kept (the presets carry their collision objects: self-collision).
-        let clear = IkOptions { min_distance: Some(0.01), ..options };
+        let clear = IkOptions { clearance: Some(0.01), ..options };
         let used = allocations_during(|| {
             for t in targets.iter().chain([&far]) {
                 std::hint::black_box(solve(&model, &mut ws, t, &q0, &mut q, &options).unwrap());

@@ -1,4 +1,4 @@
-//! IK that keeps clear (`IkOptions::min_distance`): reachable targets whose configurations keep the
+//! IK that keeps clear (`IkOptions::clearance`): reachable targets whose configurations keep the
 //! clearance are found with it kept, a target inside an obstacle is never reported converged, and
 //! the clearance changes what the solver returns where the free solution would collide.
 
@@ -56,7 +56,7 @@ fn reachable_clear_targets_are_found_with_the_clearance_kept() {
         for position_only in [false, true] {
             let mask = if position_only { [true, true, true, false, false, false] } else { [true; 6] };
             let free = IkOptions { mask, ..IkOptions::default() };
-            let with = IkOptions { min_distance: Some(MIN_DISTANCE), ..free };
+            let with = IkOptions { clearance: Some(MIN_DISTANCE), ..free };
             let (mut tried, mut free_would_collide) = (0, 0);
             let mut failed = Vec::new();
             while tried < 200 {
@@ -100,7 +100,7 @@ fn a_target_inside_an_obstacle_is_never_converged() {
     let model = arm_in_a_corner("bravo7");
     let mut data = Data::new(&model);
     let mut ws = IkWorkspace::new(&model);
-    let with = IkOptions { min_distance: Some(MIN_DISTANCE), max_restarts: 20, ..IkOptions::default() };
+    let with = IkOptions { clearance: Some(MIN_DISTANCE), max_restarts: 20, ..IkOptions::default() };
     let mut rng = Rng::new(73);
     let mut q = vec![0.0; 6];
     let mut free_reached = 0;
@@ -124,14 +124,14 @@ fn a_target_inside_an_obstacle_is_never_converged() {
 }
 
 #[test]
-fn min_distance_is_validated_by_name() {
+fn clearance_is_validated_by_name() {
     let model = arm_in_a_corner("bravo7");
     let mut ws = IkWorkspace::new(&model);
     let mut q = vec![0.0; 6];
     let target = IsometryMatrix3::translation(0.3, 0.0, 0.2);
     for bad in [f64::NAN, f64::INFINITY, 2.0] {
-        let o = IkOptions { min_distance: Some(bad), ..IkOptions::default() };
+        let o = IkOptions { clearance: Some(bad), ..IkOptions::default() };
         let e = solve(&model, &mut ws, &target, &model.mid_range(), &mut q, &o).unwrap_err().to_string();
-        assert!(e.contains("min_distance") && e.contains("expected"), "{e}");
+        assert!(e.contains("clearance") && e.contains("expected"), "{e}");
     }
 }

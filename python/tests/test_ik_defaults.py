@@ -19,13 +19,14 @@ STUBS = ROOT / "python" / "bravo7" / "_bravo7.pyi"
 CORE_OPTIONS = ROOT / "crates" / "bravo7-core" / "src" / "ik" / "options.rs"
 
 # The keywords of each IK method that are solver options (the rest, e.g. `attempts`, belong to the
-# method). `mask` and `weights` default to None, meaning the core's default.
+# method). `mask`, `weights` and `clearance` default to None, meaning the core's default (for
+# `clearance`, None itself: no clearance asked).
 OPTIONS = {
     "ik": ["position_tolerance", "orientation_tolerance", "max_iterations", "max_restarts", "candidates", "seed"],
     "ik_batch": ["position_tolerance", "orientation_tolerance", "max_iterations", "max_restarts", "candidates", "seed"],
     "ik_all": ["position_tolerance", "orientation_tolerance", "max_iterations", "seed"],
 }
-NONE_MEANS_CORE = ["mask", "weights"]
+NONE_MEANS_CORE = ["mask", "weights", "clearance"]
 # `cartesian_line` solves its samples by IK with the core's options except these two tolerances,
 # keywords of its own with the same defaults (written out in crates/bravo7-py/src/sim.rs).
 TOLERANCES_ONLY = {"cartesian_line": ["position_tolerance", "orientation_tolerance"]}
@@ -94,6 +95,8 @@ def test_the_core_field_docs_say_the_core_defaults(core):
     for key, said in documented.items():
         if key == "mask":
             assert said == "all" and core[key] == [True] * 6, f"mask: docs '{said}', core {core[key]}"
+        elif key == "clearance":
+            assert said == "None" and core[key] is None, f"clearance: docs '{said}', core {core[key]}"
         elif key == "weights":
             assert [float(said)] * 6 == core[key], f"weights: docs '{said}', core {core[key]}"
         else:

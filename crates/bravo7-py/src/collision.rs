@@ -2,7 +2,9 @@
 
 use bravo7_core::clearance;
 use bravo7_core::collision::{self, Shape};
-use numpy::PyArray1;
+use bravo7_core::model::{CollisionObject, Frame, Model};
+use nalgebra::IsometryMatrix3;
+use numpy::{PyArray1, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 
 use crate::convert::{transform, vector};
@@ -192,5 +194,211 @@ impl crate::robot::Robot {
         let mut row = vec![0.0; self.dof];
         let d = self.with_workspace(|model, data| clearance::pair_distance_jacobian(model, data, &q, i, j, &mut row)).map_err(core)?;
         Ok((PairDistance { distance: d.distance, result: d }, PyArray1::from_vec(py, row)))
+    }
+}
+
+/// A collision object's frame from Python: the index ``frame_pose`` takes (0 the base, ``k`` link
+/// frame ``k``, ``dof + 1`` the tool) or ``"world"``.
+fn object_frame(frame: &Bound<'_, PyAny>, dof: usize) -> PyResult<Frame> {
+    if let Ok(name) = frame.extract::<String>() {
+        return match name.as_str() {
+            "world" => Ok(Frame::World),
+            other => Err(ArgumentError::new_err(format!("frame: expected a frame index 0..={} or \"world\", got {other:?}", dof + 1))),
+        };
+    }
+    let index: i64 = frame
+        .extract()
+        .map_err(|_| ArgumentError::new_err(format!("frame: expected a frame index 0..={} or \"world\", got {}", dof + 1, shown(frame))))?;
+    match index {
+        0 => Ok(Frame::Base),
+        i if i >= 1 && (i as usize) <= dof => Ok(Frame::Link(i as usize - 1)),
+        i if i == dof as i64 + 1 => Ok(Frame::Tool),
+        i => Err(ArgumentError::new_err(format!("frame: expected a frame index 0..={} or \"world\", got {i}", dof + 1))),
+    }
+}
+
+/// `obj`'s repr, for an error message.
+fn shown(obj: &Bound<'_, PyAny>) -> String {
+    obj.repr().map_or_else(|_| "an object without a repr".to_owned(), |r| r.to_string())
+}
+
+/// A collision object named by its index in ``collision_objects`` or by its name.
+fn object_index(model: &Model, object: &Bound<'_, PyAny>, what: &str) -> PyResult<usize> {
+    let geometry = model.collision_geometry();
+    if let Ok(name) = object.extract::<String>() {
+        return geometry.index_of(&name).ok_or_else(|| {
+            ArgumentError::new_err(format!("{what}: expected the name of a collision object, got {name:?}, which is none"))
+        });
+    }
+    match object.extract::<usize>() {
+        Ok(k) if k < geometry.len() => Ok(k),
+        _ => Err(ArgumentError::new_err(format!(
+            "{what}: expected an object index below {} or an object's name, got {}",
+            geometry.len(),
+            shown(object)
+        ))),
+    }
+}
+
+/// `placement`, or the identity when `None`.
+fn placement_or_identity(placement: Option<&Bound<'_, PyAny>>, what: &str) -> PyResult<IsometryMatrix3<f64>> {
+    placement.map_or(Ok(IsometryMatrix3::identity()), |p| transform(p, what))
+}
+
+#[pymethods]
+impl crate::robot::Robot {
+    /// Adds a collision object: ``shape`` (a ``Shape``) on ``frame`` (the index ``frame_pose`` takes:
+    /// 0 the base, ``k`` link frame ``k``, ``dof + 1`` the tool; or ``"world"`` for an obstacle) at
+    /// ``placement`` (4 × 4, frame ← shape, m; default identity). ``name`` must be new. With
+    /// ``allow_adjacent`` (default) its pairs with objects on its own body or a neighbouring one are
+    /// allowed, the presets' rule (world objects: with the base and the other world objects, never
+    /// with link 1 onward); otherwise all its pairs are checked. Returns its index in
+    /// ``collision_objects``.
+    #[pyo3(signature = (name, shape, frame, placement=None, *, allow_adjacent=true))]
+    fn add_collision_object(
+        &self,
+        name: &str,
+        shape: &PyShape,
+        frame: &Bound<'_, PyAny>,
+        placement: Option<&Bound<'_, PyAny>>,
+        allow_adjacent: bool,
+    ) -> PyResult<usize> {
+        let frame = object_frame(frame, self.dof)?;
+        let placement = placement_or_identity(placement, "placement")?;
+        let object = CollisionObject { name: name.to_owned(), frame, placement, shape: shape.shape };
+        let mut index = 0;
+        self.update(|model| {
+            let mut geometry = model.collision_geometry().clone();
+            index = geometry.add(object)?;
+            if allow_adjacent {
+                geometry.allow_same_and_adjacent_frames_of(index);
+            }
+            model.with_collision_geometry(geometry)
+        })?;
+        Ok(index)
+    }
+
+    /// Adds an obstacle in the world: ``add_collision_object(name, shape, "world", pose)`` with
+    /// ``pose`` (4 × 4, world ← shape, m; default identity). It is checked against every link of the
+    /// arm (link frame 1 onward, the tool) and not against the base or other world objects, which
+    /// never move relative to it. Returns its index.
+    #[pyo3(signature = (name, shape, pose=None))]
+    fn add_obstacle(&self, name: &str, shape: &PyShape, pose: Option<&Bound<'_, PyAny>>) -> PyResult<usize> {
+        let placement = placement_or_identity(pose, "pose")?;
+        let object = CollisionObject { name: name.to_owned(), frame: Frame::World, placement, shape: shape.shape };
+        let mut index = 0;
+        self.update(|model| {
+            let mut geometry = model.collision_geometry().clone();
+            index = geometry.add(object)?;
+            geometry.allow_same_and_adjacent_frames_of(index);
+            model.with_collision_geometry(geometry)
+        })?;
+        Ok(index)
+    }
+
+    /// Removes the collision object called ``name`` (its allowed pairs go; the objects after it move
+    /// down by one index).
+    fn remove_collision_object(&self, name: &str) -> PyResult<()> {
+        self.update(|model| {
+            let mut geometry = model.collision_geometry().clone();
+            geometry.remove(name)?;
+            model.with_collision_geometry(geometry)
+        })
+    }
+
+    /// Moves the collision object called ``name`` onto ``frame`` (as for ``add_collision_object``) at
+    /// ``placement`` (4 × 4, frame ← shape, m; default identity): a camera clamped to a link, a tool
+    /// held in the jaws. Its allowed pairs are kept as they were.
+    #[pyo3(signature = (name, frame, placement=None))]
+    fn attach_collision_object(&self, name: &str, frame: &Bound<'_, PyAny>, placement: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
+        let frame = object_frame(frame, self.dof)?;
+        let placement = placement_or_identity(placement, "placement")?;
+        self.update(|model| {
+            let mut geometry = model.collision_geometry().clone();
+            geometry.attach(name, frame, placement)?;
+            model.with_collision_geometry(geometry)
+        })
+    }
+
+    /// Stops checking the pair of collision objects ``a`` and ``b`` (indices into
+    /// ``collision_objects`` or names, either order).
+    fn allow_collision_pair(&self, a: &Bound<'_, PyAny>, b: &Bound<'_, PyAny>) -> PyResult<()> {
+        let model = self.model();
+        let (i, j) = (object_index(&model, a, "a")?, object_index(&model, b, "b")?);
+        self.update(|model| {
+            let mut geometry = model.collision_geometry().clone();
+            geometry.allow(i, j)?;
+            model.with_collision_geometry(geometry)
+        })
+    }
+
+    /// Checks the pair of collision objects ``a`` and ``b`` again (indices or names, either order).
+    fn disallow_collision_pair(&self, a: &Bound<'_, PyAny>, b: &Bound<'_, PyAny>) -> PyResult<()> {
+        let model = self.model();
+        let (i, j) = (object_index(&model, a, "a")?, object_index(&model, b, "b")?);
+        self.update(|model| {
+            let mut geometry = model.collision_geometry().clone();
+            geometry.disallow(i, j)?;
+            model.with_collision_geometry(geometry)
+        })
+    }
+
+    /// True when some checked collision pair is closer than ``margin`` (m, default 0: overlapping) at
+    /// ``q``: a ``bool`` for ``q`` of shape ``(dof,)``, a bool array ``(N,)`` for ``(N, dof)`` (the GIL
+    /// released, ``threads=`` as for ``fk``).
+    #[pyo3(signature = (q, margin=0.0, *, threads=None))]
+    fn in_collision<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        #[pyo3(from_py_with = crate::convert::reals::margin)] margin: f64,
+        #[pyo3(from_py_with = crate::convert::counts::threads_opt)] threads: Option<usize>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let flags = self.map_configurations(py, threads, None, [("q", q)], &[1], |model, data, x, out| {
+            out[0] = if clearance::in_collision(model, data, x[0], margin)? { 1.0 } else { 0.0 };
+            Ok(())
+        })?;
+        let flags = flags.call_method1("astype", ("bool",))?;
+        if flags.getattr("shape")?.extract::<Vec<usize>>()? == [1] {
+            return Ok(flags.get_item(0)?.call_method0("item")?);
+        }
+        flags.call_method1("reshape", ((-1i64,),))
+    }
+
+    /// The first sample of the path ``qs`` (shape ``(N, dof)``) at which a checked collision pair is
+    /// closer than ``margin`` (m, default 0): ``(sample, i, j, PairDistance)`` with the closest pair
+    /// there, or ``None`` when every sample keeps the margin. Only the samples are checked, not the
+    /// motion between them: sample so that nothing moves more than the margin between two.
+    #[pyo3(signature = (qs, margin=0.0))]
+    fn check_path(
+        &self,
+        py: Python<'_>,
+        qs: &Bound<'_, PyAny>,
+        #[pyo3(from_py_with = crate::convert::reals::margin)] margin: f64,
+    ) -> PyResult<Option<(usize, usize, usize, PairDistance)>> {
+        let a = crate::convert::as_array(qs, "qs")?;
+        let shape = a.shape().to_vec();
+        if shape.len() != 2 || shape[1] != self.dof {
+            return Err(crate::errors::ShapeError::new_err(format!(
+                "qs: expected shape (N, {}), got {}",
+                self.dof,
+                crate::convert::fmt_shape(&shape)
+            )));
+        }
+        let view = crate::convert::read(&a, "qs")?;
+        let path = crate::convert::slice(&view);
+        if let Some(k) = path.iter().position(|v| !v.is_finite()) {
+            return Err(crate::errors::NonFiniteError::new_err(format!(
+                "qs: element [{}, {}] is {}, expected a finite number",
+                k / self.dof,
+                k % self.dof,
+                path[k]
+            )));
+        }
+        let found = py.detach(|| self.with_workspace(|model, data| clearance::check_path(model, data, path, margin))).map_err(core)?;
+        Ok(found.map(|c| {
+            let d = c.pair.distance;
+            (c.sample, c.pair.first, c.pair.second, PairDistance { distance: d.distance, result: d })
+        }))
     }
 }

@@ -244,6 +244,7 @@ pub mod reals {
         position_tolerance,
         orientation_tolerance,
         min_distance,
+        margin,
         t_end,
         dt,
         rtol,
@@ -269,7 +270,7 @@ pub mod reals {
                 }
             )*};
         }
-        named_optional_reals!(density, length, radius, drag_normal, drag_axial, drag_linear, added_mass, jaw_stroke);
+        named_optional_reals!(density, length, radius, drag_normal, drag_axial, drag_linear, added_mass, jaw_stroke, clearance);
     }
 }
 

@@ -17,14 +17,17 @@ impl Robot {
     /// ``rot_err`` rad); an unreachable target gives ``converged=False`` and the best ``q`` found.
     /// When the attempt from ``q0`` fails, restarts continue until ``candidates`` solutions are found
     /// and the one nearest ``q0`` is returned. ``seed`` shifts the restarts' sequence, which also
-    /// depends on the target's bits: the same target gives the same answer in any call or batch. The
-    /// GIL is released while solving.
+    /// depends on the target's bits: the same target gives the same answer in any call or batch.
+    /// ``clearance`` (m): converged only if every checked collision pair (``checked_collision_pairs``:
+    /// the arm's self pairs and the obstacles) keeps at least that distance; the steps are corrected
+    /// by the distance Jacobians of the closest pairs to keep it (docs/ik.md). A target inside an
+    /// obstacle is then never converged. The GIL is released while solving.
     // The option defaults are the core's `IkOptions::default()`; the text signature (a literal, so
     // that `help()` and `inspect` show the values) repeats them, and python/tests/test_ik_defaults.py
     // checks it and the stubs against the core. The same for `ik_batch` and `ik_all`.
     #[pyo3(
-        signature = (target, q0=None, *, position_tolerance=default_options().position_tolerance, orientation_tolerance=default_options().orientation_tolerance, max_iterations=default_options().max_iterations, max_restarts=default_options().max_restarts, candidates=default_options().candidates, mask=None, weights=None, seed=default_options().seed),
-        text_signature = "($self, target, q0=None, *, position_tolerance=1e-6, orientation_tolerance=1e-6, max_iterations=100, max_restarts=50, candidates=2, mask=None, weights=None, seed=0)"
+        signature = (target, q0=None, *, position_tolerance=default_options().position_tolerance, orientation_tolerance=default_options().orientation_tolerance, max_iterations=default_options().max_iterations, max_restarts=default_options().max_restarts, candidates=default_options().candidates, mask=None, weights=None, seed=default_options().seed, clearance=None),
+        text_signature = "($self, target, q0=None, *, position_tolerance=1e-6, orientation_tolerance=1e-6, max_iterations=100, max_restarts=50, candidates=2, mask=None, weights=None, seed=0, clearance=None)"
     )]
     #[allow(clippy::too_many_arguments)]
     fn ik(
@@ -40,6 +43,7 @@ impl Robot {
         mask: Option<Vec<bool>>,
         weights: Option<&Bound<'_, PyAny>>,
         #[pyo3(from_py_with = crate::convert::counts::seed)] seed: u64,
+        #[pyo3(from_py_with = crate::convert::reals::opt::clearance)] clearance: Option<f64>,
     ) -> PyResult<IkResult> {
         let model = self.model();
         let n = self.dof;
@@ -50,7 +54,7 @@ impl Robot {
         };
         let options = ik::IkOptions {
             candidates,
-            ..ik_options(position_tolerance, orientation_tolerance, max_iterations, max_restarts, mask, weights, seed)?
+            ..ik_options(position_tolerance, orientation_tolerance, max_iterations, max_restarts, mask, weights, seed, clearance)?
         };
         let mut q = vec![0.0; n];
         let report = py.detach(|| self.with_workspace(|m, ws| ik::solve(m, ws, &target, &q0, &mut q, &options))).map_err(core)?;
@@ -69,10 +73,11 @@ impl Robot {
     /// mid-range. ``warm_start=True`` starts each target from the previous solution (a trajectory, solved
     /// in order); otherwise the targets are spread over ``threads`` threads (0: all cores). Every target
     /// is solved with the same options (its restarts depend on the target and ``seed`` only), so
-    /// ``ik_batch(T)[k]`` equals ``ik(T[k])`` bit for bit, whatever the thread count. The GIL is released.
+    /// ``ik_batch(T)[k]`` equals ``ik(T[k])`` bit for bit, whatever the thread count. ``clearance`` as
+    /// for ``ik``. The GIL is released.
     #[pyo3(
-        signature = (targets, q0=None, *, warm_start=false, threads=0, position_tolerance=default_options().position_tolerance, orientation_tolerance=default_options().orientation_tolerance, max_iterations=default_options().max_iterations, max_restarts=default_options().max_restarts, candidates=default_options().candidates, mask=None, weights=None, seed=default_options().seed),
-        text_signature = "($self, targets, q0=None, *, warm_start=False, threads=0, position_tolerance=1e-6, orientation_tolerance=1e-6, max_iterations=100, max_restarts=50, candidates=2, mask=None, weights=None, seed=0)"
+        signature = (targets, q0=None, *, warm_start=false, threads=0, position_tolerance=default_options().position_tolerance, orientation_tolerance=default_options().orientation_tolerance, max_iterations=default_options().max_iterations, max_restarts=default_options().max_restarts, candidates=default_options().candidates, mask=None, weights=None, seed=default_options().seed, clearance=None),
+        text_signature = "($self, targets, q0=None, *, warm_start=False, threads=0, position_tolerance=1e-6, orientation_tolerance=1e-6, max_iterations=100, max_restarts=50, candidates=2, mask=None, weights=None, seed=0, clearance=None)"
     )]
     #[allow(clippy::too_many_arguments)]
     fn ik_batch<'py>(
@@ -90,6 +95,7 @@ impl Robot {
         mask: Option<Vec<bool>>,
         weights: Option<&Bound<'py, PyAny>>,
         #[pyo3(from_py_with = crate::convert::counts::seed)] seed: u64,
+        #[pyo3(from_py_with = crate::convert::reals::opt::clearance)] clearance: Option<f64>,
     ) -> PyResult<IkBatch<'py>> {
         let model = self.model();
         let n = self.dof;
@@ -122,7 +128,7 @@ impl Robot {
         };
         let options = ik::IkOptions {
             candidates,
-            ..ik_options(position_tolerance, orientation_tolerance, max_iterations, max_restarts, mask, weights, seed)?
+            ..ik_options(position_tolerance, orientation_tolerance, max_iterations, max_restarts, mask, weights, seed, clearance)?
         };
         let mut q = vec![0.0; count * n];
         let empty = ik::IkReport { converged: false, iterations: 0, restarts: 0, position_error: 0.0, orientation_error: 0.0 };
@@ -151,10 +157,10 @@ impl Robot {
     /// The distinct solutions for one ``target`` (elbow up/down, wrist flips, ...): ``attempts`` solves
     /// from seeded random configurations (the first from ``q0``), kept when converged and more than
     /// ``min_distance`` (rad, largest joint difference) from the others; shape ``(M, dof)``, nearest to
-    /// ``q0`` first.
+    /// ``q0`` first. ``clearance`` (m) as for ``ik``: only solutions that keep it are returned.
     #[pyo3(
-        signature = (target, q0=None, *, attempts=100, min_distance=1e-3, position_tolerance=default_options().position_tolerance, orientation_tolerance=default_options().orientation_tolerance, max_iterations=default_options().max_iterations, mask=None, weights=None, seed=default_options().seed),
-        text_signature = "($self, target, q0=None, *, attempts=100, min_distance=1e-3, position_tolerance=1e-6, orientation_tolerance=1e-6, max_iterations=100, mask=None, weights=None, seed=0)"
+        signature = (target, q0=None, *, attempts=100, min_distance=1e-3, position_tolerance=default_options().position_tolerance, orientation_tolerance=default_options().orientation_tolerance, max_iterations=default_options().max_iterations, mask=None, weights=None, seed=default_options().seed, clearance=None),
+        text_signature = "($self, target, q0=None, *, attempts=100, min_distance=1e-3, position_tolerance=1e-6, orientation_tolerance=1e-6, max_iterations=100, mask=None, weights=None, seed=0, clearance=None)"
     )]
     #[allow(clippy::too_many_arguments)]
     fn ik_all<'py>(
@@ -170,6 +176,7 @@ impl Robot {
         mask: Option<Vec<bool>>,
         weights: Option<&Bound<'py, PyAny>>,
         #[pyo3(from_py_with = crate::convert::counts::seed)] seed: u64,
+        #[pyo3(from_py_with = crate::convert::reals::opt::clearance)] clearance: Option<f64>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let model = self.model();
         let n = self.dof;
@@ -178,7 +185,7 @@ impl Robot {
             Some(q) => vector(q, "q0", n)?,
             None => model.mid_range(),
         };
-        let options = ik_options(position_tolerance, orientation_tolerance, max_iterations, 0, mask, weights, seed)?;
+        let options = ik_options(position_tolerance, orientation_tolerance, max_iterations, 0, mask, weights, seed, clearance)?;
         let sols = py
             .detach(|| self.with_workspace(|m, ws| ik::solve_all(m, ws, &target, &q0, attempts, min_distance, &options)))
             .map_err(core)?;
@@ -201,6 +208,7 @@ impl Robot {
         out.set_item("mask", d.mask.to_vec())?;
         out.set_item("weights", d.weights.to_vec())?;
         out.set_item("seed", d.seed)?;
+        out.set_item("clearance", d.clearance)?;
         Ok(out)
     }
 }
@@ -227,6 +235,7 @@ fn renumber_target(e: bravo7_core::Error, first: usize) -> bravo7_core::Error {
 type IkBatch<'py> = (Bound<'py, PyAny>, Bound<'py, PyArray1<bool>>, Array1<'py>, Array1<'py>);
 
 /// Solver options from the Python keywords.
+#[allow(clippy::too_many_arguments)]
 fn ik_options(
     position_tolerance: f64,
     orientation_tolerance: f64,
@@ -235,6 +244,7 @@ fn ik_options(
     mask: Option<Vec<bool>>,
     weights: Option<&Bound<'_, PyAny>>,
     seed: u64,
+    clearance: Option<f64>,
 ) -> PyResult<ik::IkOptions> {
     let defaults = default_options();
     let mask = match mask {
@@ -245,7 +255,17 @@ fn ik_options(
         None => defaults.weights,
         Some(w) => vector(w, "weights", 6)?.try_into().expect("checked length"),
     };
-    Ok(ik::IkOptions { position_tolerance, orientation_tolerance, max_iterations, max_restarts, mask, weights, seed, ..defaults })
+    Ok(ik::IkOptions {
+        position_tolerance,
+        orientation_tolerance,
+        max_iterations,
+        max_restarts,
+        mask,
+        weights,
+        seed,
+        clearance,
+        ..defaults
+    })
 }
 
 /// The one source of the IK keywords' defaults: the core's.

@@ -1,4 +1,4 @@
-//! The solver's clearance ([`IkOptions::min_distance`](super::IkOptions::min_distance)): a solution
+//! The solver's clearance ([`IkOptions::clearance`](super::IkOptions::clearance)): a solution
 //! counts only if every checked pair of the model's collision objects (self and world obstacles)
 //! keeps at least `min_distance`, and each step is corrected so that it keeps clear.
 //!

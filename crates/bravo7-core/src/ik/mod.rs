@@ -20,7 +20,7 @@
 //! restarts sweep that pair's counter-rotation (a near self-motion) around a turn. docs/ik.md says
 //! why each of these is there.
 //!
-//! With [`IkOptions::min_distance`] a solution must also keep every checked pair of the model's
+//! With [`IkOptions::clearance`] a solution must also keep every checked pair of the model's
 //! collision objects that far apart, and each step is corrected by the pairs near it
 //! (Faverjon–Tournassoud velocity dampers as inequality constraints on the step: `clearance.rs`).
 //!

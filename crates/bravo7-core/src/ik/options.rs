@@ -33,8 +33,10 @@ pub struct IkOptions {
     /// When set (m), a solution counts as converged only if every checked pair of the model's
     /// collision objects (self and world obstacles, [`crate::model::CollisionGeometry`]) keeps at
     /// least this signed distance, and each step is corrected to keep clear (see
-    /// `ik/clearance.rs`, docs/ik.md). Default `None`: the geometry is not looked at.
-    pub min_distance: Option<f64>,
+    /// `ik/clearance.rs`, docs/ik.md); without it the geometry is not looked at (default None). (Not called
+    /// `min_distance`: [`solve_all`](super::solve_all)'s `min_distance` is the joint-space separation
+    /// of distinct solutions.)
+    pub clearance: Option<f64>,
 }
 
 impl Default for IkOptions {
@@ -48,7 +50,7 @@ impl Default for IkOptions {
             mask: [true; 6],
             weights: [1.0; 6],
             seed: 0,
-            min_distance: None,
+            clearance: None,
         }
     }
 }
@@ -78,9 +80,9 @@ fn validate_options(o: &IkOptions) -> Result<()> {
     if let Some(w) = o.weights.iter().find(|w| !(**w > 0.0 && **w <= crate::model::MAX_MAGNITUDE)) {
         return Err(bad_argument("weights", format!("expected numbers in (0, {:e}], got {w}", crate::model::MAX_MAGNITUDE)));
     }
-    if let Some(d) = o.min_distance {
+    if let Some(d) = o.clearance {
         if !d.is_finite() || d.abs() > 1.0 {
-            return Err(bad_argument("min_distance", format!("expected a finite distance in m within ±1, got {d}")));
+            return Err(bad_argument("clearance", format!("expected a finite distance in m within ±1, got {d}")));
         }
     }
     if !o.mask.iter().any(|&m| m) {

@@ -84,10 +84,10 @@ fn task_error(tool: &IsometryMatrix3<f64>, target: &IsometryMatrix3<f64>, o: &Ik
 }
 
 /// The merit of the configuration of the last forward kinematics: the task's cost plus, with
-/// [`IkOptions::min_distance`], the clearance penalty; and whether the clearance is kept.
+/// [`IkOptions::clearance`], the clearance penalty; and whether the clearance is kept.
 fn merit(model: &Model, data: &Data, e: &Vector6<f64>, o: &IkOptions) -> Result<(f64, bool)> {
     let cost = 0.5 * e.norm_squared();
-    match o.min_distance {
+    match o.clearance {
         None => Ok((cost, true)),
         Some(d) => {
             let short = shortfall(model, data, d)?;
@@ -213,7 +213,7 @@ fn solve_with(model: &Model, ik: &mut IkWorkspace, target: &IsometryMatrix3<f64>
                         jm[(k, c)] *= s;
                     }
                 }
-                if let Some(d) = o.min_distance {
+                if let Some(d) = o.clearance {
                     // The same frames: the pairs near this configuration constrain its steps.
                     ik.clearance.collect(model, &ik.data, d)?;
                 }
@@ -264,7 +264,7 @@ fn solve_with(model: &Model, ik: &mut IkWorkspace, target: &IsometryMatrix3<f64>
                     break;
                 }
             }
-            if let Some(d) = o.min_distance {
+            if let Some(d) = o.clearance {
                 ik.clearance.correct(ik.data.jacobian.as_slice(), lambda, d, approach, &mut ik.dq);
             }
             for c in 0..n {
