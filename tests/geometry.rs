@@ -310,6 +310,42 @@ fn world_obstacles_are_checked_against_every_link_but_not_against_the_base_or_ea
     assert_eq!(data.frame_pose(&model, Frame::World), IsometryMatrix3::identity());
 }
 
+/// The checked pairs (kept as a list, updated by every change) are every pair the allowed list does
+/// not hold, after any sequence of adds, removals, allows and disallows, and after a serde trip.
+#[test]
+fn the_checked_pairs_follow_every_change() {
+    let mut rng = Rng::new(83);
+    let mut g = preset("bravo7").collision_geometry().clone();
+    let frames = [Frame::Base, Frame::World, Frame::Link(2), Frame::Link(5), Frame::Tool];
+    let expected = |g: &CollisionGeometry| -> Vec<(usize, usize)> {
+        let n = g.len();
+        (0..n).flat_map(|i| (i + 1..n).map(move |j| (i, j))).filter(|p| !g.allowed_pairs().contains(p)).collect()
+    };
+    for step in 0..400 {
+        let n = g.len();
+        match rng.next_u64() % 4 {
+            0 => {
+                let frame = frames[(rng.next_u64() % 5) as usize];
+                let k = g.add(cylinder(&format!("extra{step}"), frame)).unwrap();
+                if rng.next_u64() % 2 == 0 {
+                    g.allow_same_and_adjacent_frames_of(k);
+                }
+            }
+            1 if n > 3 => {
+                let name = g.objects()[(rng.next_u64() % n as u64) as usize].name.clone();
+                g.remove(&name).unwrap();
+            }
+            2 => g.allow((rng.next_u64() % n as u64) as usize, (rng.next_u64() % n as u64) as usize).unwrap_or(()),
+            _ => g.disallow((rng.next_u64() % n as u64) as usize, (rng.next_u64() % n as u64) as usize).unwrap_or(()),
+        }
+        assert_eq!(g.checked_pairs().collect::<Vec<_>>(), expected(&g), "after step {step}");
+        assert_eq!(g.checked_pair_count(), expected(&g).len());
+    }
+    let back: CollisionGeometry = postcard::from_bytes(&postcard::to_stdvec(&g).unwrap()).unwrap();
+    assert_eq!(back.checked_pairs().collect::<Vec<_>>(), expected(&g));
+    assert_eq!(back, g);
+}
+
 #[test]
 fn a_model_takes_only_geometry_for_its_own_frames() {
     let model = preset("bravo5_mk2");

@@ -135,3 +135,40 @@ fn clearance_is_validated_by_name() {
         assert!(e.contains("clearance") && e.contains("expected"), "{e}");
     }
 }
+
+/// A straight line of the tool towards the wall: free, the line is followed into it (its path checked
+/// here comes closer than the clearance); with the clearance the line stops short with an error
+/// naming the first sample that comes closer (the free path's first, within two samples) and the
+/// wall.
+#[test]
+fn a_cartesian_line_into_the_wall_stops_short_naming_the_sample_and_the_pair() {
+    use bravo7::clearance::check_path;
+    use bravo7::sim::{cartesian_line, LineOptions};
+    let model = arm_in_a_corner("bravo7");
+    let mut data = Data::new(&model);
+    let mut rng = Rng::new(79);
+    let with = LineOptions { dt: 5e-3, ik: IkOptions { clearance: Some(MIN_DISTANCE), ..IkOptions::default() }, ..LineOptions::default() };
+    let free_options = LineOptions { dt: 5e-3, ..LineOptions::default() };
+    let mut lines = 0;
+    for _ in 0..20_000 {
+        if lines == 3 {
+            break;
+        }
+        // A clear start with the tool 10–20 cm in front of the wall, pushed 25 cm towards it.
+        let q_start = random_q(&model, &mut rng);
+        let start = *forward_kinematics(&model, &mut data, &q_start).unwrap();
+        let p = start.translation.vector;
+        if !(0.35..0.45).contains(&p.x) || p.z < 0.0 || clearance(&model, &mut data, &q_start) < 0.03 {
+            continue;
+        }
+        let goal = IsometryMatrix3::from_parts((p + Vector3::new(0.25, 0.0, 0.0)).into(), start.rotation);
+        let Ok(free) = cartesian_line(&model, &mut data, &q_start, &goal, 5.0, &free_options) else { continue };
+        let first = check_path(&model, &mut data, &free.q, MIN_DISTANCE).unwrap().expect("a line 5 cm into the wall comes too close");
+        let error = cartesian_line(&model, &mut data, &q_start, &goal, 5.0, &with).unwrap_err().to_string();
+        assert!(error.contains("closer than the clearance 0.01 m") && error.contains("'wall'"), "{error}");
+        let sample: usize = error.split_whitespace().nth(2).and_then(|s| s.parse().ok()).expect("the sample's index");
+        assert!(sample.abs_diff(first.sample) <= 2, "stopped at sample {sample}, the free path comes too close at {}", first.sample);
+        lines += 1;
+    }
+    assert_eq!(lines, 3, "found only {lines} lines to try");
+}

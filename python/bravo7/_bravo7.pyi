@@ -256,6 +256,7 @@ class Robot:
         min_singular_value: float = 1e-3,
         position_tolerance: float = 1e-6,
         orientation_tolerance: float = 1e-6,
+        clearance: Optional[float] = None,
     ) -> SampledPath: ...
     def set_armature(self, armature: _ArrayLike) -> None: ...
     @property

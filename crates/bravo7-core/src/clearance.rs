@@ -32,7 +32,7 @@ pub struct ClosestPair {
 
 /// How many pairs [`pair_distances`] computes: the model's checked pairs.
 pub fn checked_pair_count(model: &Model) -> usize {
-    model.collision_geometry().checked_pairs().count()
+    model.collision_geometry().checked_pair_count()
 }
 
 /// World pose of object `k` (`world ← shape`) from the frames of the last forward kinematics.
@@ -41,10 +41,37 @@ fn object_pose(model: &Model, data: &Data, k: usize) -> IsometryMatrix3<f64> {
     data.frame_pose(model, object.frame) * object.placement
 }
 
-/// The signed distance of objects `first` and `second` on the frames of the last forward kinematics.
-pub(crate) fn distance_on_frames(model: &Model, data: &Data, first: usize, second: usize) -> Result<PairDistance> {
+/// The most objects whose poses [`with_object_poses`] keeps on the stack (6 KB); a model with more
+/// gets a heap buffer per call.
+pub(crate) const STACK_POSES: usize = 64;
+
+/// Fills `poses` (at least one per object) with every object's world pose from the frames of the
+/// last forward kinematics: each pose is computed once per configuration, not once per pair.
+pub(crate) fn fill_object_poses(model: &Model, data: &Data, poses: &mut [IsometryMatrix3<f64>]) {
+    for (k, pose) in poses.iter_mut().enumerate().take(model.collision_geometry().len()) {
+        *pose = object_pose(model, data, k);
+    }
+}
+
+/// Runs `f` with the objects' world poses of the last forward kinematics, held on the stack (no
+/// allocation) for up to [`STACK_POSES`] objects.
+fn with_object_poses<T>(model: &Model, data: &Data, f: impl FnOnce(&[IsometryMatrix3<f64>]) -> T) -> T {
+    let n = model.collision_geometry().len();
+    if n <= STACK_POSES {
+        let mut poses = [IsometryMatrix3::identity(); STACK_POSES];
+        fill_object_poses(model, data, &mut poses[..n]);
+        f(&poses[..n])
+    } else {
+        let mut poses = vec![IsometryMatrix3::identity(); n];
+        fill_object_poses(model, data, &mut poses);
+        f(&poses)
+    }
+}
+
+/// The signed distance of objects `first` and `second` at their world poses `poses`.
+pub(crate) fn distance_on_poses(model: &Model, poses: &[IsometryMatrix3<f64>], first: usize, second: usize) -> Result<PairDistance> {
     let objects = model.collision_geometry().objects();
-    signed_distance(&objects[first].shape, &object_pose(model, data, first), &objects[second].shape, &object_pose(model, data, second))
+    signed_distance(&objects[first].shape, &poses[first], &objects[second].shape, &poses[second])
 }
 
 /// Writes into `out` (length [`checked_pair_count`]) the signed distance of every checked pair at
@@ -67,10 +94,12 @@ fn for_each_checked_pair<T>(model: &Model, data: &mut Data, q: &[f64], out: &mut
         return Err(Error::SizeMismatch { what: "out (one per checked pair)", expected: count, got: out.len() });
     }
     forward_kinematics(model, data, q)?;
-    for (slot, (i, j)) in out.iter_mut().zip(model.collision_geometry().checked_pairs()) {
-        store(slot, distance_on_frames(model, data, i, j)?);
-    }
-    Ok(())
+    with_object_poses(model, data, |poses| {
+        for (slot, (i, j)) in out.iter_mut().zip(model.collision_geometry().checked_pairs()) {
+            store(slot, distance_on_poses(model, poses, i, j)?);
+        }
+        Ok(())
+    })
 }
 
 /// The checked pair with the smallest signed distance at `q` (the first of equals), or `None` when
@@ -84,18 +113,20 @@ pub fn closest_pair(model: &Model, data: &mut Data, q: &[f64]) -> Result<Option<
 /// `below` (m); a pair whose lower bound is not below the best so far cannot be strictly closer, so
 /// it is skipped.
 fn closest_on_frames(model: &Model, data: &Data, below: f64) -> Result<Option<ClosestPair>> {
-    let mut closest: Option<ClosestPair> = None;
-    for (i, j) in model.collision_geometry().checked_pairs() {
-        let best = closest.map_or(below, |c| c.distance.distance);
-        if lower_bound_on_frames(model, data, i, j) >= best {
-            continue;
+    with_object_poses(model, data, |poses| {
+        let mut closest: Option<ClosestPair> = None;
+        for (i, j) in model.collision_geometry().checked_pairs() {
+            let best = closest.map_or(below, |c| c.distance.distance);
+            if lower_bound_on_poses(model, poses, i, j, best) >= best {
+                continue;
+            }
+            let distance = distance_on_poses(model, poses, i, j)?;
+            if distance.distance < best {
+                closest = Some(ClosestPair { first: i, second: j, distance });
+            }
         }
-        let distance = distance_on_frames(model, data, i, j)?;
-        if distance.distance < best {
-            closest = Some(ClosestPair { first: i, second: j, distance });
-        }
-    }
-    Ok(closest)
+        Ok(closest)
+    })
 }
 
 /// True when some checked pair's signed distance at `q` is below `margin` (m; 0 for "overlapping",
@@ -103,12 +134,14 @@ fn closest_on_frames(model: &Model, data: &Data, below: f64) -> Result<Option<Cl
 pub fn in_collision(model: &Model, data: &mut Data, q: &[f64], margin: f64) -> Result<bool> {
     check_margin(margin)?;
     forward_kinematics(model, data, q)?;
-    for (i, j) in model.collision_geometry().checked_pairs() {
-        if lower_bound_on_frames(model, data, i, j) < margin && distance_on_frames(model, data, i, j)?.distance < margin {
-            return Ok(true);
+    with_object_poses(model, data, |poses| {
+        for (i, j) in model.collision_geometry().checked_pairs() {
+            if lower_bound_on_poses(model, poses, i, j, margin) < margin && distance_on_poses(model, poses, i, j)?.distance < margin {
+                return Ok(true);
+            }
         }
-    }
-    Ok(false)
+        Ok(false)
+    })
 }
 
 /// Where a path first comes closer than its margin: the sample's index and its closest pair.
@@ -148,32 +181,61 @@ fn check_margin(margin: f64) -> Result<()> {
     Ok(())
 }
 
-/// A lower bound on the signed distance of objects `first` and `second` on the frames of the last
-/// forward kinematics (see [`distance_lower_bound`]).
-pub(crate) fn lower_bound_on_frames(model: &Model, data: &Data, first: usize, second: usize) -> f64 {
+/// A lower bound on the signed distance of objects `first` and `second` at their world poses `poses`
+/// (see [`distance_lower_bound`]); `threshold` is what the caller compares it with.
+pub(crate) fn lower_bound_on_poses(model: &Model, poses: &[IsometryMatrix3<f64>], first: usize, second: usize, threshold: f64) -> f64 {
     let objects = model.collision_geometry().objects();
-    distance_lower_bound(&objects[first].shape, &object_pose(model, data, first), &objects[second].shape, &object_pose(model, data, second))
+    distance_lower_bound(&objects[first].shape, &poses[first], &objects[second].shape, &poses[second], threshold)
 }
 
-/// A lower bound on the signed distance of `a` at `pose_a` and `b` at `pose_b` from the bounding ball
-/// of each bounded shape: the gap between the two balls, or between a ball and a half-space's plane
-/// or a tank wall's cylinder. A shape inside a ball is no closer to, nor deeper in, anything than the
-/// ball. `−∞` for two unbounded shapes (a pair the distance refuses).
-pub(crate) fn distance_lower_bound(a: &Shape, pose_a: &IsometryMatrix3<f64>, b: &Shape, pose_b: &IsometryMatrix3<f64>) -> f64 {
-    match (a.bounding_radius(), b.bounding_radius()) {
+/// A lower bound on the signed distance of `a` at `pose_a` and `b` at `pose_b`. First the gap between
+/// the bounding balls ([`Shape::bounding_radius`]); when that is below `threshold`, the tighter gap
+/// between the bounding capsules ([`Shape::bounding_capsule`]: for two bounded shapes, the distance
+/// of the capsules' segments less both radii; against a half-space or a tank wall, the segment's
+/// ends, the farthest point from a line over a segment being one of its ends). A shape inside a ball
+/// or a capsule is no closer to, nor deeper in, anything than it (two capsules whose segments cross
+/// are separated by a translation of their two radii normal to the segments' plane), so the bound
+/// holds for overlapping shapes too. `−∞` for two unbounded shapes (a pair the distance refuses).
+pub(crate) fn distance_lower_bound(
+    a: &Shape,
+    pose_a: &IsometryMatrix3<f64>,
+    b: &Shape,
+    pose_b: &IsometryMatrix3<f64>,
+    threshold: f64,
+) -> f64 {
+    let ball = match (a.bounding_radius(), b.bounding_radius()) {
         (Some(ra), Some(rb)) => (pose_a.translation.vector - pose_b.translation.vector).norm() - ra - rb,
-        (Some(r), None) => gap_to_unbounded(&pose_a.translation.vector, r, b, pose_b),
-        (None, Some(r)) => gap_to_unbounded(&pose_b.translation.vector, r, a, pose_a),
-        (None, None) => f64::NEG_INFINITY,
+        (Some(r), None) => gap_to_unbounded(&pose_a.translation.vector, &Vector3::zeros(), r, b, pose_b),
+        (None, Some(r)) => gap_to_unbounded(&pose_b.translation.vector, &Vector3::zeros(), r, a, pose_a),
+        (None, None) => return f64::NEG_INFINITY,
+    };
+    if ball >= threshold {
+        return ball;
     }
+    // The segments' ends in world coordinates: centre ∓ the rotated half-axis.
+    let segment = |shape: &Shape, pose: &IsometryMatrix3<f64>| {
+        shape.bounding_capsule().map(|(h, r)| {
+            let h = pose.rotation * h;
+            (pose.translation.vector - h, 2.0 * h, r)
+        })
+    };
+    let capsule = match (segment(a, pose_a), segment(b, pose_b)) {
+        (Some((p1, d1, r1)), Some((p2, d2, r2))) => crate::collision::segment_distance(p1, d1, p2, d2) - r1 - r2,
+        (Some((p, d, r)), None) => gap_to_unbounded(&p, &d, r, b, pose_b),
+        (None, Some((p, d, r))) => gap_to_unbounded(&p, &d, r, a, pose_a),
+        (None, None) => f64::NEG_INFINITY,
+    };
+    ball.max(capsule)
 }
 
-/// The gap between the ball of radius `r` about `centre` (world) and the unbounded `shape` at `pose`.
-fn gap_to_unbounded(centre: &Vector3<f64>, r: f64, shape: &Shape, pose: &IsometryMatrix3<f64>) -> f64 {
-    let local = pose.inverse_transform_point(&Point3::from(*centre));
+/// The gap between the capsule of radius `r` about the segment `p + s d`, `s ∈ [0, 1]` (world), and
+/// the unbounded `shape` at `pose`: the nearer end to a half-space's plane, the farther end from a
+/// tank wall's axis.
+fn gap_to_unbounded(p: &Vector3<f64>, d: &Vector3<f64>, r: f64, shape: &Shape, pose: &IsometryMatrix3<f64>) -> f64 {
+    let ends = [pose.inverse_transform_point(&Point3::from(*p)), pose.inverse_transform_point(&Point3::from(p + d))];
     match *shape {
-        Shape::HalfSpace => local.z - r,
-        Shape::TankWall { radius } => radius - local.x.hypot(local.y) - r,
+        Shape::HalfSpace => ends[0].z.min(ends[1].z) - r,
+        Shape::TankWall { radius } => radius - ends[0].x.hypot(ends[0].y).max(ends[1].x.hypot(ends[1].y)) - r,
         _ => f64::NEG_INFINITY,
     }
 }
@@ -203,7 +265,9 @@ pub fn pair_distance_jacobian(
         return Err(Error::SizeMismatch { what: "jacobian (dof)", expected: model.dof(), got: jacobian.len() });
     }
     forward_kinematics(model, data, q)?;
-    let distance = distance_on_frames(model, data, first, second)?;
+    let objects = model.collision_geometry().objects();
+    let (pa, pb) = (object_pose(model, data, first), object_pose(model, data, second));
+    let distance = signed_distance(&objects[first].shape, &pa, &objects[second].shape, &pb)?;
     distance_jacobian_on_frames(model, data, first, second, &distance, jacobian);
     Ok(distance)
 }
@@ -255,8 +319,9 @@ mod tests {
         IsometryMatrix3::new(t, r)
     }
 
-    /// The broad phase's bound never exceeds the distance (it would skip a pair that matters), and
-    /// it is tight for two spheres and a sphere on the half-space; a bound too high by 1 mm fails.
+    /// The broad phase's bound never exceeds the distance (it would skip a pair that matters), is
+    /// tight for two spheres and a sphere on the half-space, and the capsules' bound is tighter than
+    /// the balls' by a millimetre or more on a third of the placements or more.
     #[test]
     fn the_lower_bound_is_below_the_distance_for_every_pair_of_shapes() {
         let shapes = [
@@ -268,7 +333,7 @@ mod tests {
             Shape::tank_wall(0.6).unwrap(),
         ];
         let mut rng = Rng::new(53);
-        let (mut pairs, mut tight) = (0, 0);
+        let (mut pairs, mut tight, mut tighter) = (0, 0, 0);
         for a in &shapes {
             for b in &shapes {
                 if a.is_unbounded() && b.is_unbounded() {
@@ -276,9 +341,13 @@ mod tests {
                 }
                 for _ in 0..2000 {
                     let (pa, pb) = (random_pose(&mut rng, 0.3), random_pose(&mut rng, 0.3));
-                    let bound = distance_lower_bound(a, &pa, b, &pb);
+                    // The ball alone (a threshold below it) and the ball and the capsule (above).
+                    let ball = distance_lower_bound(a, &pa, b, &pb, f64::NEG_INFINITY);
+                    let bound = distance_lower_bound(a, &pa, b, &pb, f64::INFINITY);
                     let d = signed_distance(a, &pa, b, &pb).unwrap().distance;
+                    assert!(ball <= bound, "the capsule's bound is the larger of the two");
                     assert!(bound <= d + 1e-12, "{} vs {}: bound {bound} above the distance {d}", a.kind(), b.kind());
+                    tighter += usize::from(bound > ball + 1e-3);
                     assert!(
                         bound + 1e-3 > d
                             || !matches!((a, b), (Shape::Sphere { .. }, Shape::Sphere { .. }) | (Shape::Sphere { .. }, Shape::HalfSpace))
@@ -288,6 +357,6 @@ mod tests {
                 }
             }
         }
-        assert!(pairs > 60_000 && tight >= 4000, "{pairs} placements, {tight} tight");
+        assert!(pairs > 60_000 && tight >= 4000 && tighter > 20_000, "{pairs} placements, {tight} tight, the capsule tighter on {tighter}");
     }
 }

@@ -310,8 +310,11 @@ impl Robot {
     /// scaling (at rest at both ends), solved by IK warm-started sample to sample every ``dt``.
     /// Returns a ``SampledPath``; raises ``TrajectoryError`` naming the sample where the line leaves
     /// the workspace or the limits, passes a singularity (smallest singular value of the Jacobian
-    /// below ``min_singular_value``) or needs a joint beyond its velocity limit.
-    #[pyo3(signature = (q_start, goal, duration, *, dt=1e-3, min_singular_value=1e-3, position_tolerance=1e-6, orientation_tolerance=1e-6))]
+    /// below ``min_singular_value``) or needs a joint beyond its velocity limit. With ``clearance``
+    /// (m) every sample must keep every checked collision pair that far apart (as ``ik(clearance=)``):
+    /// the line stops short, raising ``TrajectoryError`` naming the first sample that comes closer
+    /// and its pair of objects.
+    #[pyo3(signature = (q_start, goal, duration, *, dt=1e-3, min_singular_value=1e-3, position_tolerance=1e-6, orientation_tolerance=1e-6, clearance=None))]
     #[allow(clippy::too_many_arguments)]
     fn cartesian_line(
         &self,
@@ -323,11 +326,12 @@ impl Robot {
         #[pyo3(from_py_with = crate::convert::reals::min_singular_value)] min_singular_value: f64,
         #[pyo3(from_py_with = crate::convert::reals::position_tolerance)] position_tolerance: f64,
         #[pyo3(from_py_with = crate::convert::reals::orientation_tolerance)] orientation_tolerance: f64,
+        #[pyo3(from_py_with = crate::convert::reals::opt::clearance)] clearance: Option<f64>,
     ) -> PyResult<crate::sim::SampledPath> {
         let model = self.model();
         let q_start = vector(q_start, "q_start", self.dof)?;
         let goal = transform(goal, "goal")?;
-        let ik = ik::IkOptions { position_tolerance, orientation_tolerance, ..Default::default() };
+        let ik = ik::IkOptions { position_tolerance, orientation_tolerance, clearance, ..Default::default() };
         let options = bravo7_core::sim::LineOptions { dt, min_singular_value, ik };
         let inner = detach_interruptible(py, |stop| {
             let mut data = Data::new(&model);

@@ -74,6 +74,12 @@ pub struct PairDistance {
     pub normal: Vector3<f64>,
 }
 
+/// The distance between the segments `p1 + s d1` and `p2 + t d2`, `s, t ∈ [0, 1]`, m (0 when they
+/// cross): what a broad phase of bounding capsules needs.
+pub(crate) fn segment_distance(p1: Vector3<f64>, d1: Vector3<f64>, p2: Vector3<f64>, d2: Vector3<f64>) -> f64 {
+    closed::segment_segment(p1, d1, p2, d2).d
+}
+
 /// The signed distance between shape `a` at `pose_a` and shape `b` at `pose_b` (poses
 /// `world ← shape frame`). Errors: a shape with a bad size, a non-finite pose or one farther than
 /// 10 km, and a pair of two unbounded shapes (half-spaces and tank walls), whose distance is

@@ -129,8 +129,28 @@ impl Shape {
         match *self {
             Shape::Sphere { radius } => Some(radius),
             Shape::Capsule { radius, length } => Some(radius + 0.5 * length),
-            Shape::Cylinder { radius, length } => Some(radius.hypot(0.5 * length)),
+            Shape::Cylinder { radius, length } => Some((radius * radius + 0.25 * length * length).sqrt()),
             Shape::Cuboid { size } => Some(0.5 * size.norm()),
+            Shape::HalfSpace | Shape::TankWall { .. } => None,
+        }
+    }
+
+    /// A capsule about the shape frame's origin that holds the shape: `(h, r)`, the segment from `−h`
+    /// to `h` (shape frame, m) inflated by `r`. A cylinder is within the capsule of its own axis and
+    /// radius, a box within the one along its longest side with the half-diagonal of the other two
+    /// as radius. `None` for the unbounded shapes. A tighter broad phase than the ball for the long
+    /// shapes of an arm's links.
+    pub fn bounding_capsule(&self) -> Option<(Vector3<f64>, f64)> {
+        match *self {
+            Shape::Sphere { radius } => Some((Vector3::zeros(), radius)),
+            Shape::Capsule { radius, length } | Shape::Cylinder { radius, length } => Some((Vector3::new(0.0, 0.0, 0.5 * length), radius)),
+            Shape::Cuboid { size } => {
+                let k = size.imax();
+                let mut h = Vector3::zeros();
+                h[k] = 0.5 * size[k];
+                let (a, b) = (size[(k + 1) % 3], size[(k + 2) % 3]);
+                Some((h, 0.5 * (a * a + b * b).sqrt()))
+            }
             Shape::HalfSpace | Shape::TankWall { .. } => None,
         }
     }
@@ -197,7 +217,9 @@ impl Core {
             Core::Segment { half } => Vector3::new(0.0, 0.0, side(d.z, half)),
             Core::Cuboid { half } => Vector3::new(side(d.x, half.x), side(d.y, half.y), side(d.z, half.z)),
             Core::Cylinder { radius, half } => {
-                let r = d.x.hypot(d.y);
+                // Not `hypot`: libm's is a fifth of the time of a whole distance query here, and
+                // GJK's directions (differences of points within 10 km) cannot overflow the squares.
+                let r = (d.x * d.x + d.y * d.y).sqrt();
                 let z = side(d.z, half);
                 if r > 0.0 {
                     Vector3::new(radius * d.x / r, radius * d.y / r, z)

@@ -18,11 +18,12 @@
 //! so a trial that ends too close is worth less than one that keeps clear; `ξ` halves on each
 //! rejected trial (the correction then asks for less, as the damping makes the task step shorter).
 
-use crate::clearance::{distance_jacobian_on_frames, distance_on_frames, lower_bound_on_frames};
+use crate::clearance::{distance_jacobian_on_frames, distance_on_poses, fill_object_poses, lower_bound_on_poses};
 use crate::collision::PairDistance;
 use crate::data::Data;
 use crate::error::Result;
 use crate::model::Model;
+use nalgebra::IsometryMatrix3;
 
 /// The most pairs that constrain one step: the closest ones.
 pub(super) const MAX_ROWS: usize = 8;
@@ -57,6 +58,9 @@ pub(super) struct ClearanceRows {
     h: Vec<f64>,
     /// `H⁻¹ a_kᵀ` for each row (`MAX_ROWS × dof`).
     solved: Vec<f64>,
+    /// The objects' world poses at the configuration [`shortfall`] last saw (sized for the model's
+    /// objects; grown, once, if its geometry grew).
+    poses: Vec<IsometryMatrix3<f64>>,
 }
 
 impl ClearanceRows {
@@ -68,21 +72,57 @@ impl ClearanceRows {
             rows: vec![0.0; MAX_ROWS * dof],
             h: vec![0.0; dof * dof],
             solved: vec![0.0; MAX_ROWS * dof],
+            poses: Vec::new(),
         }
     }
 
-    /// Collects the constraints of the configuration of the last forward kinematics in `data`: the
-    /// [`MAX_ROWS`] closest checked pairs below `min_distance + INFLUENCE`, with their Jacobians.
+    /// A workspace for `model`'s objects too.
+    pub(super) fn for_model(model: &Model) -> Self {
+        let mut rows = ClearanceRows::new(model.dof());
+        rows.poses = vec![IsometryMatrix3::identity(); model.collision_geometry().len()];
+        rows
+    }
+
+    /// Takes the objects' world poses from the frames of the last forward kinematics.
+    fn take_poses(&mut self, model: &Model, data: &Data) {
+        let n = model.collision_geometry().len();
+        if self.poses.len() < n {
+            self.poses.resize(n, IsometryMatrix3::identity());
+        }
+        fill_object_poses(model, data, &mut self.poses[..n]);
+    }
+
+    /// The squared shortfall below `min_distance` summed over every checked pair, m², at the
+    /// configuration of the last forward kinematics in `data` (whose object poses it keeps for
+    /// [`ClearanceRows::collect`]).
+    pub(super) fn shortfall(&mut self, model: &Model, data: &Data, min_distance: f64) -> Result<f64> {
+        self.take_poses(model, data);
+        let poses = &self.poses;
+        let mut sum = 0.0;
+        for (i, j) in model.collision_geometry().checked_pairs() {
+            if lower_bound_on_poses(model, poses, i, j, min_distance) < min_distance {
+                let gap = min_distance - distance_on_poses(model, poses, i, j)?.distance;
+                if gap > 0.0 {
+                    sum += gap * gap;
+                }
+            }
+        }
+        Ok(sum)
+    }
+
+    /// Collects the constraints of the configuration of the last forward kinematics in `data` (the
+    /// one [`ClearanceRows::shortfall`] last saw, whose object poses it uses): the [`MAX_ROWS`]
+    /// closest checked pairs below `min_distance + INFLUENCE`, with their Jacobians.
     pub(super) fn collect(&mut self, model: &Model, data: &Data, min_distance: f64) -> Result<()> {
         let mut kept: [Option<(usize, usize, PairDistance)>; MAX_ROWS] = [None; MAX_ROWS];
         let reach = min_distance + INFLUENCE;
         self.count = 0;
         for (i, j) in model.collision_geometry().checked_pairs() {
             let farthest_kept = if self.count == MAX_ROWS { self.distance[MAX_ROWS - 1] } else { reach };
-            if lower_bound_on_frames(model, data, i, j) >= farthest_kept {
+            if lower_bound_on_poses(model, &self.poses, i, j, farthest_kept) >= farthest_kept {
                 continue;
             }
-            let d = distance_on_frames(model, data, i, j)?;
+            let d = distance_on_poses(model, &self.poses, i, j)?;
             if d.distance >= farthest_kept {
                 continue;
             }
@@ -220,21 +260,6 @@ fn solve_active(
             mu[index[a]] = rhs[a];
         }
     }
-}
-
-/// The squared shortfall below `min_distance` summed over every checked pair, m², on the frames of
-/// the last forward kinematics, and whether there is none.
-pub(super) fn shortfall(model: &Model, data: &Data, min_distance: f64) -> Result<f64> {
-    let mut sum = 0.0;
-    for (i, j) in model.collision_geometry().checked_pairs() {
-        if lower_bound_on_frames(model, data, i, j) < min_distance {
-            let gap = min_distance - distance_on_frames(model, data, i, j)?.distance;
-            if gap > 0.0 {
-                sum += gap * gap;
-            }
-        }
-    }
-    Ok(sum)
 }
 
 /// The merit's term for a squared shortfall `sum` (m²).

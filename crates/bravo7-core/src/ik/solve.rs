@@ -3,7 +3,7 @@
 
 use nalgebra::{IsometryMatrix3, Matrix6, UnitQuaternion, Vector3, Vector6};
 
-use super::clearance::{penalty, shortfall, ClearanceRows, APPROACH};
+use super::clearance::{penalty, ClearanceRows, APPROACH};
 use super::limits::{into_limits, joint_distance, limit_inverse_weight, limit_stop};
 use super::options::{check_work, validate, IkOptions};
 use super::restarts::{Restarts, Sweep};
@@ -59,7 +59,7 @@ impl IkWorkspace {
             dq: vec![0.0; n],
             free: vec![true; n],
             fold: vec![0.0; n],
-            clearance: ClearanceRows::new(n),
+            clearance: ClearanceRows::for_model(model),
         }
     }
 }
@@ -85,12 +85,12 @@ fn task_error(tool: &IsometryMatrix3<f64>, target: &IsometryMatrix3<f64>, o: &Ik
 
 /// The merit of the configuration of the last forward kinematics: the task's cost plus, with
 /// [`IkOptions::clearance`], the clearance penalty; and whether the clearance is kept.
-fn merit(model: &Model, data: &Data, e: &Vector6<f64>, o: &IkOptions) -> Result<(f64, bool)> {
+fn merit(model: &Model, data: &Data, rows: &mut ClearanceRows, e: &Vector6<f64>, o: &IkOptions) -> Result<(f64, bool)> {
     let cost = 0.5 * e.norm_squared();
     match o.clearance {
         None => Ok((cost, true)),
         Some(d) => {
-            let short = shortfall(model, data, d)?;
+            let short = rows.shortfall(model, data, d)?;
             Ok((cost + penalty(short), short == 0.0))
         }
     }
@@ -148,7 +148,7 @@ fn solve_with(model: &Model, ik: &mut IkWorkspace, target: &IsometryMatrix3<f64>
         ik.dq.iter_mut().for_each(|d| *d = 0.0);
         let tool = *forward_kinematics(model, &mut ik.data, &ik.q)?;
         let (mut e, mut pos, mut rot) = task_error(&tool, target, o);
-        let (mut cost, mut clear) = merit(model, &ik.data, &e, o)?;
+        let (mut cost, mut clear) = merit(model, &ik.data, &mut ik.clearance, &e, o)?;
         let mut approach = APPROACH;
         if !cost.is_finite() {
             return Err(bad_argument("target", format!("too far from the arm for its error to be computed (position error {pos} m)")));
@@ -272,7 +272,7 @@ fn solve_with(model: &Model, ik: &mut IkWorkspace, target: &IsometryMatrix3<f64>
             }
             let tool_try = *forward_kinematics(model, &mut ik.data, &ik.q_try)?;
             let (e_try, pos_try, rot_try) = task_error(&tool_try, target, o);
-            let (cost_try, clear_try) = merit(model, &ik.data, &e_try, o)?;
+            let (cost_try, clear_try) = merit(model, &ik.data, &mut ik.clearance, &e_try, o)?;
             if cost_try < cost {
                 std::mem::swap(&mut ik.q, &mut ik.q_try);
                 (e, pos, rot, cost, clear) = (e_try, pos_try, rot_try, cost_try, clear_try);

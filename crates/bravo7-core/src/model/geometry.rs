@@ -44,6 +44,10 @@ pub struct CollisionGeometry {
     dof: usize,
     objects: Vec<CollisionObject>,
     allowed: Vec<(usize, usize)>,
+    /// Every pair not allowed, `i < j` in order: derived from the two above after each change (not
+    /// stored), so that the queries walk a list instead of searching the allowed pairs per pair.
+    #[serde(skip_serializing)]
+    checked: Vec<(usize, usize)>,
 }
 
 /// A [`CollisionGeometry`] as stored (serde), checked on the way in.
@@ -58,8 +62,9 @@ impl TryFrom<StoredGeometry> for CollisionGeometry {
     type Error = crate::error::Error;
 
     fn try_from(g: StoredGeometry) -> Result<Self> {
-        let geometry = CollisionGeometry { dof: g.dof, objects: g.objects, allowed: g.allowed };
+        let mut geometry = CollisionGeometry { dof: g.dof, objects: g.objects, allowed: g.allowed, checked: Vec::new() };
         geometry.validate()?;
+        geometry.derive_checked();
         Ok(geometry)
     }
 }
@@ -112,7 +117,14 @@ fn check_placement(what: &str, placement: &IsometryMatrix3<f64>) -> Result<()> {
 impl CollisionGeometry {
     /// No objects, for a model of `dof` joints (the frames [`Frame::Link`]`(0..dof)` exist).
     pub fn new(dof: usize) -> Self {
-        CollisionGeometry { dof, objects: Vec::new(), allowed: Vec::new() }
+        CollisionGeometry { dof, objects: Vec::new(), allowed: Vec::new(), checked: Vec::new() }
+    }
+
+    /// Rebuilds the list of checked pairs after the objects or the allowed pairs changed.
+    fn derive_checked(&mut self) {
+        let n = self.objects.len();
+        let allowed = &self.allowed;
+        self.checked = (0..n).flat_map(|i| (i + 1..n).map(move |j| (i, j))).filter(|p| allowed.binary_search(p).is_err()).collect();
     }
 
     /// The number of joints of the model whose frames the objects ride on.
@@ -152,8 +164,12 @@ impl CollisionGeometry {
 
     /// The checked pairs `(i, j)`, `i < j`, in order: every pair that is not allowed. No allocation.
     pub fn checked_pairs(&self) -> impl Iterator<Item = (usize, usize)> + '_ {
-        let n = self.objects.len();
-        (0..n).flat_map(move |i| (i + 1..n).map(move |j| (i, j))).filter(move |&(i, j)| !self.is_allowed(i, j))
+        self.checked.iter().copied()
+    }
+
+    /// The number of checked pairs.
+    pub fn checked_pair_count(&self) -> usize {
+        self.checked.len()
     }
 
     fn check_frame(&self, what: &str, frame: Frame) -> Result<()> {
@@ -195,6 +211,7 @@ impl CollisionGeometry {
             return Err(bad_argument("collision object", format!("expected a new name, got '{}', which is taken", object.name)));
         }
         self.objects.push(object);
+        self.derive_checked();
         Ok(self.objects.len() - 1)
     }
 
@@ -209,7 +226,9 @@ impl CollisionGeometry {
         let k = self.find("name", name)?;
         let renumber = |i: usize| if i > k { i - 1 } else { i };
         self.allowed = self.allowed.iter().filter(|&&(i, j)| i != k && j != k).map(|&(i, j)| (renumber(i), renumber(j))).collect();
-        Ok(self.objects.remove(k))
+        let removed = self.objects.remove(k);
+        self.derive_checked();
+        Ok(removed)
     }
 
     /// Moves the object called `name` onto `frame` at `placement` (`frame ← shape`, m): a camera
@@ -230,6 +249,9 @@ impl CollisionGeometry {
         let pair = (i.min(j), i.max(j));
         if let Err(at) = self.allowed.binary_search(&pair) {
             self.allowed.insert(at, pair);
+            if let Ok(at) = self.checked.binary_search(&pair) {
+                self.checked.remove(at);
+            }
         }
         Ok(())
     }
@@ -237,8 +259,12 @@ impl CollisionGeometry {
     /// Checks the pair of objects `i` and `j` again (either order; a checked pair stays checked).
     pub fn disallow(&mut self, i: usize, j: usize) -> Result<()> {
         self.check_pair("pair", i, j)?;
-        if let Ok(at) = self.allowed.binary_search(&(i.min(j), i.max(j))) {
+        let pair = (i.min(j), i.max(j));
+        if let Ok(at) = self.allowed.binary_search(&pair) {
             self.allowed.remove(at);
+            if let Err(at) = self.checked.binary_search(&pair) {
+                self.checked.insert(at, pair);
+            }
         }
         Ok(())
     }

@@ -248,7 +248,11 @@ impl Default for LineOptions {
 /// leaves the workspace or the joint limits), the Jacobian's smallest singular value falls below
 /// `min_singular_value` (a singularity), or a joint would exceed its velocity limit (lengthen the
 /// duration; near a singularity, the edge of the workspace included, joint speeds grow without bound,
-/// so this is often the first sign of one).
+/// so this is often the first sign of one). With `options.ik.clearance` set, every sample must keep
+/// it ([`IkOptions::clearance`]): the line stops short with an error naming the first sample that
+/// comes closer and the pair of objects (a straight line has no room to slide along an obstacle;
+/// plan around it, e.g. with IK to a waypoint, and check the whole path with
+/// [`crate::clearance::check_path`]).
 pub fn cartesian_line(
     model: &Model,
     data: &mut Data,
@@ -330,6 +334,25 @@ pub fn cartesian_line_interruptible(
         );
         let previous = &q[(k - 1) * n..k * n];
         let report = ik::solve(model, &mut ik_workspace, &pose, previous, &mut sol, &ik_options)?;
+        if !report.converged && ik_options.clearance.is_some() {
+            // Whether the clearance is what stops the line: the pose solved without it, and its
+            // closest pair there.
+            let free = IkOptions { clearance: None, ..ik_options };
+            if ik::solve(model, &mut ik_workspace, &pose, previous, &mut sol, &free)?.converged {
+                let closest = crate::clearance::closest_pair(model, data, &sol)?;
+                let objects = model.collision_geometry().objects();
+                if let Some(c) = closest {
+                    return Err(Error::Trajectory(format!(
+                        "sample {k} (t = {t:.4} s, {:.1} % along the line): the line comes closer than the clearance {} m: '{}' and '{}' would be {:.4} m apart",
+                        100.0 * s,
+                        ik_options.clearance.unwrap_or(f64::NAN),
+                        objects[c.first].name,
+                        objects[c.second].name,
+                        c.distance.distance
+                    )));
+                }
+            }
+        }
         if !report.converged {
             return Err(Error::Trajectory(format!(
                 "sample {k} (t = {t:.4} s, {:.1} % along the line): IK did not converge (position error {:.3e} m, orientation error {:.3e} rad): the line leaves the workspace or the joint limits",
