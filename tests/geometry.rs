@@ -327,7 +327,7 @@ fn the_checked_pairs_follow_every_change() {
             0 => {
                 let frame = frames[(rng.next_u64() % 5) as usize];
                 let k = g.add(cylinder(&format!("extra{step}"), frame)).unwrap();
-                if rng.next_u64() % 2 == 0 {
+                if rng.next_u64().is_multiple_of(2) {
                     g.allow_same_and_adjacent_frames_of(k);
                 }
             }
