@@ -288,3 +288,15 @@ def test_the_arms_are_refused_by_name_when_not_a_whole_number_above_zero(tmp_pat
         with pytest.raises(error, match=r"arms: expected an integer >= 1 \(the sampled arms of scenario 8\) or None \(its default\), got"):
             scenarios.Settings(arms=bad)
     assert scenarios.Settings(arms=np.int64(4)).arms == 4
+
+
+def test_the_keep_out_scenario_refuses_the_target_behind_the_wall_and_keeps_its_clearance(quick_run):
+    summary = (quick_run / "summary.md").read_text()
+    folder = quick_run / "9_keep_out"
+    assert (folder / "keep_out.png").is_file() and (folder / "clearance.csv").is_file()
+    assert "without a clearance the solver reaches it" in summary
+    assert "it is refused: converged = False" in summary
+    assert "no sample closer" in summary and "stops short" in summary and "'tank floor'" in summary
+    # The clearance along the motion, read back: every sample keeps the 2 cm asked, obstacles and self.
+    data = np.loadtxt(folder / "clearance.csv", delimiter=",", **_skip_header(folder / "clearance.csv"))
+    assert data.shape[0] > 100 and data[:, 1:].min() >= 0.02

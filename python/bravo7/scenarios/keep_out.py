@@ -1,0 +1,155 @@
+"""Scenario 9: the smolt-tank pick-up of scenario 4 where the arm must not go. A round tank's wall, its
+floor and the frame the arm is bolted to are obstacles (``Robot.add_obstacle``): an IK target behind
+the wall is refused, the pick-up line is planned with a clearance and its closest pair is followed
+over time."""
+
+from __future__ import annotations
+
+import pathlib
+
+import numpy as np
+
+from .. import Robot, Shape, TrajectoryError
+from .._smolt_tank import TANK_DEPTH, TRAVEL, line_ends
+from .common import Report, Settings
+from .plotting import _begin, _legend, _save
+
+CLEARANCE = 0.02
+"""m, what every checked pair must keep: the IK's ``clearance=`` and the line's."""
+TANK_CENTRE = np.array([0.40, 0.30])
+"""m, world x, y of the round tank's axis (the base stands inside the tank, near its wall)."""
+TANK_RADIUS = 0.60
+"""m, the tank wall's inner radius."""
+FLOOR_BELOW_PICK_UP = 0.06
+"""m, the tank floor's depth below the pick-up point (the jaw tip at the end of the line)."""
+FRAME_BOX = (np.array([-0.02, 0.0, -0.26]), np.array([0.14, 0.30, 0.30]))
+"""m, centre and full sides of the box of the frame under the base that the arm is bolted to."""
+BEHIND_WALL = 0.05
+"""m, how far beyond the wall the refused target lies."""
+
+
+def keep_out_robot(settings_model: str) -> tuple[Robot, dict]:
+    """The preset with the tank's wall, floor and the frame box as obstacles, and the obstacles'
+    numbers for drawing."""
+    robot = Robot.preset(settings_model)
+    _, _, floor = line_ends(robot)
+    floor_z = floor[2, 3] - FLOOR_BELOW_PICK_UP
+    wall = np.eye(4)
+    wall[:2, 3] = TANK_CENTRE
+    robot.add_obstacle("tank wall", Shape.tank_wall(TANK_RADIUS), wall)
+    below = np.eye(4)
+    below[2, 3] = floor_z
+    robot.add_obstacle("tank floor", Shape.half_space(), below)
+    box = np.eye(4)
+    box[:3, 3] = FRAME_BOX[0]
+    robot.add_obstacle("frame", Shape.box(FRAME_BOX[1]), box)
+    return robot, {"floor_z": floor_z}
+
+
+def keep_out(out_dir: pathlib.Path, settings: Settings) -> Report:
+    """Obstacles of a round tank: a target behind the wall refused, the pick-up planned clear."""
+    plt, out = _begin(out_dir)
+    robot, scene = keep_out_robot(settings.model)
+    stowed_q, stowed, floor = line_ends(robot)
+    travel = 3.0 if settings.quick else TRAVEL
+    dt = 0.02
+    lines = [
+        f"`{settings.model}` in a round tank: its wall a `Shape.tank_wall` of radius {TANK_RADIUS} m about "
+        f"(x, y) = {TANK_CENTRE.tolist()} m, its floor a half-space at z = {scene['floor_z']:.3f} m "
+        f"({FLOOR_BELOW_PICK_UP} m below the pick-up point), and the frame under the base a box of "
+        f"{FRAME_BOX[1].tolist()} m at {FRAME_BOX[0].tolist()} m, all added with `Robot.add_obstacle`. "
+        f"Each is checked against every link of the arm (not the base); with the arm's own pairs, "
+        f"{len(robot.checked_collision_pairs)} pairs. Clearance asked: {CLEARANCE} m.",
+        "",
+    ]
+    # An IK target behind the wall, within the arm's reach: beyond the wall on the line from the
+    # tank's axis through the base (the wall's nearest stretch), 0.25 m below the base.
+    pick = floor[:3, 3]
+    outwards = np.append(-TANK_CENTRE / np.linalg.norm(TANK_CENTRE), 0.0)
+    behind = floor.copy()
+    behind[:3, 3] = np.append(TANK_CENTRE, -0.25) + (TANK_RADIUS + BEHIND_WALL) * outwards
+    free = robot.ik(behind, stowed_q)
+    kept = robot.ik(behind, stowed_q, clearance=CLEARANCE)
+    where = robot.closest_collision_pair(free.q)
+    names = [o["name"] for o in robot.collision_objects]
+    lines += [
+        f"An IK target {BEHIND_WALL} m behind the wall, at {np.round(behind[:3, 3], 3).tolist()} m: without a clearance "
+        f"the solver {'reaches it' if free.converged else 'does not reach it'} (position error {free.pos_err:.1e} m), "
+        f"its answer's closest pair '{names[where[0]]}' – '{names[where[1]]}' at {where[2].distance:.3f} m; with "
+        f"`clearance={CLEARANCE}` it is {'**converged** (wrong)' if kept.converged else 'refused: converged = False'} "
+        f"(best position error {kept.pos_err:.3f} m).",
+        "",
+    ]
+    try:
+        down = robot.cartesian_line(stowed_q, floor, travel, dt=dt, clearance=CLEARANCE)
+        up = robot.cartesian_line(down.q[-1], stowed, travel, dt=dt, clearance=CLEARANCE)
+    except TrajectoryError as e:
+        lines.append(f"The pick-up line cannot keep the clearance: {e}")
+        return Report("9_keep_out", "9. Keep-out", lines, [])
+    q = np.vstack([down.q, up.q[1:]])
+    t = dt * np.arange(len(q))
+    distances = robot.collision_distances(q)
+    pairs = robot.checked_collision_pairs
+    objects = robot.collision_objects
+    is_obstacle = np.array([objects[i]["frame"] == "world" or objects[j]["frame"] == "world" for i, j in pairs])
+    self_closest = distances[:, ~is_obstacle].min(axis=1)
+    obstacle_closest = distances[:, is_obstacle].min(axis=1)
+    k = int(np.argmin(obstacle_closest))
+    nearest = pairs[int(np.flatnonzero(is_obstacle)[np.argmin(distances[k, is_obstacle])])]
+    found = robot.check_path(q, CLEARANCE)
+    # The same line a floor 4 cm higher: the line ends inside the clearance, and says where.
+    higher, _ = keep_out_robot(settings.model)
+    higher.remove_collision_object("tank floor")
+    raised = np.eye(4)
+    raised[2, 3] = scene["floor_z"] + FLOOR_BELOW_PICK_UP - 0.01
+    higher.add_obstacle("tank floor", Shape.half_space(), raised)
+    try:
+        higher.cartesian_line(stowed_q, floor, travel, dt=dt, clearance=CLEARANCE)
+        stopped = "was followed (wrong: the floor is 1 cm below the pick-up point)"
+    except TrajectoryError as e:
+        stopped = f"stops short: {e}"
+    lines += [
+        "| quantity | value |",
+        "|---|---|",
+        f"| pick-up line ({TANK_DEPTH} m down and back, {travel:g} s each way, planned with `clearance={CLEARANCE}`) | {len(q)} samples |",
+        f"| closest obstacle pair over the motion | '{names[nearest[0]]}' – '{names[nearest[1]]}', {obstacle_closest.min():.4f} m at t = {t[k]:.2f} s |",
+        f"| closest self pair over the motion | {self_closest.min():.4f} m |",
+        f"| `check_path(q, {CLEARANCE})` | {'no sample closer' if found is None else f'sample {found[0]} closer'} |",
+        "",
+        f"The same line with the floor raised to 1 cm below the pick-up point {stopped}",
+    ]
+    fig, axes = plt.subplots(1, 3, figsize=(14, 4.5))
+    axes[0].plot(t, 1000 * obstacle_closest, label="closest obstacle pair")
+    axes[0].plot(t, 1000 * self_closest, label="closest self pair")
+    axes[0].axhline(1000 * CLEARANCE, color="k", ls="--", lw=0.8, label=f"clearance {1000 * CLEARANCE:g} mm")
+    axes[0].set_xlabel("t (s)")
+    axes[0].set_title("clearance of the closest pair (mm)", fontsize=9)
+    frames = robot.fk_all(q[:: max(1, len(q) // 8)])[:, :, :3, 3]
+    for ax, (a, b), view in ((axes[1], (0, 2), "side (x-z, m)"), (axes[2], (0, 1), "top (x-y, m)")):
+        for origins in frames:
+            ax.plot(origins[:, a], origins[:, b], "o-", color="tab:blue", lw=1.5, ms=2, alpha=0.5)
+        tip = robot.fk(q)[:, :3, 3]
+        ax.plot(tip[:, a], tip[:, b], color="tab:orange", lw=1, label="jaw tip")
+        ax.plot(behind[a, 3], behind[b, 3], "x", color="tab:red", ms=9, label="refused target")
+        centre, size = FRAME_BOX
+        ax.add_patch(plt.Rectangle((centre[a] - size[a] / 2, centre[b] - size[b] / 2), size[a], size[b], color="0.6", alpha=0.5, label="frame box"))
+        ax.set_title(view, fontsize=9)
+        ax.set_aspect("equal", adjustable="datalim")
+    angle = np.linspace(0, 2 * np.pi, 200)
+    axes[2].plot(TANK_CENTRE[0] + TANK_RADIUS * np.cos(angle), TANK_CENTRE[1] + TANK_RADIUS * np.sin(angle), color="tab:brown", label="tank wall")
+    # Side view: the floor, and the wall where the plane y = the pick-up's y cuts it.
+    axes[1].axhline(scene["floor_z"], color="tab:brown", lw=2, label="tank floor")
+    half = np.sqrt(max(TANK_RADIUS**2 - (pick[1] - TANK_CENTRE[1]) ** 2, 0.0))
+    for x in (TANK_CENTRE[0] - half, TANK_CENTRE[0] + half):
+        axes[1].axvline(x, color="tab:brown", lw=1)
+    for ax in axes:
+        ax.grid(alpha=0.3)
+        _legend(ax, fontsize=7)
+    fig.suptitle("Keep-out: a round tank's wall and floor, and the frame under the base, as obstacles")
+    figure = _save(fig, out / "keep_out.png")
+    csv = out / "clearance.csv"
+    with open(csv, "w") as f:
+        f.write(f"# scenario 9: clearance of the closest pairs along the pick-up line, clearance asked {CLEARANCE} m\n")
+        f.write("t [s],closest obstacle pair [m],closest self pair [m]\n")
+        np.savetxt(f, np.column_stack([t, obstacle_closest, self_closest]), delimiter=",", fmt="%.6g")
+    return Report("9_keep_out", "9. Keep-out", lines, [csv, figure])
