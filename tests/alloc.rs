@@ -270,7 +270,9 @@ fn signed_distances_never_allocate_for_any_pair_overlapping_or_not() {
 
 #[test]
 fn the_arms_clearance_never_allocates() {
-    use bravo7::clearance::{check_path, checked_pair_count, closest_pair, in_collision, pair_distance_jacobian, pair_distances};
+    use bravo7::clearance::{
+        check_path, checked_pair_count, closest_pair, in_collision, pair_distance_jacobian, pair_distance_jacobians, pair_distances,
+    };
     use bravo7::collision::PairDistance;
     use bravo7::model::presets;
     for name in ["bravo7", "bravo7_mk2_ft", "alpha5"] {
@@ -283,7 +285,9 @@ fn the_arms_clearance_never_allocates() {
         let qs: Vec<Vec<f64>> = (0..50).map(|_| (0..model.dof()).map(|_| rng.uniform(-3.0, 3.0)).collect()).collect();
         let pairs: Vec<(usize, usize)> = model.collision_geometry().checked_pairs().take(20).collect();
         let path: Vec<f64> = qs.concat();
+        let (mut values, mut rows) = (vec![0.0; out.len()], vec![0.0; out.len() * model.dof()]);
         let used = allocations_during(|| {
+            pair_distance_jacobians(&model, &mut data, &qs[0], &mut values, &mut rows).unwrap();
             std::hint::black_box(check_path(&model, &mut data, &path, 0.01).unwrap());
             for q in &qs {
                 pair_distances(&model, &mut data, q, &mut out).unwrap();

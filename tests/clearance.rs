@@ -3,7 +3,8 @@
 //! Jacobian against central finite differences, and the refusals.
 
 use bravo7::clearance::{
-    check_path, checked_pair_count, closest_pair, in_collision, pair_distance_jacobian, pair_distance_values, pair_distances,
+    check_path, checked_pair_count, closest_pair, in_collision, pair_distance_jacobian, pair_distance_jacobians, pair_distance_values,
+    pair_distances,
 };
 use bravo7::collision::{signed_distance, PairDistance, Shape};
 use bravo7::kinematics::all_frame_poses;
@@ -184,6 +185,31 @@ fn the_distance_jacobian_is_the_derivative_of_the_distance() {
     }
     assert!(checked > 1000, "{checked} pairs checked");
     eprintln!("{checked} pairs, worst error / tolerance {worst:.3}");
+}
+
+/// All pairs' distances and Jacobians at once are each pair's own, bit for bit.
+#[test]
+fn every_pairs_jacobian_at_once_is_each_pairs_own() {
+    let mut rng = Rng::new(89);
+    for name in presets::PRESET_NAMES {
+        let model = preset(name);
+        let (p, n) = (checked_pair_count(&model), model.dof());
+        let mut data = Data::new(&model);
+        let (mut distances, mut jacobians, mut row) = (vec![0.0; p], vec![0.0; p * n], vec![0.0; n]);
+        for _ in 0..10 {
+            let q = random_q(&model, &mut rng);
+            pair_distance_jacobians(&model, &mut data, &q, &mut distances, &mut jacobians).unwrap();
+            for (k, (i, j)) in model.collision_geometry().checked_pairs().enumerate() {
+                let d = pair_distance_jacobian(&model, &mut data, &q, i, j, &mut row).unwrap();
+                assert_eq!((d.distance, &row[..]), (distances[k], &jacobians[k * n..][..n]), "{name} pair {k}");
+            }
+        }
+        let mut short = vec![0.0; p * n - 1];
+        assert!(pair_distance_jacobians(&model, &mut data, &[0.1; 6][..n], &mut distances, &mut short)
+            .unwrap_err()
+            .to_string()
+            .contains("jacobians"));
+    }
 }
 
 #[test]

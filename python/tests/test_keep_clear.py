@@ -229,3 +229,17 @@ def test_ik_with_clearance_keeps_it_and_refuses_a_target_inside_the_wall():
     assert sum(robot.ik(t).converged for t in inside) >= len(inside) - 1
     with pytest.raises(bravo7.ArgumentError, match="clearance"):
         robot.ik(targets[0], clearance=float("nan"))
+
+
+def test_every_pairs_jacobian_at_once_is_each_pairs_own():
+    robot = arm_in_a_corner()
+    qs = random_states(robot, 20, seed=31)
+    jacobians = robot.collision_distance_jacobians(qs, threads=2)
+    pairs = robot.checked_collision_pairs
+    assert jacobians.shape == (20, len(pairs), robot.dof)
+    for q, rows in zip(qs[:4], jacobians[:4]):
+        np.testing.assert_array_equal(robot.collision_distance_jacobians(q), rows)
+        for p in range(0, len(pairs), 17):
+            np.testing.assert_array_equal(robot.collision_distance_jacobian(q, *pairs[p])[1], rows[p])
+    with pytest.raises(bravo7.ShapeError, match="q"):
+        robot.collision_distance_jacobians(qs[:, :5])

@@ -86,6 +86,32 @@ pub fn pair_distance_values(model: &Model, data: &mut Data, q: &[f64], out: &mut
     for_each_checked_pair(model, data, q, out, |slot, d| *slot = d.distance)
 }
 
+/// Every checked pair's signed distance (m) into `distances` (length [`checked_pair_count`]) and its
+/// distance Jacobian into `jacobians` (`checked_pair_count × dof`, row-major: row `p` is pair `p`'s
+/// `∂d/∂q`, m/rad), at `q`, in the order of `checked_pairs`: what a clearance constraint on every pair
+/// (an MPC, a trajectory optimiser) needs per configuration.
+pub fn pair_distance_jacobians(model: &Model, data: &mut Data, q: &[f64], distances: &mut [f64], jacobians: &mut [f64]) -> Result<()> {
+    let count = checked_pair_count(model);
+    let n = model.dof();
+    if jacobians.len() != count * n {
+        return Err(Error::SizeMismatch { what: "jacobians (checked pairs × dof)", expected: count * n, got: jacobians.len() });
+    }
+    if distances.len() != count {
+        return Err(Error::SizeMismatch { what: "distances (one per checked pair)", expected: count, got: distances.len() });
+    }
+    forward_kinematics(model, data, q)?;
+    with_object_poses(model, data, |poses| {
+        for ((slot, row), (i, j)) in
+            distances.iter_mut().zip(jacobians.chunks_exact_mut(n.max(1))).zip(model.collision_geometry().checked_pairs())
+        {
+            let d = distance_on_poses(model, poses, i, j)?;
+            *slot = d.distance;
+            distance_jacobian_on_frames(model, data, i, j, &d, row);
+        }
+        Ok(())
+    })
+}
+
 /// Forward kinematics at `q`, then `store` of every checked pair's distance into its slot of `out`
 /// (checked to be one per pair).
 fn for_each_checked_pair<T>(model: &Model, data: &mut Data, q: &[f64], out: &mut [T], store: impl Fn(&mut T, PairDistance)) -> Result<()> {

@@ -170,6 +170,25 @@ impl crate::robot::Robot {
         })
     }
 
+    /// The distance Jacobian of every checked collision pair at ``q``: shape ``(P, dof)`` for ``q`` of
+    /// shape ``(dof,)``, ``(N, P, dof)`` for ``(N, dof)``; row ``p`` is ``∂d_p/∂q`` (m/rad) of pair ``p``
+    /// of ``checked_collision_pairs``, ``normalᵀ (J_j(point_b) − J_i(point_a))`` as
+    /// ``collision_distance_jacobian``. Batches release the GIL (``threads=``, ``out=`` as for ``fk``).
+    #[pyo3(signature = (q, *, threads=None, out=None))]
+    fn collision_distance_jacobians<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        #[pyo3(from_py_with = crate::convert::counts::threads_opt)] threads: Option<usize>,
+        out: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let pairs = clearance::checked_pair_count(&self.model());
+        self.map_configurations(py, threads, out, [("q", q)], &[pairs, self.dof], |model, data, x, out| {
+            let mut distances = vec![0.0; pairs];
+            clearance::pair_distance_jacobians(model, data, x[0], &mut distances, out)
+        })
+    }
+
     /// The closest checked collision pair at ``q`` (shape ``(dof,)``): ``(i, j, PairDistance)`` with
     /// object indices ``i < j`` into ``collision_objects`` and their distance, witness points and
     /// normal (from ``i`` towards ``j``, world frame); ``None`` when no pair is checked.

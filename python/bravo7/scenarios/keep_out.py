@@ -71,6 +71,7 @@ def keep_out(out_dir: pathlib.Path, settings: Settings) -> Report:
     free = robot.ik(behind, stowed_q)
     kept = robot.ik(behind, stowed_q, clearance=CLEARANCE)
     where = robot.closest_collision_pair(free.q)
+    assert where is not None  # the obstacles are checked pairs
     names = [o["name"] for o in robot.collision_objects]
     lines += [
         f"An IK target {BEHIND_WALL} m behind the wall, at {np.round(behind[:3, 3], 3).tolist()} m: without a clearance "
