@@ -25,4 +25,6 @@ OMP_NUM_THREADS=1 taskset -c 1 "$venv/bin/python" bench/compare_pinocchio.py --c
 OMP_NUM_THREADS=1 taskset -c 1 "$venv/bin/python" bench/sim_benchmark.py | tee "$out/sim_python.txt"
 taskset -c 1 "$venv/bin/python" bench/out_benchmark.py | tee "$out/out.txt"
 OMP_NUM_THREADS=1 taskset -c 1 "$venv/bin/python" bench/identify_benchmark.py --cpp "$out/regressor_pin" | tee "$out/identify.txt"
+OMP_NUM_THREADS=1 "$venv/bin/python" bench/clearance_benchmark.py | tee "$out/clearance.txt"
+cargo run --quiet --release --example ik_clearance_stats | tee "$out/ik_clearance.txt"
 echo "(IK against the Robotics Toolbox: pip install roboticstoolbox-python, then taskset -c 1 $venv/bin/python bench/ik_benchmark.py)"
