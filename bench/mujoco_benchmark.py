@@ -55,6 +55,9 @@ def main() -> None:
     robot.set_medium("air")
     robot.set_friction_enabled(False)
     model = mujoco.MjModel.from_xml_string(robot.to_mjcf())
+    # The export's collision pairs off: bravo7's dynamics have no contact (and the timings stay those
+    # of the dynamics alone, as BENCHMARKS.md measured them before the collision geoms were written).
+    model.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_CONTACT
     data = mujoco.MjData(model)
     n = robot.dof
     rng = np.random.default_rng(2026)

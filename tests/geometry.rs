@@ -321,8 +321,12 @@ fn a_model_takes_only_geometry_for_its_own_frames() {
     let with_camera = model.clone().with_collision_geometry(g).unwrap();
     assert_eq!(with_camera.collision_geometry().len(), model.collision_geometry().len() + 1);
     assert_ne!(with_camera, model);
-    // A model built from a table or a URDF has none.
+    // A model read from its own URDF carries its objects (tests/urdf.rs checks them); one read from a
+    // URDF without collisions has none.
     let urdf = bravo7::model::urdf::from_urdf_str(&model.to_urdf(), None, Some("tool")).unwrap();
+    assert!(urdf.collision_geometry().len() == model.collision_geometry().len() && urdf.collision_geometry().dof() == 4);
+    let bare = model.clone().with_collision_geometry(CollisionGeometry::new(4)).unwrap();
+    let urdf = bravo7::model::urdf::from_urdf_str(&bare.to_urdf(), None, Some("tool")).unwrap();
     assert!(urdf.collision_geometry().is_empty() && urdf.collision_geometry().dof() == 4);
 }
 
@@ -347,4 +351,88 @@ fn the_geometry_survives_a_serde_round_trip_and_a_tampered_one_is_refused() {
     assert_eq!(bytes[last], 1);
     bytes[last] = 7;
     assert!(postcard::from_bytes::<CollisionGeometry>(&bytes).is_err());
+}
+
+/// The link pairs of `to_srdf`'s `<disable_collisions>`, read from the text.
+fn disabled_link_pairs(srdf: &str) -> BTreeSet<(String, String)> {
+    let value = |line: &str, key: &str| line.split(&format!("{key}=\"")).nth(1).and_then(|r| r.split('"').next()).unwrap().to_string();
+    srdf.lines().filter(|l| l.contains("<disable_collisions")).map(|l| (value(l, "link1"), value(l, "link2"))).collect()
+}
+
+/// The link `to_urdf` writes an object on `frame` into.
+fn urdf_link(frame: Frame) -> String {
+    match frame {
+        Frame::Base => "frame0".into(),
+        Frame::Link(i) => format!("frame{}", i + 1),
+        Frame::Tool => "tool".into(),
+        Frame::World => unreachable!(),
+    }
+}
+
+#[test]
+fn the_srdf_holds_exactly_the_allowed_pairs_of_the_presets() {
+    for (name, _) in COUNTS {
+        let model = preset(name);
+        let g = model.collision_geometry();
+        let disabled = disabled_link_pairs(&model.to_srdf());
+        // What an SRDF reader allows: pairs on one link (never checked) and pairs on disabled links.
+        let objects = g.objects();
+        let read_allowed: BTreeSet<(usize, usize)> = (0..objects.len())
+            .flat_map(|i| (i + 1..objects.len()).map(move |j| (i, j)))
+            .filter(|&(i, j)| {
+                let (a, b) = (urdf_link(objects[i].frame), urdf_link(objects[j].frame));
+                a == b || disabled.contains(&(a.clone(), b.clone())) || disabled.contains(&(b, a))
+            })
+            .collect();
+        let allowed: BTreeSet<(usize, usize)> = g.allowed_pairs().iter().copied().collect();
+        assert_eq!(read_allowed, allowed, "{name}");
+        // Checking one allowed pair between two links again takes that link pair out, and says so.
+        let (i, j) = *g.allowed_pairs().iter().find(|&&(i, j)| objects[i].frame != objects[j].frame).unwrap();
+        let mut changed = g.clone();
+        changed.disallow(i, j).unwrap();
+        let srdf = model.clone().with_collision_geometry(changed).unwrap().to_srdf();
+        let fewer = disabled_link_pairs(&srdf);
+        assert_eq!(fewer.len() + 1, disabled.len(), "{name}");
+        // Said in a comment when other object pairs between the two links are still allowed.
+        let between =
+            objects.iter().filter(|o| o.frame == objects[i].frame).count() * objects.iter().filter(|o| o.frame == objects[j].frame).count();
+        assert_eq!(srdf.contains("<!-- 1 link pairs have some object pairs allowed and some checked"), between > 1, "{name}: {srdf}");
+    }
+}
+
+#[test]
+fn the_mjcf_holds_every_object_it_can_with_one_contact_pair_per_checked_pair() {
+    use bravo7::collision::Shape;
+    let model = preset("bravo7");
+    let mut g = model.collision_geometry().clone();
+    let placement = IsometryMatrix3::from_parts(Translation3::new(0.1, 0.2, -0.3), nalgebra::Rotation3::from_euler_angles(0.3, -0.2, 1.0));
+    let extra = [
+        ("floor", Frame::World, Shape::half_space().unwrap()),
+        ("tank", Frame::World, Shape::tank_wall(2.0).unwrap()),
+        ("wall on a link", Frame::Link(2), Shape::half_space().unwrap()),
+        ("rod", Frame::Tool, Shape::capsule(0.02, 0.3).unwrap()),
+        ("ball", Frame::Base, Shape::sphere(0.05).unwrap()),
+    ];
+    for (name, frame, shape) in extra {
+        let k = g.add(CollisionObject { name: name.into(), frame, placement, shape }).unwrap();
+        g.allow_same_and_adjacent_frames_of(k);
+    }
+    let n = g.len();
+    let model = model.with_collision_geometry(g.clone()).unwrap();
+    let mjcf = model.to_mjcf();
+    let geoms = mjcf.matches("<geom name=\"collision").count();
+    assert_eq!(geoms, n - 2, "all but the tank wall and the link's half-space");
+    assert!(mjcf.contains(&format!("<!-- collision object {} (a tank_wall) has no MuJoCo primitive", n - 4)), "{mjcf}");
+    assert!(mjcf.contains(&format!("<!-- collision object {} (a half_space) is on a moving body", n - 3)), "{mjcf}");
+    assert!(mjcf.contains(&format!("<geom name=\"collision{}\" type=\"plane\"", n - 5)));
+    assert!(mjcf.contains(&format!("<geom name=\"collision{}\" type=\"capsule\" size=\"0.02 0.15\"", n - 2)));
+    let written = |k: usize| k != n - 4 && k != n - 3;
+    let pairs = g.checked_pairs().filter(|&(i, j)| written(i) && written(j)).count();
+    assert_eq!(mjcf.matches("<pair geom1=").count(), pairs);
+    // The URDF holds the same objects but the world's and the half-space, the capsule as three.
+    let urdf = model.to_urdf();
+    assert_eq!(urdf.matches("<collision ").count(), n - 3 + 2);
+    for k in [n - 5, n - 4, n - 3] {
+        assert!(urdf.contains(&format!("<!-- collision object {k} (")), "{k}");
+    }
 }

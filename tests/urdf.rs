@@ -423,3 +423,316 @@ fn names_with_markup_characters_survive_to_urdf_and_back() {
     let unnamed = model.clone().with_name("");
     assert_eq!(from_urdf_str(&unnamed.to_urdf(), Some("base_link"), Some("tool")).unwrap().name(), "unnamed");
 }
+
+// Collision geometry: to_urdf writes it, from_urdf reads it.
+
+const PRESETS: [&str; 6] = ["thesis", "bravo7", "bravo7_mk2", "bravo7_mk2_ft", "bravo5_mk2", "alpha5"];
+
+/// Every object's world pose at `q` (frame pose after FK times its placement), by name.
+fn world_objects(model: &Model, data: &mut Data, q: &[f64]) -> Vec<(String, IsometryMatrix3<f64>, bravo7::collision::Shape)> {
+    forward_kinematics(model, data, q).unwrap();
+    model.collision_geometry().objects().iter().map(|o| (o.name.clone(), data.frame_pose(model, o.frame) * o.placement, o.shape)).collect()
+}
+
+/// The largest difference between the world poses (4 × 4 entries, m and unitless) of the objects
+/// of `a` and the objects of `b` with the same names, over `states` random configurations; panics
+/// when the names or shapes differ.
+fn worst_pose_difference(a: &Model, b: &Model, states: usize, seed: u64) -> f64 {
+    let (mut da, mut db) = (Data::new(a), Data::new(b));
+    let mut rng = Rng::new(seed);
+    let mut worst: f64 = 0.0;
+    for _ in 0..states {
+        let q = random_q(a, &mut rng);
+        let (oa, ob) = (world_objects(a, &mut da, &q), world_objects(b, &mut db, &q));
+        assert_eq!(oa.len(), ob.len());
+        for (name, pose, shape) in &oa {
+            let Some((_, other, other_shape)) = ob.iter().find(|(n, _, _)| n == name) else { panic!("'{name}' was not read back") };
+            assert_eq!(shape, other_shape, "{name}");
+            worst = worst.max(max_abs_diff(&from_iso(pose), &from_iso(other)));
+        }
+    }
+    worst
+}
+
+#[test]
+fn every_presets_collision_objects_survive_to_urdf_and_back() {
+    for name in PRESETS {
+        let model = bravo7::model::presets::by_name(name).unwrap().unwrap();
+        let xml = model.to_urdf();
+        assert_eq!(xml.matches("<collision ").count(), model.collision_geometry().len(), "{name}");
+        let back = bravo7::model::urdf::import_urdf_str(&xml, Some("base_link"), Some("tool")).unwrap();
+        assert!(back.notes.iter().all(|n| !n.contains("collision")), "{name}: {:?}", back.notes);
+        // The placements are written as they are (full digits, rpy that rebuild the rotation to
+        // rounding), composed onto the frames by the reader: measured within 1.5e-15.
+        let worst = worst_pose_difference(&model, &back.model, 200, 5);
+        let (mut d0, mut d1) = (Data::new(&model), Data::new(&back.model));
+        let mut rng = Rng::new(5);
+        let mut fk: f64 = 0.0;
+        for _ in 0..200 {
+            let q = random_q(&model, &mut rng);
+            let (t0, t1) = (*forward_kinematics(&model, &mut d0, &q).unwrap(), *forward_kinematics(&back.model, &mut d1, &q).unwrap());
+            fk = fk.max(max_abs_diff(&from_iso(&t0), &from_iso(&t1)));
+        }
+        eprintln!("{name}: objects' world poses within {worst:e}, tool FK within {fk:e}");
+        assert!(worst < 1e-12, "{name}: world poses of the objects differ by {worst:e} (tool FK by {fk:e})");
+        // The same allowed pairs, by name (the URDF groups the objects by frame, so indices may move).
+        let named = |m: &Model| -> std::collections::BTreeSet<(String, String)> {
+            let g = m.collision_geometry();
+            let objects = g.objects();
+            g.allowed_pairs()
+                .iter()
+                .map(|&(i, j)| {
+                    let (a, b) = (objects[i].name.clone(), objects[j].name.clone());
+                    if a < b {
+                        (a, b)
+                    } else {
+                        (b, a)
+                    }
+                })
+                .collect()
+        };
+        assert_eq!(named(&model), named(&back.model), "{name}");
+        // Negative check: one object moved by 1 µm in the written file is seen.
+        let moved = model.collision_geometry().objects()[0].placement.translation.vector.x;
+        let needle = format!("xyz=\"{moved} ");
+        assert!(xml.contains(&needle), "{name}: {needle}");
+        let shifted = xml.replacen(&needle, &format!("xyz=\"{} ", moved + 1e-6), 1);
+        let shifted = from_urdf_str(&shifted, Some("base_link"), Some("tool")).unwrap();
+        assert!(worst_pose_difference(&model, &shifted, 1, 5) > 0.9e-6, "{name}");
+    }
+}
+
+/// A three-joint arm with a sphere on the base, a box on link 0, a capsule on link 2 and on the
+/// tool, and the shapes URDF cannot hold: a half-space and a tank wall on the world, a half-space on
+/// link 1.
+fn arm_with_every_shape() -> Model {
+    use bravo7::collision::Shape;
+    use bravo7::model::{CollisionGeometry, CollisionObject, JointKind, JointLimits, JointSpec, ModelBuilder};
+    use nalgebra::{Translation3, Unit};
+    let mut rng = Rng::new(31);
+    let mut turn = || {
+        let axis = Unit::new_normalize(Vector3::new(rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0)));
+        IsometryMatrix3::from_parts(
+            Translation3::new(rng.uniform(-0.1, 0.1), rng.uniform(-0.1, 0.1), rng.uniform(-0.1, 0.1)),
+            Rotation3::from_axis_angle(&axis, rng.uniform(-3.0, 3.0)),
+        )
+    };
+    let mut b = ModelBuilder::new("shapes").base(turn());
+    for i in 0..3 {
+        let limits = JointLimits { lower: -2.0, upper: 2.0, velocity: 1.0, effort: 1.0 };
+        let spec = JointSpec { name: format!("j{i}"), kind: JointKind::Revolute, axis: Vector3::z(), continuous: false, limits };
+        b = b.joint(spec, turn(), turn());
+    }
+    let model = b.tool(turn()).build().unwrap();
+    let mut g = CollisionGeometry::new(3);
+    let objects = [
+        ("ball", Frame::Base, Shape::sphere(0.05).unwrap()),
+        ("crate <1>", Frame::Link(0), Shape::cuboid([0.1, 0.2, 0.3]).unwrap()),
+        ("floor", Frame::Link(1), Shape::half_space().unwrap()),
+        ("forearm", Frame::Link(2), Shape::capsule(0.04, 0.25).unwrap()),
+        ("jaw", Frame::Tool, Shape::capsule(0.02, 0.05).unwrap()),
+        ("tank floor", Frame::World, Shape::half_space().unwrap()),
+        ("tank", Frame::World, Shape::tank_wall(1.5).unwrap()),
+    ];
+    for (name, frame, shape) in objects {
+        g.add(CollisionObject { name: name.into(), frame, placement: turn(), shape }).unwrap();
+    }
+    g.allow_same_and_adjacent_frames();
+    model.with_collision_geometry(g).unwrap()
+}
+
+#[test]
+fn a_capsule_is_written_as_its_cylinder_and_two_end_spheres_and_unbounded_or_world_objects_are_named_in_comments() {
+    use bravo7::collision::{signed_distance, Shape};
+    let model = arm_with_every_shape();
+    let xml = model.to_urdf();
+    for k in [2, 5, 6] {
+        assert!(xml.contains(&format!("<!-- collision object {k} (")), "object {k} is not reported:\n{xml}");
+    }
+    assert!(xml.contains("name=\"crate &lt;1&gt;\""), "{xml}");
+    let back = from_urdf_str(&xml, Some("base_link"), Some("tool")).unwrap();
+    let g = back.collision_geometry();
+    let names: Vec<&str> = g.objects().iter().map(|o| o.name.as_str()).collect();
+    assert_eq!(names, ["ball", "crate <1>", "forearm/cylinder", "forearm/end0", "forearm/end1", "jaw/cylinder", "jaw/end0", "jaw/end1"]);
+    // Each capsule is the union of its parts: outside it, its distance to a small probe ball is the
+    // least of the parts' distances; inside, the probe's centre is inside a part.
+    let (mut d0, mut d1) = (Data::new(&model), Data::new(&back));
+    let mut rng = Rng::new(8);
+    let probe = Shape::sphere(1e-3).unwrap();
+    let mut outside = 0;
+    for _ in 0..300 {
+        let q = random_q(&model, &mut rng);
+        let (original, read) = (world_objects(&model, &mut d0, &q), world_objects(&back, &mut d1, &q));
+        for (capsule, first) in [(3, 2), (4, 5)] {
+            let (_, pose, shape) = &original[capsule];
+            let Shape::Capsule { radius, length } = *shape else { panic!() };
+            let centre = pose
+                * nalgebra::Point3::new(
+                    rng.uniform(-2.0, 2.0) * radius,
+                    rng.uniform(-2.0, 2.0) * radius,
+                    rng.uniform(-1.0, 1.0) * (length + 2.0 * radius),
+                );
+            let at = IsometryMatrix3::translation(centre.x, centre.y, centre.z);
+            let whole = signed_distance(shape, pose, &probe, &at).unwrap().distance;
+            let parts = (first..first + 3)
+                .map(|p| signed_distance(&read[p].2, &read[p].1, &probe, &at).unwrap().distance)
+                .fold(f64::INFINITY, f64::min);
+            if whole > 0.0 {
+                outside += 1;
+                assert!((whole - parts).abs() < 1e-12, "{whole} against {parts}");
+            } else {
+                assert!(parts <= 1e-12, "{whole} against {parts}");
+            }
+        }
+    }
+    assert!(outside > 100, "{outside}");
+    // The parts of a capsule sit on its frame, its end spheres at ±length/2 along its segment.
+    let (original, read) = (world_objects(&model, &mut d0, &[0.3, -0.2, 0.1]), world_objects(&back, &mut d1, &[0.3, -0.2, 0.1]));
+    let (pose, end0, end1) = (original[3].1, read[3].1, read[4].1);
+    assert!(max_abs_diff(&from_iso(&(pose * IsometryMatrix3::translation(0.0, 0.0, -0.125))), &from_iso(&end0)) < 1e-12);
+    assert!(max_abs_diff(&from_iso(&(pose * IsometryMatrix3::translation(0.0, 0.0, 0.125))), &from_iso(&end1)) < 1e-12);
+    assert_eq!(read[2].2, Shape::cylinder(0.04, 0.25).unwrap());
+    assert_eq!(read[3].2, Shape::sphere(0.04).unwrap());
+}
+
+/// A two-joint URDF: a collision on a fixed child of the first moving link, a mesh, a finger off
+/// the chain with a box, and `extra` inside link `l1`.
+fn urdf_with_collisions(extra: &str) -> String {
+    format!(
+        r#"<robot name="c">
+  <link name="base"><collision><geometry><box size="0.1 0.2 0.3"/></geometry></collision></link>
+  <link name="l1">{extra}<collision name="shell"><origin xyz="0 0 0.05"/><geometry><mesh filename="package://arm/shell.stl"/></geometry></collision></link>
+  <link name="bracket"><collision name="pin"><origin xyz="0.01 0.02 0.03" rpy="0.1 0.2 0.3"/><geometry><cylinder radius="0.02" length="0.1"/></geometry></collision></link>
+  <link name="l2"><collision><geometry><sphere radius="0.03"/></geometry></collision></link>
+  <link name="finger"><collision><geometry><box size="0.01 0.01 0.05"/></geometry></collision></link>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="l1"/><origin xyz="0 0 0.1"/><axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+  <joint name="fix" type="fixed"><parent link="l1"/><child link="bracket"/><origin xyz="0.2 0 0" rpy="0 0 1.5707963267948966"/></joint>
+  <joint name="j2" type="revolute"><parent link="bracket"/><child link="l2"/><origin xyz="0 0.3 0"/><axis xyz="1 0 0"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+  <joint name="grip" type="prismatic"><parent link="l2"/><child link="finger"/><axis xyz="0 1 0"/><limit lower="0" upper="0.02" effort="1" velocity="1"/></joint>
+</robot>"#
+    )
+}
+
+#[test]
+fn from_urdf_reads_collision_primitives_onto_the_models_frames_and_notes_what_it_does_not_read() {
+    use bravo7::collision::Shape;
+    let import = import_urdf_str(&urdf_with_collisions(""), Some("base"), Some("l2")).unwrap();
+    let (model, notes) = (&import.model, &import.notes);
+    assert!(notes.iter().any(|n| n.contains("'l1'") && n.contains("package://arm/shell.stl") && n.contains("mesh")), "{notes:?}");
+    assert!(notes.iter().any(|n| n.contains("'finger'") && n.contains("<collision>")), "{notes:?}");
+    let g = model.collision_geometry();
+    let names: Vec<&str> = g.objects().iter().map(|o| o.name.as_str()).collect();
+    assert_eq!(names, ["base/0", "pin", "l2/0"]);
+    assert_eq!(g.objects()[0].frame, Frame::Base);
+    assert_eq!(g.objects()[1].frame, Frame::Link(0), "the bracket is fixed to l1, moved by joint 0");
+    assert_eq!(g.objects()[2].frame, Frame::Link(1));
+    assert_eq!(g.objects()[1].shape, Shape::cylinder(0.02, 0.1).unwrap());
+    // The pin's world pose, by hand: Tz(0.1) Rz(q1) · bracket (0.2, 0, 0), Rz(π/2) · the collision origin.
+    let mut data = Data::new(model);
+    let q = [0.7, -0.4];
+    forward_kinematics(model, &mut data, &q).unwrap();
+    let rz = |a: f64| Rotation3::from_axis_angle(&Vector3::z_axis(), a);
+    let at = |x: f64, y: f64, z: f64, r: Rotation3<f64>| IsometryMatrix3::from_parts(nalgebra::Translation3::new(x, y, z), r);
+    let rpy = Rotation3::from_axis_angle(&Vector3::z_axis(), 0.3)
+        * Rotation3::from_axis_angle(&Vector3::y_axis(), 0.2)
+        * Rotation3::from_axis_angle(&Vector3::x_axis(), 0.1);
+    let expected = at(0.0, 0.0, 0.1, rz(0.7)) * at(0.2, 0.0, 0.0, rz(std::f64::consts::FRAC_PI_2)) * at(0.01, 0.02, 0.03, rpy);
+    let got = data.frame_pose(model, g.objects()[1].frame) * g.objects()[1].placement;
+    assert!(max_abs_diff(&from_iso(&got), &from_iso(&expected)) < 1e-12, "{got:?}");
+    // The sphere rides on l2: Tz(0.1) Rz(q1) Tx(0.2) Rz(π/2) Ty(0.3) Rx(q2).
+    let rx = Rotation3::from_axis_angle(&Vector3::x_axis(), -0.4);
+    let expected = at(0.0, 0.0, 0.1, rz(0.7)) * at(0.2, 0.0, 0.0, rz(std::f64::consts::FRAC_PI_2)) * at(0.0, 0.3, 0.0, rx);
+    let got = data.frame_pose(model, Frame::Link(1)) * g.objects()[2].placement;
+    assert!(max_abs_diff(&from_iso(&got), &from_iso(&expected)) < 1e-12, "{got:?}");
+    // The rule's allowed pairs: base–l1's pin (adjacent), pin–sphere (adjacent); base–sphere checked.
+    assert_eq!(g.allowed_pairs(), &[(0, 1), (1, 2)]);
+    // A name given twice is made unique, with a note.
+    let twice = import_urdf_str(
+        &urdf_with_collisions(r#"<collision name="pin"><geometry><sphere radius="0.01"/></geometry></collision>"#),
+        Some("base"),
+        Some("l2"),
+    )
+    .unwrap();
+    let names: Vec<&str> = twice.model.collision_geometry().objects().iter().map(|o| o.name.as_str()).collect();
+    assert_eq!(names, ["base/0", "pin", "pin_", "l2/0"]);
+    assert!(twice.notes.iter().any(|n| n.contains("'pin' is taken")), "{:?}", twice.notes);
+}
+
+#[test]
+fn bad_collision_elements_are_refused_naming_the_link() {
+    for (extra, expected) in [
+        (r#"<collision><geometry><sphere radius="-0.1"/></geometry></collision>"#, "link 'l1' <collision> #1: "),
+        (r#"<collision><geometry><box size="0.1 0.2"/></geometry></collision>"#, "expected 3 numbers, got 2"),
+        (r#"<collision><geometry><cylinder radius="0.1"/></geometry></collision>"#, "has no length attribute"),
+        (r#"<collision><geometry><sphere radius="nan"/></geometry></collision>"#, "nan is not a finite number"),
+        (
+            r#"<collision><geometry><cone radius="1"/></geometry></collision>"#,
+            "holds <cone>; expected one of box, cylinder, sphere, mesh, capsule",
+        ),
+        (r#"<collision><geometry><sphere radius="1"/><box size="1 1 1"/></geometry></collision>"#, "exactly one shape"),
+        (
+            r#"<collision><origin xyz="0 0 0"/><origin xyz="1 0 0"/><geometry><sphere radius="1"/></geometry></collision>"#,
+            "several <origin>",
+        ),
+        (r#"<collision/>"#, "link 'l1' <collision> #1 has no <geometry> element"),
+        (r#"<collision><geometry><mesh/></geometry></collision>"#, "has no filename attribute"),
+    ] {
+        let e = import_urdf_str(&urdf_with_collisions(extra), Some("base"), Some("l2")).unwrap_err().to_string();
+        assert!(e.contains(expected) && e.contains("l1"), "{extra}: {e}");
+    }
+    // Negative check: the same element with a good radius reads.
+    assert!(import_urdf_str(
+        &urdf_with_collisions(r#"<collision><geometry><sphere radius="0.1"/></geometry></collision>"#),
+        Some("base"),
+        Some("l2")
+    )
+    .is_ok());
+}
+
+/// The manufacturer's URDFs read their `<collision>` primitives: per link on the chain, the same
+/// number, kinds and sizes (exactly) as the preset derived from that file; within a link, the
+/// objects' placements relative to each other agree to 1e-8 m (measured 1.3e-9 m: the DH/URDF spread
+/// of docs/collision.md moves a link's objects together). The preset frames are DH frames, the URDF's
+/// are its own: absolute placements are not comparable.
+#[test]
+fn the_manufacturers_urdfs_give_the_presets_primitives() {
+    for (file, preset) in [(support::MK1_URDF, "bravo7"), (support::MK2_URDF, "bravo7_mk2")] {
+        let Some(path) = support::reference_file(file) else { return };
+        let import = import_urdf_file(&path, Some("base_link"), Some("bravo_jaws_base_link")).unwrap();
+        let preset = bravo7::model::presets::by_name(preset).unwrap().unwrap();
+        let (read, shipped) = (import.model.collision_geometry(), preset.collision_geometry());
+        // Every read object is a preset object of the same name (link/index) and shape.
+        for o in read.objects() {
+            let Some(k) = shipped.index_of(&o.name) else { panic!("{file}: '{}' is not in the preset", o.name) };
+            assert_eq!(o.shape, shipped.objects()[k].shape, "{file}: {}", o.name);
+        }
+        // The preset objects not read are the fingers', which hang off the chain (noted).
+        let missing: Vec<&str> = shipped.objects().iter().map(|o| o.name.as_str()).filter(|n| read.index_of(n).is_none()).collect();
+        assert!(!missing.is_empty() && missing.iter().all(|n| n.contains("finger")), "{file}: {missing:?}");
+        for n in &missing {
+            let link = n.split('/').next().unwrap();
+            assert!(import.notes.iter().any(|note| note.contains(&format!("'{link}'")) && note.contains("<collision>")), "{file}: {link}");
+        }
+        // Relative placements within a URDF link.
+        let mut worst: f64 = 0.0;
+        let mut compared = 0;
+        for a in read.objects() {
+            for b in read.objects() {
+                if a.name >= b.name || a.name.split('/').next() != b.name.split('/').next() {
+                    continue;
+                }
+                let (pa, pb) =
+                    (&shipped.objects()[shipped.index_of(&a.name).unwrap()], &shipped.objects()[shipped.index_of(&b.name).unwrap()]);
+                if pa.frame != pb.frame {
+                    continue;
+                }
+                let relative_read = a.placement.inverse() * b.placement;
+                let relative_shipped = pa.placement.inverse() * pb.placement;
+                worst = worst.max((relative_read.translation.vector - relative_shipped.translation.vector).norm());
+                compared += 1;
+            }
+        }
+        assert!(compared >= 20 && worst < 1e-8, "{file}: {compared} pairs, worst {worst:e} m");
+        eprintln!("{file}: {} objects read, {compared} same-link pairs, relative placements within {worst:e} m", read.len());
+    }
+}

@@ -92,9 +92,13 @@ def test_the_thesis_carries_bravo7s_geometry_on_the_same_link_frames():
     assert np.abs(thesis.frame_pose(q, 3) - mk1.frame_pose(q, 3)).max() > 0.1
 
 
-def test_a_model_from_a_table_or_a_urdf_has_no_collision_objects():
-    urdf = bravo7.Robot.from_urdf(bravo7.Robot.bravo7().to_urdf(), "base_link", "tool")
-    assert urdf.collision_objects == [] and urdf.allowed_collision_pairs == []
+def test_a_model_from_a_urdf_has_its_collision_objects_and_one_without_has_none():
+    robot = bravo7.Robot.bravo7()
+    urdf = bravo7.Robot.from_urdf(robot.to_urdf(), "base_link", "tool")
+    assert sorted(o["name"] for o in urdf.collision_objects) == sorted(o["name"] for o in robot.collision_objects)
+    assert len(urdf.allowed_collision_pairs) == len(robot.allowed_collision_pairs)
+    bare = bravo7.Robot.from_urdf(REPO / "tests" / "fixtures" / "planar_2r.urdf")
+    assert bare.collision_objects == [] and bare.allowed_collision_pairs == []
     objects = bravo7.Robot.alpha5().collision_objects
     assert [o["frame"] for o in objects] == [0, 1, 2, 2, 2, 3, 4, 4, 4]
     assert objects[0]["shape"] == "cylinder" and objects[0]["radius"] == 0.02 and objects[0]["length"] == 0.15

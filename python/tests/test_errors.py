@@ -97,11 +97,21 @@ def _fk_in_worker(robot, q):
     return robot.fk(q)
 
 
+def _without_collisions(text):
+    """An exported URDF or MJCF without its collision elements (what a pickle without collision
+    geometry writes): `<collision>`s, `collision{k}` geoms and the contact pairs."""
+    import re
+
+    text = re.sub(r'<link name="([^"]+)">(\s*<collision .*?</collision>)+\s*</link>', r'<link name="\1"/>', text)
+    text = re.sub(r"\n *<geom name=\"collision\d+\"[^\n]*", "", text)
+    return re.sub(r"\n  <contact>.*?</contact>", "", text, flags=re.S)
+
+
 def _same_but_actuators(old, today):
     """Everything a format-1 pickle stored equals today's model: its chain, bodies, limits, encoder
     map, DH table and environment (the dynamics on random states, bit for bit)."""
     assert old.torque_per_amp is None and today.torque_per_amp is not None
-    assert old.to_urdf() == today.to_urdf() and old.to_mjcf() == today.to_mjcf()
+    assert old.to_urdf() == _without_collisions(today.to_urdf()) and old.to_mjcf() == _without_collisions(today.to_mjcf())
     assert repr(old.bodies) == repr(today.bodies) and repr(old.dh_table) == repr(today.dh_table)
     assert (old.encoder_map is None) == (today.encoder_map is None)
     if today.encoder_map is not None:
@@ -148,7 +158,8 @@ def test_pickles_written_by_format_2_still_load_without_collision_geometry():
         assert old.collision_objects == [] and old.allowed_collision_pairs == [], file
         assert len(today.collision_objects) > 0 and old != today, file
         assert np.array_equal(old.torque_per_amp, today.torque_per_amp), file
-        assert old.to_urdf() == today.to_urdf() and old.to_mjcf() == today.to_mjcf(), file
+        assert old.to_urdf() == _without_collisions(today.to_urdf()) and old.to_mjcf() == _without_collisions(today.to_mjcf()), file
+        assert old.to_urdf() != today.to_urdf(), file
         assert repr(old.bodies) == repr(today.bodies) and repr(old.dh_table) == repr(today.dh_table), file
         q = random_q(today, np.random.default_rng(6), 10)
         assert np.array_equal(old.fk(q), today.fk(q)) and np.array_equal(old.rnea(q, q, q), today.rnea(q, q, q)), file

@@ -29,7 +29,11 @@ def air_robot(name):
 
 
 def load(robot):
+    """The exported model with MuJoCo's contacts off: the collision geoms' contact pairs (one per
+    checked pair) would push where the arm folds onto itself, and bravo7's dynamics have no contact
+    (test_mujoco_collision.py checks the geoms and pairs)."""
     model = mujoco.MjModel.from_xml_string(robot.to_mjcf())
+    model.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_CONTACT
     return model, mujoco.MjData(model)
 
 

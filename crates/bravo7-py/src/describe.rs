@@ -215,9 +215,22 @@ impl Robot {
 
     /// The model as URDF text: kinematics, limits and inertials in URDF's conventions (inertia about
     /// the COM, standard product signs), with links ``base_link``, ``link1..``, ``frame0..`` and ``tool``.
-    /// Buoyancy, drag and friction have no URDF element and are not written.
+    /// Buoyancy, drag and friction have no URDF element and are not written. Each collision object is
+    /// a ``<collision name=...>`` of the link of its frame (``frame0``, ``frame{k}``, ``tool``) with
+    /// its placement as ``<origin>``; a capsule as the same solid, a cylinder and two end spheres
+    /// (``name/cylinder``, ``name/end0``, ``name/end1``); half-spaces, tank walls and world objects
+    /// have no URDF element and are listed in an XML comment by index. The allowed pairs are in
+    /// ``to_srdf()``.
     fn to_urdf(&self) -> String {
         self.model().to_urdf()
+    }
+
+    /// The allowed collision pairs as SRDF text for the links of ``to_urdf()`` (for Pinocchio's
+    /// ``removeCollisionPairsFromXML``): a ``<disable_collisions>`` for every pair of links between
+    /// which every object pair is allowed. A link pair with some object pairs allowed and some
+    /// checked is not written (SRDF works per link pair); a comment counts them.
+    fn to_srdf(&self) -> String {
+        self.model().to_srdf()
     }
 
     /// The model as MJCF (MuJoCo XML) text, for ``mujoco.MjModel.from_xml_string``: a body
@@ -228,7 +241,11 @@ impl Robot {
     /// ``ctrlrange`` ±effort limit, sites ``frame0..`` and ``tool``, and ``<option>`` with the medium's
     /// gravity, density and current (``wind``), SI units, world axes. In water, buoyancy is exact
     /// (a ``gravcomp`` body at each joint's centre of buoyancy); drag and added mass become MuJoCo's
-    /// ellipsoid fluid model on the drag cylinders, which is not bravo7's (see docs/mujoco.md).
+    /// ellipsoid fluid model on the drag cylinders, which is not bravo7's (see docs/mujoco.md). Each
+    /// collision object is a geom ``collision{k}`` (``k`` its index; group 3) in its frame's body
+    /// (capsule, cylinder, box, sphere; a world or base half-space as a ``plane``), with one
+    /// ``<contact><pair>`` per checked pair; a tank wall or a half-space on a moving link has no MJCF
+    /// form and is listed in an XML comment.
     fn to_mjcf(&self) -> String {
         self.model().to_mjcf()
     }

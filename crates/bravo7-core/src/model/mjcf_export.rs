@@ -40,6 +40,19 @@
 //!   (MuJoCo's default drag coefficients, its lift terms off); a moving body without one gets a
 //!   1 mm sphere with `fluidcoef` all 0, so that MuJoCo's inertia-box drag is not applied to it.
 //!   MuJoCo's ellipsoid model is not bravo7's strip-theory cylinder (see docs/mujoco.md).
+//! - Collision geometry: every object of [`Model::collision_geometry`] is a geom `collision{k}`
+//!   (`k` its index) in the body its frame rides on (`base_link` for [`Frame::Base`], `link{i+1}` for
+//!   [`Frame::Link`]`(i)`, the last link for [`Frame::Tool`], the worldbody for [`Frame::World`]),
+//!   its `pos`/`quat` the object's pose in that body: `sphere` (size = radius), `capsule` (radius,
+//!   half the segment's length: MuJoCo's capsule is bravo7's), `cylinder` (radius, half-length), `box`
+//!   (half sides), and a half-space on the world or the base as a `plane` (MuJoCo's planes collide
+//!   as the half-space `z ≤ 0` of their frame, normal `+z`; `size="0 0 0.1"`, drawn infinite).
+//!   `group="3"` (not drawn by default), `contype` and `conaffinity` 0 (no contact from MuJoCo's
+//!   body filter), and one explicit `<contact><pair>` per checked pair of written objects: MuJoCo
+//!   makes contacts for exactly bravo7's checked pairs (a body-pair `<exclude>` could not express a
+//!   pair allowed while another between the same bodies is checked). What MJCF cannot hold is said
+//!   in an XML comment by the object's index: a tank wall (no MuJoCo primitive; a mesh would only
+//!   approximate it) and a half-space on a moving link (MuJoCo allows planes only on static bodies).
 //!
 //! Names: the model's and the joints' (and so the motors') names are written as attribute values,
 //! escaped as [`super::urdf_export`] does. Bodies, sites and geoms get generated names (`base_link`,
@@ -52,7 +65,8 @@ use std::fmt::Write;
 use nalgebra::{IsometryMatrix3, Matrix3, Rotation3, UnitQuaternion, Vector3};
 
 use super::urdf_export::{combine, escaped};
-use super::{Inertia, JointKind, Model};
+use super::{Frame, Inertia, JointKind, Model};
+use crate::collision::Shape;
 use crate::model::dh::rot_z;
 
 /// The `<option timestep>` written, s: bravo7's default control period.
@@ -127,6 +141,48 @@ fn null_fluid_geom(name: &str) -> String {
     )
 }
 
+/// The `<geom>` of collision object `k` at `at` (body ← shape), or `None` when MJCF cannot hold it
+/// there (`on_static_body`: the worldbody or `base_link`, where planes are allowed).
+fn collision_geom(k: usize, at: &IsometryMatrix3<f64>, shape: &Shape, on_static_body: bool) -> Option<String> {
+    let (kind, size) = match *shape {
+        Shape::Sphere { radius } => ("sphere", format!("{radius}")),
+        Shape::Capsule { radius, length } => ("capsule", format!("{radius} {}", 0.5 * length)),
+        Shape::Cylinder { radius, length } => ("cylinder", format!("{radius} {}", 0.5 * length)),
+        Shape::Cuboid { size } => ("box", vec3(&(0.5 * size))),
+        Shape::HalfSpace if on_static_body => ("plane", "0 0 0.1".to_string()),
+        Shape::HalfSpace | Shape::TankWall { .. } => return None,
+    };
+    Some(format!("<geom name=\"collision{k}\" type=\"{kind}\" size=\"{size}\" {} contype=\"0\" conaffinity=\"0\" group=\"3\"/>", pose(at)))
+}
+
+/// Where [`to_mjcf`] writes collision object `k`: the body (`None` the worldbody, `Some(0)`
+/// `base_link`, `Some(i + 1)` `link{i+1}`) and the object's pose in it; `None` when it is not
+/// written.
+fn collision_body(model: &Model, k: usize) -> Option<(Option<usize>, IsometryMatrix3<f64>, String)> {
+    let o = &model.collision_geometry().objects()[k];
+    let (body, at) = match o.frame {
+        Frame::World => (None, o.placement),
+        Frame::Base => (Some(0), model.base() * o.placement),
+        Frame::Link(i) => (Some(i + 1), model.link_offset(i) * o.placement),
+        Frame::Tool => (Some(model.dof()), model.tool_offset() * o.placement),
+    };
+    let on_static_body = matches!(body, None | Some(0));
+    collision_geom(k, &at, &o.shape, on_static_body).map(|g| (body, at, g))
+}
+
+/// The geoms of the collision objects written into `body` (see [`collision_body`]), one per line.
+fn collision_geoms(model: &Model, body: Option<usize>, indent: &str) -> String {
+    let mut s = String::new();
+    for k in 0..model.collision_geometry().len() {
+        if let Some((b, _, geom)) = collision_body(model, k) {
+            if b == body {
+                let _ = writeln!(s, "{indent}{geom}");
+            }
+        }
+    }
+    s
+}
+
 /// The model as an MJCF (MuJoCo XML) document (see the module docs for the layout).
 pub fn to_mjcf(model: &Model) -> String {
     let mut s = String::new();
@@ -138,6 +194,15 @@ pub fn to_mjcf(model: &Model) -> String {
     let name = if model.name().is_empty() { "unnamed" } else { model.name() };
     let _ = writeln!(s, "<mujoco model=\"{}\">", escaped(name));
     let _ = writeln!(s, "  <!-- Written by bravo7 {}. SI units; see docs/mujoco.md. -->", env!("CARGO_PKG_VERSION"));
+    for (k, o) in model.collision_geometry().objects().iter().enumerate() {
+        if collision_body(model, k).is_none() {
+            let why = match o.shape {
+                Shape::TankWall { .. } => "has no MuJoCo primitive",
+                _ => "is on a moving body, where MuJoCo allows no plane",
+            };
+            let _ = writeln!(s, "  <!-- collision object {k} (a {}) {why}: not written. -->", o.shape.kind());
+        }
+    }
     let _ = writeln!(s, "  <compiler angle=\"radian\" inertiafromgeom=\"false\"/>");
     let viscosity = if rho > 0.0 { WATER_VISCOSITY } else { 0.0 };
     let _ = writeln!(
@@ -146,13 +211,16 @@ pub fn to_mjcf(model: &Model) -> String {
         vec3(&medium.gravity),
         vec3(&medium.current)
     );
-    s.push_str("  <worldbody>\n    <body name=\"base_link\">\n");
+    s.push_str("  <worldbody>\n");
+    s.push_str(&collision_geoms(model, None, "    "));
+    s.push_str("    <body name=\"base_link\">\n");
     let base_parts: Vec<Inertia> =
         model.bodies().iter().filter(|b| b.joint.is_none()).map(|b| b.inertia.expressed_in(model.base())).collect();
     if let Some(i) = combine(&base_parts) {
         let _ = writeln!(s, "      {}", inertial(&i));
     }
     let _ = writeln!(s, "      <site name=\"frame0\" {} size=\"0.005\"/>", pose(model.base()));
+    s.push_str(&collision_geoms(model, Some(0), "      "));
     for (i, joint) in model.joints().iter().enumerate() {
         let indent = "  ".repeat(i + 3);
         let offset = model.link_offset(i);
@@ -233,6 +301,7 @@ pub fn to_mjcf(model: &Model) -> String {
             );
             cylinders += 1;
         }
+        s.push_str(&collision_geoms(model, Some(i + 1), &format!("{indent}  ")));
         if cylinders == 0 {
             let _ = writeln!(s, "{indent}  {}", null_fluid_geom(&format!("fluid{}", i + 1)));
         }
@@ -252,7 +321,18 @@ pub fn to_mjcf(model: &Model) -> String {
     for i in (0..n).rev() {
         let _ = writeln!(s, "{}</body>", "  ".repeat(i + 3));
     }
-    s.push_str("    </body>\n  </worldbody>\n  <actuator>\n");
+    s.push_str("    </body>\n  </worldbody>\n");
+    let geometry = model.collision_geometry();
+    let pairs: Vec<(usize, usize)> =
+        geometry.checked_pairs().filter(|&(i, j)| collision_body(model, i).is_some() && collision_body(model, j).is_some()).collect();
+    if !pairs.is_empty() {
+        s.push_str("  <contact>\n");
+        for (i, j) in pairs {
+            let _ = writeln!(s, "    <pair geom1=\"collision{i}\" geom2=\"collision{j}\"/>");
+        }
+        s.push_str("  </contact>\n");
+    }
+    s.push_str("  <actuator>\n");
     for joint in model.joints() {
         let effort = joint.limits.effort;
         let limit = if effort.is_finite() {

@@ -381,9 +381,16 @@ impl Model {
         self.validated()
     }
 
-    /// The model as a URDF document: kinematics, limits, inertials (see [`urdf_export`]).
+    /// The model as a URDF document: kinematics, limits, inertials and the collision objects on the
+    /// arm's frames (see [`urdf_export`]).
     pub fn to_urdf(&self) -> String {
         urdf_export::to_urdf(self)
+    }
+
+    /// The allowed collision pairs as an SRDF document for the links of [`Model::to_urdf`], as far as
+    /// SRDF's link pairs hold them exactly (see [`urdf_export::to_srdf`]).
+    pub fn to_srdf(&self) -> String {
+        urdf_export::to_srdf(self)
     }
 
     /// The model as an MJCF (MuJoCo XML) document: kinematics, limits, inertials, armature, joint
@@ -417,7 +424,8 @@ impl Model {
     }
 
     /// The collision objects on the model's frames and the allowed pairs (empty for a model built
-    /// from a DH table or a URDF; the presets carry the manufacturer's URDF primitives).
+    /// from a DH table; a URDF's `<collision>` primitives for one read from URDF; the presets carry
+    /// the manufacturer's URDF primitives).
     pub fn collision_geometry(&self) -> &CollisionGeometry {
         &self.collision
     }

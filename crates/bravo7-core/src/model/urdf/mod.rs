@@ -53,7 +53,8 @@ use std::path::Path;
 
 use nalgebra::{IsometryMatrix3, Matrix3, Rotation3, Translation3, Vector3};
 
-use super::{Body, Inertia, JointKind, JointLimits, JointSpec, Model, ModelBuilder, MAX_DOF};
+use super::{Body, CollisionGeometry, CollisionObject, Frame, Inertia, JointKind, JointLimits, JointSpec, Model, ModelBuilder, MAX_DOF};
+use crate::collision::Shape;
 use crate::error::{Error, Result};
 
 /// The largest document read, bytes (16 MiB; the manufacturer's files are about 15 kB).
@@ -326,11 +327,74 @@ pub fn import_urdf_str(xml: &str, base_link: Option<&str>, tip_link: Option<&str
             hydrodynamics: None,
         });
     }
-    let model = b.build().map_err(|e| match e {
+    let as_urdf_error = |e| match e {
         Error::InvalidModel { what, reason } => Error::Urdf(format!("{what}: {reason}")),
         other => other,
-    })?;
+    };
+    let model = b.build().map_err(as_urdf_error)?;
+    let geometry = read_collisions(&robot, &owner, model.dof(), &mut notes)?;
+    let model = model.with_collision_geometry(geometry).map_err(as_urdf_error)?;
     Ok(UrdfImport { model, notes })
+}
+
+/// The `<collision>` primitives of every link on the model (`owner`: the moving joint that carries
+/// the link, or the base, and `owner link ← link`) as collision objects on the model's frames, with
+/// the same-and-adjacent rule's allowed pairs; meshes, capsules and the collisions of links off the
+/// chain are listed in `notes`.
+fn read_collisions(
+    robot: &urdf_rs::Robot,
+    owner: &[Option<(Option<usize>, IsometryMatrix3<f64>)>],
+    dof: usize,
+    notes: &mut Vec<String>,
+) -> Result<CollisionGeometry> {
+    let mut geometry = CollisionGeometry::new(dof);
+    for (li, l) in robot.links.iter().enumerate() {
+        if l.collision.is_empty() {
+            continue;
+        }
+        let Some((joint, owner_from_link)) = owner[li] else {
+            notes.push(format!(
+                "link '{}' is not part of the chain: its {} <collision> element(s) are not read",
+                short(&l.name),
+                l.collision.len()
+            ));
+            continue;
+        };
+        for (k, c) in l.collision.iter().enumerate() {
+            let what = format!("link '{}' <collision> #{}", short(&l.name), k + 1);
+            let shape = match &c.geometry {
+                urdf_rs::Geometry::Sphere { radius } => Shape::sphere(*radius),
+                urdf_rs::Geometry::Cylinder { radius, length } => Shape::cylinder(*radius, *length),
+                urdf_rs::Geometry::Box { size } => Shape::cuboid(size.0),
+                urdf_rs::Geometry::Mesh { filename, .. } => {
+                    notes.push(format!("{what} is the mesh '{}': not read (bravo7 has no mesh shape)", short(filename)));
+                    continue;
+                }
+                urdf_rs::Geometry::Capsule { .. } => {
+                    notes.push(format!("{what} is a <capsule>, which is no URDF 1.x primitive (readers differ on its length): not read"));
+                    continue;
+                }
+            }
+            .map_err(|e| Error::Urdf(format!("{what}: {e}")))?;
+            let default_name = format!("{}/{k}", l.name);
+            let given = c.name.as_deref().filter(|n| !n.trim().is_empty());
+            let mut name = given.unwrap_or(&default_name).to_string();
+            while geometry.index_of(&name).is_some() {
+                name.push('_');
+            }
+            if given.is_some_and(|g| g != name) {
+                notes.push(format!("{what}: its name '{}' is taken, read as '{}'", short(given.unwrap_or("")), short(&name)));
+            }
+            let frame = match joint {
+                Some(i) => Frame::Link(i),
+                None => Frame::Base,
+            };
+            let placement = owner_from_link * pose(&c.origin);
+            geometry.add(CollisionObject { name, frame, placement, shape }).map_err(|e| Error::Urdf(format!("{what}: {e}")))?;
+        }
+    }
+    geometry.allow_same_and_adjacent_frames();
+    Ok(geometry)
 }
 
 /// URDF pose: `Trans(xyz) · Rz(yaw) · Ry(pitch) · Rx(roll)`.

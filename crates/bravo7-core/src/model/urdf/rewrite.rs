@@ -52,13 +52,15 @@ pub(super) fn write_xml(e: &xml::Element, keep: &dyn Fn(&str, &str) -> bool, out
     out.push('>');
 }
 
-/// The part of a URDF the model is built from: links with their inertials, joints with their
-/// origin, ends, axis, limit and mimic. (Visuals, collisions, materials, transmissions, Gazebo
+/// The part of a URDF the model is built from: links with their inertials and collisions, joints
+/// with their origin, ends, axis, limit and mimic. (Visuals, materials, transmissions, Gazebo
 /// extensions and text are not read.)
 pub(super) fn write_kinematic_urdf(root: &xml::Element, out: &mut String) {
     let keep = |parent: &str, child: &str| match parent {
         "robot" => matches!(child, "link" | "joint"),
-        "link" => child == "inertial",
+        "link" => matches!(child, "inertial" | "collision"),
+        "collision" => matches!(child, "origin" | "geometry"),
+        "geometry" => matches!(child, "box" | "cylinder" | "sphere" | "mesh" | "capsule"),
         "inertial" => matches!(child, "origin" | "mass" | "inertia"),
         "joint" => matches!(child, "origin" | "parent" | "child" | "axis" | "limit" | "mimic"),
         _ => false,

@@ -40,10 +40,11 @@ pub(super) fn check_xml_names(e: &xml::Element) -> Result<()> {
 /// Removes repeated identical `<origin>` children of any element (recording a note); errors on
 /// repeated origins that differ, since which one a reader would take is not defined by URDF.
 pub(super) fn drop_identical_duplicate_origins(root: &mut xml::Element, notes: &mut Vec<String>) -> Result<()> {
-    pub(super) fn walk(e: &mut xml::Element, notes: &mut Vec<String>) -> Result<()> {
+    /// `within`: the enclosing link or joint (`<link name="…"> `), empty at the top.
+    pub(super) fn walk(e: &mut xml::Element, within: &str, notes: &mut Vec<String>) -> Result<()> {
         let mut first: Option<HashMap<(String, Option<String>), String>> = None;
         let mut problem = None;
-        let owner = format!("<{} name=\"{}\">", e.name, short(e.get_attribute("name", None).unwrap_or("")));
+        let owner = format!("{within}<{} name=\"{}\">", e.name, short(e.get_attribute("name", None).unwrap_or("")));
         e.children.retain(|c| {
             let xml::Xml::ElementNode(c) = c else { return true };
             if c.name != "origin" {
@@ -67,20 +68,24 @@ pub(super) fn drop_identical_duplicate_origins(root: &mut xml::Element, notes: &
         if let Some(p) = problem {
             return Err(Error::Urdf(p));
         }
+        // Elements inside a link or joint are named with it (a link's collisions, its inertial).
+        let inner = if matches!(e.name.as_str(), "link" | "joint") { format!("{owner} ") } else { within.to_string() };
         for c in &mut e.children {
             if let xml::Xml::ElementNode(c) = c {
-                walk(c, notes)?;
+                walk(c, &inner, notes)?;
             }
         }
         Ok(())
     }
-    walk(root, notes)
+    walk(root, "", notes)
 }
 
 /// What the checked tree says about the links and joints, to check urdf-rs's reading against.
 pub(super) struct Skeleton {
     pub(super) name: String,
     pub(super) links: Vec<String>,
+    /// Per link: the number of its `<collision>` elements.
+    pub(super) collisions: Vec<usize>,
     pub(super) joints: Vec<JointSkeleton>,
 }
 
@@ -103,8 +108,8 @@ impl Skeleton {
         if robot.links.len() != self.links.len() || robot.joints.len() != self.joints.len() {
             return shadowed("<robot>");
         }
-        for (l, s) in robot.links.iter().zip(&self.links) {
-            if l.name != *s {
+        for ((l, s), &collisions) in robot.links.iter().zip(&self.links).zip(&self.collisions) {
+            if l.name != *s || l.collision.len() != collisions {
                 return shadowed(&format!("<link name=\"{}\">", short(s)));
             }
         }
@@ -245,6 +250,7 @@ pub(super) fn check_urdf_tree(root: &xml::Element) -> Result<Skeleton> {
         )));
     }
     let mut links = Vec::with_capacity(n_links);
+    let mut collisions = Vec::with_capacity(n_links);
     let mut joints = Vec::with_capacity(n_joints);
     for e in child_elements(root) {
         match e.name.as_str() {
@@ -261,6 +267,12 @@ pub(super) fn check_urdf_tree(root: &xml::Element) -> Result<Skeleton> {
                         check_numbers(&what, inertia, entry, 1, true)?;
                     }
                 }
+                let mut count = 0;
+                for c in child_elements(e).filter(|c| c.name == "collision") {
+                    count += 1;
+                    check_collision(&format!("{what} <collision> #{count}"), c, version)?;
+                }
+                collisions.push(count);
                 links.push(name);
             }
             "joint" => {
@@ -306,7 +318,54 @@ pub(super) fn check_urdf_tree(root: &xml::Element) -> Result<Skeleton> {
             _ => {}
         }
     }
-    Ok(Skeleton { name, links, joints })
+    Ok(Skeleton { name, links, collisions, joints })
+}
+
+/// A numeric attribute of a geometry element: its name, how many numbers, whether it is required.
+type NumberAttribute = (&'static str, usize, bool);
+
+/// The shapes a `<collision>`'s `<geometry>` may hold, with their numeric attributes.
+pub(super) const GEOMETRIES: [(&str, &[NumberAttribute]); 5] = [
+    ("box", &[("size", 3, true)]),
+    ("cylinder", &[("radius", 1, true), ("length", 1, true)]),
+    ("sphere", &[("radius", 1, true)]),
+    ("mesh", &[("scale", 3, false)]),
+    ("capsule", &[("radius", 1, true), ("length", 1, true)]),
+];
+
+/// Checks a `<collision>`: an optional name of at most [`MAX_NAME_BYTES`] bytes, at most one
+/// `<origin>`, one `<geometry>` holding exactly one shape of [`GEOMETRIES`] with its numbers (a mesh
+/// with a `filename`).
+fn check_collision(what: &str, c: &xml::Element, version: Version) -> Result<()> {
+    if let Some(name) = c.get_attribute("name", None) {
+        if name.len() > MAX_NAME_BYTES {
+            return Err(Error::Urdf(format!(
+                "{what}: name '{}' is {} bytes long; at most {MAX_NAME_BYTES} (MAX_NAME_BYTES) are read",
+                short(name),
+                name.len()
+            )));
+        }
+    }
+    check_origin(what, c, version)?;
+    let geometry = required(what, c, "geometry")?;
+    let mut shapes = child_elements(geometry);
+    let (Some(shape), None) = (shapes.next(), shapes.next()) else {
+        return Err(Error::Urdf(format!("{what} <geometry> must hold exactly one shape element")));
+    };
+    let Some((_, numbers)) = GEOMETRIES.iter().find(|(n, _)| *n == shape.name) else {
+        return Err(Error::Urdf(format!(
+            "{what} <geometry> holds <{}>; expected one of {}",
+            short(&shape.name),
+            GEOMETRIES.map(|(n, _)| n).join(", ")
+        )));
+    };
+    for &(attribute, count, needed) in numbers.iter() {
+        check_numbers(what, shape, attribute, count, needed)?;
+    }
+    if shape.name == "mesh" {
+        check_name(&format!("{what} <mesh>"), shape.get_attribute("filename", None), "filename")?;
+    }
+    Ok(())
 }
 
 /// The kinematic tree: links by index, each with at most one parent joint, no cycle.
