@@ -7,7 +7,8 @@ limits of every six-joint preset `computeDistances` is compared with `robot.coll
 
 The URDF is bravo7's export, so Pinocchio's joint values are bravo7's q (the continuous wrist roll as
 Pinocchio's (cos q, sin q)); the tool's FK and every geometry's world placement are checked first.
-Tolerances are those of test_clearance_coal.py (coal's tolerances set tight, as there).
+Tolerances are those of test_clearance_coal.py (coal's tolerances set tight, as there). On every preset,
+Pinocchio reading `to_srdf()` checks exactly bravo7's pairs.
 """
 
 import numpy as np
@@ -155,3 +156,20 @@ def test_a_moved_shape_fails_the_comparison():
     qs = random_q(robot, np.random.default_rng(40), 50)
     with pytest.raises(AssertionError):
         compare(robot, moved, qs)
+
+
+@pytest.mark.parametrize("name", bravo7.PRESETS)
+def test_pinocchio_reading_to_srdf_checks_exactly_bravo7s_pairs(name):
+    """addAllCollisionPairs (Pinocchio leaves out pairs on one joint) and removeCollisionPairsFromXML with
+    `to_srdf()` leave exactly bravo7's checked pairs."""
+    robot = bravo7.Robot.preset(name)
+    xml = robot.to_urdf()
+    model, _, _, _, index = pinocchio_models(robot, xml)
+    geom = pin.buildGeomFromUrdfString(model, xml, pin.GeometryType.COLLISION)
+    geom.addAllCollisionPairs()
+    everything = len(geom.collisionPairs)
+    pin.removeCollisionPairsFromXML(model, geom, robot.to_srdf())
+    read = {frozenset((p.first, p.second)) for p in geom.collisionPairs}
+    assert read == {frozenset((index[i], index[j])) for i, j in robot.checked_collision_pairs}
+    # Negative check: without the SRDF, Pinocchio checks more (the neighbours' pairs).
+    assert everything > len(read)
