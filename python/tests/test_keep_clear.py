@@ -243,3 +243,36 @@ def test_every_pairs_jacobian_at_once_is_each_pairs_own():
             np.testing.assert_array_equal(robot.collision_distance_jacobian(q, *pairs[p])[1], rows[p])
     with pytest.raises(bravo7.ShapeError, match="q"):
         robot.collision_distance_jacobians(qs[:, :5])
+
+
+def test_obstacles_and_an_attached_capsule_are_in_the_mjcf_where_bravo7_puts_them():
+    """The arm in the corner, with a capsule on link frame 5, written with to_mjcf and loaded in
+    MuJoCo: every world box, sphere, capsule and plane and the capsule on the arm are geoms at the
+    poses bravo7 gives them (geom_xpos / geom_xmat after mj_kinematics, random states); the tank
+    wall has no MuJoCo primitive and is named in a comment, not dropped."""
+    mujoco = pytest.importorskip("mujoco", reason="mujoco (pip install mujoco) is the reference here")
+    robot = arm_in_a_corner()
+    robot.add_obstacle("tank", Shape.tank_wall(1.2))
+    robot.add_collision_object("probe", Shape.capsule(0.02, 0.1), 5, pose((0.0, 0.0, 0.03), (0.4, 0.0, 0.0)))
+    xml = robot.to_mjcf()
+    objects = robot.collision_objects
+    tank = [o["name"] for o in objects].index("tank")
+    assert f"collision object {tank}" in xml and "tank_wall" in xml
+    model = mujoco.MjModel.from_xml_string(xml)
+    data = mujoco.MjData(model)
+    wanted = [k for k, o in enumerate(objects) if o["frame"] == "world" and o["shape"] != "tank_wall" or o["name"] in ("probe", "camera")]
+    assert len(wanted) == 7
+    for q in random_states(robot, 20, seed=41):
+        data.qpos[:] = q
+        mujoco.mj_kinematics(model, data)
+        poses = world_poses(robot, q)
+        for k in wanted:
+            g = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, f"collision{k}")
+            assert g >= 0, objects[k]["name"]
+            np.testing.assert_allclose(data.geom_xpos[g], poses[k][:3, 3], atol=1e-12)
+            np.testing.assert_allclose(data.geom_xmat[g].reshape(3, 3), poses[k][:3, :3], atol=1e-12)
+    # The negative check: MuJoCo's arm 0.01 rad further at the first joint is not where bravo7 says.
+    data.qpos[:] = q + np.array([0.01, 0, 0, 0, 0, 0])
+    mujoco.mj_kinematics(model, data)
+    g = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, f"collision{[o['name'] for o in objects].index('probe')}")
+    assert np.abs(data.geom_xpos[g] - world_poses(robot, q)[[o["name"] for o in objects].index("probe")][:3, 3]).max() > 1e-4
