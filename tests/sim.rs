@@ -406,3 +406,23 @@ fn an_interrupted_run_stops_at_the_next_check_with_an_error() {
     assert_eq!(run.t.len(), 5001);
     assert_eq!(asked, 5001 / INTERRUPT_PERIODS);
 }
+
+#[test]
+fn set_state_puts_the_state_back_and_refuses_bad_input_unchanged() {
+    let model = bravo7::model::presets::bravo7().unwrap();
+    let q0 = vec![-3.1, 1.6, 1.6, 0.0, 1.6, 0.0];
+    let mut sim = bravo7::sim::Simulator::new(&model, &q0, &[0.0; 6], bravo7::sim::SimOptions::default()).unwrap();
+    let mut zero = bravo7::sim::JointController::constant(&model, vec![0.0; 6]).unwrap();
+    for _ in 0..50 {
+        sim.step(&mut zero).unwrap();
+    }
+    assert!(sim.q() != q0.as_slice(), "the arm fell");
+    let t = sim.time();
+    sim.set_state(&q0, &[0.5; 6]).unwrap();
+    assert_eq!((sim.q(), sim.v(), sim.time()), (q0.as_slice(), [0.5; 6].as_slice(), t));
+    let e = sim.set_state(&q0[..5], &[0.0; 6]).unwrap_err().to_string();
+    assert!(e.contains('q') && e.contains('6') && e.contains('5'), "{e}");
+    let e = sim.set_state(&q0, &[0.0, 0.0, f64::NAN, 0.0, 0.0, 0.0]).unwrap_err().to_string();
+    assert!(e.contains('v') && e.contains("NaN"), "{e}");
+    assert_eq!((sim.q(), sim.v()), (q0.as_slice(), [0.5; 6].as_slice()), "unchanged by the refusals");
+}

@@ -234,6 +234,18 @@ impl<'m> Simulator<'m> {
         &self.tau
     }
 
+    /// Puts the state back to `(q, v)` (dof values each) without moving the time: what a caller that
+    /// refuses a step it has taken does (the virtual arm's workspace restrictions). Errors, with
+    /// nothing changed: a wrong length or a non-finite value. No allocation.
+    pub fn set_state(&mut self, q: &[f64], v: &[f64]) -> Result<()> {
+        let n = self.model.dof();
+        crate::error::check_vector("q", q, n)?;
+        crate::error::check_vector("v", v, n)?;
+        self.y[..n].copy_from_slice(q);
+        self.y[n..].copy_from_slice(v);
+        Ok(())
+    }
+
     /// The workspace, for extra dynamics calls between steps (energy, FK, ...).
     pub fn data_mut(&mut self) -> &mut Data {
         &mut self.data
