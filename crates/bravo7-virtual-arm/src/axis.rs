@@ -165,22 +165,33 @@ impl Axis {
         set_within(&mut self.current_limits, limits, self.factory.current)
     }
 
+    /// The velocity the servo asks for at position `x` (the loop's `v_ref`, module docs): in a
+    /// position-type mode `clamp(kp (x_demand − x), v_min, v_max)`, in a velocity-type mode
+    /// `clamp(v_demand, v_min, v_max)`, zero at a position limit it points beyond; zero in the modes
+    /// without the loop.
+    pub fn reference_velocity(&self, x: f64) -> f64 {
+        let [v_min, v_max] = self.velocity_limits;
+        let v_ref = if is_position_mode(self.mode) {
+            (self.gains.kp * (self.position_demand - x)).clamp(v_min, v_max)
+        } else if is_velocity_mode(self.mode) {
+            self.velocity_demand.clamp(v_min, v_max)
+        } else {
+            0.0
+        };
+        let [x_min, x_max] = self.position_limits;
+        if (x >= x_max && v_ref > 0.0) || (x <= x_min && v_ref < 0.0) {
+            0.0
+        } else {
+            v_ref
+        }
+    }
+
     /// The effort for one period of `dt` s at position `x` and velocity `v` (the loop of the
     /// module docs). Updates the integral and [`Axis::effort`].
     pub fn servo(&mut self, x: f64, v: f64, dt: f64) -> f64 {
         let g = self.gains;
         let effort = if is_position_mode(self.mode) || is_velocity_mode(self.mode) {
-            let [v_min, v_max] = self.velocity_limits;
-            let mut v_ref = if is_position_mode(self.mode) {
-                (g.kp * (self.position_demand - x)).clamp(v_min, v_max)
-            } else {
-                self.velocity_demand.clamp(v_min, v_max)
-            };
-            let [x_min, x_max] = self.position_limits;
-            if (x >= x_max && v_ref > 0.0) || (x <= x_min && v_ref < 0.0) {
-                v_ref = 0.0;
-            }
-            let error = v_ref - v;
+            let error = self.reference_velocity(x) - v;
             let bound = self.effort_limit / g.ki;
             self.integral = (self.integral + error * dt).clamp(-bound, bound);
             g.kv * error + g.ki * self.integral

@@ -88,3 +88,66 @@ fn periods_packets_and_heartbeats_never_allocate_for_six_or_four_joints() {
         }
     }
 }
+
+#[test]
+fn the_enforcement_allocates_nothing_while_it_holds_the_arm_at_obstacles_and_itself() {
+    // bravo7 at a ready posture, eight obstacles set (one in joint 1's sweep, the others about),
+    // joint 1 driven into the box and joint 3 folding: steps refused, held, and let go.
+    let model = presets::bravo7().unwrap().with_medium(Medium::fresh_water()).unwrap();
+    let ready = vec![-3.1, 1.6, 1.6, 0.0, 1.6, 0.0];
+    let options = FirmwareOptions { noise: false, start: Some(ready.clone()), ..FirmwareOptions::default() };
+    let mut arm = Firmware::new(&model, &options).unwrap();
+    let mut q = ready.clone();
+    q[0] += 0.3;
+    let c = bravo7_core::kinematics::forward_kinematics(&model, &mut bravo7_core::Data::new(&model), &q).unwrap().translation.vector * 1e3;
+    let (x, y, z) = (c.x as f32, c.y as f32, c.z as f32);
+    let mut packets =
+        vec![Packet::from_floats(device::COMPUTER, id::BOX_OBSTACLE_1, &[x - 40.0, y - 40.0, z - 40.0, x + 40.0, y + 40.0, z + 40.0])
+            .unwrap()];
+    for k in 1..4 {
+        let s = 100.0 * k as f32;
+        packets.push(Packet::from_floats(device::COMPUTER, id::BOX_OBSTACLES[k], &[-s, -s, -600.0, s, s, -550.0]).unwrap());
+    }
+    for k in 0..4 {
+        let s = 150.0 * (k + 1) as f32;
+        packets
+            .push(Packet::from_floats(device::COMPUTER, id::CYLINDER_OBSTACLES[k], &[s, -300.0, -400.0, s, 300.0, -400.0, 30.0]).unwrap());
+    }
+    let sign = model.encoder().unwrap().sign.clone();
+    let into_box = Packet::from_floats(0x07, id::VELOCITY, &[(sign[0] * 0.3) as f32]).unwrap();
+    let away = Packet::from_floats(0x07, id::VELOCITY, &[(-sign[0] * 0.3) as f32]).unwrap();
+    let fold = Packet::from_floats(0x05, id::VELOCITY, &[(-sign[2] * 0.5) as f32]).unwrap();
+    let request = Packet::new(device::COMPUTER, id::REQUEST, &[id::COLLISION_FLAG, id::COLLISION_COORDINATES]).unwrap();
+    let mut replies = 0usize;
+    let count = allocations_during(|| {
+        for p in &packets {
+            arm.handle(p, &mut |_| replies += 1);
+        }
+        for k in 0..6000 {
+            match k {
+                0 => arm.handle(&into_box, &mut |_| {}),
+                2500 => arm.handle(&away, &mut |_| {}),
+                3500 => arm.handle(&fold, &mut |_| {}),
+                _ => {}
+            }
+            if k % 100 == 0 {
+                arm.handle(&request, &mut |_| replies += 1);
+            }
+            arm.step().unwrap();
+        }
+    });
+    assert_eq!(count, 0, "{count} allocations in 6000 periods of the enforcement");
+    // It did work: steps refused (the box, then the folding forearm held), every obstacle checked.
+    assert!(arm.refused_steps() > 1, "{} refused steps", arm.refused_steps());
+    assert_ne!(arm.collision().kind, bravo7_virtual_arm::firmware::CollisionKind::None);
+    assert_eq!(
+        arm.checked_pairs().1,
+        8 * model
+            .collision_geometry()
+            .objects()
+            .iter()
+            .filter(|o| !matches!(o.frame, bravo7_core::model::Frame::Base | bravo7_core::model::Frame::World))
+            .count()
+    );
+    assert_eq!(replies, 2 * 60);
+}

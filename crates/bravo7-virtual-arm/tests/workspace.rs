@@ -1,6 +1,7 @@
 //! The workspace restrictions (protocol v1.12.5 §5.4, §5.5) as the virtual firmware stores and
-//! answers them (not yet enforced): obstacles set and read back in mm, malformed ones refused whole,
-//! the collision status, the four-joint arms without them, and the state file.
+//! answers them (their enforcement: keepout.rs): obstacles set and read back in mm, malformed ones
+//! refused whole, the collision status on the wire, the four-joint arms without them, and the state
+//! file.
 
 mod common;
 
@@ -167,14 +168,14 @@ fn a_malformed_obstacle_is_refused_whole_and_counted() {
 }
 
 #[test]
-fn the_collision_status_says_no_collision_until_the_enforcement_sets_it() {
+fn the_collision_status_says_no_collision_at_boot_and_reaches_the_wire_as_set() {
     let model = presets::bravo7().unwrap();
     let mut arm = Firmware::new(&model, &quiet()).unwrap();
     set_all(&mut arm);
     let flag = read_back(&mut arm, id::COLLISION_FLAG);
     assert_eq!(flag.data(), &[0, 0, 0], "none, no actuators, no obstacle");
     assert_eq!(floats_of(&read_back(&mut arm, id::COLLISION_COORDINATES)), vec![0.0; 3]);
-    // The hook the enforcement will use reaches the wire: type, count, obstacle id, mm.
+    // What the enforcement sets reaches the wire: type, count, obstacle id, mm.
     arm.set_collision(Collision { kind: CollisionKind::Obstacle, actuators: 2, obstacle: id::BOX_OBSTACLE_3, point: [0.25, -0.125, 0.5] });
     assert_eq!(read_back(&mut arm, id::COLLISION_FLAG).data(), &[3, 2, 0xA7]);
     assert_eq!(floats_of(&read_back(&mut arm, id::COLLISION_COORDINATES)), vec![250.0, -125.0, 500.0]);

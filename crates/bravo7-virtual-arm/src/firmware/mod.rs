@@ -17,13 +17,15 @@
 //! `jaws` (the jaws' own model), `noise` (the readings' noise and quanta), `identity` (the
 //! constants the arm reports), `device_packets` (what an axis device does with a packet and what
 //! it answers), `computer` (the base computer's kinematic packets), `workspace` (the base
-//! computer's obstacles and collision status, stored and answered, not yet enforced); this file holds the firmware
+//! computer's obstacles and collision status, stored and answered), `keepout` (their enforcement,
+//! and self-collision's, in the period); this file holds the firmware
 //! itself: its state, its period and its heartbeats, and the dispatch of a packet to a device.
 
 mod computer;
 mod device_packets;
 pub mod identity;
 mod jaws;
+pub mod keepout;
 pub mod noise;
 mod options;
 mod servo;
@@ -41,6 +43,9 @@ use bravo7_core::random::Rng;
 use bravo7_core::sim::{Integrator, LimitMode, SimOptions, Simulator};
 use bravo7_core::{Data, Error, Result};
 use bravo7_reach::{device, mode, packet_id as id, FrameError, Packet};
+
+use crate::axis::{is_position_mode, is_velocity_mode};
+use keepout::Keepout;
 
 use nalgebra::Vector6;
 
@@ -73,12 +78,14 @@ pub struct Firmware<'m> {
     /// A CRC error since HARDWARE_STATUS was last read (the COMMS CRC ERROR flag).
     crc_flag: bool,
     next_status: f64,
-    /// The workspace restrictions' obstacles (stored and answered; not yet enforced).
+    /// The workspace restrictions' obstacles (stored, answered and enforced by `keepout`).
     obstacles: Obstacles,
     /// Writes of `obstacles` so far (the server saves its state file when this changes).
     obstacle_changes: u64,
-    /// What COLLISION FLAG / COORDINATES report: set only by the enforcement, still to come.
+    /// What COLLISION FLAG / COORDINATES report: set by the enforcement (`keepout`).
     collision: Collision,
+    /// The workspace restrictions' enforcement (None on an arm without them).
+    keepout: Option<Keepout>,
 }
 
 /// Byte A of HARDWARE_STATUS: COMMS CRC ERROR.
@@ -160,6 +167,7 @@ impl<'m> Firmware<'m> {
             axis.integral = sign[i] * holding[i] / gains.ki;
             axes.push(axis);
         }
+        let keepout = if workspace::supports_workspace(n) { Some(Keepout::new(model, &mut data, &start)?) } else { None };
         let jm = options.jaws;
         let jaw_kv = jm.mass / VELOCITY_TIME_CONSTANT;
         let jaw_factory = Factory {
@@ -187,6 +195,7 @@ impl<'m> Firmware<'m> {
             obstacles: Obstacles::default(),
             obstacle_changes: 0,
             collision: Collision::NONE,
+            keepout,
         })
     }
 
@@ -266,10 +275,60 @@ impl<'m> Firmware<'m> {
         self.counters.malformed += count;
     }
 
-    /// Advances one period: the servo loops, the arm's dynamics, the jaws. No allocation.
+    /// Advances one period: the servo loops, the arm's dynamics (the step refused, the joints held,
+    /// where it would break a workspace restriction: `keepout`), the jaws. No allocation.
     pub fn step(&mut self) -> Result<()> {
-        self.sim.step(&mut self.joints)?;
+        self.arm_step()?;
         self.jaws.step();
+        Ok(())
+    }
+
+    /// The joints' period, with the workspace restrictions in the modes that have them.
+    fn arm_step(&mut self) -> Result<()> {
+        let checked = self.joints.axes.iter().all(|a| is_position_mode(a.mode) || is_velocity_mode(a.mode));
+        let Some(keepout) = self.keepout.as_mut() else {
+            return self.sim.step(&mut self.joints);
+        };
+        if !checked {
+            self.collision = keepout.unchecked();
+            return self.sim.step(&mut self.joints);
+        }
+        if keepout.is_stale() {
+            keepout.reset_floors(self.model, &mut self.kinematics, self.sim.q())?;
+        }
+        let n = self.n;
+        let mut q_old = [0.0; MAX_JOINTS];
+        q_old[..n].copy_from_slice(self.sim.q());
+        self.sim.step(&mut self.joints)?;
+        // Where the servos' reference velocities (at q_old, the demands as this step left them)
+        // would take the joints in one period.
+        let mut q_intent = [0.0; MAX_JOINTS];
+        for i in 0..n {
+            let x = self.joints.reading(i, q_old[i]);
+            q_intent[i] = q_old[i] + PERIOD * self.joints.sign[i] * self.joints.axes[i].reference_velocity(x);
+        }
+        match keepout.check(self.model, &mut self.kinematics, &q_old[..n], self.sim.q(), &q_intent[..n])? {
+            Some(collision) => {
+                // Refused: back where it was, at rest, and held there: each position demand at the
+                // joint's position, each velocity demand (and the Cartesian twist) zero, each servo's
+                // integral at the effort that holds the arm there (gravity and buoyancy). The arm
+                // stays until a new demand; one that leads away acts at once.
+                self.sim.set_state(&q_old[..n], &[0.0; MAX_JOINTS][..n])?;
+                let holding = gravity_torque(self.model, &mut self.kinematics, &q_old[..n])?;
+                for (i, axis) in self.joints.axes.iter_mut().enumerate() {
+                    axis.integral = self.joints.sign[i] * holding[i] / axis.gains.ki;
+                    if is_position_mode(axis.mode) {
+                        axis.position_demand = self.joints.sign[i] * (q_old[i] - self.joints.offset[i]);
+                    } else {
+                        axis.velocity_demand = 0.0;
+                    }
+                }
+                self.joints.twist = Vector6::zeros();
+                self.collision = collision;
+            }
+            None if keepout.clears() => self.collision = Collision::NONE,
+            None => {}
+        }
         Ok(())
     }
 

@@ -2,10 +2,9 @@
 //! cylinder obstacles, global = base frame) and its collision status (§5.5: COLLISION FLAG and
 //! COLLISION COORDINATES).
 //!
-//! Stored in SI (m), converted from and to the packets' mm once, here. **Not yet enforced**: the
-//! arm stores the obstacles, answers them and keeps them across a restart (with a state file), but
-//! moves through them; the collision status says "no collision" until the enforcement (on top of
-//! the core's collision geometry) sets it through [`Firmware::set_collision`].
+//! Stored in SI (m), converted from and to the packets' mm once, here; answered, kept across a
+//! restart (with a state file), and enforced by `keepout` (the arm stops at a margin from them and
+//! from itself in position, velocity and the kinematic modes, and sets the collision status).
 //!
 //! A packet is taken whole or refused whole (counted, nothing changed): wrong length
 //! (`bad_payload`), NaN or infinite (`non_finite`), degenerate — a box with zero extent along an
@@ -250,7 +249,7 @@ impl<'m> Firmware<'m> {
     }
 
     /// Replaces every obstacle (e.g. those a state file kept), checked as a packet would be; an arm
-    /// without workspace restrictions takes only none. Not enforced yet (see the module docs).
+    /// without workspace restrictions takes only none. Enforced from the next period on.
     pub fn set_obstacles(&mut self, obstacles: Obstacles) -> Result<(), String> {
         obstacles.validate()?;
         if !self.supports_workspace() && !obstacles.is_empty() {
@@ -263,6 +262,7 @@ impl<'m> Firmware<'m> {
         }
         self.obstacles = obstacles;
         self.obstacle_changes += 1;
+        self.obstacles_changed();
         Ok(())
     }
 
@@ -271,10 +271,29 @@ impl<'m> Firmware<'m> {
         self.collision
     }
 
-    /// Sets the collision status: the hook of the enforcement, which is not written yet — until
-    /// then nothing in the firmware calls it and the status stays [`Collision::NONE`].
+    /// Sets the collision status, as the enforcement does (it overwrites it on its next refused
+    /// step, or clears it: see `keepout`); for tests of what the packets carry.
     pub fn set_collision(&mut self, collision: Collision) {
         self.collision = collision;
+    }
+
+    /// Steps refused so far for breaking a workspace restriction (0 on an arm without them).
+    pub fn refused_steps(&self) -> u64 {
+        self.keepout.as_ref().map_or(0, |k| k.refused)
+    }
+
+    /// The pairs the enforcement checks: the model's self pairs and the obstacle pairs of the set
+    /// obstacles (each set obstacle against each object on a link or the tool); (0, 0) on an arm
+    /// without workspace restrictions.
+    pub fn checked_pairs(&self) -> (usize, usize) {
+        self.keepout.as_ref().map_or((0, 0), |k| k.pair_counts())
+    }
+
+    /// Hands the obstacles to the enforcement.
+    fn obstacles_changed(&mut self) {
+        if let Some(keepout) = self.keepout.as_mut() {
+            keepout.set_obstacles(self.model, &self.obstacles);
+        }
     }
 
     /// A workspace packet sent to the base computer (callers check [`is_workspace_packet`]).
@@ -311,6 +330,7 @@ impl<'m> Firmware<'m> {
             return Err(Drop::Ignored);
         }
         self.obstacle_changes += 1;
+        self.obstacles_changed();
         self.counters.commands += 1;
         Ok(())
     }
