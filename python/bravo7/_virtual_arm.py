@@ -40,8 +40,9 @@ class VirtualArm:
     ``state``: a file that keeps the arm's workspace restrictions (its box and cylinder
     obstacles) across a restart, as the real arm's flash does: loaded at start (none if it does
     not exist yet), rewritten atomically whenever an obstacle is set; a malformed file is an
-    ``ArgumentError`` naming it (docs/virtual-arm.md gives the format). The obstacles are stored
-    and answered, **not yet enforced**: the arm still moves through them. Use as a context manager,
+    ``ArgumentError`` naming it (docs/virtual-arm.md gives the format). The obstacles are enforced:
+    in position, velocity and the kinematic modes the arm stops 5 mm from them and from itself and
+    flags COLLISION FLAG (``Arm.collision()``). Use as a context manager,
     or call ``stop()``.
 
     >>> import bravo7

@@ -123,7 +123,7 @@ def virtual_arm(args: argparse.Namespace) -> int:
         where.append(f"serial {arm.serial_path}")
     print(f"virtual {ARM_NAMES[args.model]} ({args.model}, {args.medium}, {robot.dof} joints: devices 0x01..{robot.dof + 1:#04x}) on {' and '.join(where)}; Ctrl-C stops it", flush=True)
     if args.state is not None:
-        print(f"obstacles kept in {args.state} (stored and answered, not yet enforced)", flush=True)
+        print(f"obstacles kept in {args.state} (stored, answered and enforced)", flush=True)
 
     def report(status: dict) -> None:
         c = status["counters"]

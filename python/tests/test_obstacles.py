@@ -1,11 +1,13 @@
 """The workspace restrictions over the wire (protocol v1.12.5 §5.4, §5.5): our client and pybravo
 against the virtual arm on loopback, the state file across a restart, and the arms without them.
-The obstacles are stored and answered, not enforced yet (docs/virtual-arm.md)."""
+The obstacles are stored, answered and enforced: the arm stops at the 5 mm margin and flags COLLISION
+FLAG (docs/virtual-arm.md)."""
 
 from __future__ import annotations
 
 import io
 import json
+import socket
 import struct
 import time
 import types
@@ -74,7 +76,7 @@ def test_the_client_sets_reads_back_and_clears_every_obstacle():
         got = arm.obstacles()
         assert got.boxes[1] is None and got.cylinders[3] is None
         assert got.boxes[0] is not None and got.cylinders[2] is not None
-        # Not enforced yet: always "no collision".
+        # The arm stands: nothing refused, "no collision".
         collision = arm.collision()
         assert (collision.kind, collision.actuators, collision.obstacle_id) == ("none", 0, 0)
         np.testing.assert_array_equal(collision.point, [0.0, 0.0, 0.0])
@@ -200,8 +202,158 @@ def test_the_command_keeps_obstacles_in_its_state_file(tmp_path):
     out = io.StringIO()
     with redirect_stdout(out):
         assert cli.main(["virtual-arm", "--udp", "127.0.0.1:0", "--duration", "0.2", "--report-every", "10", "--state", str(path)]) == 0
-    assert f"obstacles kept in {path}" in out.getvalue() and "not yet enforced" in out.getvalue()
+    assert f"obstacles kept in {path}" in out.getvalue() and "enforced" in out.getvalue()
     assert json.loads(path.read_text())["box_obstacles"][0]["corner2"] == [0.5, 0.5, 0.5]  # loaded, not rewritten away
+
+
+# -- the enforcement --------------------------------------------------------------------------
+READY = np.array([-3.1, 1.6, 1.6, 0.0, 1.6, 0.0])  # bravo7's default start in VirtualArm
+MARGIN = 5e-3  # docs/virtual-arm.md
+
+
+def box_in_joint1_sweep(robot: bravo7.Robot) -> tuple[np.ndarray, np.ndarray]:
+    """An 80 mm box where joint 1's sweep takes the tool 0.3 rad on from READY, in f32-exact mm."""
+    q = READY.copy()
+    q[0] += 0.3
+    c = np.round(robot.fk(q)[:3, 3] * 1e3) * 1e-3
+    return c - 0.04, c + 0.04
+
+
+def arm_to_box(robot: bravo7.Robot, q: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> float:
+    """The smallest signed distance from the arm's objects on its links and tool to the box, m:
+    computed here from the robot's collision objects, bravo7.signed_distance and frame_pose."""
+    box_pose = np.eye(4)
+    box_pose[:3, 3] = (lo + hi) / 2
+    box = bravo7.Shape.box(hi - lo)
+
+    def shape(o: dict) -> bravo7.Shape:
+        kind = o["shape"]
+        if kind == "box":
+            return bravo7.Shape.box(o["size"])
+        if kind == "sphere":
+            return bravo7.Shape.sphere(o["radius"])
+        return getattr(bravo7.Shape, kind)(o["radius"], o["length"])
+
+    return min(
+        bravo7.signed_distance(shape(o), robot.frame_pose(q, o["frame"]) @ np.asarray(o["placement"]), box, box_pose).distance
+        for o in robot.collision_objects
+        if o["frame"] > 0
+    )
+
+
+def outside_by(point: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> float:
+    return float(np.linalg.norm(point - np.clip(point, lo, hi)))
+
+
+def wait_for(predicate, seconds: float) -> bool:
+    """Polls ``predicate`` every 20 ms for at most ``seconds``."""
+    deadline = time.monotonic() + seconds
+    while time.monotonic() < deadline:
+        if predicate():
+            return True
+        time.sleep(0.02)
+    return predicate()
+
+
+def test_the_arm_stops_at_the_margin_of_a_box_flags_it_and_goes_there_once_it_is_cleared():
+    robot = bravo7.Robot.bravo7()
+    robot.set_medium("fresh_water")
+    lo, hi = box_in_joint1_sweep(robot)
+    assert arm_to_box(robot, READY, lo, hi) > 0.05, "the box starts clear of the arm"
+    with VirtualArm(robot, noise=False) as sim, Arm(sim.url, robot) as arm:
+        arm.set_box_obstacle(1, lo, hi)
+        target = READY.copy()
+        target[0] += 0.6
+        arm.command_position(target)
+        assert wait_for(lambda: arm.collision().kind == "obstacle", 5.0), arm.collision()
+        time.sleep(0.3)  # held: nothing moves
+        q = arm.read().q
+        collision = arm.collision()
+        assert q[0] < READY[0] + 0.3, f"stopped before the box: q1 = {q[0]}"
+        d = arm_to_box(robot, q, lo, hi)
+        assert MARGIN - 2e-6 <= d < MARGIN + 2e-3, f"held {d} m from the box"
+        assert collision.obstacle_id == PacketId.BOX_OBSTACLE_1 and 1 <= collision.actuators <= 6, collision
+        assert 0.0 < outside_by(collision.point, lo, hi) <= MARGIN, f"the collision point {collision.point} is near the box"
+        # Cleared and sent again, the arm goes there; the status clears once it moves freely.
+        arm.clear_obstacle("box", 1)
+        arm.command_position(target)
+        assert wait_for(lambda: abs(arm.read().q[0] - target[0]) < 2e-3, 6.0), arm.read().q
+        assert arm.collision().kind == "none"
+        assert sim.status()["counters"]["dropped"] == 0
+
+
+def test_current_mode_moves_through_the_box():
+    robot = bravo7.Robot.bravo7()
+    robot.set_medium("fresh_water")
+    lo, hi = box_in_joint1_sweep(robot)
+    with VirtualArm(robot, noise=False) as sim, Arm(sim.url, robot) as arm:
+        arm.set_box_obstacle(2, lo, hi)
+        sign = np.asarray(robot.encoder_map[0])
+        # 0.3 A on joint 1 only (device 0x07, in its reading's sign); the others stay in standby.
+        arm.send(Packet.from_floats(0x07, PacketId.CURRENT, [300.0 * sign[0]]))
+        deepest = np.inf
+
+        def through() -> bool:
+            nonlocal deepest
+            q = arm.read().q
+            deepest = min(deepest, arm_to_box(robot, q, lo, hi))
+            return q[0] > READY[0] + 0.45
+
+        assert wait_for(through, 5.0), arm.read().q
+        assert deepest < MARGIN, f"came within {deepest} m of the box"
+        assert arm.collision().kind == "none"
+
+
+# -- pybravo, written by someone else ----------------------------------------------------------
+@pytest.mark.filterwarnings("ignore:setDaemon:DeprecationWarning")
+def test_pybravo_sets_a_box_commands_into_it_and_the_arm_stops_and_flags_it():
+    pybravo = pytest.importorskip("pybravo", reason="pybravo is installed by the test extra")
+    robot = bravo7.Robot.bravo7()
+    robot.set_medium("fresh_water")
+    lo, hi = box_in_joint1_sweep(robot)
+    sign, offset = (np.asarray(a) for a in robot.encoder_map)
+    with VirtualArm(robot, noise=False) as sim, Arm(sim.url, robot) as arm:
+        driver = pybravo.BravoDriver()
+        positions: dict[int, float] = {}
+        for pid in pybravo.PacketID:
+            driver.attach_callback(pid, lambda packet: None)
+        driver.attach_callback(pybravo.PacketID.POSITION, lambda p: positions.__setitem__(int(p.device_id.value), struct.unpack("<f", p.data)[0]))
+        host, port = sim.udp_address
+        driver.connect(ip=host, port=port)
+        try:
+            # pybravo's raw packets: the box through 0xFF with its id for the document's box 1, then
+            # joint 1 (its ROTATE_BASE, 0x07) 0.6 rad on in the arm's reading.
+            mm = [v * 1e3 for v in (*lo, *hi)]
+            driver.send(pybravo.Packet(pybravo.DeviceID.ALL_JOINTS, pybravo.PacketID.KM_BOX_OBSTACLE_02, struct.pack("<6f", *mm)))
+            assert wait_until(lambda: sim.status()["counters"]["commands"] == 1, 2.0), sim.status()["counters"]
+            target = sign[0] * (READY[0] + 0.6 - offset[0])
+            driver.send(pybravo.Packet(pybravo.DeviceID.ROTATE_BASE, pybravo.PacketID.POSITION, struct.pack("<f", target)))
+            assert wait_for(lambda: arm.collision().kind == "obstacle", 5.0), arm.collision()
+            time.sleep(0.3)
+            positions.clear()
+            driver.send(pybravo.Packet(pybravo.DeviceID.ROTATE_BASE, pybravo.PacketID.REQUEST, bytes([pybravo.PacketID.POSITION.value])))
+            assert wait_until(lambda: 0x07 in positions, 2.0)
+            q1 = sign[0] * positions[0x07] + offset[0]
+            assert q1 < READY[0] + 0.3, f"pybravo reads joint 1 stopped before the box: {q1}"
+            collision = arm.collision()
+            assert (collision.kind, collision.obstacle_id) == ("obstacle", 0xA5), collision
+            # pybravo's REQUEST of the flag and the coordinates (it has no name for 0xAF, 0xB1 or the
+            # computer 0x0E, and its receiver cannot decode the answer): its frame, sent from a plain
+            # socket, answered as the document lays them out.
+            computer = types.SimpleNamespace(value=0x0E)
+            frame = pybravo.Packet(computer, pybravo.PacketID.REQUEST, bytes([0xAF, 0xB1])).encode()
+            raw = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+            raw.settimeout(1.0)
+            try:
+                raw.sendto(frame, (host, port))
+                replies = {p.packet_id: p for p in (bravo7.reach.decode(raw.recv(256)) for _ in range(2))}
+            finally:
+                raw.close()
+            assert replies[0xAF].data == bytes([3, collision.actuators, 0xA5])
+            np.testing.assert_allclose(np.array(replies[0xB1].floats()) * 1e-3, collision.point, atol=1e-6)
+        finally:
+            driver.disconnect()
+            driver.sock.close()
 
 
 # -- pybravo, written by someone else ----------------------------------------------------------
