@@ -300,7 +300,7 @@ def test_current_mode_moves_through_the_box():
             return q[0] > READY[0] + 0.45
 
         assert wait_for(through, 5.0), arm.read().q
-        assert deepest < MARGIN, f"came within {deepest} m of the box"
+        assert deepest < -0.005, f"went into the box: {deepest} m"
         assert arm.collision().kind == "none"
 
 
