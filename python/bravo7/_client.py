@@ -532,8 +532,8 @@ class Arm:
         return Obstacles(tuple(boxes), tuple(cylinders))
 
     def collision(self, timeout: Optional[float] = None) -> Collision:
-        """Reads the collision status (COLLISION FLAG 0xAF and COLLISION COORDINATES 0xB1). The
-        virtual arm does not enforce its obstacles yet and always answers "none"."""
+        """Reads the collision status (COLLISION FLAG 0xAF and COLLISION COORDINATES 0xB1): what the
+        arm last stopped for (the virtual arm: docs/virtual-arm.md, "Workspace restrictions")."""
         self._workspace("collision")
         replies = self.request([PacketId.COLLISION_FLAG, PacketId.COLLISION_COORDINATES], (_COMPUTER,), timeout)
         flag = replies[(_COMPUTER, PacketId.COLLISION_FLAG)].data

@@ -300,3 +300,7 @@ def test_the_keep_out_scenario_refuses_the_target_behind_the_wall_and_keeps_its_
     # The clearance along the motion, read back: every sample keeps the 2 cm asked, obstacles and self.
     data = np.loadtxt(folder / "clearance.csv", delimiter=",", **_skip_header(folder / "clearance.csv"))
     assert data.shape[0] > 100 and data[:, 1:].min() >= 0.02
+    # Over the wire: the virtual arm held at its 5 mm margin from the box, flagged with the box's id.
+    assert "| COLLISION FLAG (0xAF) | type obstacle, obstacle id 0xa5" in summary
+    held = float(re.search(r"arm to the box at the end \(computed from the reported joints\) \| ([0-9.]+) mm", summary).group(1))
+    assert 5.0 - 0.01 <= held < 5.0 + 2.0, held

@@ -1,7 +1,9 @@
 """Scenario 9: the smolt-tank pick-up of scenario 4 where the arm must not go. A round tank's wall, its
 floor and the frame the arm is bolted to are obstacles (``Robot.add_obstacle``): an IK target behind
 the wall is refused, the pick-up line is planned with a clearance and its closest pair is followed
-over time."""
+over time. Then over the wire: a client sets a box obstacle on a virtual arm and commands the arm
+into it; the arm stops at its margin and flags the collision (COLLISION FLAG 0xAF), as the
+firmware's workspace restrictions do."""
 
 from __future__ import annotations
 
@@ -11,6 +13,7 @@ import numpy as np
 
 from .. import Robot, Shape, TrajectoryError
 from .._smolt_tank import TANK_DEPTH, TRAVEL, line_ends
+from ..reach import Arm, VirtualArm
 from .common import Report, Settings
 from .plotting import _begin, _legend, _save
 
@@ -26,6 +29,14 @@ FRAME_BOX = (np.array([-0.02, 0.0, -0.26]), np.array([0.14, 0.30, 0.30]))
 """m, centre and full sides of the box of the frame under the base that the arm is bolted to."""
 BEHIND_WALL = 0.05
 """m, how far beyond the wall the refused target lies."""
+WIRE_START = np.array([-3.1, 1.6, 1.6, 0.0, 1.6, 0.0])
+"""rad, where the virtual arm starts for the wire part (``VirtualArm``'s READY posture for the Bravo 7)."""
+WIRE_SWING = 0.6
+"""rad, how far the client commands joint 1 on: through the box, which sits 0.3 rad on."""
+WIRE_SECONDS = 2.5
+"""s of wall-clock time the client records the arm for."""
+FIRMWARE_MARGIN = 5e-3
+"""m, the margin at which the virtual arm stops (docs/virtual-arm.md, "Workspace restrictions")."""
 
 
 def keep_out_robot(settings_model: str) -> tuple[Robot, dict]:
@@ -119,7 +130,9 @@ def keep_out(out_dir: pathlib.Path, settings: Settings) -> Report:
         "",
         f"The same line with the floor raised to 1 cm below the pick-up point {stopped}",
     ]
-    fig, axes = plt.subplots(1, 3, figsize=(14, 4.5))
+    wire_lines, wire = over_the_wire(settings)
+    lines += ["", *wire_lines]
+    fig, axes = plt.subplots(1, 4 if wire else 3, figsize=(18 if wire else 14, 4.5))
     axes[0].plot(t, 1000 * obstacle_closest, label="closest obstacle pair")
     axes[0].plot(t, 1000 * self_closest, label="closest self pair")
     axes[0].axhline(1000 * CLEARANCE, color="k", ls="--", lw=0.8, label=f"clearance {1000 * CLEARANCE:g} mm")
@@ -143,6 +156,16 @@ def keep_out(out_dir: pathlib.Path, settings: Settings) -> Report:
     half = np.sqrt(max(TANK_RADIUS**2 - (pick[1] - TANK_CENTRE[1]) ** 2, 0.0))
     for x in (TANK_CENTRE[0] - half, TANK_CENTRE[0] + half):
         axes[1].axvline(x, color="tab:brown", lw=1)
+    if wire:
+        t_wire, to_box, q1, q1_command = wire
+        axes[3].plot(t_wire, 1000 * to_box, label="arm to the box (mm)")
+        axes[3].axhline(1000 * FIRMWARE_MARGIN, color="k", ls="--", lw=0.8, label=f"firmware margin {1000 * FIRMWARE_MARGIN:g} mm")
+        twin = axes[3].twinx()
+        twin.plot(t_wire, q1, color="tab:green", lw=1, label="q1 (rad)")
+        twin.plot(t_wire, q1_command, color="tab:green", ls=":", lw=1, label="q1 commanded (rad)")
+        twin.legend(fontsize=7, loc="center right")
+        axes[3].set_xlabel("t (s, wall clock)")
+        axes[3].set_title("over the wire: commanded into a box it has set", fontsize=9)
     for ax in axes:
         ax.grid(alpha=0.3)
         _legend(ax, fontsize=7)
@@ -154,3 +177,48 @@ def keep_out(out_dir: pathlib.Path, settings: Settings) -> Report:
         f.write("t [s],closest obstacle pair [m],closest self pair [m]\n")
         np.savetxt(f, np.column_stack([t, obstacle_closest, self_closest]), delimiter=",", fmt="%.6g")
     return Report("9_keep_out", "9. Keep-out", lines, [csv, figure])
+
+
+def over_the_wire(settings: Settings) -> tuple[list[str], tuple | None]:
+    """A client on loopback sets box obstacle 1 where joint 1's sweep takes the jaws 0.3 rad on from
+    ``WIRE_START``, commands joint 1 ``WIRE_SWING`` rad on (position mode), records the arm, and
+    reads its collision status. Returns the summary lines and, for the plot, the times, the arm's
+    distance to the box (computed here from the recorded joints and the robot's objects), and joint
+    1 measured and commanded; no plot data for a model without workspace restrictions."""
+    robot = Robot.preset(settings.model)
+    if robot.dof < 5:
+        return [f"`{settings.model}` has fewer than five joints: no workspace restrictions to set (docs/protocol.md)."], None
+    robot.set_medium("fresh_water")
+    swung = WIRE_START.copy()
+    swung[0] += WIRE_SWING / 2
+    centre = np.round(robot.fk(swung)[:3, 3] * 1e3) * 1e-3  # whole mm: the packet's floats hold it exactly
+    lo, hi = centre - 0.04, centre + 0.04
+    target = WIRE_START.copy()
+    target[0] += WIRE_SWING
+    with VirtualArm(robot, start=WIRE_START, noise=False, seed=9) as sim, Arm(sim.url, robot) as arm:
+        arm.set_box_obstacle(1, lo, hi)
+        arm.command_position(target)
+        log = arm.record(1.0 if settings.quick else WIRE_SECONDS, hz=50.0)
+        collision = arm.collision()
+    # The arm's distance to the box, from what it reported: the box as a world obstacle of a copy.
+    with_box = Robot.preset(settings.model)
+    box = np.eye(4)
+    box[:3, 3] = (lo + hi) / 2
+    k = with_box.add_obstacle("box 1", Shape.box(hi - lo), box)
+    columns = [p for p, pair in enumerate(with_box.checked_collision_pairs) if k in pair]
+    to_box = with_box.collision_distances(log.q)[:, columns].min(axis=1)
+    held = to_box[-1]
+    lines = [
+        f"Over the wire: our client (`bravo7.reach.Arm`, loopback UDP) sets BOX OBSTACLE 1 (0xA5), an 80 mm cube centred at "
+        f"{np.round(centre, 3).tolist()} m where joint 1's sweep takes the jaws {WIRE_SWING / 2:g} rad on, then commands joint 1 "
+        f"{WIRE_SWING:g} rad on (position mode) and records the arm for {log.t[-1]:.1f} s at 50 Hz.",
+        "",
+        "| quantity | value |",
+        "|---|---|",
+        f"| joint 1 at the end | {log.q[-1, 0] - WIRE_START[0]:.3f} rad on of the {WIRE_SWING:g} commanded |",
+        f"| arm to the box at the end (computed from the reported joints) | {1000 * held:.2f} mm (margin {1000 * FIRMWARE_MARGIN:g} mm) |",
+        f"| closest over the record | {1000 * to_box.min():.2f} mm |",
+        f"| COLLISION FLAG (0xAF) | type {collision.kind}, obstacle id {collision.obstacle_id:#04x}, actuators {collision.actuators} |",
+        f"| COLLISION COORDINATES (0xB1) | {np.round(1000 * collision.point, 1).tolist()} mm |",
+    ]
+    return lines, (log.t - log.t[0], to_box, log.q[:, 0], log.q_command[:, 0])
