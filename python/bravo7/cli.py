@@ -3,7 +3,7 @@
 ``bravo7 info [--model NAME]`` prints a model's tables and its forward kinematics at the thesis's
 configuration q_d = [0, pi/2, 0, 0, pi/2, 0].
 
-``bravo7 scenarios --out DIR`` runs the eight scenarios of ``bravo7.scenarios`` (with a progress bar
+``bravo7 scenarios --out DIR`` runs the nine scenarios of ``bravo7.scenarios`` (with a progress bar
 on a terminal) and writes per scenario a CSV, PNG plots and a GIF, and one ``summary.md``; one
 subcommand per scenario runs one. Options: ``--model``, ``--medium``, ``--integrator``, ``--dt``,
 ``--arms`` (the Monte Carlo's sampled arms) — each subcommand accepts only those it reads —,
@@ -184,7 +184,7 @@ def _main(argv: Optional[Sequence[str]] = None) -> int:
     from .scenarios.monte_carlo import QUICK_SAMPLES, SAMPLES
 
     helps = {
-        "scenarios": "run all eight scenarios and write summary.md",
+        "scenarios": "run all nine scenarios and write summary.md",
         "thesis-open-loop": "1: the thesis's simulations 1-3 under constant torque, four model variants",
         "closed-loop": "2: the same initial states under PD + gravity compensation and computed torque",
         "energy": "3: energy drift of free motion per integrator and step; energy loss to drag",

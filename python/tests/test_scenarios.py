@@ -229,7 +229,7 @@ def test_each_scenario_says_its_wall_and_cpu_time(quick_run):
     section = summary[summary.index("## Run times") :]
     printed = (quick_run / "stdout.txt").read_text()
     titles = re.findall(r"^## (\d\. .+)$", summary, flags=re.M)
-    assert len(titles) == 8
+    assert len(titles) == len(scenarios.SCENARIOS) == 9
     two_cores = montecarlo.default_workers() >= 2
     walls = []
     for title, name in zip(titles, scenarios.SCENARIOS):

@@ -62,7 +62,7 @@ def keep_out(out_dir: pathlib.Path, settings: Settings) -> Report:
     plt, out = _begin(out_dir)
     robot, scene = keep_out_robot(settings.model)
     stowed_q, stowed, floor = line_ends(robot)
-    travel = 3.0 if settings.quick else TRAVEL
+    travel = TRAVEL  # scenario 4's: faster, the wrist passes its velocity limit (and the line is cheap at 50 Hz)
     dt = 0.02
     lines = [
         f"`{settings.model}` in a round tank: its wall a `Shape.tank_wall` of radius {TANK_RADIUS} m about "
@@ -96,7 +96,7 @@ def keep_out(out_dir: pathlib.Path, settings: Settings) -> Report:
         down = robot.cartesian_line(stowed_q, floor, travel, dt=dt, clearance=CLEARANCE)
         up = robot.cartesian_line(down.q[-1], stowed, travel, dt=dt, clearance=CLEARANCE)
     except TrajectoryError as e:
-        lines.append(f"The pick-up line cannot keep the clearance: {e}")
+        lines.append(f"The pick-up line cannot be followed: {e}")
         return Report("9_keep_out", "9. Keep-out", lines, [])
     q = np.vstack([down.q, up.q[1:]])
     t = dt * np.arange(len(q))
