@@ -71,3 +71,19 @@ def tight_coal_request(coal):
     req.epa_max_iterations = 1000
     return req
 
+
+
+def coal_shape(coal, o):
+    """coal's shape for a bravo7 collision object (a dict of ``Robot.collision_objects``): sphere, capsule,
+    cylinder, box, and a half-space as coal's ``Halfspace`` (z <= 0 of its frame, as bravo7's)."""
+    kind = o["shape"]
+    if kind == "sphere":
+        return coal.Sphere(o["radius"])
+    if kind == "capsule":
+        return coal.Capsule(o["radius"], o["length"])
+    if kind == "cylinder":
+        return coal.Cylinder(o["radius"], o["length"])
+    if kind == "half_space":
+        return coal.Halfspace(np.array([0.0, 0.0, 1.0]), 0.0)
+    assert kind == "box", kind
+    return coal.Box(*o["size"])

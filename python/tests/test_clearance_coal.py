@@ -8,24 +8,12 @@ import numpy as np
 import pytest
 
 import bravo7
-from conftest import tight_coal_request
+from conftest import coal_shape, tight_coal_request
 
 coal = pytest.importorskip("coal", reason="coal (pip install coal, pulled in by pin) is the reference here")
 
 PRESETS = ["bravo7", "bravo7_mk2", "bravo7_mk2_ft", "bravo5_mk2", "alpha5"]
 STATES = 1000
-
-
-def coal_shape(o):
-    kind = o["shape"]
-    if kind == "sphere":
-        return coal.Sphere(o["radius"])
-    if kind == "capsule":
-        return coal.Capsule(o["radius"], o["length"])
-    if kind == "cylinder":
-        return coal.Cylinder(o["radius"], o["length"])
-    assert kind == "box", kind
-    return coal.Box(*o["size"])
 
 
 def coal_distances(robot, shapes, q):
@@ -52,7 +40,7 @@ def random_states(robot, n, seed):
 @pytest.mark.parametrize("name", PRESETS)
 def test_every_checked_pair_agrees_with_coal(name):
     robot = bravo7.Robot.preset(name)
-    shapes = [coal_shape(o) for o in robot.collision_objects]
+    shapes = [coal_shape(coal, o) for o in robot.collision_objects]
     qs = random_states(robot, STATES, seed=PRESETS.index(name))
     ours = robot.collision_distances(qs)
     assert ours.shape == (STATES, len(robot.checked_collision_pairs))
@@ -85,7 +73,7 @@ def test_every_checked_pair_agrees_with_coal(name):
 @pytest.mark.parametrize("name", ["bravo7", "alpha5"])
 def test_closest_pair_and_distance_jacobian_against_coal(name):
     robot = bravo7.Robot.preset(name)
-    shapes = [coal_shape(o) for o in robot.collision_objects]
+    shapes = [coal_shape(coal, o) for o in robot.collision_objects]
     pairs = robot.checked_collision_pairs
     checked = 0
     for q in random_states(robot, 40, seed=7):

@@ -12,7 +12,7 @@ import pytest
 
 import bravo7
 from bravo7 import Shape
-from conftest import tight_coal_request
+from conftest import coal_shape, tight_coal_request
 
 coal = pytest.importorskip("coal", reason="coal (pip install coal, pulled in by pin) is the reference here")
 
@@ -41,20 +41,6 @@ def arm_in_a_corner():
     robot.add_obstacle("pipe", Shape.capsule(0.03, 0.6), pose((-0.35, 0.0, 0.2), (np.pi / 2, 0, 0)))
     robot.add_collision_object("camera", Shape.cylinder(0.03, 0.08), 4, pose((0.0, 0.06, 0.0)))
     return robot
-
-
-def coal_shape(o):
-    kind = o["shape"]
-    if kind == "sphere":
-        return coal.Sphere(o["radius"])
-    if kind == "capsule":
-        return coal.Capsule(o["radius"], o["length"])
-    if kind == "cylinder":
-        return coal.Cylinder(o["radius"], o["length"])
-    if kind == "half_space":
-        return coal.Halfspace(np.array([0.0, 0.0, 1.0]), 0.0)  # z <= 0 of its frame, as bravo7's
-    assert kind == "box", kind
-    return coal.Box(*o["size"])
 
 
 def world_poses(robot, q):
@@ -92,7 +78,7 @@ def test_obstacles_are_world_objects_checked_against_the_links_only():
 def test_the_distances_to_obstacles_and_an_attached_camera_agree_with_coal():
     robot = arm_in_a_corner()
     objects = robot.collision_objects
-    shapes = [coal_shape(o) for o in objects]
+    shapes = [coal_shape(coal, o) for o in objects]
     added = {i for i, o in enumerate(objects) if o["frame"] == "world" or o["name"] == "camera"}
     pairs = [(p, (i, j)) for p, (i, j) in enumerate(robot.checked_collision_pairs) if i in added or j in added]
     assert len(pairs) > 100

@@ -1,4 +1,6 @@
-//! Branch-free sine and cosine over small fixed-size blocks, which the compiler vectorises.
+//! Numerical kernels: branch-free sine and cosine over small fixed-size blocks, which the compiler
+//! vectorises, and a small dense Cholesky factorisation on row-major slices (no allocation: the
+//! implicit integrator's `M + dt·D` and the IK's clearance correction use it).
 //!
 //! Forward kinematics spends much of its time in `sin_cos` (six per call through libm, with
 //! data-dependent branches that mispredict on random inputs). Computing a block at
@@ -76,6 +78,48 @@ pub fn sin_cos_block<const N: usize>(x: &[f64; N], sin: &mut [f64; N], cos: &mut
                 (sin[i], cos[i]) = x[i].sin_cos();
             }
         }
+    }
+}
+
+/// Cholesky factorisation `A = L Lᵀ` of the symmetric `n × n` row-major `a` (its lower triangle is
+/// read), in place: `L` in the lower triangle. False when `a` is not positive definite. No allocation.
+pub(crate) fn cholesky_in_place(a: &mut [f64], n: usize) -> bool {
+    for j in 0..n {
+        let mut d = a[j * n + j];
+        for k in 0..j {
+            d -= a[j * n + k] * a[j * n + k];
+        }
+        if !(d > 0.0) {
+            return false;
+        }
+        let d = d.sqrt();
+        a[j * n + j] = d;
+        for i in j + 1..n {
+            let mut v = a[i * n + j];
+            for k in 0..j {
+                v -= a[i * n + k] * a[j * n + k];
+            }
+            a[i * n + j] = v / d;
+        }
+    }
+    true
+}
+
+/// Solves `L Lᵀ x = b` in place (`b` becomes `x`) with the factor [`cholesky_in_place`] left in `l`.
+pub(crate) fn cholesky_substitute(l: &[f64], n: usize, b: &mut [f64]) {
+    for i in 0..n {
+        let mut v = b[i];
+        for k in 0..i {
+            v -= l[i * n + k] * b[k];
+        }
+        b[i] = v / l[i * n + i];
+    }
+    for i in (0..n).rev() {
+        let mut v = b[i];
+        for k in i + 1..n {
+            v -= l[k * n + i] * b[k];
+        }
+        b[i] = v / l[i * n + i];
     }
 }
 

@@ -2,7 +2,7 @@
 
 use bravo7_core::clearance;
 use bravo7_core::collision::{self, Shape};
-use bravo7_core::model::{CollisionObject, Frame, Model};
+use bravo7_core::model::{CollisionGeometry, CollisionObject, Frame, Model};
 use nalgebra::IsometryMatrix3;
 use numpy::{PyArray1, PyUntypedArrayMethods};
 use pyo3::prelude::*;
@@ -264,6 +264,24 @@ fn placement_or_identity(placement: Option<&Bound<'_, PyAny>>, what: &str) -> Py
     placement.map_or(Ok(IsometryMatrix3::identity()), |p| transform(p, what))
 }
 
+impl crate::robot::Robot {
+    /// `edit` (allow or disallow) of the pair of objects `a` and `b`, named by index or name.
+    fn edit_pair(
+        &self,
+        a: &Bound<'_, PyAny>,
+        b: &Bound<'_, PyAny>,
+        edit: fn(&mut CollisionGeometry, usize, usize) -> bravo7_core::Result<()>,
+    ) -> PyResult<()> {
+        let model = self.model();
+        let (i, j) = (object_index(&model, a, "a")?, object_index(&model, b, "b")?);
+        self.update(|model| {
+            let mut geometry = model.collision_geometry().clone();
+            edit(&mut geometry, i, j)?;
+            model.with_collision_geometry(geometry)
+        })
+    }
+}
+
 #[pymethods]
 impl crate::robot::Robot {
     /// Adds a collision object: ``shape`` (a ``Shape``) on ``frame`` (the index ``frame_pose`` takes:
@@ -342,24 +360,12 @@ impl crate::robot::Robot {
     /// Stops checking the pair of collision objects ``a`` and ``b`` (indices into
     /// ``collision_objects`` or names, either order).
     fn allow_collision_pair(&self, a: &Bound<'_, PyAny>, b: &Bound<'_, PyAny>) -> PyResult<()> {
-        let model = self.model();
-        let (i, j) = (object_index(&model, a, "a")?, object_index(&model, b, "b")?);
-        self.update(|model| {
-            let mut geometry = model.collision_geometry().clone();
-            geometry.allow(i, j)?;
-            model.with_collision_geometry(geometry)
-        })
+        self.edit_pair(a, b, CollisionGeometry::allow)
     }
 
     /// Checks the pair of collision objects ``a`` and ``b`` again (indices or names, either order).
     fn disallow_collision_pair(&self, a: &Bound<'_, PyAny>, b: &Bound<'_, PyAny>) -> PyResult<()> {
-        let model = self.model();
-        let (i, j) = (object_index(&model, a, "a")?, object_index(&model, b, "b")?);
-        self.update(|model| {
-            let mut geometry = model.collision_geometry().clone();
-            geometry.disallow(i, j)?;
-            model.with_collision_geometry(geometry)
-        })
+        self.edit_pair(a, b, CollisionGeometry::disallow)
     }
 
     /// True when some checked collision pair is closer than ``margin`` (m, default 0: overlapping) at
@@ -379,7 +385,7 @@ impl crate::robot::Robot {
         })?;
         let flags = flags.call_method1("astype", ("bool",))?;
         if flags.getattr("shape")?.extract::<Vec<usize>>()? == [1] {
-            return Ok(flags.get_item(0)?.call_method0("item")?);
+            return flags.get_item(0)?.call_method0("item");
         }
         flags.call_method1("reshape", ((-1i64,),))
     }

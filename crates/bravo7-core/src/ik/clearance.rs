@@ -22,6 +22,7 @@ use crate::clearance::{distance_jacobian_on_frames, distance_on_poses, fill_obje
 use crate::collision::PairDistance;
 use crate::data::Data;
 use crate::error::Result;
+use crate::math::{cholesky_in_place, cholesky_substitute as cholesky_solve};
 use crate::model::Model;
 use nalgebra::IsometryMatrix3;
 
@@ -265,48 +266,6 @@ fn solve_active(
 /// The merit's term for a squared shortfall `sum` (m²).
 pub(super) fn penalty(sum: f64) -> f64 {
     0.5 * PENALTY * sum
-}
-
-/// Cholesky factorisation `A = L Lᵀ` of the symmetric `n × n` row-major `a` (lower triangle read),
-/// in place (L in the lower triangle). False when `a` is not positive definite.
-fn cholesky_in_place(a: &mut [f64], n: usize) -> bool {
-    for j in 0..n {
-        let mut d = a[j * n + j];
-        for k in 0..j {
-            d -= a[j * n + k] * a[j * n + k];
-        }
-        if !(d > 0.0) {
-            return false;
-        }
-        let d = d.sqrt();
-        a[j * n + j] = d;
-        for i in j + 1..n {
-            let mut v = a[i * n + j];
-            for k in 0..j {
-                v -= a[i * n + k] * a[j * n + k];
-            }
-            a[i * n + j] = v / d;
-        }
-    }
-    true
-}
-
-/// Solves `L Lᵀ x = b` in place with the factor of [`cholesky_in_place`].
-fn cholesky_solve(l: &[f64], n: usize, b: &mut [f64]) {
-    for i in 0..n {
-        let mut v = b[i];
-        for k in 0..i {
-            v -= l[i * n + k] * b[k];
-        }
-        b[i] = v / l[i * n + i];
-    }
-    for i in (0..n).rev() {
-        let mut v = b[i];
-        for k in i + 1..n {
-            v -= l[k * n + i] * b[k];
-        }
-        b[i] = v / l[i * n + i];
-    }
 }
 
 #[cfg(test)]

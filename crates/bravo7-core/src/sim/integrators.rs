@@ -195,37 +195,9 @@ impl<'m> Simulator<'m> {
 /// Solves `A x = b` in place for a symmetric positive definite `A` (`n × n`, row-major; overwritten
 /// by its Cholesky factor), `b` becoming `x`. `None` if `A` is not positive definite. No allocation.
 fn cholesky_solve(a: &mut [f64], b: &mut [f64], n: usize) -> Option<()> {
-    for j in 0..n {
-        let mut d = a[j * n + j];
-        for k in 0..j {
-            d -= a[j * n + k] * a[j * n + k];
-        }
-        if !(d > 0.0) {
-            return None;
-        }
-        let d = d.sqrt();
-        a[j * n + j] = d;
-        for i in j + 1..n {
-            let mut s = a[i * n + j];
-            for k in 0..j {
-                s -= a[i * n + k] * a[j * n + k];
-            }
-            a[i * n + j] = s / d;
-        }
+    if !crate::math::cholesky_in_place(a, n) {
+        return None;
     }
-    for i in 0..n {
-        let mut s = b[i];
-        for k in 0..i {
-            s -= a[i * n + k] * b[k];
-        }
-        b[i] = s / a[i * n + i];
-    }
-    for i in (0..n).rev() {
-        let mut s = b[i];
-        for k in i + 1..n {
-            s -= a[k * n + i] * b[k];
-        }
-        b[i] = s / a[i * n + i];
-    }
+    crate::math::cholesky_substitute(a, n, b);
     Some(())
 }
