@@ -69,7 +69,7 @@ pub const MARGIN: f64 = 5e-3;
 /// arm's jitter.
 pub const TOLERANCE: f64 = 1e-6;
 /// How far below its floor a pair may end a step whatever the servos' intent, m (1 mm): the net
-/// under the intent rule (see [`Keepout::check`]).
+/// under the intent rule (see `Keepout::check`).
 pub const HARD_LIMIT: f64 = 1e-3;
 /// Moving periods in a row without a refused step before the collision status clears (0.1 s).
 pub const CLEAR_AFTER: u32 = 100;
