@@ -199,3 +199,15 @@ def test_hydrodynamic_coefficients_can_be_overridden_per_body():
         robot.set_hydrodynamics(3, drag_normal=-1.0)
     with pytest.raises(bravo7.ArgumentError, match="index: expected a body index"):
         robot.set_hydrodynamics(99, drag_normal=1.0)
+
+
+def test_the_medium_is_in_the_robots_repr():
+    """A Robot is in air until set_medium; its repr says which medium it is in (issue 26)."""
+    robot = bravo7.Robot.bravo7()
+    assert "medium='air'" in repr(robot)
+    robot.set_medium("fresh_water")
+    assert "medium='fresh_water'" in repr(robot)
+    robot.set_medium("sea_water", current=[0.1, 0.0, 0.0])
+    assert "medium='sea_water', current=[0.1, 0.0, 0.0] m/s" in repr(robot)
+    robot.set_medium(density=1010.0)
+    assert "medium=1010 kg/m³" in repr(robot)

@@ -173,8 +173,11 @@ def test_errors_name_what_went_wrong():
         robot.simulate(q, np.zeros(6), 1.0, integrator="euler2")
     with pytest.raises(bravo7.Bravo7Error, match="controller: expected a built-in controller"):
         robot.simulate(q, np.zeros(6), 1.0, controller=3)
-    with pytest.raises(bravo7.Bravo7Error, match=r"q0: element \[1\] = 3.6\d* is outside joint 2"):
+    with pytest.raises(bravo7.Bravo7Error, match=r"q0: element \[1\] = 3.6\d* is outside joint 2") as refused:
         robot.simulate(q + 0.5, np.zeros(6), 1.0)
+    # The message names the argument that lifts the limits, and that argument does.
+    assert 'joint_limits="ignore"' in str(refused.value)
+    assert robot.simulate(q + 0.5, np.zeros(6), 0.01, joint_limits="ignore").q.shape[0] > 1
     with pytest.raises(bravo7.Bravo7Error, match="dt: expected a finite step > 0 s, got -0.001"):
         robot.simulate(q, np.zeros(6), 1.0, dt=-1e-3)
     with pytest.raises(bravo7.NonFiniteError, match="qd0"):

@@ -115,13 +115,26 @@ impl Robot {
     }
 
     fn __repr__(&self) -> String {
+        let model = self.model();
+        let medium = model.environment().medium;
+        // The medium in every repr: a Robot is in air until set_medium, while the virtual arm and
+        // the scenarios put theirs in fresh water (issue 26).
+        let mut fluid = match medium.density {
+            d if d == 0.0 => "'air'".to_owned(),
+            d if d == bravo7_core::model::Medium::fresh_water().density => "'fresh_water'".to_owned(),
+            d if d == bravo7_core::model::Medium::sea_water().density => "'sea_water'".to_owned(),
+            d => format!("{d} kg/m³"),
+        };
+        if medium.current.norm() > 0.0 {
+            fluid += &format!(", current={:?} m/s", medium.current.as_slice());
+        }
         format!(
-            "Robot(name={:?}, dof={}, joints={:?}, bodies={}, mass={:.3} kg)",
-            self.model().name(),
-            self.model().dof(),
-            self.model().joints().iter().map(|j| j.name.as_str()).collect::<Vec<_>>(),
-            self.model().bodies().len(),
-            self.model().total_mass()
+            "Robot(name={:?}, dof={}, joints={:?}, bodies={}, mass={:.3} kg, medium={fluid})",
+            model.name(),
+            model.dof(),
+            model.joints().iter().map(|j| j.name.as_str()).collect::<Vec<_>>(),
+            model.bodies().len(),
+            model.total_mass()
         )
     }
 

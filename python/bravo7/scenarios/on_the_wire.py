@@ -110,6 +110,15 @@ def on_the_wire(out_dir: pathlib.Path, settings: Settings) -> Report:
     axes[1, 0].set_aspect("equal", adjustable="datalim")
     axes[1, 1].hist(latency, bins=50)
     axes[1, 1].set_title("request → reply latency (µs)", fontsize=9)
+    for ax in (axes[0, 0], axes[0, 1]):
+        ax.set_xlabel("t (s, wall clock)")
+    axes[0, 0].set_ylabel("rad")
+    axes[0, 1].set_ylabel("mm")
+    axes[1, 0].set_xlabel("x (m)")
+    axes[1, 0].set_ylabel("z (m)")
+    axes[1, 1].set_xlabel("µs, one packet, Python client, loopback")
+    axes[1, 1].set_ylabel("requests")
+    fig.suptitle(f"On the wire: the pick-up through the Reach protocol ({STREAM_HZ:g} Hz position demands, a virtual arm on loopback UDP)")
     for ax in axes.ravel():
         _legend(ax, fontsize=7)
     files = [_save(fig, out / "on_the_wire.png")]

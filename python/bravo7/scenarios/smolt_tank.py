@@ -127,12 +127,12 @@ def smolt_tank(out_dir: pathlib.Path, settings: Settings) -> Report:
     axes[1, 1].plot(tip_ref[:, 0], tip_ref[:, 2], "--", label="line")
     axes[1, 1].set_title("side view (x-z, m)", fontsize=9)
     axes[1, 1].set_aspect("equal", adjustable="datalim")
+    for ax in axes.ravel()[:3]:
+        ax.set_xlabel("t (s)")
+        ax.axvline(first.t[-1], color="k", lw=0.6, ls=":", label=f"grasp: smolt taken (t = {first.t[-1]:g} s)")
     for ax in axes.ravel():
         ax.grid(alpha=0.3)
         _legend(ax, fontsize=7)
-    for ax in axes.ravel()[:3]:
-        ax.set_xlabel("t (s)")
-        ax.axvline(first.t[-1], color="k", lw=0.6, ls=":")
     fig.suptitle("Smolt tank: down, grasp, up (computed torque, fresh water)")
     figure = _save(fig, out / "tracking.png")
     csv = out / "timeseries.csv"

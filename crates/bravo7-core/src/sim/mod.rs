@@ -188,7 +188,7 @@ impl<'m> Simulator<'m> {
                 if *x < j.limits.lower || *x > j.limits.upper {
                     return Err(bad_argument(
                         "q0",
-                        format!("element [{i}] = {x} is outside joint {} ({})'s limits [{}, {}]; with hard stops the start must be within them (or ignore the limits)", i + 1, j.name, j.limits.lower, j.limits.upper),
+                        format!("element [{i}] = {x} is outside joint {} ({})'s limits [{}, {}]; with hard stops the start must be within them (or simulate without the limits: `SimOptions::limits = LimitMode::Ignore`, in Python `joint_limits=\"ignore\"`)", i + 1, j.name, j.limits.lower, j.limits.upper),
                     ));
                 }
             }
