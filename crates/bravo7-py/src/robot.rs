@@ -120,7 +120,7 @@ impl Robot {
         // The medium in every repr: a Robot is in air until set_medium, while the virtual arm and
         // the scenarios put theirs in fresh water (issue 26).
         let mut fluid = match medium.density {
-            d if d == 0.0 => "'air'".to_owned(),
+            0.0 => "'air'".to_owned(),
             d if d == bravo7_core::model::Medium::fresh_water().density => "'fresh_water'".to_owned(),
             d if d == bravo7_core::model::Medium::sea_water().density => "'sea_water'".to_owned(),
             d => format!("{d} kg/m³"),
