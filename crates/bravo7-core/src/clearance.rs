@@ -4,8 +4,9 @@
 //! a pair's distance Jacobian. No allocation.
 //!
 //! The closest pair, the margin test and the path check skip a pair unseen when a lower bound on its
-//! distance (the gap between bounding balls, [`crate::collision::Shape::bounding_radius`]) already
-//! rules it out; what they return is what computing every pair would give.
+//! distance (the gap between bounding balls, [`crate::collision::Shape::bounding_radius`], then
+//! between bounding capsules, [`crate::collision::Shape::bounding_capsule`]) already rules it out;
+//! what they return is what computing every pair would give.
 //!
 //! Conventions are [`crate::collision`]'s: distances in m, negative when two objects overlap; the
 //! witness points and the normal (from the pair's first object towards its second) in world axes.
