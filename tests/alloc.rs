@@ -23,6 +23,8 @@ fn dynamics_and_regressor_calls_never_allocate_in_air_water_with_payload_and_fri
     use bravo7::dynamics::*;
     use bravo7::jacobian::tool_acceleration_bias;
     use bravo7::model::{Medium, Payload};
+    use bravo7::sim::step_derivatives;
+    use bravo7::sim::Integrator::{ImplicitEuler, Rk4, SemiImplicitEuler};
     use nalgebra::{Vector3, Vector6};
     for base in support::presets().into_iter().chain(support::unusual_models()) {
         let mut wet = base.clone();
@@ -51,6 +53,13 @@ fn dynamics_and_regressor_calls_never_allocate_in_air_water_with_payload_and_fri
                     std::hint::black_box(aba_with_wrenches(&model, &mut data, q, v, a, &fext).unwrap());
                     std::hint::black_box(energy(&model, &mut data, q, v).unwrap());
                     std::hint::black_box(tool_acceleration_bias(&model, &mut data, q, v).unwrap());
+                    std::hint::black_box(rnea_derivatives(&model, &mut data, q, v, a).unwrap());
+                    std::hint::black_box(aba_derivatives(&model, &mut data, q, v, a).unwrap());
+                    std::hint::black_box(minverse(&model, &mut data, q).unwrap());
+                    std::hint::black_box(gravity_derivatives(&model, &mut data, q).unwrap());
+                    for integrator in [Rk4, SemiImplicitEuler, ImplicitEuler] {
+                        std::hint::black_box(step_derivatives(&model, &mut data, q, v, a, 1e-3, integrator).unwrap());
+                    }
                     regressor(&model, &mut data, q, v, a, &mut y).unwrap();
                     regressor_row_major(&model, &mut data, q, v, a, &mut y_rows).unwrap();
                     std::hint::black_box((&y, &y_rows));

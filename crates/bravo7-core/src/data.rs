@@ -2,6 +2,7 @@
 
 use nalgebra::{DMatrix, DVector, IsometryMatrix3, Matrix6, Matrix6xX, Vector3, Vector6};
 
+use crate::dynamics::derivatives::BodyMotion;
 use crate::spatial::RigidInertia;
 
 use crate::error::{Error, Result};
@@ -20,6 +21,63 @@ pub struct Data {
     pub(crate) jacobian: Matrix6xX<f64>,
     /// Buffers of the dynamics algorithms.
     pub(crate) dyn_: DynamicsData,
+    /// Buffers and results of the dynamics' derivatives.
+    pub(crate) deriv: DerivativeData,
+}
+
+/// Buffers and results of `dynamics::derivatives` and `sim::step_derivatives`: the nominal pass's
+/// body motions and forces (joint frames), the derivative matrices (`dof × dof`), and the step's
+/// linearisation (`2 dof` rows).
+#[derive(Debug, Clone)]
+pub(crate) struct DerivativeData {
+    pub pre: Vec<BodyMotion>,
+    pub post: Vec<BodyMotion>,
+    /// The force each joint carries (its subtree's), in its frame.
+    pub total: Vec<Vector6<f64>>,
+    /// One sweep's derivatives of the bodies' forces.
+    pub df: Vec<Vector6<f64>>,
+    pub column: Vec<f64>,
+    /// A Cholesky factor, `dof × dof` row-major.
+    pub factor: Vec<f64>,
+    pub dtau_dq: DMatrix<f64>,
+    pub dtau_dv: DMatrix<f64>,
+    pub minv: DMatrix<f64>,
+    pub dqdd_dq: DMatrix<f64>,
+    pub dqdd_dv: DMatrix<f64>,
+    /// The step's `A = ∂x⁺/∂x` (`2 dof × 2 dof`) and `B = ∂x⁺/∂τ` (`2 dof × dof`).
+    pub step_a: DMatrix<f64>,
+    pub step_b: DMatrix<f64>,
+    /// Scratch of the step's chain rule, `2 dof × 3 dof` each.
+    pub chain: [DMatrix<f64>; 3],
+    /// The state `[q; q̇]` after the step, and a stage's state and derivative (`2 dof`).
+    pub next: DVector<f64>,
+    pub stage: Vec<f64>,
+    pub slope: Vec<f64>,
+}
+
+impl DerivativeData {
+    fn new(n: usize) -> Self {
+        let square = || DMatrix::zeros(n, n);
+        DerivativeData {
+            pre: vec![BodyMotion::default(); n],
+            post: vec![BodyMotion::default(); n],
+            total: vec![Vector6::zeros(); n],
+            df: vec![Vector6::zeros(); n],
+            column: vec![0.0; n],
+            factor: vec![0.0; n * n],
+            dtau_dq: square(),
+            dtau_dv: square(),
+            minv: square(),
+            dqdd_dq: square(),
+            dqdd_dv: square(),
+            step_a: DMatrix::zeros(2 * n, 2 * n),
+            step_b: DMatrix::zeros(2 * n, n),
+            chain: std::array::from_fn(|_| DMatrix::zeros(2 * n, 3 * n)),
+            next: DVector::zeros(2 * n),
+            stage: vec![0.0; 2 * n],
+            slope: vec![0.0; 2 * n],
+        }
+    }
 }
 
 /// Per-joint buffers of the dynamics algorithms (world coordinates) and their results.
@@ -110,6 +168,7 @@ impl Data {
             tool: IsometryMatrix3::identity(),
             jacobian: Matrix6xX::zeros(n),
             dyn_: DynamicsData::new(n, model.dynamics().cylinder_capacity),
+            deriv: DerivativeData::new(n),
         }
     }
 

@@ -123,6 +123,33 @@ pub(crate) fn cholesky_substitute(l: &[f64], n: usize, b: &mut [f64]) {
     }
 }
 
+/// `c = alpha a b + beta c` (`c` overwritten when `beta` is 0) for small dynamic matrices (or views), by plain loops: nalgebra's
+/// `gemm` on dynamic sizes goes through `matrixmultiply`, which allocates its packing buffers on
+/// every call. No allocation.
+pub(crate) fn mul_add<SA, SB, SC>(
+    c: &mut nalgebra::Matrix<f64, nalgebra::Dyn, nalgebra::Dyn, SC>,
+    alpha: f64,
+    a: &nalgebra::Matrix<f64, nalgebra::Dyn, nalgebra::Dyn, SA>,
+    b: &nalgebra::Matrix<f64, nalgebra::Dyn, nalgebra::Dyn, SB>,
+    beta: f64,
+) where
+    SA: nalgebra::Storage<f64, nalgebra::Dyn, nalgebra::Dyn>,
+    SB: nalgebra::Storage<f64, nalgebra::Dyn, nalgebra::Dyn>,
+    SC: nalgebra::StorageMut<f64, nalgebra::Dyn, nalgebra::Dyn>,
+{
+    debug_assert!(a.ncols() == b.nrows() && c.nrows() == a.nrows() && c.ncols() == b.ncols());
+    for j in 0..c.ncols() {
+        for i in 0..c.nrows() {
+            let mut sum = 0.0;
+            for k in 0..a.ncols() {
+                sum += a[(i, k)] * b[(k, j)];
+            }
+            // beta = 0 overwrites (0 × a stale NaN would be NaN).
+            c[(i, j)] = if beta == 0.0 { alpha * sum } else { alpha * sum + beta * c[(i, j)] };
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

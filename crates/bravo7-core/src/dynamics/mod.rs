@@ -16,6 +16,7 @@
 
 mod aba;
 mod crba;
+pub(crate) mod derivatives;
 mod energy;
 mod fluid;
 mod gravity;
@@ -23,11 +24,12 @@ mod placements;
 pub mod regressor;
 mod rnea;
 #[cfg(test)]
-mod test_chains;
+pub(crate) mod test_chains;
 mod world;
 
 pub use aba::{aba, aba_with_wrenches};
 pub use crba::{coriolis_matrix, mass_matrix};
+pub use derivatives::{aba_derivatives, gravity_derivatives, minverse, rnea_derivatives, AbaDerivatives, RneaDerivatives};
 pub use energy::{energy, Energy};
 pub use gravity::gravity_torque;
 pub use regressor::{parameter_count, parameter_layout, parameters, regressor, regressor_row_major, with_parameters};

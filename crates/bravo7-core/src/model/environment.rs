@@ -148,6 +148,18 @@ impl JointFriction {
         };
         coulomb + self.viscous
     }
+
+    /// `∂²τ_f/∂q̇²` at joint velocity `qd`: `−2 (F_c / v_s²) tanh(q̇ / v_s) (1 − tanh²(q̇ / v_s))`,
+    /// N·m·s²/rad² (the viscous term is linear): the derivative of [`Self::damping`], for the
+    /// linearisation of a friction-implicit step.
+    #[inline]
+    pub fn damping_slope(&self, qd: f64) -> f64 {
+        if self.coulomb == 0.0 {
+            return 0.0;
+        }
+        let t = smooth_sign(qd / self.smoothing_velocity);
+        -2.0 * self.coulomb / (self.smoothing_velocity * self.smoothing_velocity) * t * (1.0 - t * t)
+    }
 }
 
 /// The user-settable dynamic environment of a model.

@@ -29,6 +29,7 @@
 
 pub mod control;
 mod integrators;
+mod linearize;
 pub mod trajectory;
 
 use crate::data::Data;
@@ -37,6 +38,7 @@ use crate::error::{bad_argument, Error, Result};
 use crate::model::Model;
 
 pub use control::{ControlLaw, Controller, JointController, WithModel};
+pub use linearize::{step_derivatives, StepDerivatives};
 pub use trajectory::{cartesian_line, cartesian_line_interruptible, LineOptions, Quintic, Reference, SampledPath};
 
 /// How the state is advanced over a control period.

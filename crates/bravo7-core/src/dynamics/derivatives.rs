@@ -1,0 +1,749 @@
+//! Analytic derivatives of the dynamics with everything they contain: `∂τ/∂q`, `∂τ/∂q̇` of inverse
+//! dynamics, `∂q̈/∂q`, `∂q̈/∂q̇`, `M⁻¹` of forward dynamics, and `∂g/∂q` of the holding torque.
+//!
+//! **Method.** The chain rule applied by hand, line by line, to RNEA in the joint frames
+//! (`rnea.rs`): a forward-mode recursion carrying, for one joint coordinate at a time, the
+//! derivative of every body's velocity, acceleration, gravity and current (in its own frame) down the
+//! chain, the derivative of each body's force (its inertia, and in a fluid its buoyancy, added mass
+//! and the drag of its cylinders at both Gauss points, relative to the current) and the derivative of
+//! the forces carried back up. It is recursive and exact (no finite differences, no tape); a
+//! derivative with respect to `q_k` or `q̇_k` is zero on the bodies before joint `k`, so the forward
+//! sweeps cost `n (n + 1) / 2` body updates for each of the two matrices.
+//!
+//! Why not Carpentier & Mansard (RSS 2018) or IDSVA (Singh, Russell & Wensing 2022): both are
+//! closed forms for rigid bodies, whose force is `I a + v ×* I v` in world axes. Here a body's force
+//! also holds buoyancy (pose dependent), the added mass's rank-1 lines and quadratic drag of the
+//! velocity relative to a current at the Gauss points: their derivatives are small local Jacobians
+//! that a joint-frame recursion applies where the force is computed, with the cylinders' geometry
+//! constant in those frames. Pinocchio holds external forces constant in its derivatives, which is
+//! wrong for a fluid's forces; this recursion differentiates them.
+//!
+//! **Conventions.** `q` lives in `ℝⁿ` (no wrapping), so the tangent space is `ℝⁿ` and
+//! `(∂τ/∂q)[(i, k)] = ∂τ_i/∂q_k`: row `i` is the torque of joint `i`, column `k` the coordinate it
+//! is differentiated by, as Pinocchio's `dtau_dq`. Friction (smooth Coulomb and viscous) and armature
+//! are joint-side and included; external wrenches are not (see [`rnea_derivatives`]).
+//!
+//! No call allocates: every matrix lives in the [`Data`] workspace.
+
+use nalgebra::{DMatrix, Matrix3, Vector3, Vector6};
+
+use super::fluid::lift_force;
+use super::placements::{force_to_parent, joint_component, joint_placements};
+use super::world::check;
+use crate::data::Data;
+use crate::error::{check_result, Result};
+use crate::model::derived::Cylinder;
+use crate::model::{JointKind, Model};
+use crate::spatial::cross_force;
+
+/// One body's motion in its own joint frame, as RNEA in the joint frames carries it: angular and
+/// linear velocity (`w`, `lin`, of the frame origin), angular and linear acceleration (`dw`, `dlin`,
+/// with gravity as the base acceleration `[−g; 0]`), and the free vectors gravity `g` and current
+/// `cur` in the frame's axes. Also the type of their derivatives (the recursion is linear in it).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub(crate) struct BodyMotion {
+    pub w: Vector3<f64>,
+    pub lin: Vector3<f64>,
+    pub dw: Vector3<f64>,
+    pub dlin: Vector3<f64>,
+    pub g: Vector3<f64>,
+    pub cur: Vector3<f64>,
+}
+
+/// `−z × x`: the derivative of `Rz(θ)ᵀ x` by `θ`, for a vector `x` already in the rotated frame.
+#[inline(always)]
+fn minus_z_cross(x: &Vector3<f64>) -> Vector3<f64> {
+    Vector3::new(x.y, -x.x, 0.0)
+}
+
+/// `z × x`.
+#[inline(always)]
+fn z_cross(x: &Vector3<f64>) -> Vector3<f64> {
+    Vector3::new(-x.y, x.x, 0.0)
+}
+
+#[inline(always)]
+fn six(a: &Vector3<f64>, b: &Vector3<f64>) -> Vector6<f64> {
+    Vector6::new(a.x, a.y, a.z, b.x, b.y, b.z)
+}
+
+impl BodyMotion {
+    /// The motion carried into the child frame placed at (`r`, `p`) in this one: `ω' = Rᵀ ω`,
+    /// `v' = Rᵀ (v + ω × p)`, the same for the accelerations, free vectors rotated. Linear.
+    #[inline(always)]
+    fn in_child(&self, r: &Matrix3<f64>, p: &Vector3<f64>) -> BodyMotion {
+        BodyMotion {
+            w: r.tr_mul(&self.w),
+            lin: r.tr_mul(&(self.lin + self.w.cross(p))),
+            dw: r.tr_mul(&self.dw),
+            dlin: r.tr_mul(&(self.dlin + self.dw.cross(p))),
+            g: r.tr_mul(&self.g),
+            cur: r.tr_mul(&self.cur),
+        }
+    }
+
+    /// The derivative of this (child-frame) motion by the joint coordinate of its placement, before
+    /// the joint's own motion is added: a revolute joint turns the frame about its `z` (every vector
+    /// gets `−z × x`); a prismatic one slides its origin along `z` (`v' += ω' × z`, the same for the
+    /// acceleration; free vectors unchanged).
+    #[inline(always)]
+    fn placement_derivative(&self, kind: JointKind) -> BodyMotion {
+        match kind {
+            JointKind::Revolute => BodyMotion {
+                w: minus_z_cross(&self.w),
+                lin: minus_z_cross(&self.lin),
+                dw: minus_z_cross(&self.dw),
+                dlin: minus_z_cross(&self.dlin),
+                g: minus_z_cross(&self.g),
+                cur: minus_z_cross(&self.cur),
+            },
+            JointKind::Prismatic => {
+                BodyMotion { lin: minus_z_cross(&self.w), dlin: minus_z_cross(&self.dw), ..BodyMotion::default() }
+            }
+        }
+    }
+
+    /// Adds the joint's own motion (`S q̇`, `S q̈` and the velocity product `v × S q̇`), `S` along
+    /// the frame's `z`: the joint-frame RNEA's update.
+    #[inline(always)]
+    fn with_joint(&self, kind: JointKind, qd: f64, qdd: f64) -> BodyMotion {
+        let mut m = *self;
+        match kind {
+            JointKind::Revolute => {
+                m.dlin += Vector3::new(self.lin.y, -self.lin.x, 0.0) * qd;
+                m.dw += Vector3::new(self.w.y * qd, -self.w.x * qd, qdd);
+                m.w.z += qd;
+            }
+            JointKind::Prismatic => {
+                m.dlin += Vector3::new(self.w.y * qd, -self.w.x * qd, qdd);
+                m.lin.z += qd;
+            }
+        }
+        m
+    }
+
+    /// The derivative of [`Self::with_joint`] for a derivative `d` of `self` and `dqd` of `q̇`
+    /// (`q̈` held): the velocity product is bilinear in the motion and `q̇`.
+    #[inline(always)]
+    fn with_joint_derivative(&self, d: &BodyMotion, kind: JointKind, qd: f64, dqd: f64) -> BodyMotion {
+        let mut m = *d;
+        match kind {
+            JointKind::Revolute => {
+                m.dlin += Vector3::new(d.lin.y, -d.lin.x, 0.0) * qd + Vector3::new(self.lin.y, -self.lin.x, 0.0) * dqd;
+                m.dw += Vector3::new(d.w.y, -d.w.x, 0.0) * qd + Vector3::new(self.w.y, -self.w.x, 0.0) * dqd;
+                m.w.z += dqd;
+            }
+            JointKind::Prismatic => {
+                m.dlin += Vector3::new(d.w.y, -d.w.x, 0.0) * qd + Vector3::new(self.w.y, -self.w.x, 0.0) * dqd;
+                m.lin.z += dqd;
+            }
+        }
+        m
+    }
+
+    #[inline(always)]
+    fn velocity(&self) -> Vector6<f64> {
+        six(&self.lin, &self.w)
+    }
+
+    #[inline(always)]
+    fn acceleration(&self) -> Vector6<f64> {
+        six(&self.dlin, &self.dw)
+    }
+}
+
+/// Which of the environment's forces a pass includes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Forces {
+    /// Everything the model holds.
+    All,
+    /// Without the current (the holding torque `g(q)`: gravity and buoyancy, still water).
+    StillWater,
+    /// Without gravity, buoyancy and the current: `rnea(q, 0, w)` is then `M(q) w`.
+    InertialOnly,
+}
+
+/// Body `i`'s force in its frame for its motion `m`: `I a + v ×* I v` with the rods' added mass in
+/// `I`, and in a fluid the lift (buoyancy and the rods' corrections) and each cylinder's lines and
+/// drag — what `rnea_joint_frames` computes, one cylinder at a time.
+#[inline(always)]
+fn body_force(model: &Model, i: usize, m: &BodyMotion) -> Vector6<f64> {
+    let dyn_ = model.dynamics();
+    let jd = &dyn_.joints[i];
+    let inertia = super::inertial_inertia(jd);
+    let vel = m.velocity();
+    let mut f = inertia.mul(&m.acceleration()) + cross_force(&vel, &inertia.mul(&vel));
+    if dyn_.water {
+        f += lift_force(model, jd, &m.g, &jd.lift_moment, &m.cur, &jd.rod_h, &m.w);
+        let (start, end) = dyn_.cylinder_ranges[i];
+        for cyl in &dyn_.cylinders[start..end] {
+            f += cylinder_force(cyl, m);
+        }
+    }
+    f
+}
+
+/// The derivative of [`body_force`] for a derivative `d` of the motion `m`.
+#[inline(always)]
+fn body_force_derivative(model: &Model, i: usize, m: &BodyMotion, d: &BodyMotion) -> Vector6<f64> {
+    let dyn_ = model.dynamics();
+    let jd = &dyn_.joints[i];
+    let inertia = super::inertial_inertia(jd);
+    let (vel, dvel) = (m.velocity(), d.velocity());
+    let mut f = inertia.mul(&d.acceleration()) + cross_force(&dvel, &inertia.mul(&vel)) + cross_force(&vel, &inertia.mul(&dvel));
+    if dyn_.water {
+        // The lift is linear in g; its current term −m (ω × c), −h × (ω × c) bilinear in ω and c.
+        let mut force = d.g * jd.lift_mass;
+        let mut moment = jd.lift_moment.cross(&d.g);
+        if dyn_.flowing {
+            let dwc = d.w.cross(&m.cur) + m.w.cross(&d.cur);
+            force -= dwc * jd.rod_mass;
+            moment -= jd.rod_h.cross(&dwc);
+        }
+        f += six(&force, &moment);
+        let (start, end) = dyn_.cylinder_ranges[i];
+        for cyl in &dyn_.cylinders[start..end] {
+            f += cylinder_force_derivative(cyl, m, d);
+        }
+    }
+    f
+}
+
+/// A cylinder's lines (the added mass's rank-1 part) and drag, in its joint frame, about the frame's
+/// origin: the expression of `fluid::cylinder_forces` for one cylinder (see `fluid::add_fluid_forces`
+/// for its derivation).
+#[inline(always)]
+fn cylinder_force(cyl: &Cylinder, m: &BodyMotion) -> Vector6<f64> {
+    let (c, u, s) = (&cyl.center, &cyl.axis, cyl.gauss_offset);
+    let vc = m.lin - m.cur + m.w.cross(c);
+    let along = u.dot(&vc);
+    let vn = vc - u * along;
+    let k = u.dot(&(m.dlin + m.g + m.dw.cross(c)));
+    let wu = m.w.cross(u);
+    let (n_plus, n_minus) = (vn + wu * s, vn - wu * s);
+    let d_plus = n_plus * (cyl.linear + cyl.quadratic_normal * n_plus.norm());
+    let d_minus = n_minus * (cyl.linear + cyl.quadratic_normal * n_minus.norm());
+    let m_along = cyl.added_mass * along;
+    let at_c = d_plus + d_minus + u * (2.0 * cyl.quadratic_axial * along * along.abs() - cyl.added_mass * k) - wu * m_along;
+    let moment = c.cross(&at_c) + u.cross(&((d_plus - d_minus) * s + vn * m_along));
+    six(&at_c, &moment)
+}
+
+/// The derivative of `n (b + c |n|)` for a derivative `dn` of `n`: `dn (b + c |n|) + c n (n · dn) / |n|`
+/// (the second term tends to zero with `n`: the drag is continuously differentiable).
+#[inline(always)]
+fn drag_derivative(n: &Vector3<f64>, dn: &Vector3<f64>, linear: f64, quadratic: f64) -> Vector3<f64> {
+    let norm = n.norm();
+    let mut d = dn * (linear + quadratic * norm);
+    if norm > 0.0 {
+        d += n * (quadratic * n.dot(dn) / norm);
+    }
+    d
+}
+
+/// The derivative of [`cylinder_force`] for a derivative `d` of the motion `m`.
+#[inline(always)]
+fn cylinder_force_derivative(cyl: &Cylinder, m: &BodyMotion, d: &BodyMotion) -> Vector6<f64> {
+    let (c, u, s) = (&cyl.center, &cyl.axis, cyl.gauss_offset);
+    let vc = m.lin - m.cur + m.w.cross(c);
+    let dvc = d.lin - d.cur + d.w.cross(c);
+    let (along, dalong) = (u.dot(&vc), u.dot(&dvc));
+    let (vn, dvn) = (vc - u * along, dvc - u * dalong);
+    let dk = u.dot(&(d.dlin + d.g + d.dw.cross(c)));
+    let (wu, dwu) = (m.w.cross(u), d.w.cross(u));
+    let (n_plus, n_minus) = (vn + wu * s, vn - wu * s);
+    let (dn_plus, dn_minus) = (dvn + dwu * s, dvn - dwu * s);
+    let dd_plus = drag_derivative(&n_plus, &dn_plus, cyl.linear, cyl.quadratic_normal);
+    let dd_minus = drag_derivative(&n_minus, &dn_minus, cyl.linear, cyl.quadratic_normal);
+    let m_a = cyl.added_mass;
+    let (m_along, dm_along) = (m_a * along, m_a * dalong);
+    // d(α|α|) = 2|α| dα.
+    let dat_c = dd_plus + dd_minus + u * (4.0 * cyl.quadratic_axial * along.abs() * dalong - m_a * dk) - dwu * m_along - wu * dm_along;
+    let dmoment = c.cross(&dat_c) + u.cross(&((dd_plus - dd_minus) * s + dvn * m_along + vn * dm_along));
+    six(&dat_c, &dmoment)
+}
+
+/// The nominal pass: RNEA in the joint frames at (`q`, `v`, `a`) with `forces`, recording each body's
+/// motion before (`pre`) and after (`post`) its joint's own motion and the force each joint carries
+/// (`total`, its frame); the torques into `data.dyn_.tau`. `q`, `v`, `a` must be checked.
+fn nominal_pass(model: &Model, data: &mut Data, q: &[f64], v: &[f64], a: &[f64], forces: Forces) {
+    let n = model.dof();
+    let joints = model.joints();
+    let dyn_ = model.dynamics();
+    let (dd, dv) = (&mut data.dyn_, &mut data.deriv);
+    joint_placements(model, q, &mut dd.xr, &mut dd.xp);
+    let gravity = if forces == Forces::InertialOnly { Vector3::zeros() } else { dyn_.gravity };
+    let current = if forces == Forces::All && dyn_.flowing { dyn_.current } else { Vector3::zeros() };
+    let g0 = dd.xr[0].tr_mul(&gravity);
+    let mut m = BodyMotion { g: g0, cur: dd.xr[0].tr_mul(&current), dlin: -g0, ..BodyMotion::default() };
+    for i in 0..n {
+        if i > 0 {
+            m = m.in_child(&dd.xr[i], &dd.xp[i]);
+        }
+        dv.pre[i] = m;
+        m = m.with_joint(joints[i].kind, v[i], a[i]);
+        dv.post[i] = m;
+        dd.f[i] = body_force(model, i, &m);
+    }
+    let mut f = Vector6::zeros();
+    for i in (0..n).rev() {
+        if i + 1 < n {
+            f = force_to_parent(&dd.xr[i + 1], &dd.xp[i + 1], &f);
+        }
+        f += dd.f[i];
+        dv.total[i] = f;
+        let jd = &dyn_.joints[i];
+        dd.tau[i] = joint_component(joints[i].kind, &f) + jd.friction.torque(v[i]) + jd.armature * a[i];
+    }
+}
+
+/// Which coordinate a derivative sweep differentiates by.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Coordinate {
+    Position(usize),
+    Velocity(usize),
+}
+
+/// One derivative sweep after [`nominal_pass`]: the torques' derivative by `coordinate`, into
+/// `out` (`dof` long).
+#[inline(always)]
+fn derivative_sweep(model: &Model, data: &mut Data, v: &[f64], coordinate: Coordinate, out: &mut [f64]) {
+    let n = model.dof();
+    let joints = model.joints();
+    let dyn_ = model.dynamics();
+    let (dd, dv) = (&mut data.dyn_, &mut data.deriv);
+    let k = match coordinate {
+        Coordinate::Position(k) | Coordinate::Velocity(k) => k,
+    };
+    // Forward: the bodies from k on.
+    let mut d = BodyMotion::default();
+    for i in k..n {
+        if i > k {
+            d = d.in_child(&dd.xr[i], &dd.xp[i]);
+        }
+        let pre = dv.pre[i];
+        let dqd = match coordinate {
+            Coordinate::Position(_) => {
+                if i == k {
+                    d = pre.placement_derivative(joints[k].kind);
+                }
+                0.0
+            }
+            Coordinate::Velocity(_) => f64::from(u8::from(i == k)),
+        };
+        d = pre.with_joint_derivative(&d, joints[i].kind, v[i], dqd);
+        dv.df[i] = body_force_derivative(model, i, &dv.post[i], &d);
+    }
+    // Backward: the forces' derivatives carried up, with the derivative of joint k's placement.
+    let mut df = Vector6::zeros();
+    for i in (0..n).rev() {
+        if i + 1 < n {
+            df = force_to_parent(&dd.xr[i + 1], &dd.xp[i + 1], &df);
+            if coordinate == Coordinate::Position(i + 1) {
+                let total = &dv.total[i + 1];
+                let (force, moment) = (total.fixed_rows::<3>(0).into_owned(), total.fixed_rows::<3>(3).into_owned());
+                let turned = match joints[i + 1].kind {
+                    JointKind::Revolute => six(&z_cross(&force), &z_cross(&moment)),
+                    JointKind::Prismatic => six(&Vector3::zeros(), &z_cross(&force)),
+                };
+                df += force_to_parent(&dd.xr[i + 1], &dd.xp[i + 1], &turned);
+            }
+        }
+        if i >= k {
+            df += dv.df[i];
+        }
+        out[i] = joint_component(joints[i].kind, &df);
+        if coordinate == Coordinate::Velocity(i) {
+            out[i] += dyn_.joints[i].friction.damping(v[i]);
+        }
+    }
+}
+
+/// `∂τ/∂q` into `data.deriv.dtau_dq` and, if `velocities`, `∂τ/∂q̇` into `data.deriv.dtau_dv`, at the
+/// state of the last [`nominal_pass`].
+fn derivative_matrices(model: &Model, data: &mut Data, v: &[f64], velocities: bool) {
+    let n = model.dof();
+    let mut column = std::mem::take(&mut data.deriv.column);
+    for k in 0..n {
+        derivative_sweep(model, data, v, Coordinate::Position(k), &mut column);
+        data.deriv.dtau_dq.column_mut(k).copy_from_slice(&column);
+        if velocities {
+            derivative_sweep(model, data, v, Coordinate::Velocity(k), &mut column);
+            data.deriv.dtau_dv.column_mut(k).copy_from_slice(&column);
+        }
+    }
+    data.deriv.column = column;
+}
+
+/// The derivatives of inverse dynamics ([`super::rnea`]) at one state, borrowed from the workspace.
+#[derive(Debug)]
+pub struct RneaDerivatives<'d> {
+    /// `∂τ/∂q`, `dof × dof`: `[(i, k)] = ∂τ_i/∂q_k` (N·m/rad; N/m, N·m/m, N/rad for prismatic rows or
+    /// columns).
+    pub dtau_dq: &'d DMatrix<f64>,
+    /// `∂τ/∂q̇`, `dof × dof` (N·m·s/rad): the Coriolis and centrifugal terms' derivative, the drag's
+    /// and the friction's (`∂τ_f/∂q̇` on the diagonal).
+    pub dtau_dv: &'d DMatrix<f64>,
+    /// `∂τ/∂q̈ = M(q)`, the mass matrix with added mass and armature ([`super::mass_matrix`]).
+    pub mass: &'d DMatrix<f64>,
+}
+
+/// `(∂τ/∂q, ∂τ/∂q̇, M)` of [`super::rnea`] at positions `q`, velocities `v` and accelerations `a`
+/// (`dof` each; rad, rad/s, rad/s²), everything in the model's environment differentiated: gravity,
+/// buoyancy, added mass, drag in a current, the payload, friction and armature. External wrenches
+/// ([`super::rnea_with_wrenches`]) are not part of it. No allocation.
+pub fn rnea_derivatives<'d>(model: &Model, data: &'d mut Data, q: &[f64], v: &[f64], a: &[f64]) -> Result<RneaDerivatives<'d>> {
+    check_inputs(model, data, q, v, a, "qdd")?;
+    nominal_pass(model, data, q, v, a, Forces::All);
+    derivative_matrices(model, data, v, true);
+    check_result("rnea_derivatives", "q, qd, qdd", data.deriv.dtau_dq.as_slice())?;
+    check_result("rnea_derivatives", "q, qd, qdd", data.deriv.dtau_dv.as_slice())?;
+    super::mass_matrix(model, data, q)?;
+    Ok(RneaDerivatives { dtau_dq: &data.deriv.dtau_dq, dtau_dv: &data.deriv.dtau_dv, mass: &data.dyn_.mass })
+}
+
+fn check_inputs(model: &Model, data: &Data, q: &[f64], v: &[f64], a: &[f64], a_name: &'static str) -> Result<()> {
+    data.check_model(model)?;
+    model.check_q("q", q)?;
+    check(model, "qd", v)?;
+    check(model, a_name, a)?;
+    if model.dynamics().water {
+        data.check_cylinders(model)?;
+    }
+    Ok(())
+}
+
+/// `∂g/∂q` (`dof × dof`) of the holding torque [`super::gravity_torque`] (gravity and buoyancy, in
+/// still water): the stiffness of the potential, symmetric. No allocation.
+pub fn gravity_derivatives<'d>(model: &Model, data: &'d mut Data, q: &[f64]) -> Result<&'d DMatrix<f64>> {
+    let zeros = std::mem::take(&mut data.dyn_.zeros);
+    let checked = check_inputs(model, data, q, zeros.as_slice(), zeros.as_slice(), "qdd");
+    if checked.is_ok() {
+        nominal_pass(model, data, q, zeros.as_slice(), zeros.as_slice(), Forces::StillWater);
+        derivative_matrices(model, data, zeros.as_slice(), false);
+    }
+    data.dyn_.zeros = zeros;
+    checked?;
+    check_result("gravity_derivatives", "q", data.deriv.dtau_dq.as_slice())?;
+    Ok(&data.deriv.dtau_dq)
+}
+
+/// `∂(M(q) w)/∂q` at a fixed `w` (`dof` long), `dof × dof`, into `data.deriv.dtau_dq`: the
+/// derivative of `rnea(q, 0, w)` without gravity, buoyancy and the current, which is `M(q) w`.
+pub(crate) fn mass_times_derivative(model: &Model, data: &mut Data, q: &[f64], w: &[f64]) -> Result<()> {
+    let zeros = std::mem::take(&mut data.dyn_.zeros);
+    let checked = check_inputs(model, data, q, zeros.as_slice(), w, "w");
+    if checked.is_ok() {
+        nominal_pass(model, data, q, zeros.as_slice(), w, Forces::InertialOnly);
+        derivative_matrices(model, data, zeros.as_slice(), false);
+    }
+    data.dyn_.zeros = zeros;
+    checked
+}
+
+/// `M(q)⁻¹` (`dof × dof`, symmetric) into `data.deriv.minv`, by a Cholesky factorisation of the mass
+/// matrix already in `data.dyn_.mass`.
+fn invert_mass_matrix(model: &Model, data: &mut Data) -> Result<()> {
+    let n = model.dof();
+    let dv = &mut data.deriv;
+    // M is symmetric, so its column-major storage is also its row-major one.
+    dv.factor.copy_from_slice(data.dyn_.mass.as_slice());
+    if !crate::math::cholesky_in_place(&mut dv.factor, n) {
+        return Err(crate::error::invalid(
+            "mass matrix",
+            "is not positive definite at this configuration (a joint whose bodies have no inertia about its axis): give the model bodies or armature",
+        ));
+    }
+    for j in 0..n {
+        dv.column.fill(0.0);
+        dv.column[j] = 1.0;
+        crate::math::cholesky_substitute(&dv.factor, n, &mut dv.column);
+        dv.minv.column_mut(j).copy_from_slice(&dv.column);
+    }
+    Ok(())
+}
+
+/// `M(q)⁻¹` (`dof × dof`), the inverse of the mass matrix with added mass and armature. No
+/// allocation.
+pub fn minverse<'d>(model: &Model, data: &'d mut Data, q: &[f64]) -> Result<&'d DMatrix<f64>> {
+    super::mass_matrix(model, data, q)?;
+    invert_mass_matrix(model, data)?;
+    check_result("minverse", "q", data.deriv.minv.as_slice())?;
+    Ok(&data.deriv.minv)
+}
+
+/// The derivatives of forward dynamics ([`super::aba`]) at one state, borrowed from the workspace.
+#[derive(Debug)]
+pub struct AbaDerivatives<'d> {
+    /// `q̈ = aba(q, q̇, τ)` (rad/s²), `dof`.
+    pub qdd: &'d nalgebra::DVector<f64>,
+    /// `∂q̈/∂q`, `dof × dof` (1/s²).
+    pub dqdd_dq: &'d DMatrix<f64>,
+    /// `∂q̈/∂q̇`, `dof × dof` (1/s).
+    pub dqdd_dv: &'d DMatrix<f64>,
+    /// `∂q̈/∂τ = M(q)⁻¹`, `dof × dof`.
+    pub minv: &'d DMatrix<f64>,
+}
+
+/// `(q̈, ∂q̈/∂q, ∂q̈/∂q̇, M⁻¹)` of [`super::aba`] at positions `q`, velocities `v` and torques `tau`,
+/// with everything [`rnea_derivatives`] differentiates. From the identity `τ = rnea(q, q̇, q̈(q, q̇, τ))`:
+/// `∂q̈/∂x = −M⁻¹ ∂τ/∂x` at `q̈`, and `∂q̈/∂τ = M⁻¹` (as Pinocchio's `computeABADerivatives`). No
+/// allocation.
+pub fn aba_derivatives<'d>(model: &Model, data: &'d mut Data, q: &[f64], v: &[f64], tau: &[f64]) -> Result<AbaDerivatives<'d>> {
+    check(model, "tau", tau)?;
+    super::aba(model, data, q, v, tau)?;
+    let qdd = std::mem::take(&mut data.dyn_.qdd);
+    let result = aba_derivatives_at(model, data, q, v, qdd.as_slice());
+    data.dyn_.qdd = qdd;
+    result?;
+    Ok(AbaDerivatives { qdd: &data.dyn_.qdd, dqdd_dq: &data.deriv.dqdd_dq, dqdd_dv: &data.deriv.dqdd_dv, minv: &data.deriv.minv })
+}
+
+/// [`aba_derivatives`] after `q̈ = qdd` is known: RNEA's derivatives there, `M⁻¹`, the products.
+fn aba_derivatives_at(model: &Model, data: &mut Data, q: &[f64], v: &[f64], qdd: &[f64]) -> Result<()> {
+    rnea_derivatives(model, data, q, v, qdd)?;
+    invert_mass_matrix(model, data)?;
+    let dv = &mut data.deriv;
+    crate::math::mul_add(&mut dv.dqdd_dq, -1.0, &dv.minv, &dv.dtau_dq, 0.0);
+    crate::math::mul_add(&mut dv.dqdd_dv, -1.0, &dv.minv, &dv.dtau_dv, 0.0);
+    check_result("aba_derivatives", "q, qd, tau", dv.dqdd_dq.as_slice())?;
+    check_result("aba_derivatives", "q, qd, tau", dv.dqdd_dv.as_slice())?;
+    check_result("aba_derivatives", "q, qd, tau", dv.minv.as_slice())?;
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::dynamics::test_chains::{presets_and_random_chains, wet_payload};
+    use crate::model::{presets, JointFriction, Medium};
+    use crate::random::Rng;
+
+    /// The three environments every check runs in: air with friction and armature, fresh water with
+    /// a buoyant payload, sea water with a current (and friction).
+    fn environments(model: &Model) -> Vec<Model> {
+        let n = model.dof();
+        let friction = vec![JointFriction { coulomb: 1.3, viscous: 0.7, smoothing_velocity: 0.05 }; n];
+        let air = model.clone().with_friction(friction.clone()).unwrap().with_armature(vec![0.01; n]).unwrap();
+        let fresh = model.clone().with_medium(Medium::fresh_water()).unwrap().with_payload(Some(wet_payload())).unwrap();
+        let sea = model
+            .clone()
+            .with_medium(Medium { current: Vector3::new(0.3, -0.2, 0.05), ..Medium::sea_water() })
+            .unwrap()
+            .with_friction(friction)
+            .unwrap();
+        vec![air, fresh, sea]
+    }
+
+    /// What five-point central differences with h = 1e-4 allow (truncation `O(h⁴)`, rounding
+    /// `ε |τ| / h`, relative to the entries and the floor of [`worst`]).
+    const TOLERANCE: f64 = 1e-6;
+
+    /// The same for ABA, whose own rounding limits its differences (see [`agreement`]).
+    const TOLERANCE_ABA: f64 = 1e-5;
+
+    /// The worst entry of `|analytic − fd| / (|analytic| + floor)` with `floor` 1e-3 of the matrix's
+    /// largest entry: the entries' relative agreement, with entries a thousand times below the
+    /// largest judged against a thousandth of it.
+    fn worst(analytic: &DMatrix<f64>, fd: &DMatrix<f64>) -> f64 {
+        let floor = 1e-3 * analytic.amax().max(1e-9);
+        analytic.iter().zip(fd.iter()).map(|(a, f)| (a - f).abs() / (a.abs() + floor)).fold(0.0, f64::max)
+    }
+
+    /// Five-point central differences of `f` (a function of the state `x` into `dof` values) by the
+    /// coordinates `offset..offset + dof` of `x`, step `h`: `(8 (f₊₁ − f₋₁) − (f₊₂ − f₋₂)) / 12h`,
+    /// truncation error `O(h⁴)`.
+    fn central(n: usize, x: &[f64], offset: usize, h: f64, mut f: impl FnMut(&[f64]) -> nalgebra::DVector<f64>) -> DMatrix<f64> {
+        let mut out = DMatrix::zeros(n, n);
+        let mut y = x.to_vec();
+        for k in 0..n {
+            let mut at = |t: f64| {
+                y[offset + k] = x[offset + k] + t;
+                f(&y)
+            };
+            let (p1, m1, p2, m2) = (at(h), at(-h), at(2.0 * h), at(-2.0 * h));
+            y[offset + k] = x[offset + k];
+            out.column_mut(k).copy_from(&(((p1 - m1) * 8.0 - (p2 - m2)) / (12.0 * h)));
+        }
+        out
+    }
+
+    /// The worst agreement of `(∂/∂q, ∂/∂q̇)` with five-point differences of `f` by the positions and
+    /// velocities of `x`, and the differences by `q`: at the first of `steps` first; where that misses
+    /// `tolerance`, the best of the others, counted in `other_step`. Differences trade truncation
+    /// against rounding, and two places move the balance: the drag `n |n|` has a jump in its second
+    /// derivative where a Gauss point's normal velocity crosses zero (a state within a few steps of
+    /// it: the error falls as h², measured 1e-4 → 3e-6, 1e-5 → 9e-9), and ABA's own rounding, which
+    /// a light wrist behind heavy links amplifies (measured on a `bravo5_mk2` state in a current: the
+    /// error grows as 1/h, 1e-2 → 1.2e-6, 1e-3 → 1.1e-5, 1e-4 → 3e-5, 1e-5 → 4e-4). A wrong
+    /// derivative misses at every step.
+    fn agreement(
+        n: usize,
+        x: &[f64],
+        (dq, dv): (&DMatrix<f64>, &DMatrix<f64>),
+        mut f: impl FnMut(&[f64]) -> nalgebra::DVector<f64>,
+        steps: &[f64],
+        tolerance: f64,
+        other_step: &mut usize,
+    ) -> (f64, DMatrix<f64>) {
+        let mut at = |h: f64| {
+            let fd_q = central(n, x, 0, h, &mut f);
+            let fd_v = central(n, x, n, h, &mut f);
+            (worst(dq, &fd_q).max(worst(dv, &fd_v)), fd_q)
+        };
+        let first = at(steps[0]);
+        if first.0 < tolerance {
+            return first;
+        }
+        *other_step += 1;
+        steps[1..].iter().map(|&h| at(h)).fold(first, |best, next| if next.0 < best.0 { next } else { best })
+    }
+
+    /// Every model of the checks: the presets and random 1–8-joint chains (prismatic joints, general
+    /// placements), each in the three environments.
+    fn models(seed: u64) -> Vec<Model> {
+        presets_and_random_chains(&mut Rng::new(seed)).iter().flat_map(environments).collect()
+    }
+
+    /// Random state: positions and accelerations in ±3, velocities in ±2 with |q̇| ≥ 0.3 (outside the
+    /// smooth Coulomb term's knee, whose third derivative spoils central differences there).
+    fn state(rng: &mut Rng, n: usize) -> Vec<f64> {
+        let mut x = vec![0.0; 3 * n];
+        rng.fill_uniform(&mut x, -3.0, 3.0);
+        for v in &mut x[n..2 * n] {
+            *v = (*v * 2.0 / 3.0).signum() * (0.3 + v.abs() * 1.7 / 3.0);
+        }
+        x
+    }
+
+    /// `∂τ/∂q` and `∂τ/∂q̇` against central differences of RNEA (five points, h = 1e-4, to [`TOLERANCE`]),
+    /// 1,000 states per preset and environment and 200 per random chain; `M` against the mass matrix.
+    /// Negative check: the comparison rejects a matrix with one entry off by 1e-4 of the largest.
+    #[test]
+    fn rnea_derivatives_match_central_differences() {
+        let mut rng = Rng::new(71);
+        let (mut states, mut worst_seen, mut other_step) = (0, 0.0_f64, 0);
+        for model in models(71) {
+            let n = model.dof();
+            let mut data = Data::new(&model);
+            let mut reference = Data::new(&model);
+            let count = if model.name() == "random" { 200 } else { 1000 };
+            for _ in 0..count {
+                let x = state(&mut rng, n);
+                let (q, v, a) = (&x[..n], &x[n..2 * n], &x[2 * n..]);
+                let d = rnea_derivatives(&model, &mut data, q, v, a).unwrap();
+                let (dq, dv, m) = (d.dtau_dq.clone(), d.dtau_dv.clone(), d.mass.clone());
+                let mut rnea_of = |y: &[f64]| crate::dynamics::rnea(&model, &mut reference, &y[..n], &y[n..2 * n], a).unwrap().clone();
+                let (e, fd_q) = agreement(n, &x[..2 * n], (&dq, &dv), &mut rnea_of, &[1e-4, 1e-3, 1e-5], TOLERANCE, &mut other_step);
+                assert!(e < TOLERANCE, "{} {:?}: {e:e}\n{dq}{fd_q}\n{dv}", model.name(), model.environment().medium);
+                worst_seen = worst_seen.max(e);
+                let mass = crate::dynamics::mass_matrix(&model, &mut reference, q).unwrap();
+                assert_eq!(&m, mass);
+                // The nominal pass is RNEA.
+                let tau = crate::dynamics::rnea(&model, &mut reference, q, v, a).unwrap();
+                assert!((&data.dyn_.tau - tau).amax() <= 1e-12 * tau.amax().max(1.0));
+                states += 1;
+                if states % 997 == 0 && worst(&dq, &fd_q) < TOLERANCE {
+                    let mut off = dq.clone();
+                    off[(n - 1, 0)] += 1e-4 * dq.amax();
+                    assert!(worst(&off, &fd_q) > TOLERANCE, "the negative check passed");
+                }
+            }
+        }
+        assert_eq!(states, presets::PRESET_NAMES.len() * 3 * 1000 + 8 * 3 * 200);
+        assert!(other_step * 100 < states, "{other_step} of {states} states needed the smaller step");
+        eprintln!("rnea derivatives: {states} states, worst {worst_seen:e}, {other_step} at another step");
+    }
+
+    /// `∂q̈/∂q`, `∂q̈/∂q̇` against central differences of ABA, `M⁻¹` against the inverse of the mass
+    /// matrix and the differences of ABA by `τ`, `q̈` against ABA: 300 states per preset and
+    /// environment, 100 per random chain. Negative check as for RNEA.
+    #[test]
+    fn aba_derivatives_match_central_differences() {
+        let mut rng = Rng::new(73);
+        let (mut states, mut other_step) = (0, 0);
+        for model in models(73) {
+            let n = model.dof();
+            let (mut data, mut reference) = (Data::new(&model), Data::new(&model));
+            let count = if model.name() == "random" { 100 } else { 300 };
+            for _ in 0..count {
+                let x = state(&mut rng, n);
+                let (q, v) = (&x[..n], &x[n..2 * n]);
+                let tau: Vec<f64> = x[2 * n..].iter().map(|t| 5.0 * t).collect();
+                let d = aba_derivatives(&model, &mut data, q, v, &tau).unwrap();
+                let (dq, dv, minv, qdd) = (d.dqdd_dq.clone(), d.dqdd_dv.clone(), d.minv.clone(), d.qdd.clone());
+                assert_eq!(&qdd, crate::dynamics::aba(&model, &mut reference, q, v, &tau).unwrap());
+                let mut aba_of = |y: &[f64]| crate::dynamics::aba(&model, &mut reference, &y[..n], &y[n..2 * n], &tau).unwrap().clone();
+                let (e, _) = agreement(n, &x[..2 * n], (&dq, &dv), &mut aba_of, &[1e-3, 1e-2, 1e-4], TOLERANCE_ABA, &mut other_step);
+                assert!(e < TOLERANCE_ABA, "{} {:?}: {e:e}\n{dq}\n{dv}", model.name(), model.environment().medium);
+                let fd_v = central(n, &x[..2 * n], n, 1e-4, &mut aba_of);
+                let mut by_tau = |t: &[f64]| crate::dynamics::aba(&model, &mut reference, q, v, &t[..n]).unwrap().clone();
+                // ABA is linear in τ: a wide step has no truncation error and little rounding.
+                let fd_tau = central(n, &tau, 0, 1.0, &mut by_tau);
+                let e = worst(&minv, &fd_tau);
+                assert!(e < TOLERANCE_ABA, "{}: M⁻¹ {e:e}\n{minv}{fd_tau}", model.name());
+                let m = crate::dynamics::mass_matrix(&model, &mut reference, q).unwrap();
+                let identity = m * &minv;
+                assert!((identity - DMatrix::identity(n, n)).amax() < 1e-10 * m.amax() * minv.amax());
+                states += 1;
+                if states % 499 == 0 && worst(&dv, &fd_v) < TOLERANCE_ABA {
+                    let mut off = dv.clone();
+                    off[(0, n - 1)] -= 1e-3 * dv.amax();
+                    assert!(worst(&off, &fd_v) > TOLERANCE_ABA, "the negative check passed");
+                }
+            }
+        }
+        assert_eq!(states, presets::PRESET_NAMES.len() * 3 * 300 + 8 * 3 * 100);
+        assert!(other_step * 100 < states, "{other_step} of {states} states needed the smaller step");
+    }
+
+    /// `∂g/∂q` against central differences of the holding torque, and symmetric (a potential's
+    /// Hessian); in a current too (the holding torque is of still water). 300 states per model.
+    /// Negative check: the derivative of RNEA at rest in the current (which holds the current's
+    /// drag) is not it.
+    #[test]
+    fn gravity_derivatives_match_central_differences() {
+        let mut rng = Rng::new(79);
+        let mut drag_differs = 0;
+        for model in models(79) {
+            let n = model.dof();
+            let (mut data, mut reference) = (Data::new(&model), Data::new(&model));
+            for _ in 0..300 {
+                let q: Vec<f64> = (0..n).map(|_| rng.uniform(-3.0, 3.0)).collect();
+                let dg = gravity_derivatives(&model, &mut data, &q).unwrap().clone();
+                let mut g_of = |y: &[f64]| crate::dynamics::gravity_torque(&model, &mut reference, y).unwrap().clone();
+                let fd = central(n, &q, 0, 1e-4, &mut g_of);
+                let e = worst(&dg, &fd);
+                assert!(e < TOLERANCE, "{}: {e:e}\n{dg}{fd}", model.name());
+                assert!((&dg - dg.transpose()).amax() <= 1e-10 * dg.amax().max(1e-9), "{}: not symmetric\n{dg}", model.name());
+                if model.dynamics().flowing {
+                    let zeros = vec![0.0; n];
+                    let at_rest = rnea_derivatives(&model, &mut data, &q, &zeros, &zeros).unwrap();
+                    drag_differs += usize::from(worst(at_rest.dtau_dq, &fd) > TOLERANCE);
+                }
+            }
+        }
+        assert!(drag_differs > 300 * presets::PRESET_NAMES.len(), "{drag_differs}");
+    }
+
+    /// `∂(M w)/∂q` against central differences of `M(q) w`.
+    #[test]
+    fn mass_times_derivative_matches_central_differences() {
+        let mut rng = Rng::new(83);
+        for model in models(83) {
+            let n = model.dof();
+            let (mut data, mut reference) = (Data::new(&model), Data::new(&model));
+            for _ in 0..100 {
+                let x = state(&mut rng, n);
+                let (q, w) = (&x[..n], &x[2 * n..]);
+                mass_times_derivative(&model, &mut data, q, w).unwrap();
+                let analytic = data.deriv.dtau_dq.clone();
+                let wv = nalgebra::DVector::from_column_slice(w);
+                let mut mw = |y: &[f64]| crate::dynamics::mass_matrix(&model, &mut reference, y).unwrap() * &wv;
+                let fd = central(n, q, 0, 1e-4, &mut mw);
+                let e = worst(&analytic, &fd);
+                assert!(e < TOLERANCE, "{}: {e:e}\n{analytic}{fd}", model.name());
+            }
+        }
+    }
+}
