@@ -14,6 +14,7 @@ mod build;
 mod collision;
 mod controllers;
 mod convert;
+mod derivatives;
 mod describe;
 mod dynamics;
 mod environment;

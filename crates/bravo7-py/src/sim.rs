@@ -54,6 +54,21 @@ pub(crate) fn auto_integrator(model: &Model) -> &'static str {
     Integrator::for_model(model).name()
 }
 
+/// An integrator by its name (`"auto"` already resolved by the caller).
+pub(crate) fn parse_integrator(name: &str, rtol: f64, atol: f64) -> PyResult<Integrator> {
+    Ok(match name {
+        "rk4" => Integrator::Rk4,
+        "semi_implicit_euler" => Integrator::SemiImplicitEuler,
+        "implicit_euler" => Integrator::ImplicitEuler,
+        "dormand_prince" => Integrator::DormandPrince { rtol, atol },
+        other => {
+            return Err(ArgumentError::new_err(format!(
+                "integrator: expected 'auto', 'rk4', 'semi_implicit_euler', 'implicit_euler' or 'dormand_prince', got {other:?}"
+            )))
+        }
+    })
+}
+
 /// The settings of `Robot.simulate` from its keywords.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn options(
@@ -66,17 +81,7 @@ pub(crate) fn options(
     max_speed: f64,
     energy: bool,
 ) -> PyResult<SimOptions> {
-    let integrator = match integrator {
-        "rk4" => Integrator::Rk4,
-        "semi_implicit_euler" => Integrator::SemiImplicitEuler,
-        "implicit_euler" => Integrator::ImplicitEuler,
-        "dormand_prince" => Integrator::DormandPrince { rtol, atol },
-        other => {
-            return Err(ArgumentError::new_err(format!(
-                "integrator: expected 'auto', 'rk4', 'semi_implicit_euler', 'implicit_euler' or 'dormand_prince', got {other:?}"
-            )))
-        }
-    };
+    let integrator = parse_integrator(integrator, rtol, atol)?;
     let limits = match joint_limits {
         "hard_stop" => LimitMode::HardStop,
         "ignore" => LimitMode::Ignore,

@@ -1,0 +1,180 @@
+//! The derivatives of the dynamics as `Robot` methods: RNEA's and ABA's, `M⁻¹`, `∂g/∂q`, and the
+//! linearisation of one simulator step. Each computes its matrices into one array per call (one
+//! item of a batch) and returns views of it, so `out=` is one array as for every other call.
+
+use bravo7_core::dynamics;
+use bravo7_core::model::Model;
+use bravo7_core::sim::{step_derivatives, Integrator};
+use bravo7_core::Data;
+use nalgebra::DMatrix;
+use pyo3::prelude::*;
+use pyo3::types::{PyEllipsis, PySlice, PyTuple};
+
+use crate::robot::Robot;
+
+/// Writes `m` (`rows × cols`, column-major) row-major into `out`, with row stride `stride` and
+/// column offset `offset` (an `(rows, stride)` row-major block).
+fn write_block(m: &DMatrix<f64>, out: &mut [f64], stride: usize, offset: usize) {
+    for r in 0..m.nrows() {
+        for c in 0..m.ncols() {
+            out[r * stride + offset + c] = m[(r, c)];
+        }
+    }
+}
+
+/// The three `(…, dof, dof)` views `all[..., k, :, :]` of a `(…, 3, dof, dof)` result.
+fn three_views<'py>(py: Python<'py>, all: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyTuple>> {
+    let full = PySlice::full(py);
+    let views = (0..3)
+        .map(|k| all.get_item((PyEllipsis::get(py), k, full.clone(), full.clone())))
+        .collect::<PyResult<Vec<_>>>()?;
+    PyTuple::new(py, views)
+}
+
+/// The integrator of `step_derivatives` by name, `"auto"` as `simulate` resolves it.
+fn step_integrator(model: &Model, name: &str) -> PyResult<Integrator> {
+    if name == "auto" {
+        return Ok(Integrator::for_model(model));
+    }
+    crate::sim::parse_integrator(name, 1e-8, 1e-10)
+}
+
+#[pymethods]
+impl Robot {
+    /// Derivatives of inverse dynamics: ``(dtau_dq, dtau_dqd, M)``, each ``(dof, dof)`` (or
+    /// ``(N, dof, dof)`` for ``(N, dof)`` inputs), for positions ``q``, velocities ``qd`` and
+    /// accelerations ``qdd`` (rad, rad/s, rad/s²). ``dtau_dq[i, k] = ∂τ_i/∂q_k`` (N·m/rad), as
+    /// Pinocchio's ``computeRNEADerivatives``; ``M = ∂τ/∂q̈`` is the mass matrix. Everything the
+    /// robot's ``rnea`` contains is differentiated: gravity, buoyancy, added mass, drag in a current,
+    /// the payload, friction and armature (external wrenches are not taken). ``out``: one float64
+    /// array of shape ``(3, dof, dof)`` (or ``(N, 3, dof, dof)``); the three results are views of it.
+    #[pyo3(signature = (q, qd, qdd, *, threads=None, out=None))]
+    #[allow(clippy::too_many_arguments)] // Python's keyword arguments
+    fn rnea_derivatives<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        qd: &Bound<'py, PyAny>,
+        qdd: &Bound<'py, PyAny>,
+        #[pyo3(from_py_with = crate::convert::counts::threads_opt)] threads: Option<usize>,
+        out: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyTuple>> {
+        let n = self.dof;
+        let all = self.map_configurations(py, threads, out, [("q", q), ("qd", qd), ("qdd", qdd)], &[3, n, n], |m, d, x, out| {
+            let r = dynamics::rnea_derivatives(m, d, x[0], x[1], x[2])?;
+            for (k, matrix) in [r.dtau_dq, r.dtau_dv, r.mass].into_iter().enumerate() {
+                write_block(matrix, &mut out[k * n * n..], n, 0);
+            }
+            Ok(())
+        })?;
+        three_views(py, &all)
+    }
+
+    /// Derivatives of forward dynamics: ``(dqdd_dq, dqdd_dqd, Minv)``, each ``(dof, dof)`` (or
+    /// ``(N, dof, dof)``), for ``q``, ``qd`` and joint torques ``tau``: ``∂q̈/∂q`` (1/s²), ``∂q̈/∂q̇``
+    /// (1/s) and ``∂q̈/∂τ = M⁻¹``, as Pinocchio's ``computeABADerivatives``, with everything
+    /// ``rnea_derivatives`` differentiates. ``out`` as for ``rnea_derivatives``.
+    #[pyo3(signature = (q, qd, tau, *, threads=None, out=None))]
+    #[allow(clippy::too_many_arguments)] // Python's keyword arguments
+    fn aba_derivatives<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        qd: &Bound<'py, PyAny>,
+        tau: &Bound<'py, PyAny>,
+        #[pyo3(from_py_with = crate::convert::counts::threads_opt)] threads: Option<usize>,
+        out: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyTuple>> {
+        let n = self.dof;
+        let all = self.map_configurations(py, threads, out, [("q", q), ("qd", qd), ("tau", tau)], &[3, n, n], |m, d, x, out| {
+            let r = dynamics::aba_derivatives(m, d, x[0], x[1], x[2])?;
+            for (k, matrix) in [r.dqdd_dq, r.dqdd_dv, r.minv].into_iter().enumerate() {
+                write_block(matrix, &mut out[k * n * n..], n, 0);
+            }
+            Ok(())
+        })?;
+        three_views(py, &all)
+    }
+
+    /// The inverse of the mass matrix (with added mass and armature), ``(dof, dof)`` or
+    /// ``(N, dof, dof)``, symmetric.
+    #[pyo3(signature = (q, *, threads=None, out=None))]
+    fn minverse<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        #[pyo3(from_py_with = crate::convert::counts::threads_opt)] threads: Option<usize>,
+        out: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let n = self.dof;
+        self.map_configurations(py, threads, out, [("q", q)], &[n, n], |m, d, x, out| {
+            write_block(dynamics::minverse(m, d, x[0])?, out, n, 0);
+            Ok(())
+        })
+    }
+
+    /// ``∂g/∂q`` of the holding torque ``gravity_torque`` (gravity and buoyancy, still water),
+    /// ``(dof, dof)`` or ``(N, dof, dof)``, symmetric (N·m/rad).
+    #[pyo3(signature = (q, *, threads=None, out=None))]
+    fn gravity_derivatives<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        #[pyo3(from_py_with = crate::convert::counts::threads_opt)] threads: Option<usize>,
+        out: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let n = self.dof;
+        self.map_configurations(py, threads, out, [("q", q)], &[n, n], |m, d, x, out| {
+            write_block(dynamics::gravity_derivatives(m, d, x[0])?, out, n, 0);
+            Ok(())
+        })
+    }
+
+    /// One simulator step and its linearisation, for MPC and iLQR: ``(x_next, A, B)`` for the state
+    /// ``x = [q; qd]`` after ``dt`` seconds with the torque ``tau`` held, integrated as ``simulate``
+    /// does (before torque saturation and end stops, which are not smooth), ``A = ∂x⁺/∂x``
+    /// ``(2 dof, 2 dof)`` and ``B = ∂x⁺/∂τ`` ``(2 dof, dof)``, rows and columns ordered ``[q; qd]``
+    /// (with a leading ``N`` for ``(N, dof)`` inputs). ``integrator``: ``"auto"`` (as ``simulate``),
+    /// ``"rk4"``, ``"semi_implicit_euler"`` or ``"implicit_euler"``. ``out``: one float64 array of
+    /// shape ``(2 dof, 1 + 3 dof)`` (or ``(N, 2 dof, 1 + 3 dof)``): column 0 ``x_next``, then ``A``,
+    /// then ``B``; the results are views of it.
+    #[pyo3(signature = (q, qd, tau, dt, *, integrator="auto", threads=None, out=None))]
+    #[allow(clippy::too_many_arguments)] // Python's keyword arguments
+    fn step_derivatives<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        qd: &Bound<'py, PyAny>,
+        tau: &Bound<'py, PyAny>,
+        dt: f64,
+        integrator: &str,
+        #[pyo3(from_py_with = crate::convert::counts::threads_opt)] threads: Option<usize>,
+        out: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyTuple>> {
+        let n = self.dof;
+        let chosen = step_integrator(&self.model(), integrator)?;
+        let width = 1 + 3 * n;
+        let all = self.map_configurations(py, threads, out, [("q", q), ("qd", qd), ("tau", tau)], &[2 * n, width], |m, d, x, out| {
+            step_item(m, d, x, dt, chosen, out)
+        })?;
+        let full = PySlice::full(py);
+        let ellipsis = PyEllipsis::get(py);
+        let next = all.get_item((ellipsis, full.clone(), 0))?;
+        let a = all.get_item((ellipsis, full.clone(), PySlice::new(py, 1, (1 + 2 * n) as isize, 1)))?;
+        let b = all.get_item((ellipsis, full, PySlice::new(py, (1 + 2 * n) as isize, width as isize, 1)))?;
+        PyTuple::new(py, [next, a, b])
+    }
+}
+
+/// One state's `[x_next | A | B]`, row-major `(2 dof, 1 + 3 dof)`.
+fn step_item(model: &Model, data: &mut Data, x: &[&[f64]; 3], dt: f64, integrator: Integrator, out: &mut [f64]) -> bravo7_core::Result<()> {
+    let n = model.dof();
+    let width = 1 + 3 * n;
+    let s = step_derivatives(model, data, x[0], x[1], x[2], dt, integrator)?;
+    for r in 0..2 * n {
+        out[r * width] = s.next[r];
+    }
+    write_block(s.a, out, width, 1);
+    write_block(s.b, out, width, 1 + 2 * n);
+    Ok(())
+}
