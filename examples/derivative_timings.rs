@@ -1,0 +1,99 @@
+//! The derivatives of the dynamics timed on the `thesis` model, in air and in fresh water, each as
+//! its best of many rounds over 1000 seeded random states (q in ±π, q̇ in ±2, q̈ in ±5, as
+//! `bench/derivatives_pin.cpp`), beside RNEA and ABA themselves and the central differences of them
+//! the derivatives replace (`4 dof` calls for `∂/∂q` and `∂/∂q̇`). `bench/derivatives_benchmark.py`
+//! runs it alternately with Pinocchio's C++ and keeps each side's best.
+//!
+//! Run: `taskset -c 1 cargo run --release --example derivative_timings [rounds]` (ns per call).
+
+use std::hint::black_box;
+use std::time::Instant;
+
+use bravo7::dynamics::{aba, aba_derivatives, minverse, rnea, rnea_derivatives};
+use bravo7::model::{presets, Medium, Model};
+use bravo7::random::Rng;
+use bravo7::sim::{step_derivatives, Integrator};
+use bravo7::Data;
+
+const POOL: usize = 1000;
+
+/// Central differences of `f` by each of `q` and `v` (the cost of the derivatives without them).
+fn central_differences(n: usize, q: &[f64], v: &[f64], out: &mut [f64], mut f: impl FnMut(&[f64], &[f64]) -> f64) {
+    let (mut qh, mut vh) = (q.to_vec(), v.to_vec());
+    let h = 1e-6;
+    for k in 0..n {
+        qh[k] = q[k] + h;
+        let plus = f(&qh, v);
+        qh[k] = q[k] - h;
+        out[k] = (plus - f(&qh, v)) / (2.0 * h);
+        qh[k] = q[k];
+        vh[k] = v[k] + h;
+        let plus = f(q, &vh);
+        vh[k] = v[k] - h;
+        out[n + k] = (plus - f(q, &vh)) / (2.0 * h);
+        vh[k] = v[k];
+    }
+}
+
+fn time(model: &Model, rounds: usize, label: &str) {
+    let n = model.dof();
+    let mut rng = Rng::new(2024);
+    let mut pool = |lo: f64, hi: f64| {
+        let mut x = vec![0.0; POOL * n];
+        rng.fill_uniform(&mut x, lo, hi);
+        x
+    };
+    let (q, v, a) = (pool(-std::f64::consts::PI, std::f64::consts::PI), pool(-2.0, 2.0), pool(-5.0, 5.0));
+    let mut data = Data::new(model);
+    let mut tau = vec![0.0; POOL * n];
+    for k in 0..POOL {
+        let r = k * n..(k + 1) * n;
+        tau[r.clone()].copy_from_slice(rnea(model, &mut data, &q[r.clone()], &v[r.clone()], &a[r]).unwrap().as_slice());
+    }
+    let names = [
+        "rnea",
+        "aba",
+        "rnea_derivatives",
+        "aba_derivatives",
+        "minverse",
+        "step_derivatives (rk4)",
+        "central differences of rnea",
+        "central differences of aba",
+    ];
+    let mut best = [f64::INFINITY; 8];
+    let mut scratch = vec![0.0; 2 * n];
+    for _ in 0..rounds {
+        for (call, best) in best.iter_mut().enumerate() {
+            let start = Instant::now();
+            for k in 0..POOL {
+                let r = k * n..(k + 1) * n;
+                let (q, v, a, t) = (&q[r.clone()], &v[r.clone()], &a[r.clone()], &tau[r]);
+                match call {
+                    0 => drop(black_box(rnea(model, &mut data, q, v, a).unwrap())),
+                    1 => drop(black_box(aba(model, &mut data, q, v, t).unwrap())),
+                    2 => drop(black_box(rnea_derivatives(model, &mut data, q, v, a).unwrap())),
+                    3 => drop(black_box(aba_derivatives(model, &mut data, q, v, t).unwrap())),
+                    4 => drop(black_box(minverse(model, &mut data, q).unwrap())),
+                    5 => drop(black_box(step_derivatives(model, &mut data, q, v, t, 1e-3, Integrator::Rk4).unwrap())),
+                    // Every torque is computed by each call; one is kept per column (the cost is the calls).
+                    6 => central_differences(n, q, v, &mut scratch, |q, v| rnea(model, &mut data, q, v, a).unwrap()[0]),
+                    _ => central_differences(n, q, v, &mut scratch, |q, v| aba(model, &mut data, q, v, t).unwrap()[0]),
+                }
+                black_box(&scratch);
+            }
+            *best = best.min(start.elapsed().as_nanos() as f64 / POOL as f64);
+        }
+    }
+    println!("bravo7 core, thesis model, {label}: best of {rounds} rounds of {POOL} calls, ns per call");
+    for (name, t) in names.iter().zip(best) {
+        println!("  {name:<30} {t:9.1}");
+    }
+}
+
+fn main() {
+    let rounds: usize = std::env::args().nth(1).map_or(100, |r| r.parse().expect("rounds"));
+    let air = presets::thesis().unwrap();
+    let water = air.clone().with_medium(Medium::fresh_water()).unwrap();
+    time(&air, rounds, "air");
+    time(&water, rounds, "fresh water");
+}
