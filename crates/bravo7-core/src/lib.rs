@@ -60,6 +60,7 @@ pub mod jacobian;
 pub mod kinematics;
 pub mod math;
 pub mod model;
+pub mod optimize;
 pub mod random;
 pub mod sim;
 pub mod spatial;

@@ -21,6 +21,7 @@ mod environment;
 mod errors;
 mod ik;
 mod kinematics;
+mod optimize;
 mod pickle;
 mod reach;
 mod references;
@@ -55,6 +56,7 @@ fn _bravo7(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<controllers::ComputedTorque>()?;
     m.add_class::<controllers::JointImpedance>()?;
     m.add_class::<sim::Simulation>()?;
+    m.add_class::<optimize::OptimalMotion>()?;
     m.add_class::<collision::PyShape>()?;
     m.add_class::<collision::PairDistance>()?;
     m.add_function(wrap_pyfunction!(collision::signed_distance, m)?)?;
