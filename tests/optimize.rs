@@ -86,9 +86,7 @@ fn an_underwater_motion_reaches_its_goal_within_the_limits_with_less_effort_than
         warm.extend_from_slice(rnea(&model, &mut data, &q, &v, &a).unwrap().as_slice());
     }
     let problem = MotionProblem { start: start.clone(), goal: goal.clone(), duration, dt, integrator: Integrator::Rk4, weights: None };
-    let started = std::time::Instant::now();
     let motion = optimize_motion(&model, &problem, &OptimizeOptions::default(), Some(&warm)).unwrap();
-    eprintln!("{} iterations in {:?}", motion.history.len(), started.elapsed());
     assert!(motion.converged && motion.goal_error < 1e-6, "{:?}", motion.history.last());
     for (k, u) in motion.tau.iter().enumerate() {
         assert!(u.abs() <= model.joints()[k % n].limits.effort, "step {}: {u}", k / n);

@@ -19,7 +19,7 @@ import bravo7  # noqa: E402
 from bravo7 import montecarlo, scenarios  # noqa: E402
 from bravo7.cli import main  # noqa: E402
 
-FOLDERS = ["1_thesis_open_loop", "2_closed_loop", "3_energy", "4_smolt_tank", "5_workspace"]
+FOLDERS = ["1_thesis_open_loop", "2_closed_loop", "3_energy", "4_smolt_tank", "5_workspace", "10_optimal_pick_up"]
 
 
 @pytest.fixture(scope="module")
@@ -228,8 +228,8 @@ def test_each_scenario_says_its_wall_and_cpu_time(quick_run):
     summary = (quick_run / "summary.md").read_text()
     section = summary[summary.index("## Run times") :]
     printed = (quick_run / "stdout.txt").read_text()
-    titles = re.findall(r"^## (\d\. .+)$", summary, flags=re.M)
-    assert len(titles) == len(scenarios.SCENARIOS) == 9
+    titles = re.findall(r"^## (\d+\. .+)$", summary, flags=re.M)
+    assert len(titles) == len(scenarios.SCENARIOS) == 10
     two_cores = montecarlo.default_workers() >= 2
     walls = []
     for title, name in zip(titles, scenarios.SCENARIOS):
@@ -304,3 +304,21 @@ def test_the_keep_out_scenario_refuses_the_target_behind_the_wall_and_keeps_its_
     assert "| COLLISION FLAG (0xAF) | type obstacle, obstacle id 0xa5" in summary
     held = float(re.search(r"arm to the box at the end \(computed from the reported joints\) \| ([0-9.]+) mm", summary).group(1))
     assert 5.0 - 0.01 <= held < 5.0 + 2.0, held
+
+
+def test_the_optimal_pick_up_spends_less_effort_than_the_line_and_replays_in_simulate(quick_run):
+    summary = (quick_run / "summary.md").read_text()
+    section = summary[summary.index("## 10. Optimal pick-up") :]
+    line, optimised = (float(x) for x in re.search(r"\| effort \(A²·s\) \| ([0-9.]+) \| \*\*([0-9.]+)\*\*", section).groups())
+    assert 0 < optimised < 0.9 * line, (optimised, line)
+    agreement = float(re.search(r"the states agree with the optimiser's to ([0-9.e+-]+) rad", section).group(1))
+    assert agreement < 1e-6
+    # Tracked at 1 kHz the saving holds.
+    plan, tracked_line = (float(x) for x in re.search(r"the plan costs ([0-9.]+) A²·s .* the line ([0-9.]+) ", section).groups())
+    assert plan < 0.9 * tracked_line, (plan, tracked_line)
+    # The CSV's torques stay within the effort limits and its last state is the goal's.
+    csv = quick_run / "10_optimal_pick_up" / "optimal_pick_up.csv"
+    data = np.loadtxt(csv, delimiter=",", skiprows=1)
+    assert data.shape[1] == 1 + 6 + 6 + 1 and np.all(np.diff(data[:, -1]) >= 0)
+    robot = bravo7.Robot.bravo7()
+    assert np.all(np.abs(data[:, 7:13]) <= robot.effort_limit)

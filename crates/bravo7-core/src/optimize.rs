@@ -10,7 +10,9 @@
 //! the torques (projected Newton), so the torque limits hold exactly; the forward pass is a line
 //! search on the true cost. The goal is a hard constraint handled by an augmented Lagrangian on the
 //! final state (outer iterations update its multipliers until the final error is below the
-//! tolerance); the joint limits are a quadratic penalty beyond a margin inside them.
+//! tolerance); the joint limits are a quadratic penalty beyond a margin inside them, and so are the
+//! velocity limits (without them a continuous wrist spins freely: a plan of the smolt-tank motion
+//! turned joint 6 through 130 rad).
 //!
 //! The problem is not convex: the result is a local optimum near the warm start. Start from torques
 //! whose open-loop run already ends near the goal — the ones a tracking controller applied in
@@ -28,6 +30,9 @@ use crate::data::Data;
 use crate::error::{bad_argument, check_vector, Result};
 use crate::model::Model;
 use crate::sim::{step_derivatives, Controller, Integrator, LimitMode, SimOptions, Simulator};
+
+/// iLQR iterations per augmented-Lagrangian round at most.
+const INNER_ITERATIONS: usize = 40;
 
 /// A point-to-point motion to optimise.
 #[derive(Debug, Clone, PartialEq)]
@@ -55,7 +60,8 @@ pub struct OptimizeOptions {
     pub cost_tolerance: f64,
     /// iLQR iterations, all outer iterations together (default 400).
     pub max_iterations: usize,
-    /// Augmented-Lagrangian updates of the goal's multipliers (default 12).
+    /// Augmented-Lagrangian rounds, each up to 40 iLQR iterations, then an update of the goal's
+    /// multipliers (default 12).
     pub max_outer: usize,
     /// Joint-limit margin inside which the penalty is zero, rad (default 0.02).
     pub limit_margin: f64,
@@ -76,7 +82,8 @@ pub struct Iteration {
     pub effort: f64,
     /// The final error after it (see [`OptimizeOptions::goal_tolerance`]).
     pub goal_error: f64,
-    /// The deepest excursion into a joint limit's margin, rad (0 when clear).
+    /// The largest excursion beyond a joint's bounds: into a position limit's margin (rad) or
+    /// beyond a velocity limit (rad/s); 0 when clear.
     pub limit_violation: f64,
     /// The line search's step (0 when no step decreased the cost).
     pub step: f64,
@@ -97,7 +104,7 @@ pub struct OptimalMotion {
     pub effort: f64,
     /// The final error (see [`OptimizeOptions::goal_tolerance`]).
     pub goal_error: f64,
-    /// The deepest excursion into a joint limit's margin, rad.
+    /// The largest excursion beyond a joint's bounds (see [`Iteration::limit_violation`]).
     pub limit_violation: f64,
     /// Whether the final error met the tolerance and the last inner solve converged.
     pub converged: bool,
@@ -135,7 +142,8 @@ struct Problem<'m> {
     lower: Vec<f64>,
     upper: Vec<f64>,
     effort_limit: Vec<f64>,
-    /// Penalty weight of the joint limits, per rad² and second.
+    /// Penalty weight of the joint limits (positions within a margin, velocities), per rad² (or
+    /// (rad/s)²) and second.
     limit_weight: f64,
     /// The augmented Lagrangian of the goal: multipliers and penalty.
     multipliers: Vec<f64>,
@@ -153,21 +161,21 @@ impl Problem<'_> {
         self.goal_residual(x).amax()
     }
 
-    /// How far joint `j` is into a limit's margin at `x`, signed: `q − upper` above it, `q − lower`
-    /// (negative) below it, 0 between.
-    fn limit_excess(&self, x: &DVector<f64>, j: usize) -> f64 {
-        let q = x[j];
-        if q > self.upper[j] {
-            q - self.upper[j]
-        } else if q < self.lower[j] {
-            q - self.lower[j]
+    /// How far state coordinate `i` (a position, then a velocity) is beyond its bound at `x`,
+    /// signed: `x − upper` above it, `x − lower` (negative) below it, 0 between.
+    fn limit_excess(&self, x: &DVector<f64>, i: usize) -> f64 {
+        let y = x[i];
+        if y > self.upper[i] {
+            y - self.upper[i]
+        } else if y < self.lower[i] {
+            y - self.lower[i]
         } else {
             0.0
         }
     }
 
     fn limit_violation(&self, xs: &[DVector<f64>]) -> f64 {
-        xs.iter().flat_map(|x| (0..self.n).map(move |j| self.limit_excess(x, j).abs())).fold(0.0, f64::max)
+        xs.iter().flat_map(|x| (0..2 * self.n).map(move |i| self.limit_excess(x, i).abs())).fold(0.0, f64::max)
     }
 
     fn effort(&self, us: &[DVector<f64>]) -> f64 {
@@ -178,7 +186,7 @@ impl Problem<'_> {
     fn merit(&self, xs: &[DVector<f64>], us: &[DVector<f64>]) -> f64 {
         let limits: f64 = xs[..self.steps]
             .iter()
-            .map(|x| (0..self.n).map(|j| self.dt * self.limit_weight * self.limit_excess(x, j).powi(2)).sum::<f64>())
+            .map(|x| (0..2 * self.n).map(|i| self.dt * self.limit_weight * self.limit_excess(x, i).powi(2)).sum::<f64>())
             .sum();
         let e = self.goal_residual(&xs[self.steps]);
         self.effort(us) + limits + self.multipliers.iter().zip(e.iter()).map(|(l, e)| l * e).sum::<f64>() + 0.5 * self.penalty * e.norm_squared()
@@ -327,8 +335,9 @@ pub fn optimize_motion(model: &Model, problem: &MotionProblem, options: &Optimiz
         integrator: problem.integrator,
         goal: problem.goal.clone(),
         weights: effort_weights(model, problem.weights.as_deref())?,
-        lower: joints.iter().map(|j| j.limits.lower + options.limit_margin).collect(),
-        upper: joints.iter().map(|j| j.limits.upper - options.limit_margin).collect(),
+        // Positions within the margin inside their limits, velocities within their limits.
+        lower: joints.iter().map(|j| j.limits.lower + options.limit_margin).chain(joints.iter().map(|j| -j.limits.velocity)).collect(),
+        upper: joints.iter().map(|j| j.limits.upper - options.limit_margin).chain(joints.iter().map(|j| j.limits.velocity)).collect(),
         effort_limit: joints.iter().map(|j| j.limits.effort).collect(),
         limit_weight: 0.0,
         multipliers: vec![0.0; 2 * n],
@@ -342,7 +351,9 @@ pub fn optimize_motion(model: &Model, problem: &MotionProblem, options: &Optimiz
     let hold = crate::dynamics::gravity_torque(model, &mut data, &problem.start)?.clone();
     let hold_effort = (problem.duration * hold.iter().zip(&p.weights).map(|(t, w)| w * t * t).sum::<f64>()).max(1e-6);
     p.penalty = 1e1 * hold_effort;
-    p.limit_weight = 1e4 * hold_effort / problem.duration;
+    // The limits' penalty soft too: 100 times stiffer, the plan crept along the velocity limits and
+    // reached 85 % of the line's effort in 200 iterations, against 29 % in 250 with this one.
+    p.limit_weight = 1e2 * hold_effort / problem.duration;
 
     let mut us: Vec<DVector<f64>> = match initial_tau {
         Some(tau) => {
@@ -371,7 +382,9 @@ pub fn optimize_motion(model: &Model, problem: &MotionProblem, options: &Optimiz
         // Inexact inner solves while the multipliers are still far off (the augmented Lagrangian's
         // usual schedule), down to the requested tolerance.
         let inner_tolerance = (1e-3 * 0.1f64.powi(outer as i32)).max(options.cost_tolerance);
-        while iterations < options.max_iterations {
+        // A cap per round, so that the multipliers move while the effort is still being improved.
+        let round_end = (iterations + INNER_ITERATIONS).min(options.max_iterations);
+        while iterations < round_end {
             iterations += 1;
             // Linearise along the trajectory.
             for t in 0..steps {
@@ -405,11 +418,14 @@ pub fn optimize_motion(model: &Model, problem: &MotionProblem, options: &Optimiz
                     std::mem::swap(&mut xs, &mut new_xs);
                     std::mem::swap(&mut us, &mut new_us);
                     cost = trial;
-                    inner_converged = decrease <= inner_tolerance * cost.abs().max(1e-12);
+                    // Converged when a long step gains little (a short one may only be the trust region).
+                    inner_converged = alpha >= 0.5 && decrease <= inner_tolerance * cost.abs().max(1e-12);
                     break;
                 }
             }
-            mu = if accepted > 0.0 { (mu / 4.0).max(1e-9 * hold_effort) } else { mu * 10.0 };
+            // Relax the regularisation after a step, stiffen it after none. (Stiffening it after
+            // short steps too, as a trust region, stalled the smolt-tank plan at the line's effort.)
+            mu = if accepted > 0.0 { (mu / 4.0).max(1e-9 * hold_effort) } else { (mu * 10.0).max(1e-6 * hold_effort) };
             history.push(Iteration {
                 outer,
                 effort: p.effort(&us),
@@ -480,11 +496,11 @@ fn backward(
         let lu = DVector::from_fn(n, |j, _| 2.0 * p.dt * p.weights[j] * u[j]);
         let mut lx = DVector::zeros(2 * n);
         let mut lxx = DMatrix::zeros(2 * n, 2 * n);
-        for j in 0..n {
-            let excess = p.limit_excess(x, j);
+        for i in 0..2 * n {
+            let excess = p.limit_excess(x, i);
             if excess != 0.0 {
-                lx[j] = 2.0 * p.dt * p.limit_weight * excess;
-                lxx[(j, j)] = 2.0 * p.dt * p.limit_weight;
+                lx[i] = 2.0 * p.dt * p.limit_weight * excess;
+                lxx[(i, i)] = 2.0 * p.dt * p.limit_weight;
             }
         }
         let qx = &lx + a.tr_mul(&vx);

@@ -77,7 +77,8 @@ impl OptimalMotion {
         self.motion.goal_error
     }
 
-    /// The deepest excursion into the joint limits' margin, rad (0 when clear).
+    /// The largest excursion beyond a joint's bounds: into a position limit's margin (rad) or
+    /// beyond a velocity limit (rad/s); 0 when clear.
     #[getter]
     fn limit_violation(&self) -> f64 {
         self.motion.limit_violation
@@ -115,7 +116,7 @@ impl OptimalMotion {
         let m = &self.motion;
         let outer = m.history.last().map_or(0, |h| h.outer + 1);
         format!(
-            "iLQR ({}, dt = {} s): {} iterations in {outer} augmented-Lagrangian rounds; effort {:.6e}; final error {:.2e}; deepest excursion into the limits' margin {:.2e} rad; {}",
+            "iLQR ({}, dt = {} s): {} iterations in {outer} augmented-Lagrangian rounds; effort {:.6e}; final error {:.2e}; largest excursion beyond the joint bounds {:.2e} (rad or rad/s); {}",
             self.integrator,
             self.dt,
             m.history.len(),
@@ -135,8 +136,8 @@ impl OptimalMotion {
 impl Robot {
     /// The joint torques that move the arm from ``start`` at rest to ``goal`` at rest in
     /// ``duration`` seconds with the least actuator effort ``Σ dt Σ_j w_j τ_j²``, under the robot's
-    /// dynamics (its medium, payload, friction), within its torque limits (exactly) and its joint
-    /// limits (a penalty beyond ``limit_margin`` inside them): box-constrained iLQR on the
+    /// dynamics (its medium, payload, friction), within its torque limits (exactly), its joint
+    /// position limits (a penalty beyond ``limit_margin`` inside them) and velocity limits (a penalty): box-constrained iLQR on the
     /// simulator's own step, with an augmented Lagrangian on the goal. ``weights``: ``(dof,)``, default
     /// ``1 / k_j²`` from the actuators' torque per amp (the squared motor currents, A²·s), else 1.
     /// ``initial_tau``: ``(steps, dof)`` warm start, ``steps = round(duration / dt)`` (default: the

@@ -2,14 +2,15 @@
 
 Each scenario is a function ``name(out_dir, settings) -> Report`` that writes, into its own folder,
 a CSV time series, PNG plots, a GIF of the arm (drawn from the FK of every frame), and returns the
-key numbers for ``summary.md``. ``run_all`` runs the nine and writes the summary; the ``bravo7``
+key numbers for ``summary.md``. ``run_all`` runs the ten and writes the summary; the ``bravo7``
 command exposes each as a subcommand and all of them as ``bravo7 scenarios --out DIR``.
 
 One module per scenario (each says what it runs): 1. ``thesis_open_loop``, 2. ``closed_loop``,
 3. ``energy``, 4. ``smolt_tank``, 5. ``workspace``, 6. ``on_the_wire``, 7. ``identification``,
 8. ``monte_carlo`` (the smolt-tank task over 100 arms, ``--arms N`` for more, sampled within the
 documents' tolerances, by ``bravo7.montecarlo``), 9. ``keep_out`` (the tank's wall, floor and the
-base's frame as obstacles); shared pieces in ``common`` (settings, reports,
+base's frame as obstacles), 10. ``optimal_pick_up`` (scenario 4's way down planned for the least
+actuator effort by trajectory optimisation); shared pieces in ``common`` (settings, reports,
 the re-mapping between models' variables, runs, metrics), ``plotting`` (matplotlib, figures, GIFs)
 and ``reporting`` (CSV, summary.md, progress bar). This package re-exports their public names.
 
@@ -43,6 +44,7 @@ from .on_the_wire import on_the_wire
 from .identification import identification
 from .monte_carlo import monte_carlo
 from .keep_out import keep_out
+from .optimal_pick_up import optimal_pick_up
 
 __all__ = [
     "CT_KD",
@@ -77,6 +79,7 @@ __all__ = [
     "identification",
     "monte_carlo",
     "keep_out",
+    "optimal_pick_up",
     "write_csv",
     "write_summary",
 ]
@@ -91,6 +94,7 @@ SCENARIOS: dict[str, Callable[[pathlib.Path, Settings], Report]] = {
     "identification": identification,
     "monte-carlo": monte_carlo,
     "keep-out": keep_out,
+    "optimal-pick-up": optimal_pick_up,
 }
 """Subcommand name → scenario function."""
 
