@@ -315,6 +315,34 @@ def test_the_clients_csv_reads_back_and_currents_become_torques(tmp_path):
         identify.Log.from_csv(tmp_path / "ragged.csv")
 
 
+
+def test_a_csv_without_data_rows_says_so_and_a_bad_cell_is_named_as_a_spreadsheet_shows_it(tmp_path, capsys):
+    import warnings
+
+    from bravo7.cli import main
+
+    header = "t [s],q1 [rad],q2 [rad],torque1 [N*m],torque2 [N*m]\n"
+    (tmp_path / "empty.csv").write_text("")
+    (tmp_path / "header.csv").write_text(header)
+    for name in ("empty.csv", "header.csv"):
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")  # no NumPy warning leaks out
+            with pytest.raises(bravo7.ArgumentError, match="the log has no data rows"):
+                identify.Log.from_csv(tmp_path / name)
+        assert main(["identify", str(tmp_path / name), "--out", str(tmp_path / "x")]) == 2
+        err = capsys.readouterr().err
+        assert "the log has no data rows" in err and "Warning" not in err
+    # The second data row is line 3 of the file; its bad value is in column B, q1.
+    (tmp_path / "bad_cell.csv").write_text(header + "0,0.1,0.2,1,2\n0.01,abc,0.2,1,2\n")
+    with pytest.raises(bravo7.ArgumentError, match=r"line 3, column 'q1 \[rad\]' \(B\) holds 'abc', not a number"):
+        identify.Log.from_csv(tmp_path / "bad_cell.csv")
+    (tmp_path / "nan.csv").write_text(header + "0,0.1,0.2,1,2\n0.01,0.1,0.2,1,2\n0.02,0.1,0.2,1,nan\n")
+    with pytest.raises(bravo7.NonFiniteError, match=r"line 4, column 'torque2 \[N\*m\]' \(E\) holds nan"):
+        identify.Log.from_csv(tmp_path / "nan.csv")
+    (tmp_path / "short_row.csv").write_text(header + "0,0.1,0.2,1,2\n\n0.01,0.1,0.2\n")
+    with pytest.raises(bravo7.ArgumentError, match="line 4 has 3 values, expected 5"):
+        identify.Log.from_csv(tmp_path / "short_row.csv")
+
 def test_the_identify_command(tmp_path, capsys):
     from bravo7.cli import main
 

@@ -99,14 +99,8 @@ class Log:
         ``torque1 [N*m]``.. or ``current1 [A]``..). The torque columns are used when present, else
         the currents times ``torque_per_amp`` (default ``robot``'s table, see :meth:`from_arrays`)."""
         path = pathlib.Path(path)
-        try:
-            with open(path) as f:
-                header = [h.strip().split(" ")[0] for h in f.readline().split(",")]
-            table = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
-        except (OSError, ValueError) as e:
-            raise ArgumentError(f"log {path}: cannot be read as the client's CSV: {e}") from e
-        if table.shape[1] != len(header):
-            raise ArgumentError(f"log {path}: {len(header)} column names but {table.shape[1]} columns")
+        names, table, lines = _read_csv(path)
+        header = [h.split(" ")[0] for h in names]
 
         def columns(prefix: str) -> Optional[np.ndarray]:
             names = [h for h in header if h.startswith(prefix) and h[len(prefix) :].isdigit()]
@@ -123,6 +117,16 @@ class Log:
         tau, current = columns("torque"), columns("current")
         if tau is None and current is None:
             raise ArgumentError(f"log {path}: neither torque1.. nor current1.. columns (columns: {header})")
+        # The columns read, for the file line and column name of a NaN or inf among them.
+        prefix = "torque" if tau is not None else "current"
+        used = [header.index("t")] + [c for c, h in enumerate(header) if (h[:1] == "q" and h[1:].isdigit()) or (h.startswith(prefix) and h[len(prefix) :].isdigit())]
+        bad = ~np.isfinite(table[:, used])
+        if bad.any() and not drop_nonfinite:
+            row, col = (int(x) for x in np.argwhere(bad)[0])
+            raise NonFiniteError(
+                f"log {path}: line {lines[row]}, column {_cell_name(names, used[col])} holds {table[row, used[col]]} "
+                f"(and {int(bad.any(axis=1).sum()) - 1} more rows hold NaN or inf); repair the log or pass drop_nonfinite=True"
+            )
         return Log.from_arrays(
             table[:, header.index("t")],
             q,
@@ -133,6 +137,55 @@ class Log:
             source=str(path),
             drop_nonfinite=drop_nonfinite,
         )
+
+
+def _column_letter(index: int) -> str:
+    """A spreadsheet's name of 0-based column ``index``: A, B, .., Z, AA, .."""
+    letters = ""
+    index += 1
+    while index:
+        index, rest = divmod(index - 1, 26)
+        letters = chr(ord("A") + rest) + letters
+    return letters
+
+
+def _cell_name(names: list, index: int) -> str:
+    """Column ``index`` as a spreadsheet shows it: its header name and its letter."""
+    return f"{names[index]!r} ({_column_letter(index)})"
+
+
+def _read_csv(path: pathlib.Path) -> tuple:
+    """The header names, the table (rows, columns) of floats and each row's line in the file
+    (1-based, the header is line 1: the numbers a spreadsheet or an editor shows), or an
+    ``ArgumentError`` that says what is wrong where."""
+    try:
+        text = path.read_text()
+    except (OSError, UnicodeDecodeError) as e:
+        raise ArgumentError(f"log {path}: cannot be read as the client's CSV: {e}") from e
+    all_lines = text.splitlines()
+    if not all_lines or not all_lines[0].strip():
+        raise ArgumentError(f"log {path}: the log has no data rows: the file is empty (expected a header line 't [s],q1 [rad],..' and one row per sample)")
+    names = [h.strip() for h in all_lines[0].split(",")]
+    rows = [(number, line) for number, line in enumerate(all_lines[1:], start=2) if line.strip()]
+    if not rows:
+        raise ArgumentError(f"log {path}: the log has no data rows: only a header line of {len(names)} columns ({', '.join(names[:3])}, ..)")
+    cells = [line.split(",") for _, line in rows]
+    for (number, _), row in zip(rows, cells):
+        if len(row) != len(names):
+            raise ArgumentError(f"log {path}: cannot be read as the client's CSV: line {number} has {len(row)} values, expected {len(names)} (one per header column)")
+    try:
+        table = np.array(cells, dtype=float)
+    except ValueError:
+        for (number, _), row in zip(rows, cells):
+            for c, cell in enumerate(row):
+                try:
+                    float(cell)
+                except ValueError:
+                    raise ArgumentError(
+                        f"log {path}: cannot be read as the client's CSV: line {number}, column {_cell_name(names, c)} holds {cell.strip()!r}, not a number"
+                    ) from None
+        raise
+    return names, table, [number for number, _ in rows]
 
 
 @dataclasses.dataclass(frozen=True)
