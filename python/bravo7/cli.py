@@ -28,9 +28,19 @@ from ._scenario_models import SCENARIO_MODELS
 
 Q_D = np.array([0.0, math.pi / 2, 0.0, 0.0, math.pi / 2, 0.0])
 FRESH_WATER_DENSITY = 1000.0  # kg/m^3
-# What the integration manual (§3.1) says the arm weighs, for the presets it covers.
-_MANUAL_MASSES = {name: "9 kg in air, 4.5 kg in water" for name in ("bravo7", "bravo7_mk2", "bravo7_mk2_ft")}
-_MANUAL_MASSES["bravo5_mk2"] = "7.5 kg in air, 4 kg in water"
+# What the integration manual (V3.0, Jan 2021, §3.1) says the arm weighs, in air and in water, kg,
+# for the presets it covers. It lists no parts: what the figure includes is not stated.
+_MANUAL_MASSES = {name: (9.0, 4.5) for name in ("bravo7", "bravo7_mk2", "bravo7_mk2_ft")}
+_MANUAL_MASSES["bravo5_mk2"] = (7.5, 4.0)
+# The document each preset's bodies come from, with its date.
+_MASS_SOURCES = {
+    "thesis": "the thesis's Table 6.2",
+    "bravo7": "the 2020 document's Table 2 (Aug 2020)",
+    "bravo7_mk2": "V2.0's Table 2 (Nov 2022)",
+    "bravo7_mk2_ft": "V2.0's Tables 2 and 3, with the force-torque assembly (Nov 2022)",
+    "bravo5_mk2": "V2.0's Table 8 (Nov 2022)",
+    "alpha5": "Alpha V7 (Aug 2022)",
+}
 #: The arm each preset models, as ``bravo7 virtual-arm`` names it.
 ARM_NAMES = {
     "thesis": "Bravo 7 (thesis model)",
@@ -49,6 +59,30 @@ def _fmt(x: float, width: int = 9, digits: int = 4) -> str:
     if math.isinf(x):
         return f"{'-inf' if x < 0 else 'inf':>{width}}"
     return f"{x:>{width}.{digits}f}"
+
+
+def _mass_sources(robot: Robot, bodies: list) -> list:
+    """What the total mass counts, and what the integration manual's figure is beside it."""
+    source = _MASS_SOURCES.get(robot.name, "the model's bodies")
+    fixed = [b for b in bodies if b["joint"] is None]
+    parts = f"all {len(bodies)} bodies of {source}, as listed above"
+    if fixed:
+        fixed_mass = " + ".join(f"{b['mass']:.3f}" for b in fixed)
+        parts += f": the fixed base housing ({fixed_mass} kg), which never moves, included"
+    jaws = [b for b in bodies if "jaws" in b["name"]]
+    if jaws:
+        parts += f", and the closed jaws ({jaws[0]['mass']:.3f} kg)"
+    lines = [f"the total counts {parts}; no mounting kit, cable or payload."]
+    if robot.name in _MANUAL_MASSES:
+        air, water = _MANUAL_MASSES[robot.name]
+        difference = robot.total_mass - air
+        lines.append(
+            f"integration manual V3.0 (Jan 2021, §3.1): {air:g} kg in air, {water:g} kg in water, for the whole arm with no parts listed, "
+            f"so what it counts (jaws, base housing, connector) is not stated; {abs(difference):.2f} kg {'less' if difference > 0 else 'more'} "
+            "than the bodies, a difference neither document explains"
+            + (" (the manual predates the table)." if "2022" in source else ".")
+        )
+    return lines
 
 
 def info(robot: Robot, out=None) -> None:
@@ -83,10 +117,10 @@ def info(robot: Robot, out=None) -> None:
         volume = sum(b["volume"] for b in bodies)
         w(
             f"  total mass {robot.total_mass:.3f} kg; displaced volume {1000 * volume:.3f} L; "
-            f"apparent mass in fresh water {robot.total_mass - FRESH_WATER_DENSITY * volume:.3f} kg"
-            + (f" (integration manual: {_MANUAL_MASSES[robot.name]})" if robot.name in _MANUAL_MASSES else "")
-            + "\n"
+            f"apparent mass in fresh water {robot.total_mass - FRESH_WATER_DENSITY * volume:.3f} kg\n"
         )
+        for line in _mass_sources(robot, bodies):
+            w(f"  {line}\n")
     # The thesis's q_d for the six-joint arms; the table's zero for the others.
     q, label = (Q_D, "q_d = [0, pi/2, 0, 0, pi/2, 0]") if robot.dof == 6 else (np.zeros(robot.dof), "q = 0")
     pose = robot.fk(q)

@@ -31,6 +31,17 @@ def test_info_prints_tables_and_fk_at_q_d(model):
     assert np.abs(printed - robot.fk(q)).max() <= 5e-6  # printed to 5 decimals
 
 
+
+def test_info_says_what_the_total_mass_counts_beside_the_manuals_figure():
+    out = io.StringIO()
+    with redirect_stdout(out):
+        assert cli.main(["info", "--model", "bravo7_mk2"]) == 0
+    text = out.getvalue()
+    # V2.0 Table 2: bodies 0 (base, 1.85 kg) to 7 (jaws, 0.64 kg) sum to 10.95 kg; the manual says 9 kg.
+    assert "total mass 10.950 kg" in text
+    assert "all 8 bodies of V2.0's Table 2" in text and "fixed base housing (1.850 kg)" in text and "closed jaws (0.640 kg)" in text
+    assert "9 kg in air, 4.5 kg in water" in text and "1.95 kg less than the bodies" in text and "not stated" in text
+
 def test_thesis_info_shows_the_appendix_g_position():
     out = io.StringIO()
     with redirect_stdout(out):
