@@ -154,6 +154,34 @@ def test_continuous_joints_are_drawn_wrapped_and_the_others_as_they_are():
     plt.close(fig)
 
 
+
+def test_the_thesis_simulations_plot_every_panel_unwrapped_and_say_so(tmp_path, monkeypatch):
+    """One rule in sim1..3_joint_angles.png: no panel wraps (a wrapped line jumps by ~2π or breaks
+    at NaN), the title says so; the full 10 s, where the physical arm's wrist spins in air."""
+    import importlib
+
+    module = importlib.import_module("bravo7.scenarios.thesis_open_loop")
+    seen = []
+
+    def keep(fig, path):
+        seen.append((fig.get_suptitle(), [line.get_ydata() for ax in fig.axes for line in ax.get_lines()]))
+        return original(fig, path)
+
+    original = module._save
+    monkeypatch.setattr(module, "_save", keep)
+    module.thesis_open_loop(tmp_path, scenarios.Settings())
+    assert len(seen) == 3
+    spun = 0.0
+    for title, lines in seen:
+        assert "unwrapped" in title
+        for y in lines:
+            y = np.asarray(y, float)
+            if y.size < 2:
+                continue  # a divergence marker
+            assert np.isfinite(y).all() and np.abs(np.diff(y)).max() < np.pi
+            spun = max(spun, np.abs(y).max())
+    assert spun > 2 * np.pi  # some joint turned more than once, and is drawn so
+
 def test_the_gif_palette_keeps_few_colours_exactly_and_maps_the_rest_to_the_nearest(tmp_path):
     """The GIFs' shared palette (scenarios.plotting._shared_palette): frames of at most 256 colours
     come back pixel for pixel; with more, the 256 most common stay exact and every other pixel takes

@@ -38,7 +38,7 @@ def thesis_open_loop(out_dir: pathlib.Path, settings: Settings) -> Report:
         ("thesis model, thesis conventions", conventions, "ignore"),
         ("thesis model, physical sign", Robot.thesis(), "ignore"),
         (f"{settings.model} in air", _physical(settings, "air"), "hard_stop"),
-        (f"{settings.model} in {settings.medium}", _physical(settings, settings.medium), "hard_stop"),
+        (f"{settings.model} in {settings.medium.replace('_', ' ')}", _physical(settings, settings.medium), "hard_stop"),
     ]
     runs: list[tuple[str, Simulation]] = []
     tau_thesis = conventions.gravity_torque(Q_D)
@@ -48,7 +48,8 @@ def thesis_open_loop(out_dir: pathlib.Path, settings: Settings) -> Report:
         "`thesis conventions` is the thesis's own equation of motion: Appendix D's potential is minus the "
         "physical one, which is the physical model with gravity reversed. The thesis's model runs without "
         "joint limits, as in the thesis; the physical model has its end stops (hard stops), except where a "
-        "start lies outside them. Angles are plotted in the thesis's variables, so all four share axes.",
+        "start lies outside them. Angles are plotted in the thesis's variables, so all four share axes, and unwrapped in every "
+        "panel: a joint that spins climbs by its total turn instead of jumping between ±π.",
         "",
         "τ_d of the thesis's model in its conventions, N·mm: ["
         + ", ".join(f"{1000 * x:.1f}" for x in tau_thesis)
@@ -78,7 +79,7 @@ def thesis_open_loop(out_dir: pathlib.Path, settings: Settings) -> Report:
                 else:
                     # Drawn up to the divergence, and marked there (the record stops at the last good sample).
                     title = f"{label} (diverged after t = {sim.t[-1]:.3f} s)"
-                    plot_joints(ax, sim.t, model_to_thesis(robot, sim.q), title, robot.continuous)
+                    plot_joints(ax, sim.t, model_to_thesis(robot, sim.q), title)
                     ax.axvline(sim.t[-1], color="k", linestyle=":", linewidth=1)
                 continue
             runs.append((f"{sim_name}, {label}", sim))
@@ -88,11 +89,17 @@ def thesis_open_loop(out_dir: pathlib.Path, settings: Settings) -> Report:
             away = np.nonzero(from_start > 0.1)[0]
             leaves = f"{sim.t[away[0]]:.3f} s" if len(away) else f"never (max {from_start.max():.2e} rad)"
             lines.append(f"| {sim_name} | {label} | {leaves} | {deviation.max():.3f} | {sim.limit_stops} | {note} |")
-            plot_joints(ax, sim.t, q_plot, label + (" (limits ignored)" if note else ""), robot.continuous)
-            if sim_name == "sim3" and label.endswith(settings.medium):
+            plot_joints(ax, sim.t, q_plot, label + (" (limits ignored)" if note else ""))
+            if sim_name == "sim3" and label == variants[-1][0]:
                 gif_source = (robot, sim)
         _legend(axes[0, 0], fontsize=7, ncol=3)
-        fig.suptitle(f"Simulation {sim_name[-1]} (thesis section 7.3): joint angles under constant torque")
+        # One rule for every panel: unwrapped angles, so a joint that spins climbs (its total turn)
+        # instead of jumping between ±π; an end stop shows as a flat line.
+        fig.suptitle(
+            f"Simulation {sim_name[-1]} (thesis section 7.3): joint angles under constant torque\n"
+            "in the thesis's variables, every panel unwrapped (a spinning joint climbs: its total turn in rad, not reduced to ±π)",
+            fontsize=10,
+        )
         figure = _save(fig, out / f"{sim_name}_joint_angles.png")
         figures.append(figure)
     csv = out / "timeseries.csv"
