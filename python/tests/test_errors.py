@@ -43,7 +43,7 @@ def test_bad_arguments_elsewhere():
         robot.jacobian(np.zeros(6), frame="base")
     with pytest.raises(bravo7.ArgumentError, match="name: expected one of"):
         bravo7.Robot.preset("bravo9")
-    with pytest.raises(bravo7.ArgumentError, match=r"i: expected a frame index in 0..=7, got 9"):
+    with pytest.raises(bravo7.ArgumentError, match=r"i: expected a frame index 0..=7 or a frame's name, got 9"):
         robot.frame_pose(np.zeros(6), 9)
     with pytest.raises(bravo7.ShapeError, match=r"a: expected shape \(2,\), got \(3,\)"):
         bravo7.Robot.from_dh([0, 0], [1, 1, 1], [0, 0])

@@ -134,3 +134,55 @@ def test_gil_is_released_during_batch_work():
         t.join()
     # Holding the GIL for the whole call would leave the other thread at most a handful of turns.
     assert during > 1000, during
+
+
+@pytest.mark.parametrize("name", bravo7.PRESETS)
+def test_every_presets_home_is_inside_its_limits_clear_of_itself_and_not_singular(name):
+    robot = bravo7.Robot.preset(name)
+    home = robot.home
+    assert home.shape == (robot.dof,)
+    assert np.all((robot.lower < home) & (home < robot.upper)), (home, robot.lower, robot.upper)
+    finite = np.isfinite(robot.lower) & np.isfinite(robot.upper)
+    if name != "thesis":  # the documented rule; the thesis's is bravo7's pose (below)
+        np.testing.assert_allclose(home[finite], 0.5 * (robot.lower[finite] + robot.upper[finite]))
+    assert robot.collision_distances(home).min() > 0.005
+    s = np.linalg.svd(robot.jacobian(home), compute_uv=False)
+    assert s[-1] > 1e-3 * s[0]
+
+
+def test_the_bravo7_presets_home_is_one_physical_pose():
+    mk1, mk2, ft, thesis = bravo7.Robot.bravo7(), bravo7.Robot.bravo7_mk2(), bravo7.Robot.bravo7_mk2_ft(), bravo7.Robot.thesis()
+    np.testing.assert_allclose(mk1.q_to_encoder(mk1.home), mk2.q_to_encoder(mk2.home), atol=1e-12)
+    np.testing.assert_allclose(ft.home, mk2.home)
+    # The thesis's Table 6.2 is the 2020 table without offsets: the same DH frames at its home.
+    assert np.abs(thesis.fk_all(thesis.home)[:7] - mk1.fk_all(mk1.home)[:7]).max() < 1e-12
+
+
+@pytest.mark.parametrize("name", bravo7.PRESETS)
+def test_frames_are_named_by_joint_body_and_frame_names(name):
+    robot = bravo7.Robot.preset(name)
+    q = robot.home
+    n = robot.dof
+    named = {"base": 0, "tool": n + 1, **{f"frame{k}": k for k in range(n + 1)}}
+    named.update({joint: k + 1 for k, joint in enumerate(robot.joint_names)})  # the link frame the joint moves
+    named.update({b["name"]: 0 if b["joint"] is None else b["joint"] + 1 for b in robot.bodies})  # the frame that holds it
+    for frame_name, index in named.items():
+        assert np.array_equal(robot.frame_pose(q, frame_name), robot.frame_pose(q, index)), frame_name
+
+
+def test_a_frame_name_works_wherever_a_frame_index_does_and_a_wrong_one_lists_the_names():
+    robot = bravo7.Robot.bravo7()
+    q = robot.home
+    np.testing.assert_array_equal(robot.frame_pose(q, "axis_f"), robot.fk_all(q)[2])
+    k = robot.add_collision_object("camera", bravo7.Shape.sphere(0.02), "axis_e")
+    assert robot.collision_objects[k]["frame"] == 3
+    robot.attach_collision_object("camera", "link 7 (jaws, closed)")
+    assert robot.collision_objects[k]["frame"] == 6
+    with pytest.raises(bravo7.ArgumentError, match=r'i: expected a frame index 0..=7 or a frame\'s name \("base", "axis_g", .*"tool"\), got "axis_z", which is none'):
+        robot.frame_pose(q, "axis_z")
+    with pytest.raises(bravo7.ArgumentError, match=r'"world"\), got "nowhere"'):
+        robot.add_collision_object("x", bravo7.Shape.sphere(0.01), "nowhere")
+    with pytest.raises(bravo7.ArgumentError, match='got "world"'):
+        robot.frame_pose(q, "world")  # the world is a frame for obstacles, not one of the arm's
+    with pytest.raises(bravo7.InputTypeError, match=r"i: expected a frame index 0..=7 or a frame's name \(str\), got float"):
+        robot.frame_pose(q, 1.5)

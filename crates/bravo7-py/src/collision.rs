@@ -216,26 +216,6 @@ impl crate::robot::Robot {
     }
 }
 
-/// A collision object's frame from Python: the index ``frame_pose`` takes (0 the base, ``k`` link
-/// frame ``k``, ``dof + 1`` the tool) or ``"world"``.
-fn object_frame(frame: &Bound<'_, PyAny>, dof: usize) -> PyResult<Frame> {
-    if let Ok(name) = frame.extract::<String>() {
-        return match name.as_str() {
-            "world" => Ok(Frame::World),
-            other => Err(ArgumentError::new_err(format!("frame: expected a frame index 0..={} or \"world\", got {other:?}", dof + 1))),
-        };
-    }
-    let index: i64 = frame
-        .extract()
-        .map_err(|_| ArgumentError::new_err(format!("frame: expected a frame index 0..={} or \"world\", got {}", dof + 1, shown(frame))))?;
-    match index {
-        0 => Ok(Frame::Base),
-        i if i >= 1 && (i as usize) <= dof => Ok(Frame::Link(i as usize - 1)),
-        i if i == dof as i64 + 1 => Ok(Frame::Tool),
-        i => Err(ArgumentError::new_err(format!("frame: expected a frame index 0..={} or \"world\", got {i}", dof + 1))),
-    }
-}
-
 /// `obj`'s repr, for an error message.
 fn shown(obj: &Bound<'_, PyAny>) -> String {
     obj.repr().map_or_else(|_| "an object without a repr".to_owned(), |r| r.to_string())
@@ -284,8 +264,9 @@ impl crate::robot::Robot {
 
 #[pymethods]
 impl crate::robot::Robot {
-    /// Adds a collision object: ``shape`` (a ``Shape``) on ``frame`` (the index ``frame_pose`` takes:
-    /// 0 the base, ``k`` link frame ``k``, ``dof + 1`` the tool; or ``"world"`` for an obstacle) at
+    /// Adds a collision object: ``shape`` (a ``Shape``) on ``frame`` (the index or name ``frame_pose``
+    /// takes: 0 or ``"base"``, ``k`` link frame ``k`` or the name of joint ``k`` or of a body on it,
+    /// ``dof + 1`` or ``"tool"``; or ``"world"`` for an obstacle) at
     /// ``placement`` (4 × 4, frame ← shape, m; default identity). ``name`` must be new. With
     /// ``allow_adjacent`` (default) its pairs with objects on its own body or a neighbouring one are
     /// allowed, the presets' rule (world objects: with the base and the other world objects, never
@@ -300,7 +281,7 @@ impl crate::robot::Robot {
         placement: Option<&Bound<'_, PyAny>>,
         allow_adjacent: bool,
     ) -> PyResult<usize> {
-        let frame = object_frame(frame, self.dof)?;
+        let frame = crate::kinematics::frame_arg(&self.model(), frame, "frame", true)?;
         let placement = placement_or_identity(placement, "placement")?;
         let object = CollisionObject { name: name.to_owned(), frame, placement, shape: shape.shape };
         let mut index = 0;
@@ -348,7 +329,7 @@ impl crate::robot::Robot {
     /// held in the jaws. Its allowed pairs are kept as they were.
     #[pyo3(signature = (name, frame, placement=None))]
     fn attach_collision_object(&self, name: &str, frame: &Bound<'_, PyAny>, placement: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
-        let frame = object_frame(frame, self.dof)?;
+        let frame = crate::kinematics::frame_arg(&self.model(), frame, "frame", true)?;
         let placement = placement_or_identity(placement, "placement")?;
         self.update(|model| {
             let mut geometry = model.collision_geometry().clone();

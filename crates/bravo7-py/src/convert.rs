@@ -287,7 +287,7 @@ pub mod counts {
             }
         )*};
     }
-    named_counts!(max_iterations, max_restarts, candidates, threads, attempts, i, index);
+    named_counts!(max_iterations, max_restarts, candidates, threads, attempts, index);
 
     /// `threads` of a batch call: `None` (the default: automatic) or an integer from 0 (all cores)
     /// to [`MAX_BATCH_THREADS`].

@@ -40,6 +40,25 @@ impl Robot {
         PyArray1::from_vec(py, self.model().upper())
     }
 
+    /// A posture inside the joint limits to start from, shape (dof,), rad or m: the middle of each
+    /// joint's range, 1 rad (or m) inside a joint limited on one side only, 0 for a joint without
+    /// limits. On the Bravo 7 presets that is one physical pose (the arm forward, shoulder, elbow and
+    /// wrist bent about 90°); on ``thesis``, whose ±π ranges put the middle at the straight,
+    /// singular q = 0, it is ``bravo7``'s home in the thesis's variables (the same pose).
+    #[getter]
+    fn home<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let model = self.model();
+        let mut q = middle_of_range(&model);
+        if model.name() == "thesis" {
+            // The thesis's Table 6.2 is the 2020 table without its joint offsets: q_thesis = q + θ.
+            let physical = bravo7_core::model::presets::bravo7().map_err(crate::errors::core)?;
+            let table = physical.dh_table().expect("the bravo7 preset is built from a DH table");
+            let offsets = table.rows.iter().filter(|r| matches!(r.kind, RowKind::Revolute)).map(|r| r.theta);
+            q = middle_of_range(&physical).iter().zip(offsets).map(|(x, theta)| x + theta).collect();
+        }
+        Ok(PyArray1::from_vec(py, q))
+    }
+
     /// Speed limits, shape (dof,), rad/s or m/s (+inf where none).
     #[getter]
     fn velocity_limit<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
@@ -249,4 +268,18 @@ impl Robot {
     fn to_mjcf(&self) -> String {
         self.model().to_mjcf()
     }
+}
+
+/// The middle of each joint's range; 1 inside a one-sided limit; 0 without limits.
+fn middle_of_range(model: &bravo7_core::model::Model) -> Vec<f64> {
+    model
+        .joints()
+        .iter()
+        .map(|j| match (j.limits.lower.is_finite(), j.limits.upper.is_finite()) {
+            (true, true) => 0.5 * (j.limits.lower + j.limits.upper),
+            (true, false) => j.limits.lower + 1.0,
+            (false, true) => j.limits.upper - 1.0,
+            (false, false) => 0.0,
+        })
+        .collect()
 }

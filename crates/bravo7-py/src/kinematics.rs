@@ -8,7 +8,7 @@ use numpy::{PyArray1, PyArray2, PyArrayMethods};
 use pyo3::prelude::*;
 
 use crate::convert::vector;
-use crate::errors::{core, ArgumentError, ModelError};
+use crate::errors::{core, ArgumentError, InputTypeError, ModelError};
 use crate::robot::Robot;
 
 #[pymethods]
@@ -86,22 +86,15 @@ impl Robot {
         Ok(PyArray1::from_vec(py, r))
     }
 
-    /// World pose of link frame ``i`` (1..dof), 0 for the base frame, or dof + 1 for the tool, at ``q``.
-    fn frame_pose<'py>(
-        &self,
-        py: Python<'py>,
-        q: &Bound<'py, PyAny>,
-        #[pyo3(from_py_with = crate::convert::counts::i)] i: usize,
-    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    /// World pose of frame ``i`` at ``q`` (4 × 4, world ← frame, m): an index (0 the base frame,
+    /// 1..dof link frame ``i``, dof + 1 the tool) or a name — ``"base"``, ``"tool"``, a joint's name
+    /// (``joint_names``: the link frame the joint moves), a body's name (``bodies``: the link frame
+    /// that holds it) or ``"frame0"``..``"frame{dof}"`` (the URDF export's frame links).
+    fn frame_pose<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, i: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let model = self.model();
         let n = model.dof();
         let q = vector(q, "q", n)?;
-        let frame = match i {
-            0 => Frame::Base,
-            i if i <= n => Frame::Link(i - 1),
-            i if i == n + 1 => Frame::Tool,
-            _ => return Err(ArgumentError::new_err(format!("i: expected a frame index in 0..={}, got {i}", n + 1))),
-        };
+        let frame = frame_arg(&model, i, "i", false)?;
         let pose = self
             .with_workspace(|model, data| -> bravo7_core::Result<_> {
                 forward_kinematics(model, data, &q)?;
@@ -110,6 +103,50 @@ impl Robot {
             .map_err(core)?;
         Ok(pose_array(py, &pose))
     }
+}
+
+/// A frame named from Python, argument `what`: an index (0 the base, ``k`` link frame ``k``,
+/// ``dof + 1`` the tool) or a name: ``"base"``, ``"tool"``, a joint's name (the link frame it
+/// moves), a body's name (the link frame holding it, the base for a fixed body), ``"frame{k}"``, and
+/// ``"world"`` where `world` allows it. An unknown name is an error that lists the names.
+pub(crate) fn frame_arg(model: &Model, obj: &Bound<'_, PyAny>, what: &str, world: bool) -> PyResult<Frame> {
+    let n = model.dof();
+    let expected = format!("a frame index 0..={}{}", n + 1, if world { ", \"world\"" } else { "" });
+    if let Ok(name) = obj.extract::<String>() {
+        return frame_by_name(model, &name, world).ok_or_else(|| {
+            let names: Vec<String> = frame_names(model, world).into_iter().map(|(k, _)| format!("{k:?}")).collect();
+            ArgumentError::new_err(format!("{what}: expected {expected} or a frame's name ({}), got {name:?}, which is none", names.join(", ")))
+        });
+    }
+    let type_name = || obj.get_type().name().map(|t| t.to_string()).unwrap_or_else(|_| "?".into());
+    if obj.is_instance_of::<pyo3::types::PyBool>() || !obj.hasattr("__index__")? {
+        return Err(InputTypeError::new_err(format!("{what}: expected {expected} or a frame's name (str), got {}", type_name())));
+    }
+    let index: i128 = obj.call_method0("__index__")?.extract()?;
+    match index {
+        0 => Ok(Frame::Base),
+        i if i >= 1 && i <= n as i128 => Ok(Frame::Link(i as usize - 1)),
+        i if i == n as i128 + 1 => Ok(Frame::Tool),
+        i => Err(ArgumentError::new_err(format!("{what}: expected {expected} or a frame's name, got {i}"))),
+    }
+}
+
+/// Every name a frame answers to, with its frame, in the order the error lists them.
+fn frame_names(model: &Model, world: bool) -> Vec<(String, Frame)> {
+    let n = model.dof();
+    let mut names = vec![("base".to_string(), Frame::Base)];
+    names.extend(model.joints().iter().enumerate().map(|(k, j)| (j.name.clone(), Frame::Link(k))));
+    names.extend(model.bodies().iter().map(|b| (b.name.clone(), b.joint.map_or(Frame::Base, Frame::Link))));
+    names.extend((0..=n).map(|k| (format!("frame{k}"), if k == 0 { Frame::Base } else { Frame::Link(k - 1) })));
+    names.push(("tool".to_string(), Frame::Tool));
+    if world {
+        names.push(("world".to_string(), Frame::World));
+    }
+    names
+}
+
+fn frame_by_name(model: &Model, name: &str, world: bool) -> Option<Frame> {
+    frame_names(model, world).into_iter().find(|(k, _)| k == name).map(|(_, f)| f)
 }
 
 fn parse_frame(frame: &str) -> PyResult<JacobianFrame> {
