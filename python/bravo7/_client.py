@@ -20,7 +20,7 @@ from urllib.parse import parse_qs, urlparse
 import numpy as np
 
 from bravo7._bravo7 import PRESETS, ArgumentError, FrameReader, InputTypeError, NonFiniteError, ProtocolError, Robot, ShapeError, _reach_pose_to_end_pos
-from bravo7._codec import Mode, Packet, PacketId, decode, encode, joint_devices
+from bravo7._codec import MAX_JOINTS, Mode, Packet, PacketId, decode, encode, joint_devices
 
 _JAWS = 0x01
 # The base computer: kinematics and the workspace restrictions (v1.12.5 Table 3).
@@ -167,7 +167,8 @@ def _slot(index: Any) -> int:
 
 
 class ArmTimeout(TimeoutError):
-    """No reply in time: the message names the devices and packets that did not answer."""
+    """No reply in time: the message names the devices and packets that did not answer and, when an
+    axis device is silent, the arm the client assumed and the devices the arm has (``Arm.devices``)."""
 
 
 @dataclass(frozen=True)
@@ -372,10 +373,57 @@ class Arm:
                     return {k: self._latest[k][1] for k in wanted}
                 left = deadline - time.monotonic()
                 if left <= 0:
-                    devices_missing = sorted({d for d, _ in missing})
-                    names = ", ".join(f"device {d:#04x} (packets {', '.join(f'{p:#04x}' for _, p in sorted(k for k in missing if k[0] == d))})" for d in devices_missing)
-                    raise ArmTimeout(f"no reply from {self.url} within {deadline - sent_at:.3g} s: {names}")
+                    break
                 self._arrived.wait(left)
+        devices_missing = sorted({d for d, _ in missing})
+        names = ", ".join(f"device {d:#04x} (packets {', '.join(f'{p:#04x}' for _, p in sorted(k for k in missing if k[0] == d))})" for d in devices_missing)
+        message = f"no reply from {self.url} within {deadline - sent_at:.3g} s: {names}"
+        if set(devices_missing) & set(self._axes):
+            # Perhaps another arm than the one assumed: ask it which devices it has.
+            message += ". " + self._which_arm(self.devices())
+        raise ArmTimeout(message)
+
+    def devices(self, timeout: Optional[float] = None) -> tuple[int, ...]:
+        """The axis devices of 0x01..0x07 (v1.12.5 Table 2: the jaws, axis A, to axis G) that answer
+        a request for their position within ``timeout`` s (default the client's), sorted: what the
+        arm is, as far as the protocol says (Table 3: 0x01..0x07 a Bravo 7, 0x01..0x05 a Bravo 5 or an
+        Alpha 5). Waits the full ``timeout`` when a device is absent."""
+        wait = self.timeout if timeout is None else _seconds(timeout, "timeout")
+        candidates = range(_JAWS, _JAWS + MAX_JOINTS + 1)
+        sent_at = time.monotonic()
+        # One request per device, never to 0xFF (the document warns of replies colliding on RS-485).
+        self.send(*(Packet(d, PacketId.REQUEST, bytes([PacketId.POSITION])) for d in candidates))
+        deadline = sent_at + wait
+        with self._arrived:
+            while True:
+                answered = tuple(d for d in candidates if self._latest.get((d, PacketId.POSITION), (-math.inf,))[0] >= sent_at)
+                left = deadline - time.monotonic()
+                if len(answered) == len(candidates) or left <= 0:
+                    return answered
+                self._arrived.wait(left)
+
+    def _which_arm(self, answered: tuple[int, ...]) -> str:
+        """What the devices that answered say of the arm, beside the one this client assumed."""
+        assumed = (
+            f"This client assumed {self.robot.name!r} ({self.dof} joints: devices {', '.join(f'{d:#04x}' for d in self.joint_devices)} "
+            "and the jaws 0x01; Arm(url, robot=...) takes another, default Robot.bravo7())"
+        )
+        if not answered:
+            return f"{assumed}; no device 0x01..0x07 answered a position request either: check the url, the link and that the arm is on"
+        shown = ", ".join(f"{d:#04x}" for d in answered)
+        functions = len(answered)
+        if answered != tuple(range(_JAWS, _JAWS + functions)):
+            return f"{assumed}; the devices that answer a position request are {shown}, which is no Reach arm's set (v1.12.5 Table 3)"
+        if functions - 1 == self.dof:
+            return f"{assumed}; its devices {shown} all answer a position request, so the arm is of that size but did not send the packets named"
+        products = {7: "a Bravo 7", 5: "a Bravo 5 or an Alpha 5"}.get(functions, f"a {functions}-function arm")
+        fitting = [name for name in PRESETS if name != "thesis" and Robot.preset(name).dof == functions - 1]
+        advice = (
+            f"pass its model, e.g. Arm(url, robot=bravo7.Robot.preset({fitting[-1]!r})) (the presets of {functions - 1} joints: {', '.join(fitting)})"
+            if fitting
+            else f"pass a Robot of {functions - 1} joints with an encoder map"
+        )
+        return f"{assumed}; the arm's devices are {shown}: {functions} functions, {functions - 1} joints and the jaws, as {products} has (v1.12.5 Table 3); {advice}"
 
     def latest(self, device: int, packet_id: int) -> Optional[tuple[float, Packet]]:
         """The last packet received from ``device`` with ``packet_id`` and its host time, or None."""

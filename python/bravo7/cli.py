@@ -156,6 +156,10 @@ def virtual_arm(args: argparse.Namespace) -> int:
     if arm.serial_path:
         where.append(f"serial {arm.serial_path}")
     print(f"virtual {ARM_NAMES[args.model]} ({args.model}, {args.medium}, {robot.dof} joints: devices 0x01..{robot.dof + 1:#04x}) on {' and '.join(where)}; Ctrl-C stops it", flush=True)
+    if arm.udp_address:
+        # The client assumes a Bravo 7 unless told: say how to tell it.
+        model = "" if args.model == "bravo7" else f", robot=bravo7.Robot.preset({args.model!r})"
+        print(f"connect: bravo7.reach.Arm('udp://{arm.udp_address[0]}:{arm.udp_address[1]}'{model})", flush=True)
     if args.state is not None:
         print(f"obstacles kept in {args.state} (stored, answered and enforced)", flush=True)
 

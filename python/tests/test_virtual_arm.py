@@ -6,6 +6,7 @@ from docs/virtual-arm.md, and run through ``robot.simulate``: the arm's trace mu
 
 from __future__ import annotations
 
+import re
 import struct
 import threading
 import time
@@ -251,6 +252,8 @@ def test_nothing_answering_is_a_clear_timeout_and_bad_arguments_name_themselves(
         with Arm(f"udp://127.0.0.1:{port}", timeout=0.2) as arm:
             with pytest.raises(ArmTimeout, match=r"no reply from udp://127.0.0.1:\d+ within 0.2 s: device 0x01 \(packets 0x02, 0x03, 0x05\), device 0x02"):
                 arm.read()
+            with pytest.raises(ArmTimeout, match=r"assumed 'bravo7' .*; no device 0x01..0x07 answered a position request either: check the url"):
+                arm.read()
             with pytest.raises(bravo7.ShapeError, match=r"q: expected shape \(6,\), got \(5,\)"):
                 arm.command_position(np.zeros(5))
             with pytest.raises(bravo7.NonFiniteError, match="q: expected finite values"):
@@ -388,6 +391,38 @@ def test_our_client_reads_and_commands_the_four_joints_of_a_virtual_alpha_over_u
     with pytest.raises(bravo7.ShapeError, match=r"torque_per_amp \(the Bravo 7's .*expected shape \(4,\).*got \(6,\)"):
         identify.Log.from_arrays(t, np.zeros((300, 4)), current=current)
 
+
+
+def test_a_client_that_assumes_a_bravo7_is_told_it_reaches_an_alpha5_and_how_to_say_so():
+    """`bravo7 virtual-arm --model alpha5` with Arm(url) (a Bravo 7 by default): the timeout names
+    the model assumed, the devices the arm has (v1.12.5 Table 3: 0x01..0x05, an Alpha 5 or a Bravo 5)
+    and the argument that fixes it; with it, the same arm reads."""
+    with VirtualArm(bravo7.Robot.alpha5(), noise=False) as sim:
+        with Arm(sim.url, timeout=0.3) as arm:
+            assert arm.devices() == (0x01, 0x02, 0x03, 0x04, 0x05)
+            with pytest.raises(ArmTimeout) as error:
+                arm.read()
+        message = str(error.value)
+        assert "device 0x06 (packets 0x02, 0x03, 0x05), device 0x07" in message
+        assert "This client assumed 'bravo7' (6 joints" in message
+        assert "the arm's devices are 0x01, 0x02, 0x03, 0x04, 0x05: 5 functions, 4 joints and the jaws, as a Bravo 5 or an Alpha 5 has" in message
+        assert "robot=bravo7.Robot.preset('alpha5')" in message and "bravo5_mk2, alpha5" in message
+        with Arm(sim.url, robot=bravo7.Robot.alpha5(), timeout=0.3) as arm:
+            assert arm.read().q.shape == (4,)
+    with VirtualArm(bravo7.Robot.bravo7(), noise=False) as sim, Arm(sim.url, timeout=0.3) as arm:
+        assert arm.devices() == tuple(range(0x01, 0x08))
+
+
+def test_the_virtual_arm_command_says_how_to_connect_to_the_model_it_serves():
+    import io
+    from contextlib import redirect_stdout
+
+    from bravo7 import cli
+
+    out = io.StringIO()
+    with redirect_stdout(out):
+        assert cli.main(["virtual-arm", "--model", "alpha5", "--udp", "127.0.0.1:0", "--duration", "0.1", "--report-every", "10"]) == 0
+    assert re.search(r"connect: bravo7\.reach\.Arm\('udp://127\.0\.0\.1:\d+', robot=bravo7\.Robot\.preset\('alpha5'\)\)", out.getvalue()), out.getvalue()
 
 def test_a_virtual_bravo5_is_served_on_devices_1_to_5():
     robot = bravo7.Robot.bravo5_mk2()
