@@ -137,7 +137,7 @@ def synthetic():
     t, q, qd, qdd = task_path(robot)
     held_out, clean = identify.synthetic_log(truth, t, q, qd, qdd, noise=NOISE, seed=13)
     result = identify.identify(robot, log, held_out=held_out, base=base)
-    return dict(robot=robot, truth=truth, base=base, result=result, task=(q, qd, qdd), clean=clean)
+    return dict(robot=robot, truth=truth, base=base, result=result, task=(q, qd, qdd), clean=clean, trajectory=trajectory)
 
 
 def test_identification_predicts_the_held_out_task_within_half_the_noise(synthetic):
@@ -226,6 +226,69 @@ def test_the_report_and_its_files(synthetic, tmp_path):
     assert [r["name"] for r in rows] == result.base.names
     np.testing.assert_allclose([float(r["wls"]) for r in rows], result.wls.beta, rtol=1e-8)
 
+
+
+def test_undetermined_base_parameters_are_marked_and_rounding_is_zero(synthetic, tmp_path):
+    """The issue's smolt-tank arm: a CD of link 1 of 699 (σ 320; nominal 1.2) and a Cax of link 2 of
+    −77.7 (σ 480) are not determined by the log; a well-determined friction is; a nominal friction
+    of 0 is printed as 0."""
+    base, robot, result = synthetic["base"], synthetic["robot"], synthetic["result"]
+    nominal = base.beta(robot.parameters)
+    beta, sigma = nominal.copy(), np.full(base.count, 1e-9)
+    cd1, cax2, fv1 = (base.names.index(n) for n in ("CD[link 1]", "Cax[link 2]", "Fv1"))
+    beta[cd1], sigma[cd1] = 699.0, 320.0  # σ under half the value, but no cylinder has a CD of 699
+    beta[cax2], sigma[cax2] = -77.7, 480.0
+    beta[fv1], sigma[fv1] = 1.8, 0.05  # 0 in the 2020 document; the log finds 1.8 ± 0.05
+    reasons = identify.undetermined(robot, base, identify.BaseFit("wls", beta, sigma, np.ones(6), 1.0))
+    assert reasons[cd1] is not None and "where a cylinder's coefficient lies" in reasons[cd1]
+    assert reasons[cax2] is not None and "more than half its size" in reasons[cax2]
+    assert reasons[fv1] is None
+    assert sum(r is not None for r in reasons) == 2
+    # The fit of the synthetic log: what it leaves undetermined is marked in the report and the CSVs.
+    determined = result.determined()
+    assert 0 < (~determined).sum() < base.count
+    text = result.report()
+    assert f"{int((~determined).sum())} of the {base.count} base parameters are not determined by this log" in text
+    assert "| Fv1 | N·m·s/rad | 0 |" in text  # the nominal friction of 0, not -1.7e-15
+    result.write(tmp_path)
+    import csv
+
+    with open(tmp_path / "base_parameters.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    assert [r["determined"] == "yes" for r in rows] == determined.tolist()
+    assert all(bool(r["why_not"]) == (r["determined"] == "no") for r in rows)
+    assert float(next(r for r in rows if r["name"] == "Fv1")["nominal"]) == 0.0
+    with open(tmp_path / "parameters.csv", newline="") as f:
+        verdicts = {r["name"]: r["from_the_log"] for r in csv.DictReader(f)}
+    assert verdicts["m1"].startswith("no torque depends on it")
+    for k, named in enumerate(base.independent):
+        assert verdicts[base.parameter_names[named]].startswith("determined" if determined[k] else "undetermined by the log")
+
+
+def test_the_consistent_fit_keeps_undetermined_parameters_near_the_nominal_at_no_cost_held_out(synthetic):
+    """REGULARISATION = 1 (a prior of one parameter scale) against the weak 0.01 it replaced: the
+    undetermined cylinder coefficients stay in a cylinder's range near the nominal, and the held-out
+    task's torque RMS errors do not grow."""
+    from bravo7.identify._consistent import _parameter_scales
+
+    robot, base, result, truth = synthetic["robot"], synthetic["base"], synthetic["result"], synthetic["truth"]
+    q, qd, qdd = synthetic["task"]
+    clean = synthetic["clean"]
+    assert identify.REGULARISATION == 1.0
+    info = robot.parameter_info
+    scale = _parameter_scales(robot, robot.parameters)
+    cylinder = [i for i, p in enumerate(info) if p["kind"] in ("drag_normal", "drag_axial", "added_mass")]
+    fitted = result.robot.parameters
+    for i in cylinder:
+        assert abs(fitted[i] - robot.parameters[i]) <= 2 * scale[i], (robot.parameter_names[i], fitted[i], robot.parameters[i])
+    rms = np.sqrt(((result.robot.rnea(q, qd, qdd) - clean) ** 2).mean(axis=0))
+    log, _ = identify.excitation_log(truth, synthetic["trajectory"], 60.0, noise=NOISE, seed=12)
+    weak = identify.identify(robot, log, base=base, regularisation=0.01)
+    rms_weak = np.sqrt(((weak.robot.rnea(q, qd, qdd) - clean) ** 2).mean(axis=0))
+    assert rms.max() <= 1.2 * rms_weak.max() + 1e-3, (rms, rms_weak)
+    # The weak pull let some cylinder coefficient go where no cylinder's is (the issue's 94).
+    weak_cylinder = weak.robot.parameters[cylinder]
+    assert (np.abs(weak_cylinder - robot.parameters[cylinder]) > 2 * scale[cylinder]).any() or (weak_cylinder < 1e-6).any()
 
 def exciting_log(robot, seconds=20.0, rate=200.0, seed=0):
     trajectory = identify.excitation(robot, candidates=2, iterations=0, seed=seed)

@@ -11,7 +11,8 @@
 The pieces, one module each: ``_log`` (the log, checked; states by zero-phase filtering), ``_base``
 (base parameters by QR with column pivoting), ``_excitation`` (optimised Fourier trajectories),
 ``_least_squares`` (OLS and WLS with standard deviations), ``_consistent`` (the physically
-consistent fit, by the barrier method), ``_quality`` (torque prediction quality), ``_report`` (what
+consistent fit, by the barrier method), ``_determined`` (which base parameters a log leaves
+undetermined), ``_quality`` (torque prediction quality), ``_report`` (what
 was found: the report, the plot, the files), ``_fit`` (``identify``: the steps in order),
 ``_synthetic`` (known truth: a perturbed arm and the log it records), ``_wire`` (recording an
 excitation through the Reach protocol). The model is linear in
@@ -22,6 +23,7 @@ its parameters through ``Robot.regressor`` (Rust); see docs/identification.md. N
 from ._base import RANK_TOLERANCE, BaseParameters, base_parameters, condition_number
 from ._excitation import Excitation, excitation
 from ._consistent import REGULARISATION
+from ._determined import CYLINDER_COEFFICIENT_MAX, UNDETERMINED_SIGMA, undetermined, without_rounding
 from ._fit import MAX_CONDITION, REVERSAL_FACTOR, identify
 from ._least_squares import BaseFit
 from ._quality import Fit, base_prediction_quality, prediction_quality
@@ -31,12 +33,14 @@ from ._synthetic import ENCODER_STEP, STAND_IN_FRICTION, excitation_log, perturb
 from ._wire import record_excitation
 
 __all__ = [
+    "CYLINDER_COEFFICIENT_MAX",
     "ENCODER_STEP",
     "MAX_CONDITION",
     "RANK_TOLERANCE",
     "REGULARISATION",
     "REVERSAL_FACTOR",
     "STAND_IN_FRICTION",
+    "UNDETERMINED_SIGMA",
     "BaseFit",
     "BaseParameters",
     "Excitation",
@@ -55,4 +59,6 @@ __all__ = [
     "prediction_quality",
     "record_excitation",
     "synthetic_log",
+    "undetermined",
+    "without_rounding",
 ]

@@ -1,5 +1,5 @@
 """The physically consistent fit of the full parameters: the weighted least-squares objective and a
-weak pull to the nominal model, subject to every body's pseudo-inertia being positive definite and
+pull to the nominal model (a prior of one parameter scale), subject to every body's pseudo-inertia being positive definite and
 the coefficients that cannot be negative being positive; a convex problem, solved by the barrier
 method."""
 
@@ -10,10 +10,17 @@ import numpy as np
 from .. import Robot
 from ._base import INERTIAL, BaseParameters, joint_columns
 
-REGULARISATION = 1e-2
+REGULARISATION = 1.0
 """Weight of the pull of every parameter towards the nominal model's in the physically consistent
-fit, per parameter scale (against data rows in units of the torque noise): what fixes the
-parameters the torques cannot see, negligible for the ones they can."""
+fit, per parameter scale ``s`` (its nominal size, or a floor by kind), against data rows in units of
+the torque noise: a Gaussian prior of standard deviation ``s / λ`` about the nominal. With λ = 1
+every parameter is a priori within its own size of the document's value (a drag coefficient of
+1.2 within ±1.2): a parameter the log determines (σ ≪ s) is set by the data, moved from its WLS
+value by about (σ/s)² of its distance from the nominal; one the log leaves undetermined (σ ≫ s)
+stays within about ``s`` of the nominal instead of going where the noise takes it. The 0.01 used
+before (a prior of 100 s) let ``bravo7``'s CD of link 1 reach 40–94 (nominal 1.2, no cylinder's);
+with 1 it is 1.22 (true 1.23) and the held-out RMS errors of scenario 7 stay 0.001–0.005 N·m
+(docs/identification.md)."""
 
 _NON_NEGATIVE = {"coulomb", "viscous", "armature", "drag_normal", "drag_axial", "drag_linear", "added_mass"}
 
@@ -66,8 +73,9 @@ def _parameter_scales(robot: Robot, pi: np.ndarray) -> np.ndarray:
 
 def _consistent_fit(robot: Robot, base: BaseParameters, m: np.ndarray, c: np.ndarray, regularisation: float) -> np.ndarray:
     """The physically consistent parameters: minimises ``½‖M E π − c‖² + ½ λ² ‖(π − π₀) / s‖²`` (the
-    weighted least-squares objective in its r-row triangular form, and a weak pull to the nominal
-    ``π₀`` that fixes what the torques cannot see) subject to every joint's pseudo-inertia ``J_j(π) ≻ 0``
+    weighted least-squares objective in its r-row triangular form, and the pull to the nominal
+    ``π₀``, a prior of standard deviation ``s / λ``, that keeps what the torques do not determine
+    near the document's values) subject to every joint's pseudo-inertia ``J_j(π) ≻ 0``
     and ρV, friction, armature and cylinder coefficients ≥ 0 (in air the buoyancy stays 0). The
     problem is convex (a quadratic over linear matrix inequalities); it is solved by the barrier
     method (Boyd & Vandenberghe, *Convex Optimization*, §11.3): Newton steps on

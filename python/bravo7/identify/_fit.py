@@ -11,6 +11,7 @@ import numpy as np
 from .. import ArgumentError, Robot
 from ._base import BaseParameters, base_parameters
 from ._consistent import REGULARISATION, _consistent_fit
+from ._determined import undetermined
 from ._least_squares import _least_squares
 from ._log import Log, estimate_states
 from ._quality import _quality, base_prediction_quality, prediction_quality
@@ -44,13 +45,16 @@ def identify(
 
     - OLS: every row weight 1; WLS: rows weighted by ``1 / σ_j`` (σ_j the joint's noise from the
       OLS residuals) times the reversal weight (``reversal_factor``); both with standard deviations;
-    - the physically consistent fit of the full parameters on the WLS objective with a weak pull
-      (``regularisation``) to the nominal parameters, which is what gives ``Identification.robot``:
+    - the physically consistent fit of the full parameters on the WLS objective with a pull
+      (``regularisation``, default ``REGULARISATION``: a prior of one parameter scale) to the
+      nominal parameters, which is what gives ``Identification.robot``:
       every body's pseudo-inertia positive definite and ρV, friction, armature, drag and added-mass
       coefficients positive, enforced by the barrier method (Newton steps on the objective plus
       ``−Σ log det J_j − Σ log x_k``, the barrier's weight cut tenfold until the duality gap bound
       is below 1e-8; see ``_consistent``).
 
+    The base parameters the log does not determine (``Identification.undetermined``: σ above half
+    their size, or a value beyond their physical range) are marked in the report and the CSVs.
     The prediction quality is measured on ``held_out`` if given (else on ``log`` itself, and the
     report says so). Raises ``ArgumentError`` when the log does not excite the arm (condition
     number above ``max_condition``, default ``MAX_CONDITION``; a larger ``max_condition`` fits anyway
@@ -100,4 +104,5 @@ def identify(
         samples=int(states.t.shape[0]),
         cutoff=cutoff,
         notes=notes,
+        undetermined=undetermined(robot, base, wls),
     )

@@ -79,14 +79,31 @@ def identification(out_dir: pathlib.Path, settings: Settings) -> Report:
         f"estimated from the residuals is {result.wls.noise.min():.3f}–{result.wls.noise.max():.3f} N·m. "
         f"Identification took {result.samples} samples.",
         "",
-        "| base parameter | unit | nominal | true | identified (WLS) | σ | (identified − true) / σ |",
-        "|---|---|---|---|---|---|---|",
     ]
-    nominal_beta = base.beta(robot.parameters)
+    determined = result.determined()
+    consistent_undetermined = result.consistent_beta[~determined]
+    lines += [
+        f"{int((~determined).sum())} of the {base.count} base parameters are not determined by this log (\"no\" in the table: σ "
+        "above half their size, or a WLS value no physical arm has; `bravo7.identify` marks them in its report and CSVs): "
+        "their WLS values are noise. The identified model (the consistent fit) holds them near the nominal, by its prior of "
+        "one parameter scale"
+        + (
+            f": the largest distance of one from its true value is {np.abs(consistent_undetermined - true_beta[~determined]).max():.3g} "
+            f"({base.names[int(np.flatnonzero(~determined)[np.argmax(np.abs(consistent_undetermined - true_beta[~determined]))])]})."
+            if (~determined).any()
+            else "."
+        ),
+        "",
+        "| base parameter | unit | nominal | true | identified (WLS) | σ | (identified − true) / σ | determined by the log | consistent fit |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    nominal_beta = ident.without_rounding(robot, base, robot.parameters)
+    true_beta_shown = ident.without_rounding(robot, base, truth.parameters)
     for k, name in enumerate(base.names):
         unit = base.parameter_units[base.independent[k]]
         lines.append(
-            f"| {name} | {unit} | {nominal_beta[k]:.5g} | {true_beta[k]:.5g} | {result.wls.beta[k]:.5g} | {result.wls.sigma[k]:.2g} | {z[k]:+.2f} |"
+            f"| {name} | {unit} | {nominal_beta[k]:.5g} | {true_beta_shown[k]:.5g} | {result.wls.beta[k]:.5g} | {result.wls.sigma[k]:.2g} | {z[k]:+.2f} | "
+            f"{'yes' if determined[k] else '**no**'} | {result.consistent_beta[k]:.5g} |"
         )
     lines += ["", "Each base parameter is the named one plus the combination `base_parameters.csv` writes out."]
     files = result.write(out)
@@ -102,9 +119,13 @@ def identification(out_dir: pathlib.Path, settings: Settings) -> Report:
     files.append(_save(fig, out / "held_out_torques.png"))
     csv = out / "true_vs_identified.csv"
     with open(csv, "w") as f:
-        f.write("# base parameters: nominal, true, identified (WLS), sigma\nname,nominal,true,identified,sigma\n")
+        f.write("# base parameters: nominal, true, identified (WLS), sigma, determined by the log (1 yes, 0 no), consistent fit\n")
+        f.write("name,nominal,true,identified,sigma,determined,consistent\n")
         for k, name in enumerate(base.names):
-            f.write(f"\"{name}\",{nominal_beta[k]:.9g},{true_beta[k]:.9g},{result.wls.beta[k]:.9g},{result.wls.sigma[k]:.9g}\n")
+            f.write(
+                f"\"{name}\",{nominal_beta[k]:.9g},{true_beta_shown[k]:.9g},{result.wls.beta[k]:.9g},{result.wls.sigma[k]:.9g},"
+                f"{int(determined[k])},{result.consistent_beta[k]:.9g}\n"
+            )
     files.append(csv)
     q_exc = trajectory.sample(np.linspace(0, trajectory.period, 60))[0]
     gif = out / "excitation.gif"
