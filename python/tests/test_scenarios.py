@@ -182,6 +182,33 @@ def test_the_thesis_simulations_plot_every_panel_unwrapped_and_say_so(tmp_path, 
             spun = max(spun, np.abs(y).max())
     assert spun > 2 * np.pi  # some joint turned more than once, and is drawn so
 
+
+def test_every_scenario_figure_has_a_title_and_every_panel_an_x_axis_label(tmp_path, monkeypatch):
+    """What a newcomer reads first: each PNG says what it shows (a title) and each panel what its
+    x axis is (its own label, or that of a panel it shares the axis with)."""
+    import importlib
+
+    figures = []
+    for name in ("thesis_open_loop", "closed_loop", "energy", "smolt_tank", "workspace", "identification", "monte_carlo", "keep_out"):
+        module = importlib.import_module(f"bravo7.scenarios.{name}")
+        original = module._save
+
+        def keep(fig, path, original=original):
+            panels = [ax for ax in fig.axes if ax.get_lines() or ax.patches or ax.collections]
+            unlabelled = [
+                ax.get_title() for ax in panels
+                if not any(other.get_xlabel() for other in ax.get_shared_x_axes().get_siblings(ax)) and ax.get_label() != "<colorbar>"
+            ]
+            figures.append((path.name, fig.get_suptitle(), unlabelled))
+            return original(fig, path)
+
+        monkeypatch.setattr(module, "_save", keep)
+        getattr(scenarios, name)(tmp_path / name, scenarios.Settings(quick=True))
+    assert len(figures) >= 9, figures
+    for png, title, unlabelled in figures:
+        assert title.strip(), f"{png} has no title"
+        assert not unlabelled, f"{png}: panels without an x-axis label: {unlabelled}"
+
 def test_the_gif_palette_keeps_few_colours_exactly_and_maps_the_rest_to_the_nearest(tmp_path):
     """The GIFs' shared palette (scenarios.plotting._shared_palette): frames of at most 256 colours
     come back pixel for pixel; with more, the 256 most common stay exact and every other pixel takes

@@ -99,12 +99,16 @@ class Identification:
         fig, axes = plt.subplots(dof, 1, figsize=(9, 2.0 * dof), sharex=True)
         for j, ax in enumerate(np.atleast_1d(axes)):
             ax.plot(self.fitted.t, self.fitted.measured[:, j], color="0.6", lw=0.8, label="measured")
-            ax.plot(self.nominal.t, self.nominal.predicted[:, j], "--", color="tab:red", lw=1.0, label=f"nominal (RMS {self.nominal.rms[j]:.3g})")
-            ax.plot(self.fitted.t, self.fitted.predicted[:, j], color="tab:blue", lw=1.0, label=f"identified (RMS {self.fitted.rms[j]:.3g})")
+            ax.plot(self.nominal.t, self.nominal.predicted[:, j], "--", color="tab:red", lw=1.0, label=f"nominal (RMS error {self.nominal.rms[j]:.3g} N·m)")
+            ax.plot(self.fitted.t, self.fitted.predicted[:, j], color="tab:blue", lw=1.0, label=f"identified (RMS error {self.fitted.rms[j]:.3g} N·m)")
             ax.set_ylabel(f"τ{j + 1} [N·m]")
             ax.legend(loc="upper right", fontsize=7)
         np.atleast_1d(axes)[-1].set_xlabel("t [s]")
-        fig.suptitle(f"Joint torques on the {self.evaluation} log: measured, nominal model, identified model")
+        fig.suptitle(
+            f"Joint torques on the {self.evaluation} log: measured, nominal model, identified model\n"
+            "(RMS errors against the measured torques, their noise included)",
+            fontsize=10,
+        )
         fig.tight_layout()
         fig.savefig(path, dpi=100)
         plt.close(fig)

@@ -24,6 +24,8 @@ from .common import (
 from .plotting import _begin, _legend, _save, animate
 from .reporting import _list, write_csv
 
+STARTS = {"sim1": "start at q_d", "sim2": "q_d + 0.5 rad on joints 2 and 5", "sim3": "laid down sideways"}
+"""The thesis's three initial states (section 7.3), as the legends name them."""
 PD_KP = np.array([200.0, 200.0, 100.0, 20.0, 20.0, 2.0])
 """N·m/rad. Stiff enough to settle in seconds, soft enough for RK4 at 1 kHz on the light wrist."""
 PD_KD = np.array([30.0, 30.0, 15.0, 2.0, 2.0, 0.1])
@@ -70,23 +72,31 @@ def closed_loop(out_dir: pathlib.Path, settings: Settings) -> Report:
                 f"{m['peak']:.2f} ({m['peak_joint']}) | {m['saturated']} |"
             )
             err = np.abs(_joint_error(robot, sim.q, q_goal)).max(axis=1)
-            axes[row, 0].semilogy(sim.t, np.maximum(err, 1e-16), label=sim_name)
-            axes[row, 1].plot(sim.t, (np.abs(sim.tau) / robot.effort_limit).max(axis=1), label=sim_name)
+            label = f"{sim_name}: {STARTS[sim_name]}"
+            axes[row, 0].semilogy(sim.t, np.maximum(err, 1e-16), label=label)
+            axes[row, 1].plot(sim.t, (np.abs(sim.tau) / robot.effort_limit).max(axis=1), label=label)
             if law_name == "computed torque" and sim_name == "sim3":
                 gif_sim = sim
         axes[row, 0].set_title(f"{law_name}: largest joint error (rad)", fontsize=9)
         axes[row, 1].set_title(f"{law_name}: largest |τ| / effort limit", fontsize=9)
+        axes[row, 0].set_ylabel("max over joints |q − q_d| (rad)")
+        axes[row, 1].set_ylabel("max over joints |τ| / limit")
+        axes[row, 1].axhline(1.0, color="k", lw=0.8, ls="--", label="effort limit (saturation)")
         for ax in axes[row]:
             ax.grid(alpha=0.3)
             _legend(ax, fontsize=7)
             ax.set_xlabel("t (s)")
-        axes[row, 1].axhline(1.0, color="k", lw=0.8, ls="--")
+    fig.suptitle(
+        f"Closed loop to q_d from the thesis's three starts ({settings.model} in {settings.medium.replace('_', ' ')}; "
+        "errors below 1e-16 rad drawn at 1e-16)",
+        fontsize=10,
+    )
     figure = _save(fig, out / "errors_and_torques.png")
     csv = out / "timeseries.csv"
     write_csv(csv, runs)
     files = [csv, figure]
     if gif_sim is not None:
         gif = out / "computed_torque_sim3.gif"
-        animate(robot, gif_sim.q, gif, "computed torque from simulation 3's start", 12 if settings.quick else 40)
+        animate(robot, gif_sim.q, gif, f"computed torque from simulation 3's start to q_d ({settings.model} in {settings.medium.replace('_', ' ')})", 12 if settings.quick else 40)
         files.append(gif)
     return Report("2_closed_loop", "2. Closed loop from the same initial states", lines, files)

@@ -99,12 +99,15 @@ def energy(out_dir: pathlib.Path, settings: Settings) -> Report:
         "configuration-dependent inertia and the light wrist's gyroscopic coupling it is explicit Euler on "
         f"the velocity-dependent forces, and {semi_implicit_outcome(runs)}.",
     ]
-    ax_free.set_title("free motion: |E(t) − E(0)| (J)", fontsize=9)
-    ax_drag.set_title("with drag: E(t) − E(0) (J)", fontsize=9)
+    ax_free.set_title("free motion in air: energy error |E(t) − E(0)| per integrator", fontsize=9)
+    ax_drag.set_title(f"with drag ({wet.medium['density']:g} kg/m³, still water, RK4 1 kHz): E(t) − E(0)", fontsize=9)
+    ax_free.set_ylabel("|E(t) − E(0)| (J)")
+    ax_drag.set_ylabel("E(t) − E(0) (J): the work drag took")
     for ax in (ax_free, ax_drag):
         ax.grid(alpha=0.3)
         ax.set_xlabel("t (s)")
     _legend(ax_free, fontsize=6)
+    fig.suptitle(f"Energy of {settings.model} under zero torque, no friction (kinetic + potential, J)", fontsize=10)
     figure = _save(fig, out / "energy.png")
     csv = out / "timeseries.csv"
     write_csv(csv, runs)
@@ -112,6 +115,6 @@ def energy(out_dir: pathlib.Path, settings: Settings) -> Report:
     free = [sim for label, sim in runs if label == "rk4, dt = 0.001 s"]
     if free:
         gif = out / "free_motion.gif"
-        animate(robot, free[0].q, gif, "free motion, RK4 at 1 kHz", 12 if settings.quick else 40)
+        animate(robot, free[0].q, gif, f"free motion of {settings.model} in air: zero torque, RK4 at 1 kHz", 12 if settings.quick else 40)
         files.append(gif)
     return Report("3_energy", "3. Energy-based validation", lines, files)

@@ -110,12 +110,16 @@ def identification(out_dir: pathlib.Path, settings: Settings) -> Report:
     fig, axes = plt.subplots(robot.dof, 1, figsize=(9, 2.0 * robot.dof), sharex=True)
     for j, ax in enumerate(axes):
         ax.plot(t, clean[:, j], color="0.4", lw=1.2, label="true arm")
-        ax.plot(t, nominal[:, j], "--", color="tab:red", lw=1.0, label=f"nominal model (RMS {rms_nominal[j]:.2f})")
-        ax.plot(t, predicted[:, j], color="tab:blue", lw=1.0, label=f"identified (RMS {rms[j]:.3f})")
+        ax.plot(t, nominal[:, j], "--", color="tab:red", lw=1.0, label=f"nominal model (RMS error {rms_nominal[j]:.2f} N·m)")
+        ax.plot(t, predicted[:, j], color="tab:blue", lw=1.0, label=f"identified (RMS error {rms[j]:.3f} N·m)")
         ax.set_ylabel(f"τ{j + 1} [N·m]")
         ax.legend(loc="upper right", fontsize=7)
     axes[-1].set_xlabel("t [s]")
-    fig.suptitle("Held-out smolt-tank task: joint torques of the true arm, the nominal model and the identified one", fontsize=9)
+    fig.suptitle(
+        f"Held-out smolt-tank task ({settings.model} in {settings.medium.replace('_', ' ')}): joint torques of the true arm, the nominal model and the identified one\n"
+        "(RMS errors against the true arm's noiseless torques)",
+        fontsize=9,
+    )
     files.append(_save(fig, out / "held_out_torques.png"))
     csv = out / "true_vs_identified.csv"
     with open(csv, "w") as f:
@@ -129,6 +133,6 @@ def identification(out_dir: pathlib.Path, settings: Settings) -> Report:
     files.append(csv)
     q_exc = trajectory.sample(np.linspace(0, trajectory.period, 60))[0]
     gif = out / "excitation.gif"
-    animate(robot, q_exc, gif, "One period of the excitation", frames=len(q_exc))
+    animate(robot, q_exc, gif, f"one {trajectory.period:g} s period of the excitation ({settings.model})", frames=len(q_exc))
     files.append(gif)
     return Report("7_identification", "7. Identification", lines, files)

@@ -154,8 +154,12 @@ def keep_out(out_dir: pathlib.Path, settings: Settings) -> Report:
     # Side view: the floor, and the wall where the plane y = the pick-up's y cuts it.
     axes[1].axhline(scene["floor_z"], color="tab:brown", lw=2, label="tank floor")
     half = np.sqrt(max(TANK_RADIUS**2 - (pick[1] - TANK_CENTRE[1]) ** 2, 0.0))
-    for x in (TANK_CENTRE[0] - half, TANK_CENTRE[0] + half):
-        axes[1].axvline(x, color="tab:brown", lw=1)
+    for k, x in enumerate((TANK_CENTRE[0] - half, TANK_CENTRE[0] + half)):
+        axes[1].axvline(x, color="tab:brown", lw=1, label="tank wall (cut at the pick-up's y)" if k == 0 else None)
+    for ax, (a, b) in ((axes[1], (0, 2)), (axes[2], (0, 1))):
+        ax.set_xlabel("xyz"[a] + " (m)")
+        ax.set_ylabel("xyz"[b] + " (m)")
+    axes[0].set_ylabel("distance (mm)")
     if wire:
         t_wire, to_box, q1, q1_command = wire
         axes[3].plot(t_wire, 1000 * to_box, label="arm to the box (mm)")
@@ -164,6 +168,8 @@ def keep_out(out_dir: pathlib.Path, settings: Settings) -> Report:
         twin.plot(t_wire, q1, color="tab:green", lw=1, label="q1 (rad)")
         twin.plot(t_wire, q1_command, color="tab:green", ls=":", lw=1, label="q1 commanded (rad)")
         twin.legend(fontsize=7, loc="center right")
+        twin.set_ylabel("q1 (rad)")
+        axes[3].set_ylabel("distance (mm)")
         axes[3].set_xlabel("t (s, wall clock)")
         axes[3].set_title("over the wire: commanded into a box it has set", fontsize=9)
     for ax in axes:

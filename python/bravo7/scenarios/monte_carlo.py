@@ -175,13 +175,18 @@ def monte_carlo(out_dir: pathlib.Path, settings: Settings) -> Report:
     for ax, (label, values, centre) in zip(axes.ravel(), panels):
         ax.hist(values, bins=30 if len(values) >= 100 else 8, color="tab:blue", alpha=0.8)
         ax.axvline(centre, color="k", lw=1.2, ls="--", label="nominal arm")
-        for q in np.quantile(values, [0.05, 0.95]):
-            ax.axvline(q, color="tab:red", lw=0.8, ls=":")
+        for k, q in enumerate(np.quantile(values, [0.05, 0.95])):
+            ax.axvline(q, color="tab:red", lw=0.8, ls=":", label="5th and 95th percentiles" if k == 0 else None)
         ax.set_title(label, fontsize=9)
+        ax.set_xlabel(label, fontsize=8)
         ax.grid(alpha=0.3)
     axes[0, 0].legend(fontsize=7)
     axes[0, 0].set_ylabel("arms")
     axes[1, 0].set_ylabel("arms")
-    fig.suptitle(f"Smolt tank over {len(ok)} sampled arms (dotted: 5 % and 95 %)", fontsize=10)
+    fig.suptitle(
+        f"Smolt tank over {len(ok)} arms sampled within the documents' tolerances ({settings.model} in fresh water): "
+        "arms per bin",
+        fontsize=10,
+    )
     files.append(_save(fig, out / "histograms.png"))
     return Report("8_monte_carlo", title, lines, files)

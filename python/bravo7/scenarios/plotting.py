@@ -36,13 +36,23 @@ def animate(robot: Robot, q: np.ndarray, path: pathlib.Path, title: str, frames:
         ax.set_xlim(lo[a], hi[a])
         ax.set_ylim(lo[b], hi[b])
         ax.set_aspect("equal")
-        ax.set_title(name)
+        ax.set_title(name, fontsize=10)
+        ax.set_xlabel("xyz"[a] + " (m)", fontsize=8)
+        ax.set_ylabel("xyz"[b] + " (m)", fontsize=8)
+        ax.tick_params(labelsize=7)
         ax.grid(alpha=0.3)
         if line is not None:
             ax.plot(line[:, a], line[:, b], "--", color="tab:green", lw=1)
     arms = [side.plot([], [], "o-", color="tab:blue", lw=3)[0], top.plot([], [], "o-", color="tab:blue", lw=3)[0]]
     tips = [side.plot([], [], "-", color="tab:orange", lw=1)[0], top.plot([], [], "-", color="tab:orange", lw=1)[0]]
-    fig.suptitle(f"{title}  ({frames} frames)")
+    # The key, drawn once with the background: stand-in lines of the moving ones' styles.
+    key = [Line2D([], [], marker="o", color="tab:blue", lw=3, label="arm (frame origins, base at 0)"), Line2D([], [], color="tab:orange", lw=1, label="jaw-tip path so far")]
+    if line is not None:
+        key.append(Line2D([], [], ls="--", color="tab:green", lw=1, label="planned line"))
+    key.append(Line2D([], [], color="0.5", lw=3, label="bar below: time through the run"))
+    fig.subplots_adjust(top=0.86, bottom=0.22)
+    fig.legend(handles=key, loc="lower center", fontsize=7, ncol=len(key), frameon=False, bbox_to_anchor=(0.5, 0.035))
+    fig.suptitle(title, fontsize=11)
     # The frame's place as a bar, not as "frame k/N" in the title: a line costs nothing to draw, and
     # matplotlib's text a third of the GIF's time (the title redrawn per frame: 30 ms each).
     bar = fig.add_artist(Line2D([0.02, 0.02], [0.015, 0.015], transform=fig.transFigure, color="0.5", lw=3, solid_capstyle="butt"))

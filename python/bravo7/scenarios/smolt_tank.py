@@ -125,8 +125,13 @@ def smolt_tank(out_dir: pathlib.Path, settings: Settings) -> Report:
     axes[1, 0].set_title("|q̇| / velocity limit", fontsize=9)
     axes[1, 1].plot(tip[:, 0], tip[:, 2], label="jaw tip")
     axes[1, 1].plot(tip_ref[:, 0], tip_ref[:, 2], "--", label="line")
-    axes[1, 1].set_title("side view (x-z, m)", fontsize=9)
+    axes[1, 1].set_title("jaw tip, side view (x-z, m)", fontsize=9)
+    axes[1, 1].set_xlabel("x (m)")
+    axes[1, 1].set_ylabel("z (m)")
     axes[1, 1].set_aspect("equal", adjustable="datalim")
+    axes[0, 0].set_ylabel("mm")
+    axes[0, 1].set_ylabel("|τ| / effort limit")
+    axes[1, 0].set_ylabel("|q̇| / velocity limit")
     for ax in axes.ravel()[:3]:
         ax.set_xlabel("t (s)")
         ax.axvline(first.t[-1], color="k", lw=0.6, ls=":", label=f"grasp: smolt taken (t = {first.t[-1]:g} s)")
@@ -138,5 +143,5 @@ def smolt_tank(out_dir: pathlib.Path, settings: Settings) -> Report:
     csv = out / "timeseries.csv"
     write_csv(csv, runs)
     gif = out / "pick_up.gif"
-    animate(robot, q, gif, "smolt tank pick-up", 16 if settings.quick else 50, line=np.vstack([stowed[:3, 3], floor[:3, 3]]))
+    animate(robot, q, gif, f"smolt tank pick-up: down the line, grasp, back up ({settings.model} in {settings.medium.replace('_', ' ')})", 16 if settings.quick else 50, line=np.vstack([stowed[:3, 3], floor[:3, 3]]))
     return Report("4_smolt_tank", "4. The smolt tank", lines, [csv, figure, gif])

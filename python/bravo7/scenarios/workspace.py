@@ -67,7 +67,9 @@ def workspace(out_dir: pathlib.Path, settings: Settings) -> Report:
         hb = ax.hexbin(tip[shown, a], tip[shown, b], C=w[shown], reduce_C_function=np.mean, gridsize=70, cmap="viridis")
         ax.set_aspect("equal")
         ax.set_title(name, fontsize=9)
-        fig.colorbar(hb, ax=ax, label="mean |det J|")
+        ax.set_xlabel("x (m)")
+        ax.set_ylabel("z (m)" if b == 2 else "y (m)")
+        fig.colorbar(hb, ax=ax, label="manipulability: mean |det J| per cell (m³)")
     fig.suptitle(f"Reachable jaw-tip positions of {settings.model}, coloured by manipulability ({len(shown):,} of the samples)")
     figure = _save(fig, out / "workspace.png")
     csv = out / "samples.csv"
@@ -77,8 +79,8 @@ def workspace(out_dir: pathlib.Path, settings: Settings) -> Report:
         # |det J| of the [linear; angular] Jacobian: three rows in m, three dimensionless.
         f.write(",".join([f"q{i + 1} [rad]" for i in range(robot.dof)] + ["x [m]", "y [m]", "z [m]", "manipulability [m^3]"]) + "\n")
         np.savetxt(f, np.column_stack([q[keep], tip[keep], w[keep]]), delimiter=",", fmt="%.9g")
-    # The animation: the arm sweeping through four of the samples, joint-space straight lines.
+    # The animation: the arm sweeping through five of the samples (four legs), joint-space straight lines.
     sweep = np.vstack([np.linspace(q[k], q[k + 1], 30) for k in range(4)])
     gif = out / "sweep.gif"
-    animate(robot, sweep, gif, "a sweep through the workspace", 12 if settings.quick else 40)
+    animate(robot, sweep, gif, f"{settings.model} sweeping through five of the sampled poses (straight lines in joint space)", 12 if settings.quick else 40)
     return Report("5_workspace", "5. The workspace", lines, [csv, figure, gif])
