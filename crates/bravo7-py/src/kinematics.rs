@@ -115,7 +115,10 @@ pub(crate) fn frame_arg(model: &Model, obj: &Bound<'_, PyAny>, what: &str, world
     if let Ok(name) = obj.extract::<String>() {
         return frame_by_name(model, &name, world).ok_or_else(|| {
             let names: Vec<String> = frame_names(model, world).into_iter().map(|(k, _)| format!("{k:?}")).collect();
-            ArgumentError::new_err(format!("{what}: expected {expected} or a frame's name ({}), got {name:?}, which is none", names.join(", ")))
+            ArgumentError::new_err(format!(
+                "{what}: expected {expected} or a frame's name ({}), got {name:?}, which is none",
+                names.join(", ")
+            ))
         });
     }
     let type_name = || obj.get_type().name().map(|t| t.to_string()).unwrap_or_else(|_| "?".into());
