@@ -184,5 +184,10 @@ def test_a_frame_name_works_wherever_a_frame_index_does_and_a_wrong_one_lists_th
         robot.add_collision_object("x", bravo7.Shape.sphere(0.01), "nowhere")
     with pytest.raises(bravo7.ArgumentError, match='got "world"'):
         robot.frame_pose(q, "world")  # the world is a frame for obstacles, not one of the arm's
-    with pytest.raises(bravo7.InputTypeError, match=r"i: expected a frame index 0..=7 or a frame's name \(str\), got float"):
+    with pytest.raises(bravo7.ArgumentError, match=r"i: expected a frame index 0..=7 or a frame's name \(str\), got float"):
         robot.frame_pose(q, 1.5)
+    with pytest.raises(bravo7.ArgumentError, match=r"got -1$"):
+        robot.frame_pose(q, -1)
+    with pytest.raises(bravo7.ArgumentError, match=r"got 10{40}$"):
+        robot.frame_pose(q, 10**40)
+    np.testing.assert_array_equal(robot.frame_pose(q, np.int64(7)), robot.fk(q))  # NumPy integers are indices

@@ -8,7 +8,7 @@ use numpy::{PyArray1, PyArray2, PyArrayMethods};
 use pyo3::prelude::*;
 
 use crate::convert::vector;
-use crate::errors::{core, ArgumentError, InputTypeError, ModelError};
+use crate::errors::{core, ArgumentError, ModelError};
 use crate::robot::Robot;
 
 #[pymethods]
@@ -123,9 +123,14 @@ pub(crate) fn frame_arg(model: &Model, obj: &Bound<'_, PyAny>, what: &str, world
     }
     let type_name = || obj.get_type().name().map(|t| t.to_string()).unwrap_or_else(|_| "?".into());
     if obj.is_instance_of::<pyo3::types::PyBool>() || !obj.hasattr("__index__")? {
-        return Err(InputTypeError::new_err(format!("{what}: expected {expected} or a frame's name (str), got {}", type_name())));
+        return Err(ArgumentError::new_err(format!("{what}: expected {expected} or a frame's name (str), got {}", type_name())));
     }
-    let index: i128 = obj.call_method0("__index__")?.extract()?;
+    let index: i128 = obj.call_method0("__index__")?.extract().map_err(|_| {
+        ArgumentError::new_err(format!(
+            "{what}: expected {expected} or a frame's name, got {}",
+            obj.str().map(|s| s.to_string()).unwrap_or_default()
+        ))
+    })?;
     match index {
         0 => Ok(Frame::Base),
         i if i >= 1 && i <= n as i128 => Ok(Frame::Link(i as usize - 1)),
