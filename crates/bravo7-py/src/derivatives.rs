@@ -31,12 +31,96 @@ fn three_views<'py>(py: Python<'py>, all: &Bound<'py, PyAny>) -> PyResult<Bound<
     PyTuple::new(py, views)
 }
 
+/// A triple kernel: one state's inputs, and the three `dof × dof` matrices it yields (borrowed
+/// from the workspace) handed to `emit`.
+type TripleKernel = fn(&Model, &mut Data, &[f64], &[f64], &[f64], &mut dyn FnMut([&DMatrix<f64>; 3])) -> bravo7_core::Result<()>;
+
+/// A single state's three matrices as three new arrays, when every input is 1-D and no `out` is
+/// given (`None` otherwise: the batch path then runs). Each array owns a vector filled row-major:
+/// no views to make, no write borrows to register (a single call's tuple of views cost ~1.5 µs).
+fn single_triple<'py>(
+    robot: &Robot,
+    py: Python<'py>,
+    inputs: [(&str, &Bound<'py, PyAny>); 3],
+    out: Option<&Bound<'py, PyAny>>,
+    kernel: TripleKernel,
+) -> PyResult<Option<Bound<'py, PyTuple>>> {
+    if out.is_some() {
+        return Ok(None);
+    }
+    let n = robot.dof;
+    let mut values: [Vec<f64>; 3] = Default::default();
+    for (k, (name, obj)) in inputs.iter().enumerate() {
+        let a = crate::convert::as_array(obj, name)?;
+        let shape = numpy::PyUntypedArrayMethods::shape(&a);
+        if shape.len() != 1 {
+            return Ok(None);
+        }
+        if shape != [n] {
+            return Err(crate::errors::ShapeError::new_err(format!("{name}: expected shape ({n},), got {}", crate::convert::fmt_shape(shape))));
+        }
+        let read = crate::convert::read(&a, name)?;
+        values[k] = crate::convert::slice(&read).to_vec();
+        crate::convert::finite(&values[k], name)?;
+    }
+    let mut matrices: [Vec<f64>; 3] = Default::default();
+    robot
+        .with_workspace(|model, data: &mut Data| {
+            kernel(model, data, &values[0], &values[1], &values[2], &mut |ms| {
+                for (out, m) in matrices.iter_mut().zip(ms) {
+                    *out = (0..n * n).map(|i| m[(i / n, i % n)]).collect();
+                }
+            })
+        })
+        .map_err(|e| crate::errors::to_py(e, None))?;
+    let arrays = matrices.into_iter().map(|m| {
+        let square = numpy::ndarray::Array2::from_shape_vec((n, n), m).expect("n × n values were written");
+        numpy::PyArray2::from_owned_array(py, square).into_any()
+    });
+    PyTuple::new(py, arrays).map(Some)
+}
+
+fn rnea_triple(m: &Model, d: &mut Data, q: &[f64], v: &[f64], a: &[f64], emit: &mut dyn FnMut([&DMatrix<f64>; 3])) -> bravo7_core::Result<()> {
+    let r = dynamics::rnea_derivatives(m, d, q, v, a)?;
+    emit([r.dtau_dq, r.dtau_dv, r.mass]);
+    Ok(())
+}
+
+fn aba_triple(m: &Model, d: &mut Data, q: &[f64], v: &[f64], tau: &[f64], emit: &mut dyn FnMut([&DMatrix<f64>; 3])) -> bravo7_core::Result<()> {
+    let r = dynamics::aba_derivatives(m, d, q, v, tau)?;
+    emit([r.dqdd_dq, r.dqdd_dv, r.minv]);
+    Ok(())
+}
+
 /// The integrator of `step_derivatives` by name, `"auto"` as `simulate` resolves it.
 fn step_integrator(model: &Model, name: &str) -> PyResult<Integrator> {
     if name == "auto" {
         return Ok(Integrator::for_model(model));
     }
     crate::sim::parse_integrator(name, 1e-8, 1e-10)
+}
+
+impl Robot {
+    /// A batch (or a single state into `out`) of a triple kernel: one `(…, 3, dof, dof)` array, and
+    /// the tuple of its three views.
+    fn triple_batch<'py>(
+        &self,
+        py: Python<'py>,
+        threads: Option<usize>,
+        out: Option<&Bound<'py, PyAny>>,
+        inputs: [(&str, &Bound<'py, PyAny>); 3],
+        kernel: TripleKernel,
+    ) -> PyResult<Bound<'py, PyTuple>> {
+        let n = self.dof;
+        let all = self.map_configurations(py, threads, out, inputs, &[3, n, n], |m, d, x, out| {
+            kernel(m, d, x[0], x[1], x[2], &mut |ms| {
+                for (k, matrix) in ms.into_iter().enumerate() {
+                    write_block(matrix, &mut out[k * n * n..], n, 0);
+                }
+            })
+        })?;
+        three_views(py, &all)
+    }
 }
 
 #[pymethods]
@@ -59,15 +143,11 @@ impl Robot {
         #[pyo3(from_py_with = crate::convert::counts::threads_opt)] threads: Option<usize>,
         out: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyTuple>> {
-        let n = self.dof;
-        let all = self.map_configurations(py, threads, out, [("q", q), ("qd", qd), ("qdd", qdd)], &[3, n, n], |m, d, x, out| {
-            let r = dynamics::rnea_derivatives(m, d, x[0], x[1], x[2])?;
-            for (k, matrix) in [r.dtau_dq, r.dtau_dv, r.mass].into_iter().enumerate() {
-                write_block(matrix, &mut out[k * n * n..], n, 0);
-            }
-            Ok(())
-        })?;
-        three_views(py, &all)
+        let inputs = [("q", q), ("qd", qd), ("qdd", qdd)];
+        if let Some(single) = single_triple(self, py, inputs, out, rnea_triple)? {
+            return Ok(single);
+        }
+        self.triple_batch(py, threads, out, inputs, rnea_triple)
     }
 
     /// Derivatives of forward dynamics: ``(dqdd_dq, dqdd_dqd, Minv)``, each ``(dof, dof)`` (or
@@ -85,15 +165,11 @@ impl Robot {
         #[pyo3(from_py_with = crate::convert::counts::threads_opt)] threads: Option<usize>,
         out: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyTuple>> {
-        let n = self.dof;
-        let all = self.map_configurations(py, threads, out, [("q", q), ("qd", qd), ("tau", tau)], &[3, n, n], |m, d, x, out| {
-            let r = dynamics::aba_derivatives(m, d, x[0], x[1], x[2])?;
-            for (k, matrix) in [r.dqdd_dq, r.dqdd_dv, r.minv].into_iter().enumerate() {
-                write_block(matrix, &mut out[k * n * n..], n, 0);
-            }
-            Ok(())
-        })?;
-        three_views(py, &all)
+        let inputs = [("q", q), ("qd", qd), ("tau", tau)];
+        if let Some(single) = single_triple(self, py, inputs, out, aba_triple)? {
+            return Ok(single);
+        }
+        self.triple_batch(py, threads, out, inputs, aba_triple)
     }
 
     /// The inverse of the mass matrix (with added mass and armature), ``(dof, dof)`` or
