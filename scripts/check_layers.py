@@ -37,10 +37,10 @@ import sys
 
 CRATES = pathlib.Path(__file__).resolve().parents[1] / "crates"
 PICTURES = {
-    "bravo7-core": [["error", "math", "random"], ["collision"], ["model"], ["spatial"], ["data", "batch"], ["kinematics"], ["jacobian"], ["dynamics", "clearance"], ["ik"], ["sim"]],
+    "bravo7-core": [["error", "math", "random"], ["collision"], ["model"], ["spatial"], ["data", "batch"], ["kinematics"], ["jacobian"], ["dynamics", "clearance"], ["ik"], ["sim"], ["optimize"]],
     "bravo7-reach": [["codec", "ids", "kinematic"]],
     "bravo7-virtual-arm": [["axis"], ["firmware"], ["state"], ["server"]],
-    "bravo7-py": [["errors"], ["convert"], ["robot"], ["batch_calls", "collision", "describe", "pickle", "build", "kinematics", "dynamics", "regressor", "environment", "ik", "references", "reach", "virtual_arm"], ["controllers"], ["sim"]],
+    "bravo7-py": [["errors"], ["convert"], ["robot"], ["batch_calls", "collision", "describe", "pickle", "build", "kinematics", "dynamics", "regressor", "environment", "ik", "references", "reach", "virtual_arm"], ["controllers"], ["sim"], ["derivatives", "optimize"]],
 }
 PACKAGE = pathlib.Path(__file__).resolve().parents[1] / "python" / "bravo7"
 PYTHON_FLOORS = [

@@ -2,7 +2,6 @@
 
 use nalgebra::{DMatrix, DVector, IsometryMatrix3, Matrix6, Matrix6xX, Vector3, Vector6};
 
-use crate::dynamics::derivatives::BodyMotion;
 use crate::spatial::RigidInertia;
 
 use crate::error::{Error, Result};
@@ -23,6 +22,21 @@ pub struct Data {
     pub(crate) dyn_: DynamicsData,
     /// Buffers and results of the dynamics' derivatives.
     pub(crate) deriv: DerivativeData,
+}
+
+/// One body's motion in its own joint frame, as RNEA in the joint frames carries it: angular and
+/// linear velocity (`w`, `lin`, of the frame origin), angular and linear acceleration (`dw`, `dlin`,
+/// with gravity as the base acceleration `[−g; 0]`), and the free vectors gravity `g` and current
+/// `cur` in the frame's axes. Also the type of their derivatives (the recursion is linear in it);
+/// its operations are in `dynamics::derivatives`.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub(crate) struct BodyMotion {
+    pub w: Vector3<f64>,
+    pub lin: Vector3<f64>,
+    pub dw: Vector3<f64>,
+    pub dlin: Vector3<f64>,
+    pub g: Vector3<f64>,
+    pub cur: Vector3<f64>,
 }
 
 /// Buffers and results of `dynamics::derivatives` and `sim::step_derivatives`: the nominal pass's

@@ -30,25 +30,11 @@ use nalgebra::{DMatrix, Matrix3, Vector3, Vector6};
 use super::fluid::lift_force;
 use super::placements::{force_to_parent, joint_component, joint_placements};
 use super::world::check;
-use crate::data::Data;
+use crate::data::{BodyMotion, Data};
 use crate::error::{check_result, Result};
 use crate::model::derived::Cylinder;
 use crate::model::{JointKind, Model};
 use crate::spatial::cross_force;
-
-/// One body's motion in its own joint frame, as RNEA in the joint frames carries it: angular and
-/// linear velocity (`w`, `lin`, of the frame origin), angular and linear acceleration (`dw`, `dlin`,
-/// with gravity as the base acceleration `[−g; 0]`), and the free vectors gravity `g` and current
-/// `cur` in the frame's axes. Also the type of their derivatives (the recursion is linear in it).
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub(crate) struct BodyMotion {
-    pub w: Vector3<f64>,
-    pub lin: Vector3<f64>,
-    pub dw: Vector3<f64>,
-    pub dlin: Vector3<f64>,
-    pub g: Vector3<f64>,
-    pub cur: Vector3<f64>,
-}
 
 /// `−z × x`: the derivative of `Rz(θ)ᵀ x` by `θ`, for a vector `x` already in the rotated frame.
 #[inline(always)]
