@@ -194,3 +194,34 @@ def test_errors_name_the_argument():
         robot.step_derivatives(z, z, z, 1e-3, integrator="euler")
     with pytest.raises(bravo7.ShapeError, match="out"):
         robot.rnea_derivatives(z, z, z, out=np.empty((6, 6)))
+
+
+@pytest.mark.parametrize("name", bravo7.PRESETS)
+def test_tool_velocity_derivative_matches_pinocchios_frame_velocity_derivatives(name):
+    """∂v/∂q is the plain partial derivative of v = J(q) qd (five-point differences of bravo7's own
+    Jacobian times qd); Pinocchio's getFrameVelocityDerivatives of the URDF export's tool frame in
+    LOCAL_WORLD_ALIGNED takes the linear rows along the frame's motion, which is ∂v/∂q − ω × J_lin
+    (ω the tool's angular velocity, J_lin the Jacobian's linear rows): both, on 200 states; ∂v/∂qd
+    against the Jacobian."""
+    robot = bravo7.Robot.preset(name)
+    model = pin.buildModelFromXML(robot.to_urdf())
+    data = model.createData()
+    tool = model.getFrameId("tool")
+    q, v, a = states(robot, 200, 46)
+    ours = robot.tool_velocity_derivative(q, v)
+    jac = robot.jacobian(q)
+    worst = dict(fd=0.0, pinocchio=0.0, jacobian=0.0)
+    for k in range(len(q)):
+        fd = central(lambda x: robot.jacobian(x) @ v[k], q[k])
+        worst["fd"] = max(worst["fd"], relative(ours[k], fd))
+        qp = pin_configuration(model, q[k])
+        pin.computeForwardKinematicsDerivatives(model, data, qp, v[k], a[k])
+        dv_dq, dv_dv = pin.getFrameVelocityDerivatives(model, data, tool, pin.LOCAL_WORLD_ALIGNED)
+        omega = jac[k][3:] @ v[k]
+        along = ours[k].copy()
+        along[:3] -= np.cross(omega, jac[k][:3].T).T
+        worst["pinocchio"] = max(worst["pinocchio"], relative(along, dv_dq))
+        worst["jacobian"] = max(worst["jacobian"], relative(jac[k], dv_dv))
+    assert worst["fd"] < 1e-8 and worst["pinocchio"] < 1e-9 and worst["jacobian"] < 1e-12, worst
+    # Negative check: without the frame's motion term Pinocchio's derivative is not ours.
+    assert relative(ours[-1], dv_dq) > 1e-3 or np.abs(omega).max() < 1e-6

@@ -18,6 +18,8 @@ pub struct Data {
     pub(crate) tool: IsometryMatrix3<f64>,
     /// The last Jacobian computed (6 × dof, rows [linear; angular]).
     pub(crate) jacobian: Matrix6xX<f64>,
+    /// `∂(J q̇)/∂q` of `jacobian::tool_velocity_derivative`.
+    pub(crate) velocity_derivative: Matrix6xX<f64>,
     /// Buffers of the dynamics algorithms.
     pub(crate) dyn_: DynamicsData,
     /// Buffers and results of the dynamics' derivatives.
@@ -181,6 +183,7 @@ impl Data {
             joint_frames: vec![IsometryMatrix3::identity(); n],
             tool: IsometryMatrix3::identity(),
             jacobian: Matrix6xX::zeros(n),
+            velocity_derivative: Matrix6xX::zeros(n),
             dyn_: DynamicsData::new(n, model.dynamics().cylinder_capacity),
             deriv: DerivativeData::new(n),
         }

@@ -76,6 +76,40 @@ pub fn tool_jacobians_batch(model: &Model, data: &mut Data, qs: &[f64], frame: J
     .map_err(|(_, e)| e)
 }
 
+/// `∂(J(q) q̇)/∂q`, 6 × dof: the derivative of the tool's spatial velocity `v = J q̇` (rows
+/// `[linear; angular]`, world axes at the tool origin: the `World` Jacobian's) by the positions, at
+/// velocities `qd` — with `∂v/∂q̇ = J`, the pair Pinocchio's `getFrameVelocityDerivatives` gives in
+/// `LOCAL_WORLD_ALIGNED`. Column `k`: moving joint `k` turns (revolute) or slides (prismatic) what is
+/// beyond it, so with `v≤k`, `ω≤k` the velocity of joints `0..=k` alone and `p_t`, `p_k`, `z_k` the
+/// tool's and joint `k`'s origins and axis, a revolute `k` gives `[ω≤k × (z_k × (p_t − p_k)) + z_k ×
+/// (v − v≤k)_lin; z_k × (ω − ω≤k)]` and a prismatic one `[ω≤k × z_k; 0]`. Runs forward kinematics;
+/// the Jacobian is left in `data` as [`tool_jacobian`] leaves it. No allocation.
+pub fn tool_velocity_derivative<'d>(model: &Model, data: &'d mut Data, q: &[f64], qd: &[f64]) -> Result<&'d Matrix6xX<f64>> {
+    model.check_q("qd", qd)?;
+    forward_kinematics(model, data, q)?;
+    jacobian_at_frames(model, data, JacobianFrame::World);
+    let p_t = data.tool.translation.vector;
+    let total: Vector6<f64> = (0..model.dof()).map(|k| data.jacobian.fixed_view::<6, 1>(0, k) * qd[k]).sum();
+    let (v_all, w_all) = (total.fixed_rows::<3>(0).into_owned(), total.fixed_rows::<3>(3).into_owned());
+    let (mut v_to, mut w_to) = (Vector3::zeros(), Vector3::zeros());
+    for (k, joint) in model.joints().iter().enumerate() {
+        let column = data.jacobian.column(k);
+        v_to += column.fixed_rows::<3>(0) * qd[k];
+        w_to += column.fixed_rows::<3>(3) * qd[k];
+        let f = &data.joint_frames[k];
+        let z: Vector3<f64> = f.rotation.matrix().column(2).into_owned();
+        let (lin, ang) = match joint.kind {
+            JointKind::Revolute => (w_to.cross(&z.cross(&(p_t - f.translation.vector))) + z.cross(&(v_all - v_to)), z.cross(&(w_all - w_to))),
+            JointKind::Prismatic => (w_to.cross(&z), Vector3::zeros()),
+        };
+        let mut out = data.velocity_derivative.column_mut(k);
+        out.fixed_rows_mut::<3>(0).copy_from(&lin);
+        out.fixed_rows_mut::<3>(3).copy_from(&ang);
+    }
+    crate::error::check_result("tool_velocity_derivative", "q, qd", data.velocity_derivative.as_slice())?;
+    Ok(&data.velocity_derivative)
+}
+
 /// `J̇(q, v) v`: the tool's acceleration at `q̈ = 0`, rows `[linear; angular]` in world axes at the tool
 /// origin (the derivative of [`crate::jacobian::tool_jacobian`]'s `World` Jacobian times `v`). No gravity.
 pub fn tool_acceleration_bias(model: &Model, data: &mut Data, q: &[f64], v: &[f64]) -> Result<Vector6<f64>> {
@@ -95,4 +129,58 @@ pub fn tool_acceleration_bias(model: &Model, data: &mut Data, q: &[f64], v: &[f6
     let bias = Vector6::new(lin.x, lin.y, lin.z, alpha.x, alpha.y, alpha.z);
     crate::error::check_result("tool_acceleration_bias", "q, qd", bias.as_slice())?;
     Ok(bias)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::dynamics::test_chains::presets_and_random_chains;
+    use crate::model::presets;
+    use crate::random::Rng;
+
+    /// `∂(J q̇)/∂q` against five-point differences of `J(q) q̇` (h = 1e-4; smooth trigonometry:
+    /// agreement to 1e-8 of the largest entry) on 500 states of every preset and of random 1–8-joint
+    /// chains with prismatic joints; negative check: a revolute column with its sign flipped (the
+    /// turn the wrong way) fails it.
+    #[test]
+    fn tool_velocity_derivative_matches_differences_of_the_jacobian_times_velocity() {
+        let mut rng = Rng::new(97);
+        let mut checked = 0;
+        for model in presets_and_random_chains(&mut Rng::new(97)) {
+            let n = model.dof();
+            let (mut data, mut reference) = (Data::new(&model), Data::new(&model));
+            for _ in 0..500 {
+                let mut x = vec![0.0; 2 * n];
+                rng.fill_uniform(&mut x, -3.0, 3.0);
+                let (q, qd) = x.split_at(n);
+                let analytic = tool_velocity_derivative(&model, &mut data, q, qd).unwrap().clone();
+                let mut velocity = |q: &[f64]| {
+                    let j = tool_jacobian(&model, &mut reference, q, JacobianFrame::World).unwrap();
+                    (0..n).map(|k| j.fixed_view::<6, 1>(0, k) * qd[k]).sum::<Vector6<f64>>()
+                };
+                let h = 1e-4;
+                let mut worst = 0.0_f64;
+                let mut y = q.to_vec();
+                for k in 0..n {
+                    let mut at = |t: f64| {
+                        y[k] = q[k] + t;
+                        velocity(&y)
+                    };
+                    let (p1, m1, p2, m2) = (at(h), at(-h), at(2.0 * h), at(-2.0 * h));
+                    y[k] = q[k];
+                    let fd = ((p1 - m1) * 8.0 - (p2 - m2)) / (12.0 * h);
+                    worst = worst.max((fd - analytic.column(k)).amax());
+                    if k == n - 1 && model.joints()[k].kind == JointKind::Revolute && checked % 97 == 0 && analytic.column(k).amax() > 1e-3 {
+                        // The sign of the turn flipped must fail.
+                        assert!((fd + analytic.column(k)).amax() > 1e-6 * analytic.amax());
+                    }
+                }
+                assert!(worst <= 1e-8 * analytic.amax().max(1.0), "{}: {worst:e}\n{analytic}", model.name());
+                // ∂v/∂q̇ is the Jacobian, left in data.
+                assert_eq!(data.jacobian(), tool_jacobian(&model, &mut reference, q, JacobianFrame::World).unwrap());
+                checked += 1;
+            }
+        }
+        assert_eq!(checked, 500 * (presets::PRESET_NAMES.len() + 8));
+    }
 }

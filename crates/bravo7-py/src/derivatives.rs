@@ -206,6 +206,31 @@ impl Robot {
         })
     }
 
+    /// ``∂v/∂q`` of the tool's spatial velocity ``v = J(q) qd`` (rows ``[linear; angular]``, world
+    /// axes at the tool origin: ``jacobian(q)``'s frame), ``(6, dof)`` or ``(N, 6, dof)``; with
+    /// ``∂v/∂qd = jacobian(q)``: the pair Pinocchio's ``getFrameVelocityDerivatives`` gives in
+    /// ``LOCAL_WORLD_ALIGNED``.
+    #[pyo3(signature = (q, qd, *, threads=None, out=None))]
+    fn tool_velocity_derivative<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        qd: &Bound<'py, PyAny>,
+        #[pyo3(from_py_with = crate::convert::counts::threads_opt)] threads: Option<usize>,
+        out: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let n = self.dof;
+        self.map_configurations(py, threads, out, [("q", q), ("qd", qd)], &[6, n], |m, d, x, out| {
+            let dv = bravo7_core::jacobian::tool_velocity_derivative(m, d, x[0], x[1])?;
+            for r in 0..6 {
+                for c in 0..n {
+                    out[r * n + c] = dv[(r, c)];
+                }
+            }
+            Ok(())
+        })
+    }
+
     /// One simulator step and its linearisation, for MPC and iLQR: ``(x_next, A, B)`` for the state
     /// ``x = [q; qd]`` after ``dt`` seconds with the torque ``tau`` held, integrated as ``simulate``
     /// does (before torque saturation and end stops, which are not smooth), ``A = ∂x⁺/∂x``
