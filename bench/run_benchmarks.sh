@@ -16,10 +16,17 @@ if [ ! -x "$out/regressor_pin" ]; then
     defs="-DNDEBUG -DBOOST_MPL_LIMIT_LIST_SIZE=30 -DBOOST_MPL_LIMIT_VECTOR_SIZE=30 -DBOOST_MPL_CFG_NO_PREPROCESSED_HEADERS -DBOOST_FUSION_INVOKE_MAX_ARITY=12"
     g++ -std=c++17 -O3 -march=native -w $defs -I"$prefix/include" -I"$prefix/include/eigen3" bench/regressor_pin.cpp -o "$out/regressor_pin"
 fi
+# Pinocchio's derivatives (computeRNEADerivatives, computeABADerivatives, computeMinverse), the same way.
+if [ ! -x "$out/derivatives_pin" ]; then
+    prefix=$("$venv/bin/python" -c 'import sysconfig; print(sysconfig.get_paths()["purelib"])')/cmeel.prefix
+    defs="-DNDEBUG -DBOOST_MPL_LIMIT_LIST_SIZE=30 -DBOOST_MPL_LIMIT_VECTOR_SIZE=30 -DBOOST_MPL_CFG_NO_PREPROCESSED_HEADERS -DBOOST_FUSION_INVOKE_MAX_ARITY=12"
+    g++ -std=c++17 -O3 -march=native -w $defs -I"$prefix/include" -I"$prefix/include/eigen3" bench/derivatives_pin.cpp -o "$out/derivatives_pin"
+fi
 # The core against Pinocchio by alternating runs, each side's best (robust to a shared machine).
-cargo build --release --example core_timings --example water_cost
+cargo build --release --example core_timings --example water_cost --example derivative_timings
 "$venv/bin/python" bench/core_vs_pinocchio.py --pin "$out/bench_pin" --core target/release/examples/core_timings | tee "$out/core_vs_pinocchio.txt"
 taskset -c 1 target/release/examples/water_cost 300 | tee "$out/water_cost.txt"
+OMP_NUM_THREADS=1 "$venv/bin/python" bench/derivatives_benchmark.py --pin "$out/derivatives_pin" --core target/release/examples/derivative_timings | tee "$out/derivatives.txt"
 taskset -c 1 cargo bench --bench kinematics --bench dynamics --bench ik --bench sim -- --warm-up-time 1 --measurement-time 5 | tee "$out/criterion.txt"
 OMP_NUM_THREADS=1 taskset -c 1 "$venv/bin/python" bench/compare_pinocchio.py --cpp "$out/pinocchio_cpp.txt" | tee "$out/compare.txt"
 OMP_NUM_THREADS=1 taskset -c 1 "$venv/bin/python" bench/sim_benchmark.py | tee "$out/sim_python.txt"
