@@ -1,4 +1,6 @@
-//! The derivatives of the dynamics timed on the `thesis` model, in air and in fresh water, each as
+//! The derivatives of the dynamics timed on the `thesis` model in air (the model Pinocchio's side
+//! reads) and on the `bravo7` preset in air and in fresh water (its hydrodynamic cylinders: the
+//! thesis model has none), each as
 //! its best of many rounds over 1000 seeded random states (q in ±π, q̇ in ±2, q̈ in ±5, as
 //! `bench/derivatives_pin.cpp`), beside RNEA and ABA themselves and the central differences of them
 //! the derivatives replace (`4 dof` calls for `∂/∂q` and `∂/∂q̇`). `bench/derivatives_benchmark.py`
@@ -84,7 +86,7 @@ fn time(model: &Model, rounds: usize, label: &str) {
             *best = best.min(start.elapsed().as_nanos() as f64 / POOL as f64);
         }
     }
-    println!("bravo7 core, thesis model, {label}: best of {rounds} rounds of {POOL} calls, ns per call");
+    println!("bravo7 core, {label}: best of {rounds} rounds of {POOL} calls, ns per call");
     for (name, t) in names.iter().zip(best) {
         println!("  {name:<30} {t:9.1}");
     }
@@ -92,8 +94,10 @@ fn time(model: &Model, rounds: usize, label: &str) {
 
 fn main() {
     let rounds: usize = std::env::args().nth(1).map_or(100, |r| r.parse().expect("rounds"));
-    let air = presets::thesis().unwrap();
-    let water = air.clone().with_medium(Medium::fresh_water()).unwrap();
-    time(&air, rounds, "air");
-    time(&water, rounds, "fresh water");
+    let thesis = presets::thesis().unwrap();
+    let bravo7 = presets::bravo7().unwrap();
+    let water = bravo7.clone().with_medium(Medium::fresh_water()).unwrap();
+    time(&thesis, rounds, "thesis model, air");
+    time(&bravo7, rounds, "bravo7 preset, air");
+    time(&water, rounds, "bravo7 preset, fresh water");
 }

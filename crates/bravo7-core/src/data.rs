@@ -34,8 +34,12 @@ pub(crate) struct DerivativeData {
     pub post: Vec<BodyMotion>,
     /// The force each joint carries (its subtree's), in its frame.
     pub total: Vec<Vector6<f64>>,
-    /// One sweep's derivatives of the bodies' forces.
-    pub df: Vec<Vector6<f64>>,
+    /// `I v` of each body in the nominal pass (its inertia with the rods, its velocity).
+    pub iv: Vec<Vector6<f64>>,
+    /// One sweep's derivatives of the bodies' forces, by `q_k` and by `q̇_k`.
+    pub df: Vec<[Vector6<f64>; 2]>,
+    /// Joint `i`'s axis (motion subspace) in frame `k`, at `[k dof + i]` for `i ≤ k`.
+    pub axes: Vec<Vector6<f64>>,
     pub column: Vec<f64>,
     /// A Cholesky factor, `dof × dof` row-major.
     pub factor: Vec<f64>,
@@ -62,7 +66,9 @@ impl DerivativeData {
             pre: vec![BodyMotion::default(); n],
             post: vec![BodyMotion::default(); n],
             total: vec![Vector6::zeros(); n],
-            df: vec![Vector6::zeros(); n],
+            iv: vec![Vector6::zeros(); n],
+            df: vec![[Vector6::zeros(); 2]; n],
+            axes: vec![Vector6::zeros(); n * n],
             column: vec![0.0; n],
             factor: vec![0.0; n * n],
             dtau_dq: square(),

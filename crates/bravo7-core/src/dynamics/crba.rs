@@ -28,11 +28,18 @@ pub fn mass_matrix<'d>(model: &Model, data: &'d mut Data, q: &[f64]) -> Result<&
 fn mass_matrix_local<'d>(model: &Model, data: &'d mut Data, q: &[f64]) -> Result<&'d DMatrix<f64>> {
     data.check_model(model)?;
     model.check_q("q", q)?;
+    super::placements::joint_placements(model, q, &mut data.dyn_.xr, &mut data.dyn_.xp);
+    mass_matrix_on_placements(model, &mut data.dyn_);
+    Ok(&data.dyn_.mass)
+}
+
+/// The joint-frame composite-rigid-body algorithm on the placements already in `dd.xr`, `dd.xp`
+/// (RNEA's derivatives computed them in their nominal pass: no second sine and cosine).
+#[inline(always)]
+pub(crate) fn mass_matrix_on_placements(model: &Model, dd: &mut crate::data::DynamicsData) {
     let n = model.dof();
     let joints = model.joints();
-    super::placements::joint_placements(model, q, &mut data.dyn_.xr, &mut data.dyn_.xp);
     let dyn_ = &model.dynamics().joints;
-    let dd = &mut data.dyn_;
     let mut composite = super::inertial_inertia(&dyn_[n - 1]);
     for j in (0..n).rev() {
         // F = Ic S in frame j; S is +z angular (revolute) or +z linear (prismatic).
@@ -56,8 +63,7 @@ fn mass_matrix_local<'d>(model: &Model, data: &'d mut Data, q: &[f64]) -> Result
             composite = super::inertial_inertia(&dyn_[j - 1]).add(&composite.transformed(&dd.xr[j], &dd.xp[j]));
         }
     }
-    line_terms(model, &mut data.dyn_);
-    Ok(&data.dyn_.mass)
+    line_terms(model, dd);
 }
 
 /// Subtracts the added mass's rank-1 terms from the mass matrix (see [`mass_matrix`]), on the

@@ -69,16 +69,18 @@ fn six(a: &Vector3<f64>, b: &Vector3<f64>) -> Vector6<f64> {
 
 impl BodyMotion {
     /// The motion carried into the child frame placed at (`r`, `p`) in this one: `ω' = Rᵀ ω`,
-    /// `v' = Rᵀ (v + ω × p)`, the same for the accelerations, free vectors rotated. Linear.
+    /// `v' = Rᵀ (v + ω × p)`, the same for the accelerations, free vectors rotated. Linear. The free
+    /// vectors are read only in a fluid (gravity otherwise rides in the base acceleration) and the
+    /// current only when it flows: `carried` skips the rotations nobody reads (zeros stay zeros).
     #[inline(always)]
-    fn in_child(&self, r: &Matrix3<f64>, p: &Vector3<f64>) -> BodyMotion {
+    fn in_child(&self, r: &Matrix3<f64>, p: &Vector3<f64>, carried: Carried) -> BodyMotion {
         BodyMotion {
             w: r.tr_mul(&self.w),
             lin: r.tr_mul(&(self.lin + self.w.cross(p))),
             dw: r.tr_mul(&self.dw),
             dlin: r.tr_mul(&(self.dlin + self.dw.cross(p))),
-            g: r.tr_mul(&self.g),
-            cur: r.tr_mul(&self.cur),
+            g: if carried.gravity { r.tr_mul(&self.g) } else { self.g },
+            cur: if carried.current { r.tr_mul(&self.cur) } else { self.cur },
         }
     }
 
@@ -97,9 +99,7 @@ impl BodyMotion {
                 g: minus_z_cross(&self.g),
                 cur: minus_z_cross(&self.cur),
             },
-            JointKind::Prismatic => {
-                BodyMotion { lin: minus_z_cross(&self.w), dlin: minus_z_cross(&self.dw), ..BodyMotion::default() }
-            }
+            JointKind::Prismatic => BodyMotion { lin: minus_z_cross(&self.w), dlin: minus_z_cross(&self.dw), ..BodyMotion::default() },
         }
     }
 
@@ -141,6 +141,20 @@ impl BodyMotion {
         m
     }
 
+    /// [`Self::with_joint_derivative`] with `dqd = 0` (every column past its own joint).
+    #[inline(always)]
+    fn with_joint_tangent(d: &BodyMotion, kind: JointKind, qd: f64) -> BodyMotion {
+        let mut m = *d;
+        match kind {
+            JointKind::Revolute => {
+                m.dlin += Vector3::new(d.lin.y, -d.lin.x, 0.0) * qd;
+                m.dw += Vector3::new(d.w.y, -d.w.x, 0.0) * qd;
+            }
+            JointKind::Prismatic => m.dlin += Vector3::new(d.w.y, -d.w.x, 0.0) * qd,
+        }
+        m
+    }
+
     #[inline(always)]
     fn velocity(&self) -> Vector6<f64> {
         six(&self.lin, &self.w)
@@ -149,6 +163,20 @@ impl BodyMotion {
     #[inline(always)]
     fn acceleration(&self) -> Vector6<f64> {
         six(&self.dlin, &self.dw)
+    }
+}
+
+/// Which free vectors [`BodyMotion::in_child`] carries: gravity in a fluid, the current when it flows.
+#[derive(Debug, Clone, Copy)]
+struct Carried {
+    gravity: bool,
+    current: bool,
+}
+
+impl Carried {
+    fn of(model: &Model) -> Carried {
+        let dyn_ = model.dynamics();
+        Carried { gravity: dyn_.water, current: dyn_.flowing }
     }
 }
 
@@ -163,16 +191,15 @@ enum Forces {
     InertialOnly,
 }
 
-/// Body `i`'s force in its frame for its motion `m`: `I a + v ×* I v` with the rods' added mass in
-/// `I`, and in a fluid the lift (buoyancy and the rods' corrections) and each cylinder's lines and
-/// drag — what `rnea_joint_frames` computes, one cylinder at a time.
+/// Body `i`'s force in its frame for its motion `m` and `iv = I v`: `I a + v ×* I v` with the rods'
+/// added mass in `I`, and in a fluid the lift (buoyancy and the rods' corrections) and each
+/// cylinder's lines and drag — what `rnea_joint_frames` computes, one cylinder at a time.
 #[inline(always)]
-fn body_force(model: &Model, i: usize, m: &BodyMotion) -> Vector6<f64> {
+fn body_force(model: &Model, i: usize, m: &BodyMotion, iv: &Vector6<f64>) -> Vector6<f64> {
     let dyn_ = model.dynamics();
     let jd = &dyn_.joints[i];
     let inertia = super::inertial_inertia(jd);
-    let vel = m.velocity();
-    let mut f = inertia.mul(&m.acceleration()) + cross_force(&vel, &inertia.mul(&vel));
+    let mut f = inertia.mul(&m.acceleration()) + cross_force(&m.velocity(), iv);
     if dyn_.water {
         f += lift_force(model, jd, &m.g, &jd.lift_moment, &m.cur, &jd.rod_h, &m.w);
         let (start, end) = dyn_.cylinder_ranges[i];
@@ -183,27 +210,44 @@ fn body_force(model: &Model, i: usize, m: &BodyMotion) -> Vector6<f64> {
     f
 }
 
-/// The derivative of [`body_force`] for a derivative `d` of the motion `m`.
+/// The derivatives of [`body_force`] for `T` derivatives `d` of the motion `m` (`iv = I v`, kept
+/// by the nominal pass): the sweeps of `q_k` and `q̇_k` run together and share the body's loads and,
+/// in a fluid, its cylinders' nominal velocities and drag slopes.
 #[inline(always)]
-fn body_force_derivative(model: &Model, i: usize, m: &BodyMotion, d: &BodyMotion) -> Vector6<f64> {
+fn body_force_derivatives<const T: usize>(
+    model: &Model,
+    i: usize,
+    m: &BodyMotion,
+    iv: &Vector6<f64>,
+    d: &[BodyMotion; T],
+) -> [Vector6<f64>; T] {
     let dyn_ = model.dynamics();
     let jd = &dyn_.joints[i];
     let inertia = super::inertial_inertia(jd);
-    let (vel, dvel) = (m.velocity(), d.velocity());
-    let mut f = inertia.mul(&d.acceleration()) + cross_force(&dvel, &inertia.mul(&vel)) + cross_force(&vel, &inertia.mul(&dvel));
+    let vel = m.velocity();
+    // Loops, not `array::map`: its closure was measured out of line (`try_map`, 14 % of the time).
+    let mut f = [Vector6::zeros(); T];
+    for (f, d) in f.iter_mut().zip(d) {
+        let dvel = d.velocity();
+        *f = inertia.mul(&d.acceleration()) + cross_force(&dvel, iv) + cross_force(&vel, &inertia.mul(&dvel));
+    }
     if dyn_.water {
-        // The lift is linear in g; its current term −m (ω × c), −h × (ω × c) bilinear in ω and c.
-        let mut force = d.g * jd.lift_mass;
-        let mut moment = jd.lift_moment.cross(&d.g);
-        if dyn_.flowing {
-            let dwc = d.w.cross(&m.cur) + m.w.cross(&d.cur);
-            force -= dwc * jd.rod_mass;
-            moment -= jd.rod_h.cross(&dwc);
+        for (f, d) in f.iter_mut().zip(d) {
+            // The lift is linear in g; its current term −m (ω × c), −h × (ω × c) bilinear in ω and c.
+            let mut force = d.g * jd.lift_mass;
+            let mut moment = jd.lift_moment.cross(&d.g);
+            if dyn_.flowing {
+                let dwc = d.w.cross(&m.cur) + m.w.cross(&d.cur);
+                force -= dwc * jd.rod_mass;
+                moment -= jd.rod_h.cross(&dwc);
+            }
+            *f += six(&force, &moment);
         }
-        f += six(&force, &moment);
         let (start, end) = dyn_.cylinder_ranges[i];
         for cyl in &dyn_.cylinders[start..end] {
-            f += cylinder_force_derivative(cyl, m, d);
+            for (f, df) in f.iter_mut().zip(cylinder_force_derivatives(cyl, m, d)) {
+                *f += df;
+            }
         }
     }
     f
@@ -229,61 +273,76 @@ fn cylinder_force(cyl: &Cylinder, m: &BodyMotion) -> Vector6<f64> {
     six(&at_c, &moment)
 }
 
-/// The derivative of `n (b + c |n|)` for a derivative `dn` of `n`: `dn (b + c |n|) + c n (n · dn) / |n|`
-/// (the second term tends to zero with `n`: the drag is continuously differentiable).
+/// The derivative of the drag `n (b + c |n|)` is `dn (b + c |n|) + c n (n · dn) / |n|`: returns the
+/// scale `b + c |n|` and the vector `c n / |n|` (zero at `n = 0`: the drag is continuously
+/// differentiable), computed once for all the sweeps' `dn`.
 #[inline(always)]
-fn drag_derivative(n: &Vector3<f64>, dn: &Vector3<f64>, linear: f64, quadratic: f64) -> Vector3<f64> {
+fn drag_slope(n: &Vector3<f64>, linear: f64, quadratic: f64) -> (f64, Vector3<f64>) {
     let norm = n.norm();
-    let mut d = dn * (linear + quadratic * norm);
-    if norm > 0.0 {
-        d += n * (quadratic * n.dot(dn) / norm);
-    }
-    d
+    let along = if norm > 0.0 { n * (quadratic / norm) } else { Vector3::zeros() };
+    (linear + quadratic * norm, along)
 }
 
-/// The derivative of [`cylinder_force`] for a derivative `d` of the motion `m`.
+/// The derivatives of [`cylinder_force`] for `T` derivatives `d` of the motion `m`, the nominal
+/// part (velocities at the centre and the Gauss points, drag slopes) computed once.
 #[inline(always)]
-fn cylinder_force_derivative(cyl: &Cylinder, m: &BodyMotion, d: &BodyMotion) -> Vector6<f64> {
+fn cylinder_force_derivatives<const T: usize>(cyl: &Cylinder, m: &BodyMotion, d: &[BodyMotion; T]) -> [Vector6<f64>; T] {
     let (c, u, s) = (&cyl.center, &cyl.axis, cyl.gauss_offset);
     let vc = m.lin - m.cur + m.w.cross(c);
-    let dvc = d.lin - d.cur + d.w.cross(c);
-    let (along, dalong) = (u.dot(&vc), u.dot(&dvc));
-    let (vn, dvn) = (vc - u * along, dvc - u * dalong);
-    let dk = u.dot(&(d.dlin + d.g + d.dw.cross(c)));
-    let (wu, dwu) = (m.w.cross(u), d.w.cross(u));
+    let along = u.dot(&vc);
+    let vn = vc - u * along;
+    let wu = m.w.cross(u);
     let (n_plus, n_minus) = (vn + wu * s, vn - wu * s);
-    let (dn_plus, dn_minus) = (dvn + dwu * s, dvn - dwu * s);
-    let dd_plus = drag_derivative(&n_plus, &dn_plus, cyl.linear, cyl.quadratic_normal);
-    let dd_minus = drag_derivative(&n_minus, &dn_minus, cyl.linear, cyl.quadratic_normal);
+    let (scale_plus, slope_plus) = drag_slope(&n_plus, cyl.linear, cyl.quadratic_normal);
+    let (scale_minus, slope_minus) = drag_slope(&n_minus, cyl.linear, cyl.quadratic_normal);
     let m_a = cyl.added_mass;
-    let (m_along, dm_along) = (m_a * along, m_a * dalong);
+    let m_along = m_a * along;
     // d(α|α|) = 2|α| dα.
-    let dat_c = dd_plus + dd_minus + u * (4.0 * cyl.quadratic_axial * along.abs() * dalong - m_a * dk) - dwu * m_along - wu * dm_along;
-    let dmoment = c.cross(&dat_c) + u.cross(&((dd_plus - dd_minus) * s + dvn * m_along + vn * dm_along));
-    six(&dat_c, &dmoment)
+    let axial = 4.0 * cyl.quadratic_axial * along.abs();
+    let mut out = [Vector6::zeros(); T];
+    for (out, d) in out.iter_mut().zip(d) {
+        let dvc = d.lin - d.cur + d.w.cross(c);
+        let dalong = u.dot(&dvc);
+        let dvn = dvc - u * dalong;
+        let dk = u.dot(&(d.dlin + d.g + d.dw.cross(c)));
+        let dwu = d.w.cross(u);
+        let (dn_plus, dn_minus) = (dvn + dwu * s, dvn - dwu * s);
+        let dd_plus = dn_plus * scale_plus + slope_plus * n_plus.dot(&dn_plus);
+        let dd_minus = dn_minus * scale_minus + slope_minus * n_minus.dot(&dn_minus);
+        let dm_along = m_a * dalong;
+        let dat_c = dd_plus + dd_minus + u * (axial * dalong - m_a * dk) - dwu * m_along - wu * dm_along;
+        let dmoment = c.cross(&dat_c) + u.cross(&((dd_plus - dd_minus) * s + dvn * m_along + vn * dm_along));
+        *out = six(&dat_c, &dmoment);
+    }
+    out
 }
 
 /// The nominal pass: RNEA in the joint frames at (`q`, `v`, `a`) with `forces`, recording each body's
-/// motion before (`pre`) and after (`post`) its joint's own motion and the force each joint carries
-/// (`total`, its frame); the torques into `data.dyn_.tau`. `q`, `v`, `a` must be checked.
+/// motion before (`pre`) and after (`post`) its joint's own motion, `I v` (`iv`) and the force each
+/// joint carries (`total`, its frame); the torques into `data.dyn_.tau`. `q`, `v`, `a` must be checked.
 fn nominal_pass(model: &Model, data: &mut Data, q: &[f64], v: &[f64], a: &[f64], forces: Forces) {
     let n = model.dof();
     let joints = model.joints();
     let dyn_ = model.dynamics();
+    let carried = Carried::of(model);
     let (dd, dv) = (&mut data.dyn_, &mut data.deriv);
     joint_placements(model, q, &mut dd.xr, &mut dd.xp);
     let gravity = if forces == Forces::InertialOnly { Vector3::zeros() } else { dyn_.gravity };
     let current = if forces == Forces::All && dyn_.flowing { dyn_.current } else { Vector3::zeros() };
     let g0 = dd.xr[0].tr_mul(&gravity);
-    let mut m = BodyMotion { g: g0, cur: dd.xr[0].tr_mul(&current), dlin: -g0, ..BodyMotion::default() };
+    // In air gravity is only the base acceleration: the free vector stays zero, never carried.
+    let free_g = if carried.gravity { g0 } else { Vector3::zeros() };
+    let mut m = BodyMotion { g: free_g, cur: dd.xr[0].tr_mul(&current), dlin: -g0, ..BodyMotion::default() };
     for i in 0..n {
         if i > 0 {
-            m = m.in_child(&dd.xr[i], &dd.xp[i]);
+            m = m.in_child(&dd.xr[i], &dd.xp[i], carried);
         }
         dv.pre[i] = m;
         m = m.with_joint(joints[i].kind, v[i], a[i]);
         dv.post[i] = m;
-        dd.f[i] = body_force(model, i, &m);
+        let iv = super::inertial_inertia(&dyn_.joints[i]).mul(&m.velocity());
+        dv.iv[i] = iv;
+        dd.f[i] = body_force(model, i, &m, &iv);
     }
     let mut f = Vector6::zeros();
     for i in (0..n).rev() {
@@ -297,64 +356,95 @@ fn nominal_pass(model: &Model, data: &mut Data, q: &[f64], v: &[f64], a: &[f64],
     }
 }
 
-/// Which coordinate a derivative sweep differentiates by.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Coordinate {
-    Position(usize),
-    Velocity(usize),
+/// Joint `kind`'s axis in its own frame, as a motion `[linear; angular]`.
+#[inline(always)]
+fn joint_axis(kind: JointKind) -> Vector6<f64> {
+    match kind {
+        JointKind::Revolute => Vector6::new(0.0, 0.0, 0.0, 0.0, 0.0, 1.0),
+        JointKind::Prismatic => Vector6::new(0.0, 0.0, 1.0, 0.0, 0.0, 0.0),
+    }
 }
 
-/// One derivative sweep after [`nominal_pass`]: the torques' derivative by `coordinate`, into
-/// `out` (`dof` long).
+/// Every joint's axis in the frames after it, `data.deriv.axes[k n + i]` = joint `i`'s axis in frame
+/// `k` (`i ≤ k`), on the nominal pass's placements: the motion transform `ω' = Rᵀ ω`,
+/// `v' = Rᵀ (v + ω × p)`, one placement at a time.
+fn joint_axes(model: &Model, data: &mut Data) {
+    let n = model.dof();
+    let joints = model.joints();
+    let (dd, axes) = (&data.dyn_, &mut data.deriv.axes);
+    for k in 0..n {
+        for i in 0..k {
+            let a = axes[(k - 1) * n + i];
+            let (lin, ang) = (a.fixed_rows::<3>(0).into_owned(), a.fixed_rows::<3>(3).into_owned());
+            let (r, p) = (&dd.xr[k], &dd.xp[k]);
+            axes[k * n + i] = six(&r.tr_mul(&(lin + ang.cross(p))), &r.tr_mul(&ang));
+        }
+        axes[k * n + k] = joint_axis(joints[k].kind);
+    }
+}
+
+/// Column `k` of `∂τ/∂q` and, if `T = 2`, of `∂τ/∂q̇`, after [`nominal_pass`] and [`joint_axes`]:
+/// the derivatives by `q_k` and `q̇_k` carried side by side (both vanish before joint `k`) down the
+/// bodies from `k` and back up to joint `k`; the rows before `k` are the force at joint `k` (with,
+/// for `q_k`, the derivative of its placement) through the joint axes in frame `k`:
+/// `S_iᵀ X*_{i←k} f = (X_{k←i} S_i)ᵀ f`.
 #[inline(always)]
-fn derivative_sweep(model: &Model, data: &mut Data, v: &[f64], coordinate: Coordinate, out: &mut [f64]) {
+fn column_sweeps<const T: usize>(model: &Model, data: &mut Data, v: &[f64], k: usize) {
     let n = model.dof();
     let joints = model.joints();
     let dyn_ = model.dynamics();
-    let (dd, dv) = (&mut data.dyn_, &mut data.deriv);
-    let k = match coordinate {
-        Coordinate::Position(k) | Coordinate::Velocity(k) => k,
-    };
-    // Forward: the bodies from k on.
-    let mut d = BodyMotion::default();
-    for i in k..n {
-        if i > k {
-            d = d.in_child(&dd.xr[i], &dd.xp[i]);
-        }
-        let pre = dv.pre[i];
-        let dqd = match coordinate {
-            Coordinate::Position(_) => {
-                if i == k {
-                    d = pre.placement_derivative(joints[k].kind);
-                }
-                0.0
-            }
-            Coordinate::Velocity(_) => f64::from(u8::from(i == k)),
-        };
-        d = pre.with_joint_derivative(&d, joints[i].kind, v[i], dqd);
-        dv.df[i] = body_force_derivative(model, i, &dv.post[i], &d);
+    let carried = Carried::of(model);
+    let (dd, dv) = (&data.dyn_, &mut data.deriv);
+    // Forward: the bodies from k on. At k, q_k turns (or slides) the frame; q̇_k adds to its motion.
+    let pre = &dv.pre[k];
+    let kind = joints[k].kind;
+    let mut d = [BodyMotion::default(); T];
+    d[0] = BodyMotion::with_joint_tangent(&pre.placement_derivative(kind), kind, v[k]);
+    if T == 2 {
+        d[T - 1] = pre.with_joint_derivative(&BodyMotion::default(), kind, v[k], 1.0);
     }
-    // Backward: the forces' derivatives carried up, with the derivative of joint k's placement.
-    let mut df = Vector6::zeros();
-    for i in (0..n).rev() {
+    dv.df[k][..T].copy_from_slice(&body_force_derivatives(model, k, &dv.post[k], &dv.iv[k], &d));
+    for i in k + 1..n {
+        let (r, p) = (&dd.xr[i], &dd.xp[i]);
+        for d in &mut d {
+            *d = BodyMotion::with_joint_tangent(&d.in_child(r, p, carried), joints[i].kind, v[i]);
+        }
+        dv.df[i][..T].copy_from_slice(&body_force_derivatives(model, i, &dv.post[i], &dv.iv[i], &d));
+    }
+    // Backward: the forces' derivatives carried up to joint k.
+    let mut df = [Vector6::zeros(); T];
+    let (dq, dqd) = (dv.dtau_dq.as_mut_slice(), dv.dtau_dv.as_mut_slice());
+    for i in (k..n).rev() {
         if i + 1 < n {
-            df = force_to_parent(&dd.xr[i + 1], &dd.xp[i + 1], &df);
-            if coordinate == Coordinate::Position(i + 1) {
-                let total = &dv.total[i + 1];
-                let (force, moment) = (total.fixed_rows::<3>(0).into_owned(), total.fixed_rows::<3>(3).into_owned());
-                let turned = match joints[i + 1].kind {
-                    JointKind::Revolute => six(&z_cross(&force), &z_cross(&moment)),
-                    JointKind::Prismatic => six(&Vector3::zeros(), &z_cross(&force)),
-                };
-                df += force_to_parent(&dd.xr[i + 1], &dd.xp[i + 1], &turned);
+            for f in &mut df {
+                *f = force_to_parent(&dd.xr[i + 1], &dd.xp[i + 1], f);
             }
         }
-        if i >= k {
-            df += dv.df[i];
+        for (f, fi) in df.iter_mut().zip(&dv.df[i]) {
+            *f += fi;
         }
-        out[i] = joint_component(joints[i].kind, &df);
-        if coordinate == Coordinate::Velocity(i) {
-            out[i] += dyn_.joints[i].friction.damping(v[i]);
+        dq[k * n + i] = joint_component(joints[i].kind, &df[0]);
+        if T == 2 {
+            dqd[k * n + i] = joint_component(joints[i].kind, &df[T - 1]);
+        }
+    }
+    if T == 2 {
+        dqd[k * n + k] += dyn_.joints[k].friction.damping(v[k]);
+    }
+    if k > 0 {
+        // Turning joint k's frame (or sliding it) turns the force it carries, seen from before it.
+        let total = &dv.total[k];
+        let (force, moment) = (total.fixed_rows::<3>(0).into_owned(), total.fixed_rows::<3>(3).into_owned());
+        df[0] += match kind {
+            JointKind::Revolute => six(&z_cross(&force), &z_cross(&moment)),
+            JointKind::Prismatic => six(&Vector3::zeros(), &z_cross(&force)),
+        };
+        for i in 0..k {
+            let axis = &dv.axes[k * n + i];
+            dq[k * n + i] = axis.dot(&df[0]);
+            if T == 2 {
+                dqd[k * n + i] = axis.dot(&df[T - 1]);
+            }
         }
     }
 }
@@ -362,17 +452,14 @@ fn derivative_sweep(model: &Model, data: &mut Data, v: &[f64], coordinate: Coord
 /// `∂τ/∂q` into `data.deriv.dtau_dq` and, if `velocities`, `∂τ/∂q̇` into `data.deriv.dtau_dv`, at the
 /// state of the last [`nominal_pass`].
 fn derivative_matrices(model: &Model, data: &mut Data, v: &[f64], velocities: bool) {
-    let n = model.dof();
-    let mut column = std::mem::take(&mut data.deriv.column);
-    for k in 0..n {
-        derivative_sweep(model, data, v, Coordinate::Position(k), &mut column);
-        data.deriv.dtau_dq.column_mut(k).copy_from_slice(&column);
+    joint_axes(model, data);
+    for k in 0..model.dof() {
         if velocities {
-            derivative_sweep(model, data, v, Coordinate::Velocity(k), &mut column);
-            data.deriv.dtau_dv.column_mut(k).copy_from_slice(&column);
+            column_sweeps::<2>(model, data, v, k);
+        } else {
+            column_sweeps::<1>(model, data, v, k);
         }
     }
-    data.deriv.column = column;
 }
 
 /// The derivatives of inverse dynamics ([`super::rnea`]) at one state, borrowed from the workspace.
@@ -398,7 +485,9 @@ pub fn rnea_derivatives<'d>(model: &Model, data: &'d mut Data, q: &[f64], v: &[f
     derivative_matrices(model, data, v, true);
     check_result("rnea_derivatives", "q, qd, qdd", data.deriv.dtau_dq.as_slice())?;
     check_result("rnea_derivatives", "q, qd, qdd", data.deriv.dtau_dv.as_slice())?;
-    super::mass_matrix(model, data, q)?;
+    // The mass matrix on the nominal pass's placements (no second sine and cosine).
+    super::crba::mass_matrix_on_placements(model, &mut data.dyn_);
+    check_result("mass_matrix", "q", data.dyn_.mass.as_slice())?;
     Ok(RneaDerivatives { dtau_dq: &data.deriv.dtau_dq, dtau_dv: &data.deriv.dtau_dv, mass: &data.dyn_.mass })
 }
 
@@ -454,13 +543,41 @@ fn invert_mass_matrix(model: &Model, data: &mut Data) -> Result<()> {
             "is not positive definite at this configuration (a joint whose bodies have no inertia about its axis): give the model bodies or armature",
         ));
     }
+    // L⁻¹ in place (column by column: entry (i, j) needs L's row i, still intact right of j),
+    // then M⁻¹ = L⁻ᵀ L⁻¹, whose entry (i, j) sums over k ≥ max(i, j) only: n³/3 multiplications
+    // instead of n substitutions of n² each.
+    let l = &mut dv.factor;
     for j in 0..n {
-        dv.column.fill(0.0);
-        dv.column[j] = 1.0;
-        crate::math::cholesky_substitute(&dv.factor, n, &mut dv.column);
-        dv.minv.column_mut(j).copy_from_slice(&dv.column);
+        l[j * n + j] = 1.0 / l[j * n + j];
+        for i in j + 1..n {
+            let row = &l[i * n..i * n + i];
+            let sum: f64 = (j..i).map(|k| row[k] * l[k * n + j]).sum();
+            l[i * n + j] = -sum / l[i * n + i];
+        }
+    }
+    let minv = dv.minv.as_mut_slice();
+    for j in 0..n {
+        for i in 0..=j {
+            let entry: f64 = (j..n).map(|k| l[k * n + i] * l[k * n + j]).sum();
+            minv[j * n + i] = entry;
+            minv[i * n + j] = entry;
+        }
     }
     Ok(())
+}
+
+/// `out = −M⁻¹ x` (`dof × dof` each, column-major) as axpys down `M⁻¹`'s contiguous columns (the
+/// generic product indexes, with bounds checks, across them).
+fn minus_minv_times(n: usize, minv: &DMatrix<f64>, x: &DMatrix<f64>, out: &mut DMatrix<f64>) {
+    let (minv, x, out) = (minv.as_slice(), x.as_slice(), out.as_mut_slice());
+    for (column, x) in out.chunks_exact_mut(n).zip(x.chunks_exact(n)) {
+        column.fill(0.0);
+        for (m, &s) in minv.chunks_exact(n).zip(x) {
+            for (o, m) in column.iter_mut().zip(m) {
+                *o -= m * s;
+            }
+        }
+    }
 }
 
 /// `M(q)⁻¹` (`dof × dof`), the inverse of the mass matrix with added mass and armature. No
@@ -504,8 +621,9 @@ fn aba_derivatives_at(model: &Model, data: &mut Data, q: &[f64], v: &[f64], qdd:
     rnea_derivatives(model, data, q, v, qdd)?;
     invert_mass_matrix(model, data)?;
     let dv = &mut data.deriv;
-    crate::math::mul_add(&mut dv.dqdd_dq, -1.0, &dv.minv, &dv.dtau_dq, 0.0);
-    crate::math::mul_add(&mut dv.dqdd_dv, -1.0, &dv.minv, &dv.dtau_dv, 0.0);
+    let n = model.dof();
+    minus_minv_times(n, &dv.minv, &dv.dtau_dq, &mut dv.dqdd_dq);
+    minus_minv_times(n, &dv.minv, &dv.dtau_dv, &mut dv.dqdd_dv);
     check_result("aba_derivatives", "q, qd, tau", dv.dqdd_dq.as_slice())?;
     check_result("aba_derivatives", "q, qd, tau", dv.dqdd_dv.as_slice())?;
     check_result("aba_derivatives", "q, qd, tau", dv.minv.as_slice())?;

@@ -15,7 +15,7 @@
 //! part (no current, no drag, no friction), with `Ṁ − 2C` skew-symmetric.
 
 mod aba;
-mod crba;
+pub(crate) mod crba;
 pub(crate) mod derivatives;
 mod energy;
 mod fluid;
