@@ -3,6 +3,7 @@
 use nalgebra::{DMatrix, DVector, IsometryMatrix3, Matrix6, Matrix6xX, Vector3, Vector6};
 
 use crate::dynamics::derivatives::BodyMotion;
+use crate::dynamics::pairs::PairForce;
 use crate::spatial::RigidInertia;
 
 use crate::error::{Error, Result};
@@ -37,7 +38,7 @@ pub(crate) struct DerivativeData {
     /// `I v` of each body in the nominal pass (its inertia with the rods, its velocity).
     pub iv: Vec<Vector6<f64>>,
     /// One sweep's derivatives of the bodies' forces, by `q_k` and by `q̇_k`.
-    pub df: Vec<[Vector6<f64>; 2]>,
+    pub df: Vec<PairForce>,
     /// Joint `i`'s axis (motion subspace) in frame `k`, at `[k dof + i]` for `i ≤ k`.
     pub axes: Vec<Vector6<f64>>,
     pub column: Vec<f64>,
@@ -67,7 +68,7 @@ impl DerivativeData {
             post: vec![BodyMotion::default(); n],
             total: vec![Vector6::zeros(); n],
             iv: vec![Vector6::zeros(); n],
-            df: vec![[Vector6::zeros(); 2]; n],
+            df: vec![PairForce::default(); n],
             axes: vec![Vector6::zeros(); n * n],
             column: vec![0.0; n],
             factor: vec![0.0; n * n],

@@ -28,6 +28,7 @@
 use nalgebra::{DMatrix, Matrix3, Vector3, Vector6};
 
 use super::fluid::lift_force;
+use super::pairs::{Lanes, Pair3, PairForce};
 use super::placements::{force_to_parent, joint_component, joint_placements};
 use super::world::check;
 use crate::data::Data;
@@ -210,49 +211,6 @@ fn body_force(model: &Model, i: usize, m: &BodyMotion, iv: &Vector6<f64>) -> Vec
     f
 }
 
-/// The derivatives of [`body_force`] for `T` derivatives `d` of the motion `m` (`iv = I v`, kept
-/// by the nominal pass): the sweeps of `q_k` and `q̇_k` run together and share the body's loads and,
-/// in a fluid, its cylinders' nominal velocities and drag slopes.
-#[inline(always)]
-fn body_force_derivatives<const T: usize>(
-    model: &Model,
-    i: usize,
-    m: &BodyMotion,
-    iv: &Vector6<f64>,
-    d: &[BodyMotion; T],
-) -> [Vector6<f64>; T] {
-    let dyn_ = model.dynamics();
-    let jd = &dyn_.joints[i];
-    let inertia = super::inertial_inertia(jd);
-    let vel = m.velocity();
-    // Loops, not `array::map`: its closure was measured out of line (`try_map`, 14 % of the time).
-    let mut f = [Vector6::zeros(); T];
-    for (f, d) in f.iter_mut().zip(d) {
-        let dvel = d.velocity();
-        *f = inertia.mul(&d.acceleration()) + cross_force(&dvel, iv) + cross_force(&vel, &inertia.mul(&dvel));
-    }
-    if dyn_.water {
-        for (f, d) in f.iter_mut().zip(d) {
-            // The lift is linear in g; its current term −m (ω × c), −h × (ω × c) bilinear in ω and c.
-            let mut force = d.g * jd.lift_mass;
-            let mut moment = jd.lift_moment.cross(&d.g);
-            if dyn_.flowing {
-                let dwc = d.w.cross(&m.cur) + m.w.cross(&d.cur);
-                force -= dwc * jd.rod_mass;
-                moment -= jd.rod_h.cross(&dwc);
-            }
-            *f += six(&force, &moment);
-        }
-        let (start, end) = dyn_.cylinder_ranges[i];
-        for cyl in &dyn_.cylinders[start..end] {
-            for (f, df) in f.iter_mut().zip(cylinder_force_derivatives(cyl, m, d)) {
-                *f += df;
-            }
-        }
-    }
-    f
-}
-
 /// A cylinder's lines (the added mass's rank-1 part) and drag, in its joint frame, about the frame's
 /// origin: the expression of `fluid::cylinder_forces` for one cylinder (see `fluid::add_fluid_forces`
 /// for its derivation).
@@ -273,9 +231,102 @@ fn cylinder_force(cyl: &Cylinder, m: &BodyMotion) -> Vector6<f64> {
     six(&at_c, &moment)
 }
 
+/// The derivatives by `q_k` (lane 0) and `q̇_k` (lane 1) of a body's motion, side by side (see
+/// [`super::pairs`]).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+struct MotionPair {
+    w: Pair3,
+    lin: Pair3,
+    dw: Pair3,
+    dlin: Pair3,
+    g: Pair3,
+    cur: Pair3,
+}
+
+impl MotionPair {
+    /// Sets lane `l` to `m`.
+    #[inline(always)]
+    fn set_lane(&mut self, l: usize, m: &BodyMotion) {
+        self.w.set_lane(l, &m.w);
+        self.lin.set_lane(l, &m.lin);
+        self.dw.set_lane(l, &m.dw);
+        self.dlin.set_lane(l, &m.dlin);
+        self.g.set_lane(l, &m.g);
+        self.cur.set_lane(l, &m.cur);
+    }
+
+    /// [`BodyMotion::in_child`] in each lane.
+    #[inline(always)]
+    fn in_child(&self, r: &Matrix3<f64>, p: &Vector3<f64>, carried: Carried) -> MotionPair {
+        MotionPair {
+            w: self.w.rotated_back(r),
+            lin: self.lin.add(&self.w.cross(p)).rotated_back(r),
+            dw: self.dw.rotated_back(r),
+            dlin: self.dlin.add(&self.dw.cross(p)).rotated_back(r),
+            g: if carried.gravity { self.g.rotated_back(r) } else { self.g },
+            cur: if carried.current { self.cur.rotated_back(r) } else { self.cur },
+        }
+    }
+
+    /// [`BodyMotion::with_joint_tangent`] in each lane (`x + (x.y, −x.x, 0) q̇ = x − (z × x) q̇`).
+    #[inline(always)]
+    fn with_joint(&self, kind: JointKind, qd: f64) -> MotionPair {
+        let mut m = *self;
+        match kind {
+            JointKind::Revolute => {
+                m.dlin = m.dlin.sub(&self.lin.z_cross().scale(qd));
+                m.dw = m.dw.sub(&self.w.z_cross().scale(qd));
+            }
+            JointKind::Prismatic => m.dlin = m.dlin.sub(&self.w.z_cross().scale(qd)),
+        }
+        m
+    }
+}
+
+#[inline(always)]
+fn lanes(f: impl Fn(usize) -> f64) -> Lanes {
+    [f(0), f(1)]
+}
+
+/// The derivatives of [`body_force`] in both lanes of `d`, derivatives of the motion `m`
+/// (`iv = I v`, kept by the nominal pass): `I a' + v' ×* I v + v ×* I v'`, and in a fluid the
+/// lift's and the cylinders' derivatives.
+#[inline(always)]
+fn body_force_pair(model: &Model, i: usize, m: &BodyMotion, iv: &Vector6<f64>, d: &MotionPair) -> PairForce {
+    let dyn_ = model.dynamics();
+    let jd = &dyn_.joints[i];
+    let (mass, h, i_o) = (jd.inertial_mass, &jd.inertial_h, &jd.inertial_i);
+    let (big_f, big_n) = (iv.fixed_rows::<3>(0).into_owned(), iv.fixed_rows::<3>(3).into_owned());
+    // I x = [m x_v − h × x_ω; I_O x_ω + h × x_v], for the acceleration and the velocity.
+    let ia_f = d.dlin.scale(mass).sub(&d.dw.crossed_by(h));
+    let ia_n = d.dw.rotated(i_o).add(&d.dlin.crossed_by(h));
+    let iv_f = d.lin.scale(mass).sub(&d.w.crossed_by(h));
+    let iv_n = d.w.rotated(i_o).add(&d.lin.crossed_by(h));
+    // v ×* f = [ω × F; v × F + ω × n].
+    let mut force = ia_f.add(&d.w.cross(&big_f)).add(&iv_f.crossed_by(&m.w));
+    let mut moment = ia_n.add(&d.lin.cross(&big_f).add(&d.w.cross(&big_n))).add(&iv_f.crossed_by(&m.lin).add(&iv_n.crossed_by(&m.w)));
+    if dyn_.water {
+        // The lift is linear in g; its current term −m (ω × c), −h × (ω × c) bilinear in ω and c.
+        force = force.add(&d.g.scale(jd.lift_mass));
+        moment = moment.add(&d.g.crossed_by(&jd.lift_moment));
+        if dyn_.flowing {
+            let dwc = d.w.cross(&m.cur).add(&d.cur.crossed_by(&m.w));
+            force = force.sub(&dwc.scale(jd.rod_mass));
+            moment = moment.sub(&dwc.crossed_by(&jd.rod_h));
+        }
+        let mut f = PairForce { force, moment };
+        let (start, end) = dyn_.cylinder_ranges[i];
+        for cyl in &dyn_.cylinders[start..end] {
+            f = f.add(&cylinder_force_pair(cyl, m, d));
+        }
+        return f;
+    }
+    PairForce { force, moment }
+}
+
 /// The derivative of the drag `n (b + c |n|)` is `dn (b + c |n|) + c n (n · dn) / |n|`: returns the
 /// scale `b + c |n|` and the vector `c n / |n|` (zero at `n = 0`: the drag is continuously
-/// differentiable), computed once for all the sweeps' `dn`.
+/// differentiable), computed once for both lanes.
 #[inline(always)]
 fn drag_slope(n: &Vector3<f64>, linear: f64, quadratic: f64) -> (f64, Vector3<f64>) {
     let norm = n.norm();
@@ -283,10 +334,10 @@ fn drag_slope(n: &Vector3<f64>, linear: f64, quadratic: f64) -> (f64, Vector3<f6
     (linear + quadratic * norm, along)
 }
 
-/// The derivatives of [`cylinder_force`] for `T` derivatives `d` of the motion `m`, the nominal
-/// part (velocities at the centre and the Gauss points, drag slopes) computed once.
+/// The derivatives of [`cylinder_force`] in both lanes of `d`, the nominal part (velocities at the
+/// centre and the Gauss points, drag slopes) computed once.
 #[inline(always)]
-fn cylinder_force_derivatives<const T: usize>(cyl: &Cylinder, m: &BodyMotion, d: &[BodyMotion; T]) -> [Vector6<f64>; T] {
+fn cylinder_force_pair(cyl: &Cylinder, m: &BodyMotion, d: &MotionPair) -> PairForce {
     let (c, u, s) = (&cyl.center, &cyl.axis, cyl.gauss_offset);
     let vc = m.lin - m.cur + m.w.cross(c);
     let along = u.dot(&vc);
@@ -299,22 +350,19 @@ fn cylinder_force_derivatives<const T: usize>(cyl: &Cylinder, m: &BodyMotion, d:
     let m_along = m_a * along;
     // d(α|α|) = 2|α| dα.
     let axial = 4.0 * cyl.quadratic_axial * along.abs();
-    let mut out = [Vector6::zeros(); T];
-    for (out, d) in out.iter_mut().zip(d) {
-        let dvc = d.lin - d.cur + d.w.cross(c);
-        let dalong = u.dot(&dvc);
-        let dvn = dvc - u * dalong;
-        let dk = u.dot(&(d.dlin + d.g + d.dw.cross(c)));
-        let dwu = d.w.cross(u);
-        let (dn_plus, dn_minus) = (dvn + dwu * s, dvn - dwu * s);
-        let dd_plus = dn_plus * scale_plus + slope_plus * n_plus.dot(&dn_plus);
-        let dd_minus = dn_minus * scale_minus + slope_minus * n_minus.dot(&dn_minus);
-        let dm_along = m_a * dalong;
-        let dat_c = dd_plus + dd_minus + u * (axial * dalong - m_a * dk) - dwu * m_along - wu * dm_along;
-        let dmoment = c.cross(&dat_c) + u.cross(&((dd_plus - dd_minus) * s + dvn * m_along + vn * dm_along));
-        *out = six(&dat_c, &dmoment);
-    }
-    out
+    let dvc = d.lin.sub(&d.cur).add(&d.w.cross(c));
+    let dalong = dvc.dot(u);
+    let dvn = dvc.sub(&Pair3::times(u, &dalong));
+    let dk = d.dlin.add(&d.g).add(&d.dw.cross(c)).dot(u);
+    let dwu = d.w.cross(u);
+    let (dn_plus, dn_minus) = (dvn.add(&dwu.scale(s)), dvn.sub(&dwu.scale(s)));
+    let dd_plus = dn_plus.scale(scale_plus).add(&Pair3::times(&slope_plus, &dn_plus.dot(&n_plus)));
+    let dd_minus = dn_minus.scale(scale_minus).add(&Pair3::times(&slope_minus, &dn_minus.dot(&n_minus)));
+    let dm_along = lanes(|l| m_a * dalong[l]);
+    let axial_force = Pair3::times(u, &lanes(|l| axial * dalong[l] - m_a * dk[l]));
+    let dat_c = dd_plus.add(&dd_minus).add(&axial_force).sub(&dwu.scale(m_along)).sub(&Pair3::times(&wu, &dm_along));
+    let couple = dd_plus.sub(&dd_minus).scale(s).add(&dvn.scale(m_along)).add(&Pair3::times(&vn, &dm_along));
+    PairForce { force: dat_c, moment: dat_c.crossed_by(c).add(&couple.crossed_by(u)) }
 }
 
 /// The nominal pass: RNEA in the joint frames at (`q`, `v`, `a`) with `forces`, recording each body's
@@ -383,13 +431,13 @@ fn joint_axes(model: &Model, data: &mut Data) {
     }
 }
 
-/// Column `k` of `∂τ/∂q` and, if `T = 2`, of `∂τ/∂q̇`, after [`nominal_pass`] and [`joint_axes`]:
-/// the derivatives by `q_k` and `q̇_k` carried side by side (both vanish before joint `k`) down the
-/// bodies from `k` and back up to joint `k`; the rows before `k` are the force at joint `k` (with,
-/// for `q_k`, the derivative of its placement) through the joint axes in frame `k`:
-/// `S_iᵀ X*_{i←k} f = (X_{k←i} S_i)ᵀ f`.
+/// Column `k` of `∂τ/∂q` and, if `velocities`, of `∂τ/∂q̇`, after [`nominal_pass`] and
+/// [`joint_axes`]: the derivatives by `q_k` and `q̇_k` carried side by side (both vanish before
+/// joint `k`; see [`super::pairs`]) down the bodies from `k` and back up to joint `k`; the rows
+/// before `k` are the force at joint `k` (with, for `q_k`, the derivative of its placement) through
+/// the joint axes in frame `k`: `S_iᵀ X*_{i←k} f = (X_{k←i} S_i)ᵀ f`.
 #[inline(always)]
-fn column_sweeps<const T: usize>(model: &Model, data: &mut Data, v: &[f64], k: usize) {
+fn column_sweeps(model: &Model, data: &mut Data, v: &[f64], k: usize, velocities: bool) {
     let n = model.dof();
     let joints = model.joints();
     let dyn_ = model.dynamics();
@@ -398,52 +446,49 @@ fn column_sweeps<const T: usize>(model: &Model, data: &mut Data, v: &[f64], k: u
     // Forward: the bodies from k on. At k, q_k turns (or slides) the frame; q̇_k adds to its motion.
     let pre = &dv.pre[k];
     let kind = joints[k].kind;
-    let mut d = [BodyMotion::default(); T];
-    d[0] = BodyMotion::with_joint_tangent(&pre.placement_derivative(kind), kind, v[k]);
-    if T == 2 {
-        d[T - 1] = pre.with_joint_derivative(&BodyMotion::default(), kind, v[k], 1.0);
-    }
-    dv.df[k][..T].copy_from_slice(&body_force_derivatives(model, k, &dv.post[k], &dv.iv[k], &d));
+    let mut d = MotionPair::default();
+    d.set_lane(0, &BodyMotion::with_joint_tangent(&pre.placement_derivative(kind), kind, v[k]));
+    d.set_lane(1, &pre.with_joint_derivative(&BodyMotion::default(), kind, v[k], 1.0));
+    dv.df[k] = body_force_pair(model, k, &dv.post[k], &dv.iv[k], &d);
     for i in k + 1..n {
-        let (r, p) = (&dd.xr[i], &dd.xp[i]);
-        for d in &mut d {
-            *d = BodyMotion::with_joint_tangent(&d.in_child(r, p, carried), joints[i].kind, v[i]);
-        }
-        dv.df[i][..T].copy_from_slice(&body_force_derivatives(model, i, &dv.post[i], &dv.iv[i], &d));
+        d = d.in_child(&dd.xr[i], &dd.xp[i], carried).with_joint(joints[i].kind, v[i]);
+        dv.df[i] = body_force_pair(model, i, &dv.post[i], &dv.iv[i], &d);
     }
     // Backward: the forces' derivatives carried up to joint k.
-    let mut df = [Vector6::zeros(); T];
+    let mut df = PairForce::default();
     let (dq, dqd) = (dv.dtau_dq.as_mut_slice(), dv.dtau_dv.as_mut_slice());
+    let component = |kind: JointKind, f: &PairForce| match kind {
+        JointKind::Revolute => f.moment.0[2],
+        JointKind::Prismatic => f.force.0[2],
+    };
     for i in (k..n).rev() {
         if i + 1 < n {
-            for f in &mut df {
-                *f = force_to_parent(&dd.xr[i + 1], &dd.xp[i + 1], f);
-            }
+            df = df.to_parent(&dd.xr[i + 1], &dd.xp[i + 1]);
         }
-        for (f, fi) in df.iter_mut().zip(&dv.df[i]) {
-            *f += fi;
-        }
-        dq[k * n + i] = joint_component(joints[i].kind, &df[0]);
-        if T == 2 {
-            dqd[k * n + i] = joint_component(joints[i].kind, &df[T - 1]);
+        df = df.add(&dv.df[i]);
+        let c = component(joints[i].kind, &df);
+        dq[k * n + i] = c[0];
+        if velocities {
+            dqd[k * n + i] = c[1];
         }
     }
-    if T == 2 {
+    if velocities {
         dqd[k * n + k] += dyn_.joints[k].friction.damping(v[k]);
     }
     if k > 0 {
         // Turning joint k's frame (or sliding it) turns the force it carries, seen from before it.
         let total = &dv.total[k];
         let (force, moment) = (total.fixed_rows::<3>(0).into_owned(), total.fixed_rows::<3>(3).into_owned());
-        df[0] += match kind {
+        let turned = match kind {
             JointKind::Revolute => six(&z_cross(&force), &z_cross(&moment)),
             JointKind::Prismatic => six(&Vector3::zeros(), &z_cross(&force)),
         };
+        df.set_lane(0, &(df.lane(0) + turned));
         for i in 0..k {
-            let axis = &dv.axes[k * n + i];
-            dq[k * n + i] = axis.dot(&df[0]);
-            if T == 2 {
-                dqd[k * n + i] = axis.dot(&df[T - 1]);
+            let c = df.dot(&dv.axes[k * n + i]);
+            dq[k * n + i] = c[0];
+            if velocities {
+                dqd[k * n + i] = c[1];
             }
         }
     }
@@ -454,11 +499,7 @@ fn column_sweeps<const T: usize>(model: &Model, data: &mut Data, v: &[f64], k: u
 fn derivative_matrices(model: &Model, data: &mut Data, v: &[f64], velocities: bool) {
     joint_axes(model, data);
     for k in 0..model.dof() {
-        if velocities {
-            column_sweeps::<2>(model, data, v, k);
-        } else {
-            column_sweeps::<1>(model, data, v, k);
-        }
+        column_sweeps(model, data, v, k, velocities);
     }
 }
 

@@ -20,6 +20,7 @@ pub(crate) mod derivatives;
 mod energy;
 mod fluid;
 mod gravity;
+pub(crate) mod pairs;
 mod placements;
 pub mod regressor;
 mod rnea;
