@@ -2,7 +2,7 @@
 
 use nalgebra::{DMatrix, DVector, IsometryMatrix3, Matrix6, Matrix6xX, Vector3, Vector6};
 
-use crate::dynamics::derivatives::BodyMotion;
+use crate::dynamics::derivatives::{BodyMotion, CylinderNominal};
 use crate::dynamics::pairs::PairForce;
 use crate::spatial::RigidInertia;
 
@@ -39,6 +39,8 @@ pub(crate) struct DerivativeData {
     pub iv: Vec<Vector6<f64>>,
     /// One sweep's derivatives of the bodies' forces, by `q_k` and by `q̇_k`.
     pub df: Vec<PairForce>,
+    /// Each cylinder's nominal velocities and drag slopes (`cylinder_capacity` of them).
+    pub cylinders: Vec<CylinderNominal>,
     /// Joint `i`'s axis (motion subspace) in frame `k`, at `[k dof + i]` for `i ≤ k`.
     pub axes: Vec<Vector6<f64>>,
     pub column: Vec<f64>,
@@ -61,7 +63,7 @@ pub(crate) struct DerivativeData {
 }
 
 impl DerivativeData {
-    fn new(n: usize) -> Self {
+    fn new(n: usize, cylinders: usize) -> Self {
         let square = || DMatrix::zeros(n, n);
         DerivativeData {
             pre: vec![BodyMotion::default(); n],
@@ -70,6 +72,7 @@ impl DerivativeData {
             iv: vec![Vector6::zeros(); n],
             df: vec![PairForce::default(); n],
             axes: vec![Vector6::zeros(); n * n],
+            cylinders: vec![CylinderNominal::default(); cylinders],
             column: vec![0.0; n],
             factor: vec![0.0; n * n],
             dtau_dq: square(),
@@ -175,7 +178,7 @@ impl Data {
             tool: IsometryMatrix3::identity(),
             jacobian: Matrix6xX::zeros(n),
             dyn_: DynamicsData::new(n, model.dynamics().cylinder_capacity),
-            deriv: DerivativeData::new(n),
+            deriv: DerivativeData::new(n, model.dynamics().cylinder_capacity),
         }
     }
 

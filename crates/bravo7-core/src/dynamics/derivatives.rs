@@ -289,10 +289,10 @@ fn lanes(f: impl Fn(usize) -> f64) -> Lanes {
 }
 
 /// The derivatives of [`body_force`] in both lanes of `d`, derivatives of the motion `m`
-/// (`iv = I v`, kept by the nominal pass): `I a' + v' ×* I v + v ×* I v'`, and in a fluid the
-/// lift's and the cylinders' derivatives.
+/// (`iv = I v` and the cylinders' nominal parts kept by the nominal pass): `I a' + v' ×* I v +
+/// v ×* I v'`, and in a fluid the lift's and the cylinders' derivatives.
 #[inline(always)]
-fn body_force_pair(model: &Model, i: usize, m: &BodyMotion, iv: &Vector6<f64>, d: &MotionPair) -> PairForce {
+fn body_force_pair(model: &Model, i: usize, m: &BodyMotion, iv: &Vector6<f64>, cylinders: &[CylinderNominal], d: &MotionPair) -> PairForce {
     let dyn_ = model.dynamics();
     let jd = &dyn_.joints[i];
     let (mass, h, i_o) = (jd.inertial_mass, &jd.inertial_h, &jd.inertial_i);
@@ -316,8 +316,8 @@ fn body_force_pair(model: &Model, i: usize, m: &BodyMotion, iv: &Vector6<f64>, d
         }
         let mut f = PairForce { force, moment };
         let (start, end) = dyn_.cylinder_ranges[i];
-        for cyl in &dyn_.cylinders[start..end] {
-            f = f.add(&cylinder_force_pair(cyl, m, d));
+        for (cyl, nominal) in dyn_.cylinders[start..end].iter().zip(&cylinders[start..end]) {
+            f = f.add(&cylinder_force_pair(cyl, nominal, d));
         }
         return f;
     }
@@ -334,22 +334,57 @@ fn drag_slope(n: &Vector3<f64>, linear: f64, quadratic: f64) -> (f64, Vector3<f6
     (linear + quadratic * norm, along)
 }
 
-/// The derivatives of [`cylinder_force`] in both lanes of `d`, the nominal part (velocities at the
-/// centre and the Gauss points, drag slopes) computed once.
+/// What a cylinder's derivatives need of its nominal motion: the normal velocity at its centre
+/// (`vn`), `ω × u`, the normal velocities at the Gauss points and the drag's slopes there
+/// ([`drag_slope`]), `m_a α` and the axial drag's slope. Computed once by the nominal pass (two
+/// square roots and divisions), read by every sweep that reaches the cylinder's body.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub(crate) struct CylinderNominal {
+    vn: Vector3<f64>,
+    wu: Vector3<f64>,
+    n_plus: Vector3<f64>,
+    n_minus: Vector3<f64>,
+    slope_plus: Vector3<f64>,
+    slope_minus: Vector3<f64>,
+    scale_plus: f64,
+    scale_minus: f64,
+    m_along: f64,
+    axial: f64,
+}
+
+impl CylinderNominal {
+    #[inline(always)]
+    fn new(cyl: &Cylinder, m: &BodyMotion) -> CylinderNominal {
+        let (c, u, s) = (&cyl.center, &cyl.axis, cyl.gauss_offset);
+        let vc = m.lin - m.cur + m.w.cross(c);
+        let along = u.dot(&vc);
+        let vn = vc - u * along;
+        let wu = m.w.cross(u);
+        let (n_plus, n_minus) = (vn + wu * s, vn - wu * s);
+        let (scale_plus, slope_plus) = drag_slope(&n_plus, cyl.linear, cyl.quadratic_normal);
+        let (scale_minus, slope_minus) = drag_slope(&n_minus, cyl.linear, cyl.quadratic_normal);
+        CylinderNominal {
+            vn,
+            wu,
+            n_plus,
+            n_minus,
+            slope_plus,
+            slope_minus,
+            scale_plus,
+            scale_minus,
+            m_along: cyl.added_mass * along,
+            // d(α|α|) = 2|α| dα.
+            axial: 4.0 * cyl.quadratic_axial * along.abs(),
+        }
+    }
+}
+
+/// The derivatives of [`cylinder_force`] in both lanes of `d`, on the cylinder's nominal part.
 #[inline(always)]
-fn cylinder_force_pair(cyl: &Cylinder, m: &BodyMotion, d: &MotionPair) -> PairForce {
+fn cylinder_force_pair(cyl: &Cylinder, nominal: &CylinderNominal, d: &MotionPair) -> PairForce {
     let (c, u, s) = (&cyl.center, &cyl.axis, cyl.gauss_offset);
-    let vc = m.lin - m.cur + m.w.cross(c);
-    let along = u.dot(&vc);
-    let vn = vc - u * along;
-    let wu = m.w.cross(u);
-    let (n_plus, n_minus) = (vn + wu * s, vn - wu * s);
-    let (scale_plus, slope_plus) = drag_slope(&n_plus, cyl.linear, cyl.quadratic_normal);
-    let (scale_minus, slope_minus) = drag_slope(&n_minus, cyl.linear, cyl.quadratic_normal);
+    let CylinderNominal { vn, wu, n_plus, n_minus, slope_plus, slope_minus, scale_plus, scale_minus, m_along, axial } = *nominal;
     let m_a = cyl.added_mass;
-    let m_along = m_a * along;
-    // d(α|α|) = 2|α| dα.
-    let axial = 4.0 * cyl.quadratic_axial * along.abs();
     let dvc = d.lin.sub(&d.cur).add(&d.w.cross(c));
     let dalong = dvc.dot(u);
     let dvn = dvc.sub(&Pair3::times(u, &dalong));
@@ -391,6 +426,12 @@ fn nominal_pass(model: &Model, data: &mut Data, q: &[f64], v: &[f64], a: &[f64],
         let iv = super::inertial_inertia(&dyn_.joints[i]).mul(&m.velocity());
         dv.iv[i] = iv;
         dd.f[i] = body_force(model, i, &m, &iv);
+        if dyn_.water {
+            let (start, end) = dyn_.cylinder_ranges[i];
+            for (cyl, nominal) in dyn_.cylinders[start..end].iter().zip(&mut dv.cylinders[start..end]) {
+                *nominal = CylinderNominal::new(cyl, &m);
+            }
+        }
     }
     let mut f = Vector6::zeros();
     for i in (0..n).rev() {
@@ -449,10 +490,10 @@ fn column_sweeps(model: &Model, data: &mut Data, v: &[f64], k: usize, velocities
     let mut d = MotionPair::default();
     d.set_lane(0, &BodyMotion::with_joint_tangent(&pre.placement_derivative(kind), kind, v[k]));
     d.set_lane(1, &pre.with_joint_derivative(&BodyMotion::default(), kind, v[k], 1.0));
-    dv.df[k] = body_force_pair(model, k, &dv.post[k], &dv.iv[k], &d);
+    dv.df[k] = body_force_pair(model, k, &dv.post[k], &dv.iv[k], &dv.cylinders, &d);
     for i in k + 1..n {
         d = d.in_child(&dd.xr[i], &dd.xp[i], carried).with_joint(joints[i].kind, v[i]);
-        dv.df[i] = body_force_pair(model, i, &dv.post[i], &dv.iv[i], &d);
+        dv.df[i] = body_force_pair(model, i, &dv.post[i], &dv.iv[i], &dv.cylinders, &d);
     }
     // Backward: the forces' derivatives carried up to joint k.
     let mut df = PairForce::default();
