@@ -504,7 +504,7 @@ fn column_sweeps(model: &Model, data: &mut Data, v: &[f64], k: usize, velocities
     };
     for i in (k..n).rev() {
         if i + 1 < n {
-            df = df.to_parent(&dd.xr[i + 1], &dd.xp[i + 1]);
+            df = df.carried_to_parent(&dd.xr[i + 1], &dd.xp[i + 1]);
         }
         df = df.add(&dv.df[i]);
         let c = component(joints[i].kind, &df);

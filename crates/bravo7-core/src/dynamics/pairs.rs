@@ -54,12 +54,6 @@ impl Pair3 {
         each(|e, l| v[e] * s[l])
     }
 
-    /// Each lane times its lane's scalar.
-    #[inline(always)]
-    pub fn scale_lanes(&self, s: &Lanes) -> Pair3 {
-        each(|e, l| self.0[e][l] * s[l])
-    }
-
     /// `self × v` in each lane.
     #[inline(always)]
     pub fn cross(&self, v: &Vector3<f64>) -> Pair3 {
@@ -138,7 +132,7 @@ impl PairForce {
 
     /// [`super::placements::force_to_parent`] in each lane: `F' = R F`, `n' = R n + p × F'`.
     #[inline(always)]
-    pub fn to_parent(&self, r: &Matrix3<f64>, p: &Vector3<f64>) -> PairForce {
+    pub fn carried_to_parent(&self, r: &Matrix3<f64>, p: &Vector3<f64>) -> PairForce {
         let force = self.force.rotated(r);
         PairForce { force, moment: self.moment.rotated(r).add(&force.crossed_by(p)) }
     }
@@ -179,7 +173,6 @@ mod tests {
                 close(x.rotated(&r).lane(l), r * y);
                 close(x.rotated_back(&r).lane(l), r.tr_mul(y));
                 close(x.z_cross().lane(l), Vector3::z().cross(y));
-                close(x.scale_lanes(&s).lane(l), y * s[l]);
                 close(Pair3::times(&v, &s).lane(l), v * s[l]);
                 assert!((x.dot(&v)[l] - y.dot(&v)).abs() < 1e-15);
             }
