@@ -648,16 +648,16 @@ fn invert_mass_matrix(model: &Model, data: &mut Data) -> Result<()> {
     Ok(())
 }
 
-/// `out = −M⁻¹ x` (`dof × dof` each, column-major) as axpys down `M⁻¹`'s contiguous columns (the
-/// generic product indexes, with bounds checks, across them).
+/// `out = −M⁻¹ x` (`dof × dof` each, column-major). `M⁻¹` is exactly symmetric (both triangles are
+/// written with one value), so its row `i` is its contiguous column `i`: every entry is a dot
+/// product of two contiguous columns summed in a register, in the generic product's order. (The
+/// axpy form, down the output's column, stored and reloaded it at every step: `perf` put the
+/// code `aba_derivatives` inlines at 17.5 % of its time with it, 13.7 % without.)
 fn minus_minv_times(n: usize, minv: &DMatrix<f64>, x: &DMatrix<f64>, out: &mut DMatrix<f64>) {
     let (minv, x, out) = (minv.as_slice(), x.as_slice(), out.as_mut_slice());
     for (column, x) in out.chunks_exact_mut(n).zip(x.chunks_exact(n)) {
-        column.fill(0.0);
-        for (m, &s) in minv.chunks_exact(n).zip(x) {
-            for (o, m) in column.iter_mut().zip(m) {
-                *o -= m * s;
-            }
+        for (o, row) in column.iter_mut().zip(minv.chunks_exact(n)) {
+            *o = -row.iter().zip(x).map(|(m, x)| m * x).sum::<f64>();
         }
     }
 }
