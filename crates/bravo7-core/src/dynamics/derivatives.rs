@@ -2,13 +2,15 @@
 //! dynamics, `∂q̈/∂q`, `∂q̈/∂q̇`, `M⁻¹` of forward dynamics, and `∂g/∂q` of the holding torque.
 //!
 //! **Method.** The chain rule applied by hand, line by line, to RNEA in the joint frames
-//! (`rnea.rs`): a forward-mode recursion carrying, for one joint coordinate at a time, the
-//! derivative of every body's velocity, acceleration, gravity and current (in its own frame) down the
-//! chain, the derivative of each body's force (its inertia, and in a fluid its buoyancy, added mass
-//! and the drag of its cylinders at both Gauss points, relative to the current) and the derivative of
-//! the forces carried back up. It is recursive and exact (no finite differences, no tape); a
-//! derivative with respect to `q_k` or `q̇_k` is zero on the bodies before joint `k`, so the forward
-//! sweeps cost `n (n + 1) / 2` body updates for each of the two matrices.
+//! (`rnea.rs`): a forward-mode recursion carrying, for one joint at a time and its two coordinates
+//! `q_k`, `q̇_k` side by side (two lanes, `pairs.rs`), the derivative of every body's velocity,
+//! acceleration, gravity and current (in its own frame) down the chain, the derivative of each
+//! body's force (its inertia, and in a fluid its buoyancy, added mass and the drag of its cylinders
+//! at both Gauss points, relative to the current) and the derivative of the forces carried back up.
+//! It is recursive and exact (no finite differences, no tape); a derivative with respect to `q_k`
+//! or `q̇_k` is zero on the bodies before joint `k`, so the sweeps cost `n (n + 1) / 2` body updates
+//! down and as many up, and the rows before `k` are dot products of the earlier joints' axes (in
+//! frame `k`) with the force at joint `k`.
 //!
 //! Why not Carpentier & Mansard (RSS 2018) or IDSVA (Singh, Russell & Wensing 2022): both are
 //! closed forms for rigid bodies, whose force is `I a + v ×* I v` in world axes. Here a body's force
