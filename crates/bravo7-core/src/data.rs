@@ -2,6 +2,7 @@
 
 use nalgebra::{DMatrix, DVector, IsometryMatrix3, Matrix6, Matrix6xX, Vector3, Vector6};
 
+use crate::lanes::PairForce;
 use crate::spatial::RigidInertia;
 
 use crate::error::{Error, Result};
@@ -41,6 +42,24 @@ pub(crate) struct BodyMotion {
     pub cur: Vector3<f64>,
 }
 
+/// What a cylinder's derivatives need of its nominal motion: the normal velocity at its centre
+/// (`vn`), `ω × u`, the normal velocities at the Gauss points and the drag's slopes there
+/// (`dynamics::derivatives::drag_slope`), `m_a α` and the axial drag's slope. Computed once by the nominal pass (two
+/// square roots and divisions), read by every sweep that reaches the cylinder's body.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub(crate) struct CylinderNominal {
+    pub vn: Vector3<f64>,
+    pub wu: Vector3<f64>,
+    pub n_plus: Vector3<f64>,
+    pub n_minus: Vector3<f64>,
+    pub slope_plus: Vector3<f64>,
+    pub slope_minus: Vector3<f64>,
+    pub scale_plus: f64,
+    pub scale_minus: f64,
+    pub m_along: f64,
+    pub axial: f64,
+}
+
 /// Buffers and results of `dynamics::derivatives` and `sim::step_derivatives`: the nominal pass's
 /// body motions and forces (joint frames), the derivative matrices (`dof × dof`), and the step's
 /// linearisation (`2 dof` rows).
@@ -50,8 +69,14 @@ pub(crate) struct DerivativeData {
     pub post: Vec<BodyMotion>,
     /// The force each joint carries (its subtree's), in its frame.
     pub total: Vec<Vector6<f64>>,
-    /// One sweep's derivatives of the bodies' forces.
-    pub df: Vec<Vector6<f64>>,
+    /// `I v` of each body in the nominal pass (its inertia with the rods, its velocity).
+    pub iv: Vec<Vector6<f64>>,
+    /// One sweep's derivatives of the bodies' forces, by `q_k` and by `q̇_k`.
+    pub df: Vec<PairForce>,
+    /// Each cylinder's nominal velocities and drag slopes (`cylinder_capacity` of them).
+    pub cylinders: Vec<CylinderNominal>,
+    /// Joint `i`'s axis (motion subspace) in frame `k`, at `[k dof + i]` for `i ≤ k`.
+    pub axes: Vec<Vector6<f64>>,
     pub column: Vec<f64>,
     /// A Cholesky factor, `dof × dof` row-major.
     pub factor: Vec<f64>,
@@ -72,13 +97,16 @@ pub(crate) struct DerivativeData {
 }
 
 impl DerivativeData {
-    fn new(n: usize) -> Self {
+    fn new(n: usize, cylinders: usize) -> Self {
         let square = || DMatrix::zeros(n, n);
         DerivativeData {
             pre: vec![BodyMotion::default(); n],
             post: vec![BodyMotion::default(); n],
             total: vec![Vector6::zeros(); n],
-            df: vec![Vector6::zeros(); n],
+            iv: vec![Vector6::zeros(); n],
+            df: vec![PairForce::default(); n],
+            axes: vec![Vector6::zeros(); n * n],
+            cylinders: vec![CylinderNominal::default(); cylinders],
             column: vec![0.0; n],
             factor: vec![0.0; n * n],
             dtau_dq: square(),
@@ -185,7 +213,7 @@ impl Data {
             jacobian: Matrix6xX::zeros(n),
             velocity_derivative: Matrix6xX::zeros(n),
             dyn_: DynamicsData::new(n, model.dynamics().cylinder_capacity),
-            deriv: DerivativeData::new(n),
+            deriv: DerivativeData::new(n, model.dynamics().cylinder_capacity),
         }
     }
 

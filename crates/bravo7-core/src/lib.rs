@@ -58,6 +58,7 @@ pub mod error;
 pub mod ik;
 pub mod jacobian;
 pub mod kinematics;
+pub(crate) mod lanes;
 pub mod math;
 pub mod model;
 pub mod optimize;

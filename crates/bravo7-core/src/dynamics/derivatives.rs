@@ -2,13 +2,15 @@
 //! dynamics, `∂q̈/∂q`, `∂q̈/∂q̇`, `M⁻¹` of forward dynamics, and `∂g/∂q` of the holding torque.
 //!
 //! **Method.** The chain rule applied by hand, line by line, to RNEA in the joint frames
-//! (`rnea.rs`): a forward-mode recursion carrying, for one joint coordinate at a time, the
-//! derivative of every body's velocity, acceleration, gravity and current (in its own frame) down the
-//! chain, the derivative of each body's force (its inertia, and in a fluid its buoyancy, added mass
-//! and the drag of its cylinders at both Gauss points, relative to the current) and the derivative of
-//! the forces carried back up. It is recursive and exact (no finite differences, no tape); a
-//! derivative with respect to `q_k` or `q̇_k` is zero on the bodies before joint `k`, so the forward
-//! sweeps cost `n (n + 1) / 2` body updates for each of the two matrices.
+//! (`rnea.rs`): a forward-mode recursion carrying, for one joint at a time and its two coordinates
+//! `q_k`, `q̇_k` side by side (two lanes, `crate::lanes`), the derivative of every body's velocity,
+//! acceleration, gravity and current (in its own frame) down the chain, the derivative of each
+//! body's force (its inertia, and in a fluid its buoyancy, added mass and the drag of its cylinders
+//! at both Gauss points, relative to the current) and the derivative of the forces carried back up.
+//! It is recursive and exact (no finite differences, no tape); a derivative with respect to `q_k`
+//! or `q̇_k` is zero on the bodies before joint `k`, so the sweeps cost `n (n + 1) / 2` body updates
+//! down and as many up, and the rows before `k` are dot products of the earlier joints' axes (in
+//! frame `k`) with the force at joint `k`.
 //!
 //! Why not Carpentier & Mansard (RSS 2018) or IDSVA (Singh, Russell & Wensing 2022): both are
 //! closed forms for rigid bodies, whose force is `I a + v ×* I v` in world axes. Here a body's force
@@ -30,7 +32,8 @@ use nalgebra::{DMatrix, Matrix3, Vector3, Vector6};
 use super::fluid::lift_force;
 use super::placements::{force_to_parent, joint_component, joint_placements};
 use super::world::check;
-use crate::data::{BodyMotion, Data};
+use crate::data::{BodyMotion, CylinderNominal, Data};
+use crate::lanes::{Lanes, Pair3, PairForce};
 use crate::error::{check_result, Result};
 use crate::model::derived::Cylinder;
 use crate::model::{JointKind, Model};
@@ -55,16 +58,18 @@ fn six(a: &Vector3<f64>, b: &Vector3<f64>) -> Vector6<f64> {
 
 impl BodyMotion {
     /// The motion carried into the child frame placed at (`r`, `p`) in this one: `ω' = Rᵀ ω`,
-    /// `v' = Rᵀ (v + ω × p)`, the same for the accelerations, free vectors rotated. Linear.
+    /// `v' = Rᵀ (v + ω × p)`, the same for the accelerations, free vectors rotated. Linear. The free
+    /// vectors are read only in a fluid (gravity otherwise rides in the base acceleration) and the
+    /// current only when it flows: `carried` skips the rotations nobody reads (zeros stay zeros).
     #[inline(always)]
-    fn in_child(&self, r: &Matrix3<f64>, p: &Vector3<f64>) -> BodyMotion {
+    fn in_child(&self, r: &Matrix3<f64>, p: &Vector3<f64>, carried: Carried) -> BodyMotion {
         BodyMotion {
             w: r.tr_mul(&self.w),
             lin: r.tr_mul(&(self.lin + self.w.cross(p))),
             dw: r.tr_mul(&self.dw),
             dlin: r.tr_mul(&(self.dlin + self.dw.cross(p))),
-            g: r.tr_mul(&self.g),
-            cur: r.tr_mul(&self.cur),
+            g: if carried.gravity { r.tr_mul(&self.g) } else { self.g },
+            cur: if carried.current { r.tr_mul(&self.cur) } else { self.cur },
         }
     }
 
@@ -83,9 +88,7 @@ impl BodyMotion {
                 g: minus_z_cross(&self.g),
                 cur: minus_z_cross(&self.cur),
             },
-            JointKind::Prismatic => {
-                BodyMotion { lin: minus_z_cross(&self.w), dlin: minus_z_cross(&self.dw), ..BodyMotion::default() }
-            }
+            JointKind::Prismatic => BodyMotion { lin: minus_z_cross(&self.w), dlin: minus_z_cross(&self.dw), ..BodyMotion::default() },
         }
     }
 
@@ -127,6 +130,20 @@ impl BodyMotion {
         m
     }
 
+    /// [`Self::with_joint_derivative`] with `dqd = 0` (every column past its own joint).
+    #[inline(always)]
+    fn with_joint_tangent(d: &BodyMotion, kind: JointKind, qd: f64) -> BodyMotion {
+        let mut m = *d;
+        match kind {
+            JointKind::Revolute => {
+                m.dlin += Vector3::new(d.lin.y, -d.lin.x, 0.0) * qd;
+                m.dw += Vector3::new(d.w.y, -d.w.x, 0.0) * qd;
+            }
+            JointKind::Prismatic => m.dlin += Vector3::new(d.w.y, -d.w.x, 0.0) * qd,
+        }
+        m
+    }
+
     #[inline(always)]
     fn velocity(&self) -> Vector6<f64> {
         six(&self.lin, &self.w)
@@ -135,6 +152,20 @@ impl BodyMotion {
     #[inline(always)]
     fn acceleration(&self) -> Vector6<f64> {
         six(&self.dlin, &self.dw)
+    }
+}
+
+/// Which free vectors [`BodyMotion::in_child`] carries: gravity in a fluid, the current when it flows.
+#[derive(Debug, Clone, Copy)]
+struct Carried {
+    gravity: bool,
+    current: bool,
+}
+
+impl Carried {
+    fn of(model: &Model) -> Carried {
+        let dyn_ = model.dynamics();
+        Carried { gravity: dyn_.water, current: dyn_.flowing }
     }
 }
 
@@ -149,47 +180,20 @@ enum Forces {
     InertialOnly,
 }
 
-/// Body `i`'s force in its frame for its motion `m`: `I a + v ×* I v` with the rods' added mass in
-/// `I`, and in a fluid the lift (buoyancy and the rods' corrections) and each cylinder's lines and
-/// drag — what `rnea_joint_frames` computes, one cylinder at a time.
+/// Body `i`'s force in its frame for its motion `m` and `iv = I v`: `I a + v ×* I v` with the rods'
+/// added mass in `I`, and in a fluid the lift (buoyancy and the rods' corrections) and each
+/// cylinder's lines and drag — what `rnea_joint_frames` computes, one cylinder at a time.
 #[inline(always)]
-fn body_force(model: &Model, i: usize, m: &BodyMotion) -> Vector6<f64> {
+fn body_force(model: &Model, i: usize, m: &BodyMotion, iv: &Vector6<f64>) -> Vector6<f64> {
     let dyn_ = model.dynamics();
     let jd = &dyn_.joints[i];
     let inertia = super::inertial_inertia(jd);
-    let vel = m.velocity();
-    let mut f = inertia.mul(&m.acceleration()) + cross_force(&vel, &inertia.mul(&vel));
+    let mut f = inertia.mul(&m.acceleration()) + cross_force(&m.velocity(), iv);
     if dyn_.water {
         f += lift_force(model, jd, &m.g, &jd.lift_moment, &m.cur, &jd.rod_h, &m.w);
         let (start, end) = dyn_.cylinder_ranges[i];
         for cyl in &dyn_.cylinders[start..end] {
             f += cylinder_force(cyl, m);
-        }
-    }
-    f
-}
-
-/// The derivative of [`body_force`] for a derivative `d` of the motion `m`.
-#[inline(always)]
-fn body_force_derivative(model: &Model, i: usize, m: &BodyMotion, d: &BodyMotion) -> Vector6<f64> {
-    let dyn_ = model.dynamics();
-    let jd = &dyn_.joints[i];
-    let inertia = super::inertial_inertia(jd);
-    let (vel, dvel) = (m.velocity(), d.velocity());
-    let mut f = inertia.mul(&d.acceleration()) + cross_force(&dvel, &inertia.mul(&vel)) + cross_force(&vel, &inertia.mul(&dvel));
-    if dyn_.water {
-        // The lift is linear in g; its current term −m (ω × c), −h × (ω × c) bilinear in ω and c.
-        let mut force = d.g * jd.lift_mass;
-        let mut moment = jd.lift_moment.cross(&d.g);
-        if dyn_.flowing {
-            let dwc = d.w.cross(&m.cur) + m.w.cross(&d.cur);
-            force -= dwc * jd.rod_mass;
-            moment -= jd.rod_h.cross(&dwc);
-        }
-        f += six(&force, &moment);
-        let (start, end) = dyn_.cylinder_ranges[i];
-        for cyl in &dyn_.cylinders[start..end] {
-            f += cylinder_force_derivative(cyl, m, d);
         }
     }
     f
@@ -215,61 +219,189 @@ fn cylinder_force(cyl: &Cylinder, m: &BodyMotion) -> Vector6<f64> {
     six(&at_c, &moment)
 }
 
-/// The derivative of `n (b + c |n|)` for a derivative `dn` of `n`: `dn (b + c |n|) + c n (n · dn) / |n|`
-/// (the second term tends to zero with `n`: the drag is continuously differentiable).
-#[inline(always)]
-fn drag_derivative(n: &Vector3<f64>, dn: &Vector3<f64>, linear: f64, quadratic: f64) -> Vector3<f64> {
-    let norm = n.norm();
-    let mut d = dn * (linear + quadratic * norm);
-    if norm > 0.0 {
-        d += n * (quadratic * n.dot(dn) / norm);
-    }
-    d
+/// The derivatives by `q_k` (lane 0) and `q̇_k` (lane 1) of a body's motion, side by side (see
+/// [`crate::lanes`]).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+struct MotionPair {
+    w: Pair3,
+    lin: Pair3,
+    dw: Pair3,
+    dlin: Pair3,
+    g: Pair3,
+    cur: Pair3,
 }
 
-/// The derivative of [`cylinder_force`] for a derivative `d` of the motion `m`.
+impl MotionPair {
+    /// Sets lane `l` to `m`.
+    #[inline(always)]
+    fn set_lane(&mut self, l: usize, m: &BodyMotion) {
+        self.w.set_lane(l, &m.w);
+        self.lin.set_lane(l, &m.lin);
+        self.dw.set_lane(l, &m.dw);
+        self.dlin.set_lane(l, &m.dlin);
+        self.g.set_lane(l, &m.g);
+        self.cur.set_lane(l, &m.cur);
+    }
+
+    /// [`BodyMotion::in_child`] in each lane.
+    #[inline(always)]
+    fn in_child(&self, r: &Matrix3<f64>, p: &Vector3<f64>, carried: Carried) -> MotionPair {
+        MotionPair {
+            w: self.w.rotated_back(r),
+            lin: self.lin.add(&self.w.cross(p)).rotated_back(r),
+            dw: self.dw.rotated_back(r),
+            dlin: self.dlin.add(&self.dw.cross(p)).rotated_back(r),
+            g: if carried.gravity { self.g.rotated_back(r) } else { self.g },
+            cur: if carried.current { self.cur.rotated_back(r) } else { self.cur },
+        }
+    }
+
+    /// [`BodyMotion::with_joint_tangent`] in each lane (`x + (x.y, −x.x, 0) q̇ = x − (z × x) q̇`).
+    #[inline(always)]
+    fn with_joint(&self, kind: JointKind, qd: f64) -> MotionPair {
+        let mut m = *self;
+        match kind {
+            JointKind::Revolute => {
+                m.dlin = m.dlin.sub(&self.lin.z_cross().scale(qd));
+                m.dw = m.dw.sub(&self.w.z_cross().scale(qd));
+            }
+            JointKind::Prismatic => m.dlin = m.dlin.sub(&self.w.z_cross().scale(qd)),
+        }
+        m
+    }
+}
+
 #[inline(always)]
-fn cylinder_force_derivative(cyl: &Cylinder, m: &BodyMotion, d: &BodyMotion) -> Vector6<f64> {
+fn lanes(f: impl Fn(usize) -> f64) -> Lanes {
+    [f(0), f(1)]
+}
+
+/// The derivatives of [`body_force`] in both lanes of `d`, derivatives of the motion `m`
+/// (`iv = I v` and the cylinders' nominal parts kept by the nominal pass): `I a' + v' ×* I v +
+/// v ×* I v'`, and in a fluid the lift's and the cylinders' derivatives.
+#[inline(always)]
+fn body_force_pair(model: &Model, i: usize, m: &BodyMotion, iv: &Vector6<f64>, cylinders: &[CylinderNominal], d: &MotionPair) -> PairForce {
+    let dyn_ = model.dynamics();
+    let jd = &dyn_.joints[i];
+    let (mass, h, i_o) = (jd.inertial_mass, &jd.inertial_h, &jd.inertial_i);
+    let (big_f, big_n) = (iv.fixed_rows::<3>(0).into_owned(), iv.fixed_rows::<3>(3).into_owned());
+    // I x = [m x_v − h × x_ω; I_O x_ω + h × x_v], for the acceleration and the velocity.
+    let ia_f = d.dlin.scale(mass).sub(&d.dw.crossed_by(h));
+    let ia_n = d.dw.rotated(i_o).add(&d.dlin.crossed_by(h));
+    let iv_f = d.lin.scale(mass).sub(&d.w.crossed_by(h));
+    let iv_n = d.w.rotated(i_o).add(&d.lin.crossed_by(h));
+    // v ×* f = [ω × F; v × F + ω × n].
+    let mut force = ia_f.add(&d.w.cross(&big_f)).add(&iv_f.crossed_by(&m.w));
+    let mut moment = ia_n.add(&d.lin.cross(&big_f).add(&d.w.cross(&big_n))).add(&iv_f.crossed_by(&m.lin).add(&iv_n.crossed_by(&m.w)));
+    if dyn_.water {
+        // The lift is linear in g; its current term −m (ω × c), −h × (ω × c) bilinear in ω and c.
+        force = force.add(&d.g.scale(jd.lift_mass));
+        moment = moment.add(&d.g.crossed_by(&jd.lift_moment));
+        if dyn_.flowing {
+            let dwc = d.w.cross(&m.cur).add(&d.cur.crossed_by(&m.w));
+            force = force.sub(&dwc.scale(jd.rod_mass));
+            moment = moment.sub(&dwc.crossed_by(&jd.rod_h));
+        }
+        let mut f = PairForce { force, moment };
+        let (start, end) = dyn_.cylinder_ranges[i];
+        for (cyl, nominal) in dyn_.cylinders[start..end].iter().zip(&cylinders[start..end]) {
+            f = f.add(&cylinder_force_pair(cyl, nominal, d));
+        }
+        return f;
+    }
+    PairForce { force, moment }
+}
+
+/// The derivative of the drag `n (b + c |n|)` is `dn (b + c |n|) + c n (n · dn) / |n|`: returns the
+/// scale `b + c |n|` and the vector `c n / |n|` (zero at `n = 0`: the drag is continuously
+/// differentiable), computed once for both lanes.
+#[inline(always)]
+fn drag_slope(n: &Vector3<f64>, linear: f64, quadratic: f64) -> (f64, Vector3<f64>) {
+    let norm = n.norm();
+    let along = if norm > 0.0 { n * (quadratic / norm) } else { Vector3::zeros() };
+    (linear + quadratic * norm, along)
+}
+
+impl CylinderNominal {
+    #[inline(always)]
+    fn new(cyl: &Cylinder, m: &BodyMotion) -> CylinderNominal {
+        let (c, u, s) = (&cyl.center, &cyl.axis, cyl.gauss_offset);
+        let vc = m.lin - m.cur + m.w.cross(c);
+        let along = u.dot(&vc);
+        let vn = vc - u * along;
+        let wu = m.w.cross(u);
+        let (n_plus, n_minus) = (vn + wu * s, vn - wu * s);
+        let (scale_plus, slope_plus) = drag_slope(&n_plus, cyl.linear, cyl.quadratic_normal);
+        let (scale_minus, slope_minus) = drag_slope(&n_minus, cyl.linear, cyl.quadratic_normal);
+        CylinderNominal {
+            vn,
+            wu,
+            n_plus,
+            n_minus,
+            slope_plus,
+            slope_minus,
+            scale_plus,
+            scale_minus,
+            m_along: cyl.added_mass * along,
+            // d(α|α|) = 2|α| dα.
+            axial: 4.0 * cyl.quadratic_axial * along.abs(),
+        }
+    }
+}
+
+/// The derivatives of [`cylinder_force`] in both lanes of `d`, on the cylinder's nominal part.
+#[inline(always)]
+fn cylinder_force_pair(cyl: &Cylinder, nominal: &CylinderNominal, d: &MotionPair) -> PairForce {
     let (c, u, s) = (&cyl.center, &cyl.axis, cyl.gauss_offset);
-    let vc = m.lin - m.cur + m.w.cross(c);
-    let dvc = d.lin - d.cur + d.w.cross(c);
-    let (along, dalong) = (u.dot(&vc), u.dot(&dvc));
-    let (vn, dvn) = (vc - u * along, dvc - u * dalong);
-    let dk = u.dot(&(d.dlin + d.g + d.dw.cross(c)));
-    let (wu, dwu) = (m.w.cross(u), d.w.cross(u));
-    let (n_plus, n_minus) = (vn + wu * s, vn - wu * s);
-    let (dn_plus, dn_minus) = (dvn + dwu * s, dvn - dwu * s);
-    let dd_plus = drag_derivative(&n_plus, &dn_plus, cyl.linear, cyl.quadratic_normal);
-    let dd_minus = drag_derivative(&n_minus, &dn_minus, cyl.linear, cyl.quadratic_normal);
+    let CylinderNominal { vn, wu, n_plus, n_minus, slope_plus, slope_minus, scale_plus, scale_minus, m_along, axial } = *nominal;
     let m_a = cyl.added_mass;
-    let (m_along, dm_along) = (m_a * along, m_a * dalong);
-    // d(α|α|) = 2|α| dα.
-    let dat_c = dd_plus + dd_minus + u * (4.0 * cyl.quadratic_axial * along.abs() * dalong - m_a * dk) - dwu * m_along - wu * dm_along;
-    let dmoment = c.cross(&dat_c) + u.cross(&((dd_plus - dd_minus) * s + dvn * m_along + vn * dm_along));
-    six(&dat_c, &dmoment)
+    let dvc = d.lin.sub(&d.cur).add(&d.w.cross(c));
+    let dalong = dvc.dot(u);
+    let dvn = dvc.sub(&Pair3::times(u, &dalong));
+    let dk = d.dlin.add(&d.g).add(&d.dw.cross(c)).dot(u);
+    let dwu = d.w.cross(u);
+    let (dn_plus, dn_minus) = (dvn.add(&dwu.scale(s)), dvn.sub(&dwu.scale(s)));
+    let dd_plus = dn_plus.scale(scale_plus).add(&Pair3::times(&slope_plus, &dn_plus.dot(&n_plus)));
+    let dd_minus = dn_minus.scale(scale_minus).add(&Pair3::times(&slope_minus, &dn_minus.dot(&n_minus)));
+    let dm_along = lanes(|l| m_a * dalong[l]);
+    let axial_force = Pair3::times(u, &lanes(|l| axial * dalong[l] - m_a * dk[l]));
+    let dat_c = dd_plus.add(&dd_minus).add(&axial_force).sub(&dwu.scale(m_along)).sub(&Pair3::times(&wu, &dm_along));
+    let couple = dd_plus.sub(&dd_minus).scale(s).add(&dvn.scale(m_along)).add(&Pair3::times(&vn, &dm_along));
+    PairForce { force: dat_c, moment: dat_c.crossed_by(c).add(&couple.crossed_by(u)) }
 }
 
 /// The nominal pass: RNEA in the joint frames at (`q`, `v`, `a`) with `forces`, recording each body's
-/// motion before (`pre`) and after (`post`) its joint's own motion and the force each joint carries
-/// (`total`, its frame); the torques into `data.dyn_.tau`. `q`, `v`, `a` must be checked.
+/// motion before (`pre`) and after (`post`) its joint's own motion, `I v` (`iv`) and the force each
+/// joint carries (`total`, its frame); the torques into `data.dyn_.tau`. `q`, `v`, `a` must be checked.
 fn nominal_pass(model: &Model, data: &mut Data, q: &[f64], v: &[f64], a: &[f64], forces: Forces) {
     let n = model.dof();
     let joints = model.joints();
     let dyn_ = model.dynamics();
+    let carried = Carried::of(model);
     let (dd, dv) = (&mut data.dyn_, &mut data.deriv);
     joint_placements(model, q, &mut dd.xr, &mut dd.xp);
     let gravity = if forces == Forces::InertialOnly { Vector3::zeros() } else { dyn_.gravity };
     let current = if forces == Forces::All && dyn_.flowing { dyn_.current } else { Vector3::zeros() };
     let g0 = dd.xr[0].tr_mul(&gravity);
-    let mut m = BodyMotion { g: g0, cur: dd.xr[0].tr_mul(&current), dlin: -g0, ..BodyMotion::default() };
+    // In air gravity is only the base acceleration: the free vector stays zero, never carried.
+    let free_g = if carried.gravity { g0 } else { Vector3::zeros() };
+    let mut m = BodyMotion { g: free_g, cur: dd.xr[0].tr_mul(&current), dlin: -g0, ..BodyMotion::default() };
     for i in 0..n {
         if i > 0 {
-            m = m.in_child(&dd.xr[i], &dd.xp[i]);
+            m = m.in_child(&dd.xr[i], &dd.xp[i], carried);
         }
         dv.pre[i] = m;
         m = m.with_joint(joints[i].kind, v[i], a[i]);
         dv.post[i] = m;
-        dd.f[i] = body_force(model, i, &m);
+        let iv = super::inertial_inertia(&dyn_.joints[i]).mul(&m.velocity());
+        dv.iv[i] = iv;
+        dd.f[i] = body_force(model, i, &m, &iv);
+        if dyn_.water {
+            let (start, end) = dyn_.cylinder_ranges[i];
+            for (cyl, nominal) in dyn_.cylinders[start..end].iter().zip(&mut dv.cylinders[start..end]) {
+                *nominal = CylinderNominal::new(cyl, &m);
+            }
+        }
     }
     let mut f = Vector6::zeros();
     for i in (0..n).rev() {
@@ -283,64 +415,92 @@ fn nominal_pass(model: &Model, data: &mut Data, q: &[f64], v: &[f64], a: &[f64],
     }
 }
 
-/// Which coordinate a derivative sweep differentiates by.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Coordinate {
-    Position(usize),
-    Velocity(usize),
+/// Joint `kind`'s axis in its own frame, as a motion `[linear; angular]`.
+#[inline(always)]
+fn joint_axis(kind: JointKind) -> Vector6<f64> {
+    match kind {
+        JointKind::Revolute => Vector6::new(0.0, 0.0, 0.0, 0.0, 0.0, 1.0),
+        JointKind::Prismatic => Vector6::new(0.0, 0.0, 1.0, 0.0, 0.0, 0.0),
+    }
 }
 
-/// One derivative sweep after [`nominal_pass`]: the torques' derivative by `coordinate`, into
-/// `out` (`dof` long).
+/// Every joint's axis in the frames after it, `data.deriv.axes[k n + i]` = joint `i`'s axis in frame
+/// `k` (`i ≤ k`), on the nominal pass's placements: the motion transform `ω' = Rᵀ ω`,
+/// `v' = Rᵀ (v + ω × p)`, one placement at a time.
+fn joint_axes(model: &Model, data: &mut Data) {
+    let n = model.dof();
+    let joints = model.joints();
+    let (dd, axes) = (&data.dyn_, &mut data.deriv.axes);
+    for k in 0..n {
+        for i in 0..k {
+            let a = axes[(k - 1) * n + i];
+            let (lin, ang) = (a.fixed_rows::<3>(0).into_owned(), a.fixed_rows::<3>(3).into_owned());
+            let (r, p) = (&dd.xr[k], &dd.xp[k]);
+            axes[k * n + i] = six(&r.tr_mul(&(lin + ang.cross(p))), &r.tr_mul(&ang));
+        }
+        axes[k * n + k] = joint_axis(joints[k].kind);
+    }
+}
+
+/// Column `k` of `∂τ/∂q` and, if `velocities`, of `∂τ/∂q̇`, after [`nominal_pass`] and
+/// [`joint_axes`]: the derivatives by `q_k` and `q̇_k` carried side by side (both vanish before
+/// joint `k`; see [`crate::lanes`]) down the bodies from `k` and back up to joint `k`; the rows
+/// before `k` are the force at joint `k` (with, for `q_k`, the derivative of its placement) through
+/// the joint axes in frame `k`: `S_iᵀ X*_{i←k} f = (X_{k←i} S_i)ᵀ f`.
 #[inline(always)]
-fn derivative_sweep(model: &Model, data: &mut Data, v: &[f64], coordinate: Coordinate, out: &mut [f64]) {
+fn column_sweeps(model: &Model, data: &mut Data, v: &[f64], k: usize, velocities: bool) {
     let n = model.dof();
     let joints = model.joints();
     let dyn_ = model.dynamics();
-    let (dd, dv) = (&mut data.dyn_, &mut data.deriv);
-    let k = match coordinate {
-        Coordinate::Position(k) | Coordinate::Velocity(k) => k,
-    };
-    // Forward: the bodies from k on.
-    let mut d = BodyMotion::default();
-    for i in k..n {
-        if i > k {
-            d = d.in_child(&dd.xr[i], &dd.xp[i]);
-        }
-        let pre = dv.pre[i];
-        let dqd = match coordinate {
-            Coordinate::Position(_) => {
-                if i == k {
-                    d = pre.placement_derivative(joints[k].kind);
-                }
-                0.0
-            }
-            Coordinate::Velocity(_) => f64::from(u8::from(i == k)),
-        };
-        d = pre.with_joint_derivative(&d, joints[i].kind, v[i], dqd);
-        dv.df[i] = body_force_derivative(model, i, &dv.post[i], &d);
+    let carried = Carried::of(model);
+    let (dd, dv) = (&data.dyn_, &mut data.deriv);
+    // Forward: the bodies from k on. At k, q_k turns (or slides) the frame; q̇_k adds to its motion.
+    let pre = &dv.pre[k];
+    let kind = joints[k].kind;
+    let mut d = MotionPair::default();
+    d.set_lane(0, &BodyMotion::with_joint_tangent(&pre.placement_derivative(kind), kind, v[k]));
+    d.set_lane(1, &pre.with_joint_derivative(&BodyMotion::default(), kind, v[k], 1.0));
+    dv.df[k] = body_force_pair(model, k, &dv.post[k], &dv.iv[k], &dv.cylinders, &d);
+    for i in k + 1..n {
+        d = d.in_child(&dd.xr[i], &dd.xp[i], carried).with_joint(joints[i].kind, v[i]);
+        dv.df[i] = body_force_pair(model, i, &dv.post[i], &dv.iv[i], &dv.cylinders, &d);
     }
-    // Backward: the forces' derivatives carried up, with the derivative of joint k's placement.
-    let mut df = Vector6::zeros();
-    for i in (0..n).rev() {
+    // Backward: the forces' derivatives carried up to joint k.
+    let mut df = PairForce::default();
+    let (dq, dqd) = (dv.dtau_dq.as_mut_slice(), dv.dtau_dv.as_mut_slice());
+    let component = |kind: JointKind, f: &PairForce| match kind {
+        JointKind::Revolute => f.moment.0[2],
+        JointKind::Prismatic => f.force.0[2],
+    };
+    for i in (k..n).rev() {
         if i + 1 < n {
-            df = force_to_parent(&dd.xr[i + 1], &dd.xp[i + 1], &df);
-            if coordinate == Coordinate::Position(i + 1) {
-                let total = &dv.total[i + 1];
-                let (force, moment) = (total.fixed_rows::<3>(0).into_owned(), total.fixed_rows::<3>(3).into_owned());
-                let turned = match joints[i + 1].kind {
-                    JointKind::Revolute => six(&z_cross(&force), &z_cross(&moment)),
-                    JointKind::Prismatic => six(&Vector3::zeros(), &z_cross(&force)),
-                };
-                df += force_to_parent(&dd.xr[i + 1], &dd.xp[i + 1], &turned);
+            df = df.carried_to_parent(&dd.xr[i + 1], &dd.xp[i + 1]);
+        }
+        df = df.add(&dv.df[i]);
+        let c = component(joints[i].kind, &df);
+        dq[k * n + i] = c[0];
+        if velocities {
+            dqd[k * n + i] = c[1];
+        }
+    }
+    if velocities {
+        dqd[k * n + k] += dyn_.joints[k].friction.damping(v[k]);
+    }
+    if k > 0 {
+        // Turning joint k's frame (or sliding it) turns the force it carries, seen from before it.
+        let total = &dv.total[k];
+        let (force, moment) = (total.fixed_rows::<3>(0).into_owned(), total.fixed_rows::<3>(3).into_owned());
+        let turned = match kind {
+            JointKind::Revolute => six(&z_cross(&force), &z_cross(&moment)),
+            JointKind::Prismatic => six(&Vector3::zeros(), &z_cross(&force)),
+        };
+        df.set_lane(0, &(df.lane(0) + turned));
+        for i in 0..k {
+            let c = df.dot(&dv.axes[k * n + i]);
+            dq[k * n + i] = c[0];
+            if velocities {
+                dqd[k * n + i] = c[1];
             }
-        }
-        if i >= k {
-            df += dv.df[i];
-        }
-        out[i] = joint_component(joints[i].kind, &df);
-        if coordinate == Coordinate::Velocity(i) {
-            out[i] += dyn_.joints[i].friction.damping(v[i]);
         }
     }
 }
@@ -348,17 +508,10 @@ fn derivative_sweep(model: &Model, data: &mut Data, v: &[f64], coordinate: Coord
 /// `∂τ/∂q` into `data.deriv.dtau_dq` and, if `velocities`, `∂τ/∂q̇` into `data.deriv.dtau_dv`, at the
 /// state of the last [`nominal_pass`].
 fn derivative_matrices(model: &Model, data: &mut Data, v: &[f64], velocities: bool) {
-    let n = model.dof();
-    let mut column = std::mem::take(&mut data.deriv.column);
-    for k in 0..n {
-        derivative_sweep(model, data, v, Coordinate::Position(k), &mut column);
-        data.deriv.dtau_dq.column_mut(k).copy_from_slice(&column);
-        if velocities {
-            derivative_sweep(model, data, v, Coordinate::Velocity(k), &mut column);
-            data.deriv.dtau_dv.column_mut(k).copy_from_slice(&column);
-        }
+    joint_axes(model, data);
+    for k in 0..model.dof() {
+        column_sweeps(model, data, v, k, velocities);
     }
-    data.deriv.column = column;
 }
 
 /// The derivatives of inverse dynamics ([`super::rnea`]) at one state, borrowed from the workspace.
@@ -384,7 +537,9 @@ pub fn rnea_derivatives<'d>(model: &Model, data: &'d mut Data, q: &[f64], v: &[f
     derivative_matrices(model, data, v, true);
     check_result("rnea_derivatives", "q, qd, qdd", data.deriv.dtau_dq.as_slice())?;
     check_result("rnea_derivatives", "q, qd, qdd", data.deriv.dtau_dv.as_slice())?;
-    super::mass_matrix(model, data, q)?;
+    // The mass matrix on the nominal pass's placements (no second sine and cosine).
+    super::crba::mass_matrix_on_placements(model, &mut data.dyn_);
+    check_result("mass_matrix", "q", data.dyn_.mass.as_slice())?;
     Ok(RneaDerivatives { dtau_dq: &data.deriv.dtau_dq, dtau_dv: &data.deriv.dtau_dv, mass: &data.dyn_.mass })
 }
 
@@ -440,13 +595,41 @@ fn invert_mass_matrix(model: &Model, data: &mut Data) -> Result<()> {
             "is not positive definite at this configuration (a joint whose bodies have no inertia about its axis): give the model bodies or armature",
         ));
     }
+    // L⁻¹ in place (column by column: entry (i, j) needs L's row i, still intact right of j),
+    // then M⁻¹ = L⁻ᵀ L⁻¹, whose entry (i, j) sums over k ≥ max(i, j) only: n³/3 multiplications
+    // instead of n substitutions of n² each.
+    let l = &mut dv.factor;
     for j in 0..n {
-        dv.column.fill(0.0);
-        dv.column[j] = 1.0;
-        crate::math::cholesky_substitute(&dv.factor, n, &mut dv.column);
-        dv.minv.column_mut(j).copy_from_slice(&dv.column);
+        l[j * n + j] = 1.0 / l[j * n + j];
+        for i in j + 1..n {
+            let row = &l[i * n..i * n + i];
+            let sum: f64 = (j..i).map(|k| row[k] * l[k * n + j]).sum();
+            l[i * n + j] = -sum / l[i * n + i];
+        }
+    }
+    let minv = dv.minv.as_mut_slice();
+    for j in 0..n {
+        for i in 0..=j {
+            let entry: f64 = (j..n).map(|k| l[k * n + i] * l[k * n + j]).sum();
+            minv[j * n + i] = entry;
+            minv[i * n + j] = entry;
+        }
     }
     Ok(())
+}
+
+/// `out = −M⁻¹ x` (`dof × dof` each, column-major). `M⁻¹` is exactly symmetric (both triangles are
+/// written with one value), so its row `i` is its contiguous column `i`: every entry is a dot
+/// product of two contiguous columns summed in a register, in the generic product's order. (The
+/// axpy form, down the output's column, stored and reloaded it at every step: `perf` put the
+/// code `aba_derivatives` inlines at 17.5 % of its time with it, 13.7 % without.)
+fn minus_minv_times(n: usize, minv: &DMatrix<f64>, x: &DMatrix<f64>, out: &mut DMatrix<f64>) {
+    let (minv, x, out) = (minv.as_slice(), x.as_slice(), out.as_mut_slice());
+    for (column, x) in out.chunks_exact_mut(n).zip(x.chunks_exact(n)) {
+        for (o, row) in column.iter_mut().zip(minv.chunks_exact(n)) {
+            *o = -row.iter().zip(x).map(|(m, x)| m * x).sum::<f64>();
+        }
+    }
 }
 
 /// `M(q)⁻¹` (`dof × dof`), the inverse of the mass matrix with added mass and armature. No
@@ -490,8 +673,9 @@ fn aba_derivatives_at(model: &Model, data: &mut Data, q: &[f64], v: &[f64], qdd:
     rnea_derivatives(model, data, q, v, qdd)?;
     invert_mass_matrix(model, data)?;
     let dv = &mut data.deriv;
-    crate::math::mul_add(&mut dv.dqdd_dq, -1.0, &dv.minv, &dv.dtau_dq, 0.0);
-    crate::math::mul_add(&mut dv.dqdd_dv, -1.0, &dv.minv, &dv.dtau_dv, 0.0);
+    let n = model.dof();
+    minus_minv_times(n, &dv.minv, &dv.dtau_dq, &mut dv.dqdd_dq);
+    minus_minv_times(n, &dv.minv, &dv.dtau_dv, &mut dv.dqdd_dv);
     check_result("aba_derivatives", "q, qd, tau", dv.dqdd_dq.as_slice())?;
     check_result("aba_derivatives", "q, qd, tau", dv.dqdd_dv.as_slice())?;
     check_result("aba_derivatives", "q, qd, tau", dv.minv.as_slice())?;
