@@ -36,8 +36,8 @@ fn three_views<'py>(py: Python<'py>, all: &Bound<'py, PyAny>) -> PyResult<Bound<
 type TripleKernel = fn(&Model, &mut Data, &[f64], &[f64], &[f64], &mut dyn FnMut([&DMatrix<f64>; 3])) -> bravo7_core::Result<()>;
 
 /// A single state's three matrices as three new arrays, when every input is 1-D and no `out` is
-/// given (`None` otherwise: the batch path then runs). Each array owns a vector filled row-major:
-/// no views to make, no write borrows to register (a single call's tuple of views cost ~1.5 µs).
+/// given (`None` otherwise: the batch path then runs): no views to make, no write borrows to
+/// register.
 fn single_triple<'py>(
     robot: &Robot,
     py: Python<'py>,
@@ -63,19 +63,21 @@ fn single_triple<'py>(
         values[k] = crate::convert::slice(&read).to_vec();
         crate::convert::finite(&values[k], name)?;
     }
-    let mut matrices: [Vec<f64>; 3] = Default::default();
+    // Row-major, the three one after the other; copied into three new NumPy-allocated arrays
+    // (an array that owned a Rust vector costs a capsule object each: ~400 ns, measured).
+    let mut values_out = vec![0.0; 3 * n * n];
     robot
         .with_workspace(|model, data: &mut Data| {
             kernel(model, data, &values[0], &values[1], &values[2], &mut |ms| {
-                for (out, m) in matrices.iter_mut().zip(ms) {
-                    *out = (0..n * n).map(|i| m[(i / n, i % n)]).collect();
+                for (k, m) in ms.into_iter().enumerate() {
+                    write_block(m, &mut values_out[k * n * n..], n, 0);
                 }
             })
         })
         .map_err(|e| crate::errors::to_py(e, None))?;
-    let arrays = matrices.into_iter().map(|m| {
-        let square = numpy::ndarray::Array2::from_shape_vec((n, n), m).expect("n × n values were written");
-        numpy::PyArray2::from_owned_array(py, square).into_any()
+    let arrays = values_out.chunks_exact(n * n).map(|m| {
+        let square = numpy::ndarray::ArrayView2::from_shape((n, n), m).expect("n × n values were written");
+        numpy::PyArray2::from_array(py, &square).into_any()
     });
     PyTuple::new(py, arrays).map(Some)
 }
