@@ -613,6 +613,11 @@ LONG_CALLS = {
         robot.fk(np.zeros((2_000_000, 6)) + 0.3, threads=1)
         robot.fk(np.zeros((2_000_000, 6)) + 0.4, threads=1)
     """,
+    # The trajectory optimiser, asked between iterations (each ~1 s here: 20,000 periods).
+    "optimize_motion": """
+        robot.set_medium("fresh_water")
+        robot.optimize_motion(robot.home, robot.home + 0.3, 40.0, dt=2e-3)
+    """,
     # One call of several seconds on every core (the workers run while the calling thread watches).
     "aba batch on every core": """
         robot.set_medium("fresh_water")

@@ -51,3 +51,6 @@ def test_bad_input_names_the_argument():
         robot.optimize_motion(home, home, 1.0, weights=-np.ones(6))
     with pytest.raises(bravo7.Bravo7Error, match="integrator"):
         robot.optimize_motion(home, home, 1.0, integrator="dormand_prince")
+    # Too many periods is refused before anything is allocated.
+    with pytest.raises(bravo7.Bravo7Error, match="periods"):
+        robot.optimize_motion(home, home, 1e9, dt=1e-3)

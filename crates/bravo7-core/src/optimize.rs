@@ -31,6 +31,10 @@ use crate::error::{bad_argument, check_vector, Result};
 use crate::model::Model;
 use crate::sim::{step_derivatives, Controller, Integrator, LimitMode, SimOptions, Simulator};
 
+/// The most periods a problem may have: the optimiser keeps two matrices and a gain per period
+/// (`~2 KB` for six joints), so 100,000 periods are ~200 MB.
+pub const MAX_STEPS: usize = 100_000;
+
 /// iLQR iterations per augmented-Lagrangian round at most.
 const INNER_ITERATIONS: usize = 40;
 
@@ -305,6 +309,18 @@ fn box_qp(h: &DMatrix<f64>, g: &DVector<f64>, lo: &DVector<f64>, hi: &DVector<f6
 /// `initial_tau` (`steps × dof`, e.g. the inverse dynamics of a quintic; default: the holding
 /// torque at the start). `steps = round(duration / dt)`.
 pub fn optimize_motion(model: &Model, problem: &MotionProblem, options: &OptimizeOptions, initial_tau: Option<&[f64]>) -> Result<OptimalMotion> {
+    optimize_motion_interruptible(model, problem, options, initial_tau, &mut || false)
+}
+
+/// [`optimize_motion`], asking `interrupted` before every iteration whether to stop (then
+/// [`crate::Error::Interrupted`]: how the Python binding lets Ctrl-C stop a long solve).
+pub fn optimize_motion_interruptible(
+    model: &Model,
+    problem: &MotionProblem,
+    options: &OptimizeOptions,
+    initial_tau: Option<&[f64]>,
+    interrupted: &mut dyn FnMut() -> bool,
+) -> Result<OptimalMotion> {
     let n = model.dof();
     model.check_q("start", &problem.start)?;
     model.check_q("goal", &problem.goal)?;
@@ -317,7 +333,14 @@ pub fn optimize_motion(model: &Model, problem: &MotionProblem, options: &Optimiz
     if let Integrator::DormandPrince { .. } = problem.integrator {
         return Err(bad_argument("integrator", "the optimiser differentiates one fixed step: use rk4, semi_implicit_euler or implicit_euler"));
     }
-    let steps = (problem.duration / problem.dt).round() as usize;
+    let periods = (problem.duration / problem.dt).round();
+    if periods > MAX_STEPS as f64 {
+        return Err(bad_argument(
+            "duration",
+            format!("{} s at dt = {} s is {periods:e} periods, more than the {MAX_STEPS} the optimiser takes: a longer dt or a shorter motion", problem.duration, problem.dt),
+        ));
+    }
+    let steps = periods as usize;
     let joints = model.joints();
     for (j, joint) in joints.iter().enumerate() {
         for (what, q) in [("start", problem.start[j]), ("goal", problem.goal[j])] {
@@ -365,7 +388,13 @@ pub fn optimize_motion(model: &Model, problem: &MotionProblem, options: &Optimiz
     let x0 = DVector::from_iterator(2 * n, problem.start.iter().copied().chain(std::iter::repeat_n(0.0, n)));
     let mut xs = vec![DVector::zeros(2 * n); steps + 1];
     let nominal = us.clone();
-    p.rollout(&x0, None, &nominal, &mut xs, &mut us)?;
+    p.rollout(&x0, None, &nominal, &mut xs, &mut us).map_err(|e| match e {
+        crate::Error::Diverged { time, reason } => bad_argument(
+            "initial_tau",
+            format!("the warm start's open-loop run diverged at t = {time} s ({reason}): start from torques that keep the arm near a path to the goal, e.g. those a tracking controller applied in simulate at this dt"),
+        ),
+        other => other,
+    })?;
     let mut cost = p.merit(&xs, &us);
     let (mut a_mats, mut b_mats) = (vec![DMatrix::zeros(2 * n, 2 * n); steps], vec![DMatrix::zeros(2 * n, n); steps]);
     let mut ks = vec![DVector::zeros(n); steps];
@@ -385,6 +414,9 @@ pub fn optimize_motion(model: &Model, problem: &MotionProblem, options: &Optimiz
         // A cap per round, so that the multipliers move while the effort is still being improved.
         let round_end = (iterations + INNER_ITERATIONS).min(options.max_iterations);
         while iterations < round_end {
+            if interrupted() {
+                return Err(crate::Error::Interrupted);
+            }
             iterations += 1;
             // Linearise along the trajectory.
             for t in 0..steps {

@@ -1,13 +1,12 @@
 //! `Robot.optimize_motion`: the core's trajectory optimiser (box-constrained iLQR with an augmented
 //! Lagrangian on the goal), run with the GIL released, and its result as an `OptimalMotion`.
 
-use bravo7_core::optimize::{optimize_motion, MotionProblem, OptimalMotion as CoreMotion, OptimizeOptions};
+use bravo7_core::optimize::{optimize_motion_interruptible, MotionProblem, OptimalMotion as CoreMotion, OptimizeOptions};
 use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::convert::{matrix, vector};
-use crate::errors::core;
 use crate::robot::Robot;
 
 /// A minimum-effort motion from ``Robot.optimize_motion``: the torques held over each period and
@@ -194,7 +193,7 @@ impl Robot {
             }
         };
         let options = OptimizeOptions { goal_tolerance, cost_tolerance, max_iterations, limit_margin, ..OptimizeOptions::default() };
-        let motion = py.detach(|| optimize_motion(&model, &problem, &options, warm.as_deref())).map_err(core)?;
+        let motion = crate::errors::detach_interruptible(py, |stop| optimize_motion_interruptible(&model, &problem, &options, warm.as_deref(), stop))?;
         Ok(OptimalMotion { motion, dof: n, dt, integrator: chosen.name() })
     }
 }
