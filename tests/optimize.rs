@@ -27,7 +27,13 @@ impl Controller for Playback<'_> {
 
 /// A rotor about the vertical (gravity along its axis: no gravity torque), inertia `j` kg·m².
 fn rotor(j: f64) -> Model {
-    let spec = JointSpec { name: "rotor".into(), kind: JointKind::Revolute, axis: Vector3::z(), continuous: false, limits: JointLimits { lower: -10.0, upper: 10.0, velocity: 100.0, effort: 100.0 } };
+    let spec = JointSpec {
+        name: "rotor".into(),
+        kind: JointKind::Revolute,
+        axis: Vector3::z(),
+        continuous: false,
+        limits: JointLimits { lower: -10.0, upper: 10.0, velocity: 100.0, effort: 100.0 },
+    };
     ModelBuilder::new("rotor")
         .joint(spec, IsometryMatrix3::identity(), IsometryMatrix3::identity())
         .body(Body {
@@ -91,7 +97,8 @@ fn an_underwater_motion_reaches_its_goal_within_the_limits_with_less_effort_than
     for (k, u) in motion.tau.iter().enumerate() {
         assert!(u.abs() <= model.joints()[k % n].limits.effort, "step {}: {u}", k / n);
     }
-    let weighted = |tau: &[f64]| tau.chunks(n).map(|u| dt * u.iter().zip(&motion.weights).map(|(t, w)| w * t * t).sum::<f64>()).sum::<f64>();
+    let weighted =
+        |tau: &[f64]| tau.chunks(n).map(|u| dt * u.iter().zip(&motion.weights).map(|(t, w)| w * t * t).sum::<f64>()).sum::<f64>();
     assert!((weighted(&motion.tau) - motion.effort).abs() < 1e-12 * motion.effort);
     assert!(motion.effort < 0.9 * weighted(&warm), "optimised {} against the quintic's {}", motion.effort, weighted(&warm));
     let options = SimOptions { dt, integrator: Integrator::Rk4, limits: LimitMode::Ignore, saturate: false, ..SimOptions::default() };

@@ -99,7 +99,9 @@ pub fn tool_velocity_derivative<'d>(model: &Model, data: &'d mut Data, q: &[f64]
         let f = &data.joint_frames[k];
         let z: Vector3<f64> = f.rotation.matrix().column(2).into_owned();
         let (lin, ang) = match joint.kind {
-            JointKind::Revolute => (w_to.cross(&z.cross(&(p_t - f.translation.vector))) + z.cross(&(v_all - v_to)), z.cross(&(w_all - w_to))),
+            JointKind::Revolute => {
+                (w_to.cross(&z.cross(&(p_t - f.translation.vector))) + z.cross(&(v_all - v_to)), z.cross(&(w_all - w_to)))
+            }
             JointKind::Prismatic => (w_to.cross(&z), Vector3::zeros()),
         };
         let mut out = data.velocity_derivative.column_mut(k);
@@ -170,7 +172,8 @@ mod tests {
                     y[k] = q[k];
                     let fd = ((p1 - m1) * 8.0 - (p2 - m2)) / (12.0 * h);
                     worst = worst.max((fd - analytic.column(k)).amax());
-                    if k == n - 1 && model.joints()[k].kind == JointKind::Revolute && checked % 97 == 0 && analytic.column(k).amax() > 1e-3 {
+                    if k == n - 1 && model.joints()[k].kind == JointKind::Revolute && checked % 97 == 0 && analytic.column(k).amax() > 1e-3
+                    {
                         // The sign of the turn flipped must fail.
                         assert!((fd + analytic.column(k)).amax() > 1e-6 * analytic.amax());
                     }

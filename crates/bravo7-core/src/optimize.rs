@@ -193,7 +193,10 @@ impl Problem<'_> {
             .map(|x| (0..2 * self.n).map(|i| self.dt * self.limit_weight * self.limit_excess(x, i).powi(2)).sum::<f64>())
             .sum();
         let e = self.goal_residual(&xs[self.steps]);
-        self.effort(us) + limits + self.multipliers.iter().zip(e.iter()).map(|(l, e)| l * e).sum::<f64>() + 0.5 * self.penalty * e.norm_squared()
+        self.effort(us)
+            + limits
+            + self.multipliers.iter().zip(e.iter()).map(|(l, e)| l * e).sum::<f64>()
+            + 0.5 * self.penalty * e.norm_squared()
     }
 
     /// Rolls out from `x0` with torques `u + alpha k + K (x − x_ref)` clamped to the limits (or `u`
@@ -208,7 +211,14 @@ impl Problem<'_> {
         us: &mut [DVector<f64>],
     ) -> Result<()> {
         let n = self.n;
-        let options = SimOptions { dt: self.dt, integrator: self.integrator, limits: LimitMode::Ignore, saturate: false, max_speed: f64::MAX, record_energy: false };
+        let options = SimOptions {
+            dt: self.dt,
+            integrator: self.integrator,
+            limits: LimitMode::Ignore,
+            saturate: false,
+            max_speed: f64::MAX,
+            record_energy: false,
+        };
         let mut sim = Simulator::new(self.model, &x0.as_slice()[..n], &x0.as_slice()[n..], options)?;
         xs[0].copy_from(x0);
         let mut law = FeedbackLaw { nominal, reference, limit: &self.effort_limit, states: xs, record: us, step: 0 };
@@ -257,7 +267,13 @@ impl Controller for FeedbackLaw<'_> {
 /// Solves `min ½ xᵀ H x + gᵀ x` subject to `lo ≤ x ≤ hi` by projected Newton (Bertsekas 1982, as
 /// Tassa et al. use it), from `x`. Returns the solution and which coordinates are free (not held at
 /// a bound by the gradient). `None` if the free block of `H` is not positive definite.
-fn box_qp(h: &DMatrix<f64>, g: &DVector<f64>, lo: &DVector<f64>, hi: &DVector<f64>, start: &DVector<f64>) -> Option<(DVector<f64>, Vec<bool>)> {
+fn box_qp(
+    h: &DMatrix<f64>,
+    g: &DVector<f64>,
+    lo: &DVector<f64>,
+    hi: &DVector<f64>,
+    start: &DVector<f64>,
+) -> Option<(DVector<f64>, Vec<bool>)> {
     let n = g.len();
     let mut x = DVector::from_fn(n, |i, _| start[i].clamp(lo[i], hi[i]));
     let value = |x: &DVector<f64>| 0.5 * x.dot(&(h * x)) + g.dot(x);
@@ -308,7 +324,12 @@ fn box_qp(h: &DMatrix<f64>, g: &DVector<f64>, lo: &DVector<f64>, hi: &DVector<f6
 /// `problem.duration` with the least effort (see the module docs), warm-started from
 /// `initial_tau` (`steps × dof`, e.g. the inverse dynamics of a quintic; default: the holding
 /// torque at the start). `steps = round(duration / dt)`.
-pub fn optimize_motion(model: &Model, problem: &MotionProblem, options: &OptimizeOptions, initial_tau: Option<&[f64]>) -> Result<OptimalMotion> {
+pub fn optimize_motion(
+    model: &Model,
+    problem: &MotionProblem,
+    options: &OptimizeOptions,
+    initial_tau: Option<&[f64]>,
+) -> Result<OptimalMotion> {
     optimize_motion_interruptible(model, problem, options, initial_tau, &mut || false)
 }
 
@@ -328,16 +349,25 @@ pub fn optimize_motion_interruptible(
         return Err(bad_argument("dt", format!("expected a positive, finite period in seconds, got {}", problem.dt)));
     }
     if !(problem.duration.is_finite() && problem.duration >= problem.dt) {
-        return Err(bad_argument("duration", format!("expected a finite time of at least one period dt = {}, got {}", problem.dt, problem.duration)));
+        return Err(bad_argument(
+            "duration",
+            format!("expected a finite time of at least one period dt = {}, got {}", problem.dt, problem.duration),
+        ));
     }
     if let Integrator::DormandPrince { .. } = problem.integrator {
-        return Err(bad_argument("integrator", "the optimiser differentiates one fixed step: use rk4, semi_implicit_euler or implicit_euler"));
+        return Err(bad_argument(
+            "integrator",
+            "the optimiser differentiates one fixed step: use rk4, semi_implicit_euler or implicit_euler",
+        ));
     }
     let periods = (problem.duration / problem.dt).round();
     if periods > MAX_STEPS as f64 {
         return Err(bad_argument(
             "duration",
-            format!("{} s at dt = {} s is {periods:e} periods, more than the {MAX_STEPS} the optimiser takes: a longer dt or a shorter motion", problem.duration, problem.dt),
+            format!(
+                "{} s at dt = {} s is {periods:e} periods, more than the {MAX_STEPS} the optimiser takes: a longer dt or a shorter motion",
+                problem.duration, problem.dt
+            ),
         ));
     }
     let steps = periods as usize;
@@ -345,7 +375,10 @@ pub fn optimize_motion_interruptible(
     for (j, joint) in joints.iter().enumerate() {
         for (what, q) in [("start", problem.start[j]), ("goal", problem.goal[j])] {
             if q < joint.limits.lower || q > joint.limits.upper {
-                return Err(bad_argument(what, format!("joint {} at {q} rad is outside its limits [{}, {}]", j + 1, joint.limits.lower, joint.limits.upper)));
+                return Err(bad_argument(
+                    what,
+                    format!("joint {} at {q} rad is outside its limits [{}, {}]", j + 1, joint.limits.lower, joint.limits.upper),
+                ));
             }
         }
     }

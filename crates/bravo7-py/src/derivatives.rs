@@ -25,9 +25,7 @@ fn write_block(m: &DMatrix<f64>, out: &mut [f64], stride: usize, offset: usize) 
 /// The three `(…, dof, dof)` views `all[..., k, :, :]` of a `(…, 3, dof, dof)` result.
 fn three_views<'py>(py: Python<'py>, all: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyTuple>> {
     let full = PySlice::full(py);
-    let views = (0..3)
-        .map(|k| all.get_item((PyEllipsis::get(py), k, full.clone(), full.clone())))
-        .collect::<PyResult<Vec<_>>>()?;
+    let views = (0..3).map(|k| all.get_item((PyEllipsis::get(py), k, full.clone(), full.clone()))).collect::<PyResult<Vec<_>>>()?;
     PyTuple::new(py, views)
 }
 
@@ -57,7 +55,10 @@ fn single_triple<'py>(
             return Ok(None);
         }
         if shape != [n] {
-            return Err(crate::errors::ShapeError::new_err(format!("{name}: expected shape ({n},), got {}", crate::convert::fmt_shape(shape))));
+            return Err(crate::errors::ShapeError::new_err(format!(
+                "{name}: expected shape ({n},), got {}",
+                crate::convert::fmt_shape(shape)
+            )));
         }
         let read = crate::convert::read(&a, name)?;
         values[k] = crate::convert::slice(&read).to_vec();
@@ -82,13 +83,27 @@ fn single_triple<'py>(
     PyTuple::new(py, arrays).map(Some)
 }
 
-fn rnea_triple(m: &Model, d: &mut Data, q: &[f64], v: &[f64], a: &[f64], emit: &mut dyn FnMut([&DMatrix<f64>; 3])) -> bravo7_core::Result<()> {
+fn rnea_triple(
+    m: &Model,
+    d: &mut Data,
+    q: &[f64],
+    v: &[f64],
+    a: &[f64],
+    emit: &mut dyn FnMut([&DMatrix<f64>; 3]),
+) -> bravo7_core::Result<()> {
     let r = dynamics::rnea_derivatives(m, d, q, v, a)?;
     emit([r.dtau_dq, r.dtau_dv, r.mass]);
     Ok(())
 }
 
-fn aba_triple(m: &Model, d: &mut Data, q: &[f64], v: &[f64], tau: &[f64], emit: &mut dyn FnMut([&DMatrix<f64>; 3])) -> bravo7_core::Result<()> {
+fn aba_triple(
+    m: &Model,
+    d: &mut Data,
+    q: &[f64],
+    v: &[f64],
+    tau: &[f64],
+    emit: &mut dyn FnMut([&DMatrix<f64>; 3]),
+) -> bravo7_core::Result<()> {
     let r = dynamics::aba_derivatives(m, d, q, v, tau)?;
     emit([r.dqdd_dq, r.dqdd_dv, r.minv]);
     Ok(())

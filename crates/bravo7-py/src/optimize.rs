@@ -162,7 +162,11 @@ impl Robot {
     ) -> PyResult<OptimalMotion> {
         let n = self.dof;
         let model = self.model();
-        let chosen = if integrator == "auto" { bravo7_core::sim::Integrator::for_model(&model) } else { crate::sim::parse_integrator(integrator, 1e-8, 1e-10)? };
+        let chosen = if integrator == "auto" {
+            bravo7_core::sim::Integrator::for_model(&model)
+        } else {
+            crate::sim::parse_integrator(integrator, 1e-8, 1e-10)?
+        };
         for (what, x) in [("goal_tolerance", goal_tolerance), ("cost_tolerance", cost_tolerance), ("limit_margin", limit_margin)] {
             if !(x.is_finite() && x >= 0.0) {
                 return Err(crate::errors::ArgumentError::new_err(format!("{what}: expected a finite value ≥ 0, got {x}")));
@@ -193,7 +197,9 @@ impl Robot {
             }
         };
         let options = OptimizeOptions { goal_tolerance, cost_tolerance, max_iterations, limit_margin, ..OptimizeOptions::default() };
-        let motion = crate::errors::detach_interruptible(py, |stop| optimize_motion_interruptible(&model, &problem, &options, warm.as_deref(), stop))?;
+        let motion = crate::errors::detach_interruptible(py, |stop| {
+            optimize_motion_interruptible(&model, &problem, &options, warm.as_deref(), stop)
+        })?;
         Ok(OptimalMotion { motion, dof: n, dt, integrator: chosen.name() })
     }
 }

@@ -312,7 +312,12 @@ mod tests {
             let friction = vec![JointFriction { coulomb: 1.3, viscous: 0.7, smoothing_velocity: 0.05 }; n];
             let air = base.clone().with_friction(friction.clone()).unwrap();
             let fresh = base.clone().with_medium(Medium::fresh_water()).unwrap().with_payload(Some(wet_payload())).unwrap();
-            let sea = base.clone().with_medium(Medium { current: Vector3::new(0.3, -0.2, 0.05), ..Medium::sea_water() }).unwrap().with_friction(friction).unwrap();
+            let sea = base
+                .clone()
+                .with_medium(Medium { current: Vector3::new(0.3, -0.2, 0.05), ..Medium::sea_water() })
+                .unwrap()
+                .with_friction(friction)
+                .unwrap();
             for model in [air, fresh, sea] {
                 let mut data = Data::new(&model);
                 let count = if model.name() == "random" { 10 } else { 40 };
@@ -353,7 +358,10 @@ mod tests {
         }
         assert_eq!(states, 3 * 3 * (presets::PRESET_NAMES.len() * 40 + 8 * 10));
         assert!(other_step * 100 < states, "{other_step} of {states}");
-        assert!(apart_checks > 10 && told_apart == apart_checks, "RK4's linearisation matched implicit Euler's step: {told_apart} of {apart_checks} told apart");
+        assert!(
+            apart_checks > 10 && told_apart == apart_checks,
+            "RK4's linearisation matched implicit Euler's step: {told_apart} of {apart_checks} told apart"
+        );
         eprintln!("step derivatives: {states} states, {other_step} at another step, {told_apart} told apart");
     }
 
