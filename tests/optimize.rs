@@ -80,8 +80,8 @@ fn an_underwater_motion_reaches_its_goal_within_the_limits_with_less_effort_than
     let model = presets::bravo7().unwrap().with_medium(Medium::fresh_water()).unwrap();
     let n = model.dof();
     let (start, goal) = (vec![-3.0, 1.2, 0.4, 0.5, 0.8, 2.9], vec![-2.2, 1.9, 0.9, 1.1, 1.6, 3.3]);
-    let (duration, dt) = (1.2, 0.02);
-    let steps = (duration / dt) as usize;
+    let (duration, dt): (f64, f64) = (1.2, 0.02);
+    let steps = (duration / dt).round() as usize;
     // The quintic's inverse-dynamics torques at each period's start, held.
     let quintic = Reference::Quintic(Quintic::new(start.clone(), goal.clone(), duration).unwrap());
     let mut data = Data::new(&model);

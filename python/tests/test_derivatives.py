@@ -11,7 +11,12 @@ import pytest
 import bravo7
 from conftest import random_q
 
-pin = pytest.importorskip("pinocchio")
+
+
+@pytest.fixture(scope="module")
+def pin():
+    """Pinocchio, for the tests that compare with it (the others run without it)."""
+    return pytest.importorskip("pinocchio")
 
 
 def relative(a, b):
@@ -37,7 +42,7 @@ def states(robot, count, seed):
     return q, rng.uniform(-2, 2, (count, robot.dof)), rng.uniform(-5, 5, (count, robot.dof))
 
 
-def compare_derivatives_with_pinocchio(robot, model, count=300, seed=41):
+def compare_derivatives_with_pinocchio(pin, robot, model, count=300, seed=41):
     """The worst relative difference of each derivative against Pinocchio's, over `count` states."""
     data = model.createData()
     q, v, a = states(robot, count, seed)
@@ -66,27 +71,27 @@ def compare_derivatives_with_pinocchio(robot, model, count=300, seed=41):
 
 
 @pytest.mark.parametrize("name", bravo7.PRESETS)
-def test_derivatives_match_pinocchio_loading_the_urdf_export(name):
+def test_derivatives_match_pinocchio_loading_the_urdf_export(pin, name):
     robot = bravo7.Robot.preset(name)
     robot.set_friction_enabled(False)  # Pinocchio's dynamics have no joint friction
     model = pin.buildModelFromXML(robot.to_urdf())
     assert model.nv == robot.dof
-    worst = compare_derivatives_with_pinocchio(robot, model)
+    worst = compare_derivatives_with_pinocchio(pin, robot, model)
     assert all(w < 1e-9 for w in worst.values()), worst
 
 
-def test_thesis_derivatives_match_pinocchios_model_of_appendix_d():
+def test_thesis_derivatives_match_pinocchios_model_of_appendix_d(pin):
     import thesis_model
 
-    worst = compare_derivatives_with_pinocchio(bravo7.Robot.thesis(), thesis_model.build(pin), count=1000, seed=42)
+    worst = compare_derivatives_with_pinocchio(pin, bravo7.Robot.thesis(), thesis_model.build(pin), count=1000, seed=42)
     assert all(w < 1e-9 for w in worst.values()), worst
 
 
-def test_the_comparison_detects_a_wrong_inertia():
+def test_the_comparison_detects_a_wrong_inertia(pin):
     robot = bravo7.Robot.thesis()
     xml = robot.to_urdf().replace('<mass value="1.98"/>', '<mass value="2.0"/>', 1)
     assert xml != robot.to_urdf()
-    worst = compare_derivatives_with_pinocchio(robot, pin.buildModelFromXML(xml), count=20)
+    worst = compare_derivatives_with_pinocchio(pin, robot, pin.buildModelFromXML(xml), count=20)
     assert worst["dtau_dq"] > 1e-4 and worst["dqdd_dv"] > 1e-4, worst
 
 
@@ -100,7 +105,7 @@ def central(f, x, h=1e-4):
     return np.stack(columns, axis=-1)
 
 
-def test_in_water_the_fluid_is_differentiated_where_a_rigid_derivative_misses_it():
+def test_in_water_the_fluid_is_differentiated_where_a_rigid_derivative_misses_it(pin):
     """Sea water with a current and a buoyant payload: bravo7's derivatives against five-point
     differences of its own RNEA (to 1e-6), and Pinocchio's rigid-body derivatives of the same arm
     (its derivatives hold any external force constant, so a fluid's pose- and velocity-dependent
@@ -197,7 +202,7 @@ def test_errors_name_the_argument():
 
 
 @pytest.mark.parametrize("name", bravo7.PRESETS)
-def test_tool_velocity_derivative_matches_pinocchios_frame_velocity_derivatives(name):
+def test_tool_velocity_derivative_matches_pinocchios_frame_velocity_derivatives(pin, name):
     """∂v/∂q is the plain partial derivative of v = J(q) qd (five-point differences of bravo7's own
     Jacobian times qd); Pinocchio's getFrameVelocityDerivatives of the URDF export's tool frame in
     LOCAL_WORLD_ALIGNED takes the linear rows along the frame's motion, which is ∂v/∂q − ω × J_lin

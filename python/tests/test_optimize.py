@@ -51,6 +51,10 @@ def test_bad_input_names_the_argument():
         robot.optimize_motion(home, home, 1.0, weights=-np.ones(6))
     with pytest.raises(bravo7.Bravo7Error, match="integrator"):
         robot.optimize_motion(home, home, 1.0, integrator="dormand_prince")
+    with pytest.raises(bravo7.Bravo7Error, match="limit_margin"):
+        robot.optimize_motion(home, home, 1.0, limit_margin=5.0)
+    with pytest.raises(bravo7.ArgumentError, match="dt"):
+        robot.optimize_motion(home, home, 1.0, dt=float("nan"), initial_tau=np.zeros((5, 6)))
     # Too many periods is refused before anything is allocated.
     with pytest.raises(bravo7.Bravo7Error, match="periods"):
         robot.optimize_motion(home, home, 1e9, dt=1e-3)

@@ -31,9 +31,9 @@ use crate::error::{bad_argument, check_vector, Result};
 use crate::model::Model;
 use crate::sim::{step_derivatives, Controller, Integrator, LimitMode, SimOptions, Simulator};
 
-/// The most periods a problem may have: the optimiser keeps two matrices and a gain per period
-/// (`~2 KB` for six joints), so 100,000 periods are ~200 MB.
-pub const MAX_STEPS: usize = 100_000;
+/// The most periods times `(2 dof)²` a problem may have: the optimiser keeps `A`, `B` and a gain per
+/// period (~2 KB for six joints), so this is 100,000 periods of a six-joint arm (~200 MB).
+pub const MAX_STEPS_TIMES_STATE_SQUARED: usize = 100_000 * 144;
 
 /// iLQR iterations per augmented-Lagrangian round at most.
 const INNER_ITERATIONS: usize = 40;
@@ -361,12 +361,26 @@ pub fn optimize_motion_interruptible(
         ));
     }
     let periods = (problem.duration / problem.dt).round();
-    if periods > MAX_STEPS as f64 {
+    let most = MAX_STEPS_TIMES_STATE_SQUARED / (4 * n * n);
+    if periods > most as f64 {
         return Err(bad_argument(
             "duration",
             format!(
-                "{} s at dt = {} s is {periods:e} periods, more than the {MAX_STEPS} the optimiser takes: a longer dt or a shorter motion",
+                "{} s at dt = {} s is {periods:e} periods, more than the {most} the optimiser takes for {n} joints: a longer dt or a shorter motion",
                 problem.duration, problem.dt
+            ),
+        ));
+    }
+    if let Some(j) = model.joints().iter().position(|j| j.limits.upper - j.limits.lower <= 2.0 * options.limit_margin) {
+        let l = &model.joints()[j].limits;
+        return Err(bad_argument(
+            "limit_margin",
+            format!(
+                "{} rad leaves no room inside joint {}'s limits [{}, {}]: expected less than half its range",
+                options.limit_margin,
+                j + 1,
+                l.lower,
+                l.upper
             ),
         ));
     }
@@ -437,6 +451,7 @@ pub fn optimize_motion_interruptible(
     let mut mu = 1e-6 * hold_effort;
     let mut iterations = 0;
     let mut inner_converged = false;
+    let mut last_inner_tolerance = f64::INFINITY;
     let lo_u = DVector::from_fn(n, |j, _| -p.effort_limit[j]);
     let hi_u = DVector::from_fn(n, |j, _| p.effort_limit[j]);
     for outer in 0..options.max_outer {
@@ -444,6 +459,7 @@ pub fn optimize_motion_interruptible(
         // Inexact inner solves while the multipliers are still far off (the augmented Lagrangian's
         // usual schedule), down to the requested tolerance.
         let inner_tolerance = (1e-3 * 0.1f64.powi(outer as i32)).max(options.cost_tolerance);
+        last_inner_tolerance = inner_tolerance;
         // A cap per round, so that the multipliers move while the effort is still being improved.
         let round_end = (iterations + INNER_ITERATIONS).min(options.max_iterations);
         while iterations < round_end {
@@ -527,7 +543,9 @@ pub fn optimize_motion_interruptible(
         effort: p.effort(&us),
         goal_error,
         limit_violation: p.limit_violation(&xs),
-        converged: inner_converged && goal_error <= options.goal_tolerance,
+        // Converged: the goal met and the last inner solve converged to the requested tolerance (not
+        // only to an early round's looser one).
+        converged: inner_converged && last_inner_tolerance <= options.cost_tolerance && goal_error <= options.goal_tolerance,
         history,
         weights: p.weights.clone(),
     })
@@ -557,7 +575,7 @@ fn backward(
     let mut expected = 0.0;
     for t in (0..steps).rev() {
         let (a, b, x, u) = (&a_mats[t], &b_mats[t], &xs[t], &us[t]);
-        // Running cost: dt Σ w u², and the limit penalty dt ρ_l excess² on the positions.
+        // Running cost: dt Σ w u², and the limit penalty dt ρ_l excess² on the positions and velocities.
         let lu = DVector::from_fn(n, |j, _| 2.0 * p.dt * p.weights[j] * u[j]);
         let mut lx = DVector::zeros(2 * n);
         let mut lxx = DMatrix::zeros(2 * n, 2 * n);

@@ -180,11 +180,20 @@ impl Robot {
             integrator: chosen,
             weights: weights.map(|w| vector(w, "weights", n)).transpose()?,
         };
+        // The step and the duration first: the warm start's expected shape depends on them.
+        if !(dt.is_finite() && dt > 0.0) {
+            return Err(crate::errors::ArgumentError::new_err(format!("dt: expected a positive, finite period in seconds, got {dt}")));
+        }
+        if !(duration.is_finite() && duration >= dt) {
+            return Err(crate::errors::ArgumentError::new_err(format!(
+                "duration: expected a finite time of at least one period dt = {dt}, got {duration}"
+            )));
+        }
         let warm = match initial_tau {
             None => None,
             Some(t) => {
                 let a = crate::convert::as_array(t, "initial_tau")?;
-                let steps = if dt > 0.0 && duration.is_finite() { (duration / dt).round() as usize } else { 0 };
+                let steps = (duration / dt).round().min(usize::MAX as f64) as usize;
                 let shape = numpy::PyUntypedArrayMethods::shape(&a).to_vec();
                 if shape != [steps, n] {
                     return Err(crate::errors::ShapeError::new_err(format!(

@@ -66,12 +66,20 @@ def optimal_pick_up(out_dir: pathlib.Path, settings: Settings) -> Report:
         tracked[name] = (fine_dt * (weights * run.tau[:-1] ** 2).sum(), np.abs(run.q[-1] - goal).max())
     effort_line, effort_opt = _cumulative(tau_line, weights, dt), _cumulative(motion.tau, weights, dt)
     limits = robot.effort_limit
-    units = "A²·s" if robot.torque_per_amp is not None else "N²·m²·s"
+    has_actuators = robot.torque_per_amp is not None
+    units = "A²·s" if has_actuators else "N²·m²·s"
+    cost = (
+        f"the actuators' effort Σ dt Σⱼ τⱼ² / kⱼ² ({units}; kⱼ the joint torque per motor current, so it is the integral of the "
+        "squared motor currents, the copper losses up to the winding resistance, which the documents do not give)"
+        if has_actuators
+        else f"the effort Σ dt Σⱼ τⱼ² ({units}; the model has no actuator data)"
+    )
+    q_line = line.q
+    line_within = bool(np.all((q_line >= robot.lower) & (q_line <= robot.upper)) and np.all(np.abs(line.qd) <= robot.velocity_limit))
+    saving_holds = tracked["plan"][0] < tracked["line"][0]
     lines = [
         f"`{settings.model}` in fresh water, from the stowed pose q = {np.round(stowed_q, 3).tolist()} rad to scenario 4's "
-        f"pick-up pose q = {np.round(goal, 3).tolist()} rad, at rest to at rest in the same {travel:g} s. The cost is the "
-        f"actuators' effort Σ dt Σⱼ τⱼ² / kⱼ² ({units}; kⱼ the joint torque per motor current, so it is the integral of the "
-        "squared motor currents, the copper losses up to the winding resistance, which the documents do not give). "
+        f"pick-up pose q = {np.round(goal, 3).tolist()} rad, at rest to at rest in the same {travel:g} s. The cost is {cost}. "
         f"Planned by box-constrained iLQR (`Robot.optimize_motion`) on the simulator's own {settings.integrator_for(robot)} step at "
         f"{1 / dt:g} Hz, torque limits exact, joint position limits (0.02 rad inside them) and velocity limits as penalties, the goal by an augmented "
         "Lagrangian; warm-started from the torques computed torque applied tracking scenario 4's line.",
@@ -82,7 +90,7 @@ def optimal_pick_up(out_dir: pathlib.Path, settings: Settings) -> Report:
         f"| peak torque (N·m), joint | {np.abs(tau_line).max():.2f}, {int(np.abs(tau_line).max(axis=0).argmax()) + 1} | "
         f"{np.abs(motion.tau).max():.2f}, {int(np.abs(motion.tau).max(axis=0).argmax()) + 1} (limits {np.round(limits, 1).tolist()}) |",
         f"| final error at the goal (rad, rad/s) | 0 (by construction) | {motion.goal_error:.1e} |",
-        f"| joint limits (positions, velocities) | within | largest excursion beyond the bounds {motion.limit_violation:.1e} (rad or rad/s) |",
+        f"| joint limits (positions, velocities) | {'within' if line_within else '**beyond**'} | largest excursion beyond the bounds {motion.limit_violation:.1e} (rad or rad/s) |",
         "",
         f"The optimiser: {motion.report()}; {solve:.1f} s of wall time. It finds a local optimum near its warm start "
         "(the problem is not convex).",
@@ -90,7 +98,8 @@ def optimal_pick_up(out_dir: pathlib.Path, settings: Settings) -> Report:
         f"the states agree with the optimiser's to {agreement:.1e} rad.",
         f"Tracked at 1 kHz by computed torque (kp = {CT_KP:g} /s², kd = {CT_KD:g} /s), integrated finer than the plan: the plan "
         f"costs {tracked['plan'][0]:.4f} {units} (ends {tracked['plan'][1]:.1e} rad from the goal), the line {tracked['line'][0]:.4f} "
-        f"(ends {tracked['line'][1]:.1e} rad): the saving holds outside the optimiser's own 50 Hz step.",
+        f"(ends {tracked['line'][1]:.1e} rad): "
+        + ("the saving holds outside the optimiser's own 50 Hz step." if saving_holds else "**the saving does not hold** outside the optimiser's own 50 Hz step."),
     ]
     t = motion.t
     fig, axes = plt.subplots(1, 3, figsize=(16, 4.5))

@@ -788,11 +788,12 @@ mod tests {
 
     /// `∂τ/∂q` and `∂τ/∂q̇` against central differences of RNEA (five points, h = 1e-4, to [`TOLERANCE`]),
     /// 1,000 states per preset and environment and 200 per random chain; `M` against the mass matrix.
-    /// Negative check: the comparison rejects a matrix with one entry off by 1e-4 of the largest.
+    /// Negative checks: the comparison rejects a matrix with one entry off by 1e-4 of the largest,
+    /// and in water the differences of the same arm in air (every 13th wet state).
     #[test]
     fn rnea_derivatives_match_central_differences() {
         let mut rng = Rng::new(71);
-        let (mut states, mut worst_seen, mut other_step) = (0, 0.0_f64, 0);
+        let (mut states, mut worst_seen, mut other_step, mut wet_told_apart) = (0, 0.0_f64, 0, 0);
         for model in models(71) {
             let n = model.dof();
             let mut data = Data::new(&model);
@@ -814,15 +815,65 @@ mod tests {
                 assert!((&data.dyn_.tau - tau).amax() <= 1e-12 * tau.amax().max(1.0));
                 states += 1;
                 if states % 997 == 0 && worst(&dq, &fd_q) < TOLERANCE {
+                    // The comparison's own resolution: one entry off by 1e-4 of the largest fails.
                     let mut off = dq.clone();
                     off[(n - 1, 0)] += 1e-4 * dq.amax();
                     assert!(worst(&off, &fd_q) > TOLERANCE, "the negative check passed");
+                }
+                if model.dynamics().water && !model.dynamics().cylinders.is_empty() && states % 13 == 0 {
+                    // A physical negative check: the same arm's differences in air are not the wet
+                    // derivatives (the fluid's part is seen by the comparison).
+                    let dry = model.clone().with_medium(Medium::air()).unwrap();
+                    let mut dry_data = Data::new(&dry);
+                    let mut dry_of = |y: &[f64]| crate::dynamics::rnea(&dry, &mut dry_data, &y[..n], &y[n..2 * n], a).unwrap().clone();
+                    let dry_q = central(n, &x[..2 * n], 0, 1e-4, &mut dry_of);
+                    let dry_v = central(n, &x[..2 * n], n, 1e-4, &mut dry_of);
+                    assert!(
+                        worst(&dq, &dry_q).max(worst(&dv, &dry_v)) > 1e3 * TOLERANCE,
+                        "{}: the dry arm's differences matched",
+                        model.name()
+                    );
+                    wet_told_apart += 1;
                 }
             }
         }
         assert_eq!(states, presets::PRESET_NAMES.len() * 3 * 1000 + 8 * 3 * 200);
         assert!(other_step * 100 < states, "{other_step} of {states} states needed the smaller step");
+        assert!(wet_told_apart > 1000, "{wet_told_apart}");
         eprintln!("rnea derivatives: {states} states, worst {worst_seen:e}, {other_step} at another step");
+    }
+
+    /// `∂τ/∂q̇` inside the smooth Coulomb term's knee (`v_s = 0.5` rad/s, `|q̇| < 0.4`, where
+    /// `F_c (1 − tanh²) / v_s` is most of the friction's slope): against five-point differences on
+    /// 300 states of every preset; negative check: the differences of a ten times narrower knee are
+    /// not it.
+    #[test]
+    fn the_friction_knee_is_differentiated() {
+        let mut rng = Rng::new(103);
+        for name in presets::PRESET_NAMES {
+            let base = presets::by_name(name).unwrap().unwrap();
+            let n = base.dof();
+            let knee = |v_s: f64| {
+                base.clone().with_friction(vec![JointFriction { coulomb: 2.0, viscous: 0.3, smoothing_velocity: v_s }; n]).unwrap()
+            };
+            let (model, narrow) = (knee(0.5), knee(0.05));
+            let (mut data, mut reference) = (Data::new(&model), Data::new(&model));
+            for _ in 0..300 {
+                let mut x = vec![0.0; 3 * n];
+                rng.fill_uniform(&mut x, -3.0, 3.0);
+                for v in &mut x[n..2 * n] {
+                    *v *= 0.13;
+                }
+                let (q, v, a) = (&x[..n], &x[n..2 * n], &x[2 * n..]);
+                let dv = rnea_derivatives(&model, &mut data, q, v, a).unwrap().dtau_dv.clone();
+                let mut rnea_of = |y: &[f64]| crate::dynamics::rnea(&model, &mut reference, q, &y[..n], a).unwrap().clone();
+                let fd = central(n, v, 0, 1e-4, &mut rnea_of);
+                assert!(worst(&dv, &fd) < TOLERANCE, "{name}: {:e}", worst(&dv, &fd));
+                let mut other_data = Data::new(&narrow);
+                let mut narrow_of = |y: &[f64]| crate::dynamics::rnea(&narrow, &mut other_data, q, &y[..n], a).unwrap().clone();
+                assert!(worst(&dv, &central(n, v, 0, 1e-4, &mut narrow_of)) > TOLERANCE, "{name}: the narrow knee matched");
+            }
+        }
     }
 
     /// `∂q̈/∂q`, `∂q̈/∂q̇` against central differences of ABA, `M⁻¹` against the inverse of the mass

@@ -46,6 +46,8 @@ pub fn step_derivatives<'d>(
     if !(dt.is_finite() && dt > 0.0) {
         return Err(bad_argument("dt", format!("must be a positive, finite step in seconds, got {dt}")));
     }
+    data.check_model(model)?;
+    model.check_q("q", q)?;
     model.check_q("qd", v)?;
     model.check_q("tau", tau)?;
     match integrator {
@@ -210,7 +212,8 @@ fn implicit_euler(model: &Model, data: &mut Data, q: &[f64], v: &[f64], tau: &[f
         dv.next[n + i] += v[i];
         dv.next[i] = q[i] + h * dv.next[n + i];
     }
-    // ∂nle/∂q, ∂nle/∂q̇ (RNEA's derivatives at q̈ = 0), kept in the ABA matrices' room.
+    // ∂nle/∂q, ∂nle/∂q̇ (RNEA's derivatives at q̈ = 0), kept in the ABA matrices' room: from here
+    // on `dqdd_dq` and `dqdd_dv` hold ∂nle/∂q and ∂nle/∂q̇, and `dtau_dq` then ∂(M w)/∂q.
     let zeros = std::mem::take(&mut data.dyn_.zeros);
     let result = rnea_derivatives(model, data, q, v, zeros.as_slice()).map(|_| ());
     data.dyn_.zeros = zeros;
@@ -363,6 +366,47 @@ mod tests {
             "RK4's linearisation matched implicit Euler's step: {told_apart} of {apart_checks} told apart"
         );
         eprintln!("step derivatives: {states} states, {other_step} at another step, {told_apart} told apart");
+    }
+
+    /// Inside the smooth Coulomb term's knee, where the friction-implicit step's `D′(q̇)` term matters
+    /// (a wide knee, `v_s = 0.5` rad/s, and `|q̇| < 0.4`: `D′` is then ~`F_c / v_s²`): the implicit
+    /// Euler linearisation against differences of the simulator's step, 200 states of every preset.
+    /// Negative check: the same model with a ten times narrower knee is not it. (RK4 does not use
+    /// `D′`; its friction slope is `rnea_derivatives`' ∂τ/∂q̇, checked in the knee by
+    /// `dynamics::derivatives`.)
+    #[test]
+    fn the_friction_knee_is_linearised() {
+        let mut rng = Rng::new(101);
+        let dt = 5e-3;
+        for name in presets::PRESET_NAMES {
+            let base = presets::by_name(name).unwrap().unwrap();
+            let n = base.dof();
+            let knee = |v_s: f64| {
+                base.clone().with_friction(vec![JointFriction { coulomb: 2.0, viscous: 0.3, smoothing_velocity: v_s }; n]).unwrap()
+            };
+            let (model, narrow) = (knee(0.5), knee(0.05));
+            let mut data = Data::new(&model);
+            let mut told_apart = 0;
+            for _ in 0..200 {
+                let mut z = vec![0.0; 3 * n];
+                rng.fill_uniform(&mut z, -2.0, 2.0);
+                for v in &mut z[n..2 * n] {
+                    *v *= 0.2;
+                }
+                let (x, tau) = z.split_at(2 * n);
+                let integrator = Integrator::ImplicitEuler;
+                let d = step_derivatives(&model, &mut data, &x[..n], &x[n..], tau, dt, integrator).unwrap();
+                let mut ab = DMatrix::zeros(2 * n, 3 * n);
+                ab.columns_mut(0, 2 * n).copy_from(d.a);
+                ab.columns_mut(2 * n, n).copy_from(d.b);
+                let step = |z: &[f64]| simulated(&model, &z[..2 * n], &z[2 * n..], dt, integrator);
+                let e = worst(&ab, &central(&z, 1e-4, step));
+                assert!(e < TOLERANCE, "{name} {}: {e:e}", integrator.name());
+                let other = |z: &[f64]| simulated(&narrow, &z[..2 * n], &z[2 * n..], dt, integrator);
+                told_apart += usize::from(worst(&ab, &central(&z, 1e-4, other)) > TOLERANCE);
+            }
+            assert_eq!(told_apart, 200, "{name}");
+        }
     }
 
     /// A non-positive or non-finite step, and the adaptive integrator, are refused by name.
