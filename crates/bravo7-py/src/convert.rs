@@ -314,6 +314,21 @@ pub mod counts {
     }
 }
 
+/// Writes `m` (any nalgebra matrix, column-major) row-major into `out`, with row stride `stride`
+/// and column offset `offset` (an `(rows, stride)` row-major block): a NumPy item from a core result.
+pub fn write_row_major<R: nalgebra::Dim, C: nalgebra::Dim, S: nalgebra::Storage<f64, R, C>>(
+    m: &nalgebra::Matrix<f64, R, C, S>,
+    out: &mut [f64],
+    stride: usize,
+    offset: usize,
+) {
+    for r in 0..m.nrows() {
+        for c in 0..m.ncols() {
+            out[r * stride + offset + c] = m[(r, c)];
+        }
+    }
+}
+
 /// `(rows, cols)` float64 array from a flat row-major vector.
 pub fn matrix<'py>(py: Python<'py>, flat: &[f64], cols: usize) -> PyResult<Bound<'py, PyAny>> {
     let rows = flat.len().checked_div(cols).unwrap_or(0);

@@ -10,17 +10,8 @@ use nalgebra::DMatrix;
 use pyo3::prelude::*;
 use pyo3::types::{PyEllipsis, PySlice, PyTuple};
 
+use crate::convert::write_row_major;
 use crate::robot::Robot;
-
-/// Writes `m` (`rows × cols`, column-major) row-major into `out`, with row stride `stride` and
-/// column offset `offset` (an `(rows, stride)` row-major block).
-fn write_block(m: &DMatrix<f64>, out: &mut [f64], stride: usize, offset: usize) {
-    for r in 0..m.nrows() {
-        for c in 0..m.ncols() {
-            out[r * stride + offset + c] = m[(r, c)];
-        }
-    }
-}
 
 /// The three `(…, dof, dof)` views `all[..., k, :, :]` of a `(…, 3, dof, dof)` result.
 fn three_views<'py>(py: Python<'py>, all: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyTuple>> {
@@ -71,7 +62,7 @@ fn single_triple<'py>(
         .with_workspace(|model, data: &mut Data| {
             kernel(model, data, &values[0], &values[1], &values[2], &mut |ms| {
                 for (k, m) in ms.into_iter().enumerate() {
-                    write_block(m, &mut values_out[k * n * n..], n, 0);
+                    write_row_major(m, &mut values_out[k * n * n..], n, 0);
                 }
             })
         })
@@ -132,7 +123,7 @@ impl Robot {
         let all = self.map_configurations(py, threads, out, inputs, &[3, n, n], |m, d, x, out| {
             kernel(m, d, x[0], x[1], x[2], &mut |ms| {
                 for (k, matrix) in ms.into_iter().enumerate() {
-                    write_block(matrix, &mut out[k * n * n..], n, 0);
+                    write_row_major(matrix, &mut out[k * n * n..], n, 0);
                 }
             })
         })?;
@@ -201,7 +192,7 @@ impl Robot {
     ) -> PyResult<Bound<'py, PyAny>> {
         let n = self.dof;
         self.map_configurations(py, threads, out, [("q", q)], &[n, n], |m, d, x, out| {
-            write_block(dynamics::minverse(m, d, x[0])?, out, n, 0);
+            write_row_major(dynamics::minverse(m, d, x[0])?, out, n, 0);
             Ok(())
         })
     }
@@ -218,7 +209,7 @@ impl Robot {
     ) -> PyResult<Bound<'py, PyAny>> {
         let n = self.dof;
         self.map_configurations(py, threads, out, [("q", q)], &[n, n], |m, d, x, out| {
-            write_block(dynamics::gravity_derivatives(m, d, x[0])?, out, n, 0);
+            write_row_major(dynamics::gravity_derivatives(m, d, x[0])?, out, n, 0);
             Ok(())
         })
     }
@@ -238,12 +229,7 @@ impl Robot {
     ) -> PyResult<Bound<'py, PyAny>> {
         let n = self.dof;
         self.map_configurations(py, threads, out, [("q", q), ("qd", qd)], &[6, n], |m, d, x, out| {
-            let dv = bravo7_core::jacobian::tool_velocity_derivative(m, d, x[0], x[1])?;
-            for r in 0..6 {
-                for c in 0..n {
-                    out[r * n + c] = dv[(r, c)];
-                }
-            }
+            write_row_major(bravo7_core::jacobian::tool_velocity_derivative(m, d, x[0], x[1])?, out, n, 0);
             Ok(())
         })
     }
@@ -292,7 +278,7 @@ fn step_item(model: &Model, data: &mut Data, x: &[&[f64]; 3], dt: f64, integrato
     for r in 0..2 * n {
         out[r * width] = s.next[r];
     }
-    write_block(s.a, out, width, 1);
-    write_block(s.b, out, width, 1 + 2 * n);
+    write_row_major(s.a, out, width, 1);
+    write_row_major(s.b, out, width, 1 + 2 * n);
     Ok(())
 }

@@ -133,7 +133,8 @@ impl Robot {
     ) -> PyResult<Bound<'py, PyAny>> {
         let n = self.dof;
         self.map_configurations(py, threads, out, [("q", q), ("qd", qd)], &[n, n], |m, d, x, out| {
-            write_square(dynamics::coriolis_matrix(m, d, x[0], x[1])?, out);
+            let c = dynamics::coriolis_matrix(m, d, x[0], x[1])?;
+            crate::convert::write_row_major(c, out, c.ncols(), 0);
             Ok(())
         })
     }
@@ -220,14 +221,4 @@ impl Robot {
 /// The wrenches of a row-major `(dof + 1, 6)` slice.
 fn wrenches(flat: &[f64]) -> Vec<nalgebra::Vector6<f64>> {
     flat.chunks_exact(6).map(nalgebra::Vector6::from_column_slice).collect()
-}
-
-/// Writes a square (column-major) matrix row-major into `out`.
-fn write_square(m: &nalgebra::DMatrix<f64>, out: &mut [f64]) {
-    let n = m.nrows();
-    for r in 0..n {
-        for c in 0..n {
-            out[r * n + c] = m[(r, c)];
-        }
-    }
 }

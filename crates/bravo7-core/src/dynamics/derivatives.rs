@@ -557,29 +557,39 @@ fn check_inputs(model: &Model, data: &Data, q: &[f64], v: &[f64], a: &[f64], a_n
 /// `∂g/∂q` (`dof × dof`) of the holding torque [`super::gravity_torque`] (gravity and buoyancy, in
 /// still water): the stiffness of the potential, symmetric. No allocation.
 pub fn gravity_derivatives<'d>(model: &Model, data: &'d mut Data, q: &[f64]) -> Result<&'d DMatrix<f64>> {
-    let zeros = std::mem::take(&mut data.dyn_.zeros);
-    let checked = check_inputs(model, data, q, zeros.as_slice(), zeros.as_slice(), "qdd");
-    if checked.is_ok() {
-        nominal_pass(model, data, q, zeros.as_slice(), zeros.as_slice(), Forces::StillWater);
-        derivative_matrices(model, data, zeros.as_slice(), false);
-    }
-    data.dyn_.zeros = zeros;
-    checked?;
+    super::with_zeros(data, |data, zeros| {
+        check_inputs(model, data, q, zeros, zeros, "qdd")?;
+        nominal_pass(model, data, q, zeros, zeros, Forces::StillWater);
+        derivative_matrices(model, data, zeros, false);
+        Ok(())
+    })?;
     check_result("gravity_derivatives", "q", data.deriv.dtau_dq.as_slice())?;
     Ok(&data.deriv.dtau_dq)
+}
+
+/// `∂τ/∂q` and `∂τ/∂q̇` of `rnea(q, q̇, 0)` (the nonlinear effects, friction included) into
+/// `data.deriv.dtau_dq` and `dtau_dv`, without the mass matrix [`rnea_derivatives`] adds: what the
+/// friction-implicit step's linearisation needs.
+pub(crate) fn nonlinear_effects_derivatives(model: &Model, data: &mut Data, q: &[f64], v: &[f64]) -> Result<()> {
+    super::with_zeros(data, |data, zeros| {
+        check_inputs(model, data, q, v, zeros, "qdd")?;
+        nominal_pass(model, data, q, v, zeros, Forces::All);
+        derivative_matrices(model, data, v, true);
+        Ok(())
+    })?;
+    check_result("nonlinear_effects_derivatives", "q, qd", data.deriv.dtau_dq.as_slice())?;
+    check_result("nonlinear_effects_derivatives", "q, qd", data.deriv.dtau_dv.as_slice())
 }
 
 /// `∂(M(q) w)/∂q` at a fixed `w` (`dof` long), `dof × dof`, into `data.deriv.dtau_dq`: the
 /// derivative of `rnea(q, 0, w)` without gravity, buoyancy and the current, which is `M(q) w`.
 pub(crate) fn mass_times_derivative(model: &Model, data: &mut Data, q: &[f64], w: &[f64]) -> Result<()> {
-    let zeros = std::mem::take(&mut data.dyn_.zeros);
-    let checked = check_inputs(model, data, q, zeros.as_slice(), w, "w");
-    if checked.is_ok() {
-        nominal_pass(model, data, q, zeros.as_slice(), w, Forces::InertialOnly);
-        derivative_matrices(model, data, zeros.as_slice(), false);
-    }
-    data.dyn_.zeros = zeros;
-    checked
+    super::with_zeros(data, |data, zeros| {
+        check_inputs(model, data, q, zeros, w, "w")?;
+        nominal_pass(model, data, q, zeros, w, Forces::InertialOnly);
+        derivative_matrices(model, data, zeros, false);
+        Ok(())
+    })
 }
 
 /// `M(q)⁻¹` (`dof × dof`, symmetric) into `data.deriv.minv`, by a Cholesky factorisation of the mass

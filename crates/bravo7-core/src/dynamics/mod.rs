@@ -35,8 +35,20 @@ pub use gravity::gravity_torque;
 pub use regressor::{parameter_count, parameter_layout, parameters, regressor, regressor_row_major, with_parameters};
 pub use rnea::{nonlinear_effects, rnea, rnea_with_wrenches};
 
+use crate::data::Data;
 use crate::model::derived::JointDynamics;
 use crate::spatial::RigidInertia;
+
+/// Runs `f` with the workspace's zero vector (`dof` long) lent out beside the workspace: the
+/// velocities or accelerations of the calls evaluated at rest. Taking an empty `DVector` allocates
+/// nothing.
+#[inline]
+pub(crate) fn with_zeros<T>(data: &mut Data, f: impl FnOnce(&mut Data, &[f64]) -> T) -> T {
+    let zeros = std::mem::take(&mut data.dyn_.zeros);
+    let result = f(data, zeros.as_slice());
+    data.dyn_.zeros = zeros;
+    result
+}
 
 /// The rigid inertia of everything a joint carries, in its joint frame.
 #[inline(always)]

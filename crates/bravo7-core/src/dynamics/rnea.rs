@@ -39,11 +39,7 @@ pub fn rnea_with_wrenches<'d>(
 /// Everything but the inertial term: `rnea(q, v, 0)` = `C(q, v) v + g(q)` + drag + friction (and, in
 /// a current, the current's forces). No allocation.
 pub fn nonlinear_effects<'d>(model: &Model, data: &'d mut Data, q: &[f64], v: &[f64]) -> Result<&'d DVector<f64>> {
-    // The workspace's zero vector, lent out for the call (taking an empty DVector allocates nothing).
-    let zeros = std::mem::take(&mut data.dyn_.zeros);
-    let result = rnea_impl(model, data, q, v, zeros.as_slice(), None).map(|_| ());
-    data.dyn_.zeros = zeros;
-    result?;
+    super::with_zeros(data, |data, zeros| rnea_impl(model, data, q, v, zeros, None).map(|_| ()))?;
     check_result("nonlinear_effects", "q, qd", data.dyn_.tau.as_slice())?;
     Ok(&data.dyn_.tau)
 }

@@ -11,8 +11,8 @@ use nalgebra::{DMatrix, DVector};
 
 use super::Integrator;
 use crate::data::Data;
-use crate::dynamics::derivatives::mass_times_derivative;
-use crate::dynamics::{aba, aba_derivatives, mass_matrix, rnea_derivatives};
+use crate::dynamics::derivatives::{mass_times_derivative, nonlinear_effects_derivatives};
+use crate::dynamics::{aba, aba_derivatives, mass_matrix};
 use crate::error::{bad_argument, check_result, Result};
 use crate::math::mul_add;
 use crate::model::Model;
@@ -214,10 +214,7 @@ fn implicit_euler(model: &Model, data: &mut Data, q: &[f64], v: &[f64], tau: &[f
     }
     // ∂nle/∂q, ∂nle/∂q̇ (RNEA's derivatives at q̈ = 0), kept in the ABA matrices' room: from here
     // on `dqdd_dq` and `dqdd_dv` hold ∂nle/∂q and ∂nle/∂q̇, and `dtau_dq` then ∂(M w)/∂q.
-    let zeros = std::mem::take(&mut data.dyn_.zeros);
-    let result = rnea_derivatives(model, data, q, v, zeros.as_slice()).map(|_| ());
-    data.dyn_.zeros = zeros;
-    result?;
+    nonlinear_effects_derivatives(model, data, q, v)?;
     let dv = &mut data.deriv;
     std::mem::swap(&mut dv.dtau_dq, &mut dv.dqdd_dq);
     std::mem::swap(&mut dv.dtau_dv, &mut dv.dqdd_dv);
