@@ -34,4 +34,8 @@ taskset -c 1 "$venv/bin/python" bench/out_benchmark.py | tee "$out/out.txt"
 OMP_NUM_THREADS=1 taskset -c 1 "$venv/bin/python" bench/identify_benchmark.py --cpp "$out/regressor_pin" | tee "$out/identify.txt"
 OMP_NUM_THREADS=1 "$venv/bin/python" bench/clearance_benchmark.py | tee "$out/clearance.txt"
 cargo run --quiet --release --example ik_clearance_stats | tee "$out/ik_clearance.txt"
+# The trajectory optimiser against Crocoddyl's FDDP (optional: the script skips itself without crocoddyl,
+# and fails, without stopping this runner, if the installed Crocoddyl computes other dynamics than
+# bravo7's — as crocoddyl 3.2.1 does with pin 4.1.0; BENCHMARKS.md names a pairing that works).
+OMP_NUM_THREADS=1 taskset -c 1 "$venv/bin/python" bench/optimize_crocoddyl.py | tee "$out/optimize_crocoddyl.txt" || echo "(bench/optimize_crocoddyl.py failed: see above)"
 echo "(IK against the Robotics Toolbox: pip install roboticstoolbox-python, then taskset -c 1 $venv/bin/python bench/ik_benchmark.py)"
