@@ -11,15 +11,15 @@ Rust floors, bottom to top:
   reach:       codec, ids, kinematic (one floor: the protocol crate depends on no other of ours)
   virtual arm: axis  <  firmware  <  state  <  server
   binding:     errors  <  convert  <  robot  <  batch_calls, collision, describe, pickle, build, kinematics,
-               dynamics, regressor, environment, ik, references, reach, virtual_arm  <  controllers
+               dynamics, regressor, environment, ik, references, reach, virtual_arm, view  <  controllers
                <  sim
 Test-only imports (after the first `#[cfg(test)]` of a file) are left out.
 
 Python floors (python/bravo7), bottom to top:
   _bravo7 (the compiled extension)  <  __init__, _scenario_models  <  _codec (the Reach codec)
-  <  _client, _virtual_arm  <  reach (re-exports only)  <  _smolt_tank, identify  <  montecarlo
+  <  _client, _virtual_arm  <  reach (re-exports only)  <  _smolt_tank, identify  <  montecarlo, viewer
   <  scenarios  <  cli  <  __main__
-A floor's unit is a top-level module or a whole subpackage (identify, scenarios): the modules inside
+A floor's unit is a top-level module or a whole subpackage (identify, scenarios, viewer): the modules inside
 a subpackage are on its floor. `__init__` is the package's own __init__.py (`from .. import Robot`
 is an arrow to it). `_smolt_tank` (the smolt-tank task, moving out of scenarios) sits below
 montecarlo and scenarios, which both run it, and above reach, so that it may use the protocol.
@@ -40,7 +40,7 @@ PICTURES = {
     "bravo7-core": [["error", "math", "random", "lanes"], ["collision"], ["model"], ["spatial"], ["data", "batch"], ["kinematics"], ["jacobian"], ["dynamics", "clearance"], ["ik"], ["sim"], ["optimize"]],
     "bravo7-reach": [["codec", "ids", "kinematic"]],
     "bravo7-virtual-arm": [["axis"], ["firmware"], ["state"], ["server"]],
-    "bravo7-py": [["errors"], ["convert"], ["robot"], ["batch_calls", "collision", "describe", "pickle", "build", "kinematics", "dynamics", "regressor", "environment", "ik", "references", "reach", "virtual_arm"], ["controllers"], ["sim"], ["derivatives", "optimize"]],
+    "bravo7-py": [["errors"], ["convert"], ["robot"], ["batch_calls", "collision", "describe", "pickle", "build", "kinematics", "dynamics", "regressor", "environment", "ik", "references", "reach", "virtual_arm", "view"], ["controllers"], ["sim"], ["derivatives", "optimize"]],
 }
 PACKAGE = pathlib.Path(__file__).resolve().parents[1] / "python" / "bravo7"
 PYTHON_FLOORS = [
@@ -50,7 +50,7 @@ PYTHON_FLOORS = [
     ["_client", "_virtual_arm"],
     ["reach"],
     ["_smolt_tank", "identify"],
-    ["montecarlo"],
+    ["montecarlo", "viewer"],
     ["scenarios"],
     ["cli"],
     ["__main__"],

@@ -10,7 +10,8 @@ subcommand per scenario runs one. Options: ``--model``, ``--medium``, ``--integr
 ``--quick`` (a shortened run), ``--force`` (write into an ``--out`` that holds files); each
 scenario's wall and CPU time is printed at the end. ``bravo7 identify LOG.csv ...`` fits a model to a log;
 ``bravo7 virtual-arm`` runs a virtual arm (any preset but ``thesis``: a Bravo 7, the Bravo 5, the
-Alpha 5); ``bravo7 --version``; ``python -m bravo7`` is the same command. Bad input, an unusable ``--out`` or a closed pipe is one line on stderr and a
+Alpha 5); ``bravo7 view [LOG] [--arm URL] [--save FILE.html]`` shows the arm in 3-D in the browser
+(``bravo7.viewer``); ``bravo7 --version``; ``python -m bravo7`` is the same command. Bad input, an unusable ``--out`` or a closed pipe is one line on stderr and a
 non-zero exit.
 """
 
@@ -298,7 +299,28 @@ def _main(argv: Optional[Sequence[str]] = None) -> int:
     p_id.add_argument("--held-out", default=None, help="a second log to measure the prediction on (default: the identification log)")
     p_id.add_argument("--cutoff", type=float, default=2.0, help="low-pass cut-off of the position filter, Hz (default: 2)")
     p_id.add_argument("--drop-nonfinite", action="store_true", help="leave out rows with NaN or inf instead of refusing the log")
+    p_view = sub.add_parser(
+        "view",
+        help="a 3-D view of the arm in the browser: posed by sliders, a replay of a log, or the live arm (until Ctrl-C)",
+        description="A 3-D view of the arm, served on 127.0.0.1 (open the printed address). With a LOG (a CSV bravo7 wrote: "
+        "Arm.record(...).to_csv, a scenario's; or an MCAP file of sensor_msgs/JointState) it replays it with a time slider; with "
+        "--arm it shows the arm as it moves; with --save it writes a self-contained HTML recording and exits.",
+    )
+    p_view.add_argument("log", nargs="?", default=None, help="a log to replay (CSV or MCAP)")
+    p_view.add_argument("--model", default="bravo7", choices=PRESETS, help="the arm's model (default: bravo7)")
+    p_view.add_argument("--medium", default=None, choices=["air", "fresh_water", "sea_water"], help="medium, for the water's drawing (default: the model's)")
+    p_view.add_argument("--arm", default=None, metavar="URL", help="follow a (virtual or real) arm: udp://host:port or serial:///dev/...")
+    p_view.add_argument("--host", default="127.0.0.1", help="address to serve the page on (default: 127.0.0.1, this machine only)")
+    p_view.add_argument("--port", type=int, default=None, help="TCP port (default: a free one)")
+    p_view.add_argument("--show", action="append", default=[], metavar="GROUP",
+                        help="also draw GROUP: hydrodynamics, buoyancy, frames (repeatable)")
+    p_view.add_argument("--frames", default=None, choices=["tool", "all"], help="draw the tool's frame or every frame's axes")
+    p_view.add_argument("--water-surface", type=float, default=None, metavar="Z", help="draw the water's surface at world height Z, m")
+    p_view.add_argument("--save", default=None, metavar="FILE.html", help="write a self-contained HTML recording (the replay, or the pose) and exit")
+    p_view.add_argument("--duration", type=float, default=None, help="stop after this many seconds (default: until Ctrl-C)")
     args = parser.parse_args(argv)
+    if args.command == "view":
+        return view_command(args)
     if args.command == "identify":
         return identify_command(args)
     if args.command == "info":
@@ -341,6 +363,59 @@ def _main(argv: Optional[Sequence[str]] = None) -> int:
             print(f"{r.title}: {r.timing.wall:.1f} s wall{beside}, CPU {r.timing.cpu:.1f} s + {r.timing.workers_cpu:.1f} s in worker processes")
     print(f"wrote {args.out}/summary.md")
     return 0
+
+
+def view_command(args) -> int:
+    """``bravo7 view``: serves the view until Ctrl-C or ``--duration``; ``--save`` writes and exits."""
+    import time
+
+    from .viewer import GROUPS, View
+
+    robot = Robot.preset(args.model)
+    if args.medium is not None:
+        robot.set_medium(args.medium)
+    unknown = [g for g in args.show if g not in GROUPS]
+    if unknown:
+        print(f"bravo7 view: --show: expected one of {', '.join(GROUPS)}, got {unknown[0]!r}", file=sys.stderr)
+        return 2
+    if args.arm is not None and (args.log is not None or args.save is not None):
+        print("bravo7 view: --arm follows the live arm: give it without a LOG or --save", file=sys.stderr)
+        return 2
+    if args.duration is not None and not (math.isfinite(args.duration) and args.duration >= 0):
+        print(f"bravo7 view: --duration: expected a finite time >= 0 s, got {args.duration}", file=sys.stderr)
+        return 2
+    arm = None
+    try:
+        view = View(robot, host=args.host, port=args.port, show=args.show, frames=args.frames, water_surface=args.water_surface)
+    except (ValueError, OSError) as e:
+        print(f"bravo7 view: {e}", file=sys.stderr)
+        return 2
+    try:
+        if args.log is not None:
+            view.replay(args.log, play=args.save is None)
+        if args.save is not None:
+            path = view.save_html(args.save)
+            print(f"wrote {path}")
+            return 0
+        if args.arm is not None:
+            from .reach import Arm
+
+            arm = Arm(args.arm, robot)
+            view.follow(arm)
+        print(f"bravo7 view: {view.url} (Ctrl-C stops)", flush=True)
+        deadline = None if args.duration is None else time.monotonic() + args.duration
+        while deadline is None or time.monotonic() < deadline:
+            time.sleep(0.05 if deadline is None else min(0.05, max(0.0, deadline - time.monotonic())))
+        return 0
+    except ValueError as e:  # bravo7's errors: a log that cannot be read, an arm URL that is not one
+        print(f"bravo7 view: {e}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        return 0
+    finally:
+        view.close()
+        if arm is not None:
+            arm.close()
 
 
 def _check_out(out: str, force: bool) -> Optional[str]:

@@ -28,6 +28,7 @@ mod references;
 mod regressor;
 mod robot;
 mod sim;
+mod view;
 mod virtual_arm;
 
 use pyo3::prelude::*;

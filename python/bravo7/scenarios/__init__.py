@@ -1,8 +1,10 @@
 """The scenarios: the thesis's open-loop simulations and the studies its future work asked for.
 
 Each scenario is a function ``name(out_dir, settings) -> Report`` that writes, into its own folder,
-a CSV time series, PNG plots, a GIF of the arm (drawn from the FK of every frame), and returns the
-key numbers for ``summary.md``. ``run_all`` runs the ten and writes the summary; the ``bravo7``
+a CSV time series, PNG plots, a GIF of the arm (drawn from the FK of every frame) with its 3-D replay
+beside it (``*_3d.html``, self-contained: ``bravo7.viewer``), and returns the key numbers for
+``summary.md``. ``run_all`` runs the ten and writes the summary and ``index.html`` (every scenario's
+numbers, plots and replays on one page); the ``bravo7``
 command exposes each as a subcommand and all of them as ``bravo7 scenarios --out DIR``.
 
 One module per scenario (each says what it runs): 1. ``thesis_open_loop``, 2. ``closed_loop``,
@@ -31,7 +33,7 @@ from .._scenario_models import SCENARIO_MODELS
 from .. import montecarlo as mc
 from .common import CT_KD, CT_KP, Q_D, THESIS_INITIAL_STATES, Report, Settings, Timing, _clock, _one_blas_thread, _since, model_to_thesis, thesis_to_model
 from .plotting import animate, plot_joints
-from .reporting import _progress, write_csv, write_summary
+from .reporting import _progress, write_csv, write_index, write_summary
 
 # Each scenario module is named after its function; importing the function here makes
 # ``bravo7.scenarios.energy`` (etc.) the function, as it was before the split.
@@ -81,6 +83,7 @@ __all__ = [
     "keep_out",
     "optimal_pick_up",
     "write_csv",
+    "write_index",
     "write_summary",
 ]
 
@@ -115,8 +118,11 @@ def _run_one(name: str, out: pathlib.Path, settings: Settings, beside: bool = Fa
     with warnings.catch_warnings(record=True) as caught, _one_blas_thread():
         warnings.simplefilter("always")
         began = _clock()
-        report = SCENARIOS[name](_folder(out, name), settings)
+        folder = _folder(out, name)
+        report = SCENARIOS[name](folder, settings)
         report.timing = _since(began)
+    # The 3-D replays the GIFs' `animate` wrote beside them (a scenario that writes one itself lists it).
+    report.files += [f for f in sorted(folder.glob("*_3d.html")) if f not in report.files]
     report.timing.beside = beside
     return report, [(str(w.message), w.category, w.filename, w.lineno) for w in caught]
 
@@ -159,4 +165,5 @@ def run_all(out_dir, settings: Optional[Settings] = None, only: Optional[Sequenc
     reports = [done[name] for name in names]
     total = _since(began)
     write_summary(out, settings, reports, total.wall, total)
+    write_index(out, reports)
     return reports

@@ -97,6 +97,6 @@ def closed_loop(out_dir: pathlib.Path, settings: Settings) -> Report:
     files = [csv, figure]
     if gif_sim is not None:
         gif = out / "computed_torque_sim3.gif"
-        animate(robot, gif_sim.q, gif, f"computed torque from simulation 3's start to q_d ({settings.model} in {settings.medium.replace('_', ' ')})", 12 if settings.quick else 40)
+        animate(robot, gif_sim.q, gif, f"computed torque from simulation 3's start to q_d ({settings.model} in {settings.medium.replace('_', ' ')})", 12 if settings.quick else 40, t=gif_sim.t)
         files.append(gif)
     return Report("2_closed_loop", "2. Closed loop from the same initial states", lines, files)

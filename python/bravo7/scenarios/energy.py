@@ -115,6 +115,6 @@ def energy(out_dir: pathlib.Path, settings: Settings) -> Report:
     free = [sim for label, sim in runs if label == "rk4, dt = 0.001 s"]
     if free:
         gif = out / "free_motion.gif"
-        animate(robot, free[0].q, gif, f"free motion of {settings.model} in air: zero torque, RK4 at 1 kHz", 12 if settings.quick else 40)
+        animate(robot, free[0].q, gif, f"free motion of {settings.model} in air: zero torque, RK4 at 1 kHz", 12 if settings.quick else 40, t=free[0].t)
         files.append(gif)
     return Report("3_energy", "3. Energy-based validation", lines, files)

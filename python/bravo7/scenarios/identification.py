@@ -133,6 +133,6 @@ def identification(out_dir: pathlib.Path, settings: Settings) -> Report:
     files.append(csv)
     q_exc = trajectory.sample(np.linspace(0, trajectory.period, 60))[0]
     gif = out / "excitation.gif"
-    animate(robot, q_exc, gif, f"one {trajectory.period:g} s period of the excitation ({settings.model})", frames=len(q_exc))
+    animate(robot, q_exc, gif, f"one {trajectory.period:g} s period of the excitation ({settings.model})", frames=len(q_exc), t=np.linspace(0, trajectory.period, 60))
     files.append(gif)
     return Report("7_identification", "7. Identification", lines, files)

@@ -15,7 +15,7 @@ from .. import Robot, Shape, TrajectoryError
 from .._smolt_tank import TANK_DEPTH, TRAVEL, line_ends
 from ..reach import Arm, VirtualArm
 from .common import Report, Settings
-from .plotting import _begin, _legend, _save
+from .plotting import _begin, _legend, _save, write_replay
 
 CLEARANCE = 0.02
 """m, what every checked pair must keep: the IK's ``clearance=`` and the line's."""
@@ -182,7 +182,8 @@ def keep_out(out_dir: pathlib.Path, settings: Settings) -> Report:
         f.write(f"# scenario 9: clearance of the closest pairs along the pick-up line, clearance asked {CLEARANCE} m\n")
         f.write("t [s],closest obstacle pair [m],closest self pair [m]\n")
         np.savetxt(f, np.column_stack([t, obstacle_closest, self_closest]), delimiter=",", fmt="%.6g")
-    return Report("9_keep_out", "9. Keep-out", lines, [csv, figure])
+    replay = write_replay(robot, t, q, out / "keep_out_3d.html", "keep-out: the pick-up line past the tank's wall, floor and frame (red)")
+    return Report("9_keep_out", "9. Keep-out", lines, [csv, figure, replay])
 
 
 def over_the_wire(settings: Settings) -> tuple[list[str], tuple | None]:

@@ -15,7 +15,7 @@ import numpy as np
 from .. import Robot, TrajectoryError
 from ..reach import Arm, VirtualArm
 from .common import Report, Settings
-from .plotting import _begin, _legend, _save
+from .plotting import _begin, _legend, _save, write_replay
 from .smolt_tank import TANK_DEPTH, line_ends
 from .smolt_tank import TRAVEL as SCENARIO_4_TRAVEL
 
@@ -125,4 +125,5 @@ def on_the_wire(out_dir: pathlib.Path, settings: Settings) -> Report:
     csv = out / "on_the_wire.csv"
     log.to_csv(str(csv))
     files.append(csv)
+    files.append(write_replay(robot, log.t, log.q, out / "on_the_wire_3d.html", "on the wire: the arm as its client recorded it", tau=log.torque))
     return Report("6_on_the_wire", "6. On the wire", lines, files)

@@ -21,9 +21,27 @@ def _pyplot():
     return plt
 
 
-def animate(robot: Robot, q: np.ndarray, path: pathlib.Path, title: str, frames: int, line: Optional[np.ndarray] = None) -> None:
+def write_replay(robot: Robot, t: np.ndarray, q: np.ndarray, path: pathlib.Path, title: str, tau: Optional[np.ndarray] = None) -> pathlib.Path:
+    """The 3-D replay of a motion (``t`` (N,) s, ``q`` (N, dof) rad): a self-contained HTML file
+    (``bravo7.viewer.View.save_html``) that opens in a browser with no server, the arm's obstacles
+    drawn, ``title`` written above the arm."""
+    from ..viewer import View
+
+    with View(robot, q=q[0]) as view:
+        view.caption(title)
+        return view.save_html(path, (t, q, tau))
+
+
+def animate(robot: Robot, q: np.ndarray, path: pathlib.Path, title: str, frames: int, line: Optional[np.ndarray] = None, t: Optional[np.ndarray] = None) -> None:
     """A GIF of the arm: side (x-z) and top (x-y) views of the frame origins, from ``fk_all``; a bar
-    along the bottom edge grows with the frames (how far through ``q`` the frame is)."""
+    along the bottom edge grows with the frames (how far through ``q`` the frame is). Beside it,
+    ``<name>_3d.html``: the motion's 3-D replay (:func:`write_replay`), at the times ``t`` (N,) s
+    (default: the GIF's 12 frames per second over its frames)."""
+    if t is None:
+        picks = np.linspace(0, len(q) - 1, frames).round().astype(int)
+        write_replay(robot, np.arange(frames) / 12.0, q[picks], path.with_name(f"{path.stem}_3d.html"), title)
+    else:
+        write_replay(robot, t, q, path.with_name(f"{path.stem}_3d.html"), title)
     plt = _pyplot()
     from matplotlib.lines import Line2D
     from PIL import Image  # matplotlib's own dependency

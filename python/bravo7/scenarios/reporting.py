@@ -1,9 +1,11 @@
-"""The scenarios' written output: the CSV time series, summary.md, and the progress bar."""
+"""The scenarios' written output: the CSV time series, summary.md, index.html, and the progress bar."""
 
 from __future__ import annotations
 
+import html
 import os
 import pathlib
+import re
 import sys
 from typing import Optional, Sequence
 
@@ -116,10 +118,78 @@ def write_summary(out_dir: pathlib.Path, settings: Settings, reports: Sequence[R
             rel = f.relative_to(out).as_posix()
             if f.suffix in (".png", ".gif"):
                 text.append(f"![{f.stem}]({rel})")
+            elif f.suffix == ".html":
+                text.append(f"- 3-D replay (opens in a browser, no server): [{rel}]({rel})")
             else:
                 text.append(f"- data: [{rel}]({rel})")
         text.append("")
     text += run_times(reports, total)
     path = out / "summary.md"
     path.write_text("\n".join(text))
+    return path
+
+
+def _inline(text: str) -> str:
+    """Markdown's ``code``, **bold** and [links](x) of the summary's lines, as HTML (escaped first)."""
+    out = html.escape(text, quote=False)
+    out = re.sub(r"`([^`]*)`", r"<code>\1</code>", out)
+    out = re.sub(r"\*\*([^*]+)\*\*", r"<b>\1</b>", out)
+    return re.sub(r"\[([^\]]+)\]\(([^)]+)\)", r'<a href="\2">\1</a>', out)
+
+
+def _lines_html(lines: Sequence[str]) -> list[str]:
+    """A scenario's summary lines: markdown tables as tables, the rest as paragraphs."""
+    out: list[str] = []
+    table: list[str] = []
+
+    def flush() -> None:
+        rows = [[c.strip() for c in row.strip().strip("|").split("|")] for row in table if not set(row.replace("|", "").strip()) <= set("-: ")]
+        if rows:
+            out.append("<table>")
+            out.append("<tr>" + "".join(f"<th>{_inline(c)}</th>" for c in rows[0]) + "</tr>")
+            out.extend("<tr>" + "".join(f"<td>{_inline(c)}</td>" for c in row) + "</tr>" for row in rows[1:])
+            out.append("</table>")
+        table.clear()
+
+    for line in lines:
+        if line.lstrip().startswith("|"):
+            table.append(line)
+            continue
+        flush()
+        if line.strip():
+            out.append(f"<p>{_inline(line)}</p>")
+    flush()
+    return out
+
+
+def write_index(out_dir: pathlib.Path, reports: Sequence[Report]) -> pathlib.Path:
+    """``index.html``: every scenario on one page — its numbers, its plots and GIF, and its 3-D
+    replay (``*_3d.html``) in a frame with a link to open it alone. Paths are relative: the folder
+    can be moved or sent as it is."""
+    out = pathlib.Path(out_dir)
+    body = ["<h1>bravo7 scenarios</h1>", '<p>The numbers are those of <a href="summary.md">summary.md</a>; each 3-D replay plays by itself (drag to turn the view, scroll to zoom; the timeline is at the bottom of its frame).</p>']
+    body.append("<ul>" + "".join(f'<li><a href="#{html.escape(r.name)}">{html.escape(r.title)}</a></li>' for r in reports) + "</ul>")
+    for r in reports:
+        body.append(f'<h2 id="{html.escape(r.name)}">{html.escape(r.title)}</h2>')
+        body += _lines_html(r.lines)
+        for f in r.files:
+            rel = html.escape(f.relative_to(out).as_posix())
+            if f.suffix in (".png", ".gif"):
+                body.append(f'<p><img src="{rel}" alt="{html.escape(f.stem)}"></p>')
+            elif f.suffix == ".html":
+                body.append(f'<p><a href="{rel}">open the 3-D replay alone</a></p><iframe src="{rel}" loading="lazy" title="3-D replay: {html.escape(r.title)}"></iframe>')
+            else:
+                body.append(f'<p>data: <a href="{rel}">{rel}</a></p>')
+    page = [
+        "<!doctype html>",
+        '<html lang="en"><head><meta charset="utf-8"><title>bravo7 scenarios</title>',
+        "<style>body{font-family:sans-serif;max-width:1100px;margin:2em auto;padding:0 1em;line-height:1.4}"
+        "table{border-collapse:collapse;margin:0.5em 0}td,th{border:1px solid #ccc;padding:2px 6px;font-size:90%}"
+        "img{max-width:100%}iframe{width:100%;height:520px;border:1px solid #ccc}code{background:#f3f3f3}</style>",
+        "</head><body>",
+        *body,
+        "</body></html>",
+    ]
+    path = out / "index.html"
+    path.write_text("\n".join(page), encoding="utf-8")
     return path

@@ -143,5 +143,5 @@ def smolt_tank(out_dir: pathlib.Path, settings: Settings) -> Report:
     csv = out / "timeseries.csv"
     write_csv(csv, runs)
     gif = out / "pick_up.gif"
-    animate(robot, q, gif, f"smolt tank pick-up: down the line, grasp, back up ({settings.model} in {settings.medium.replace('_', ' ')})", 16 if settings.quick else 50, line=np.vstack([stowed[:3, 3], floor[:3, 3]]))
+    animate(robot, q, gif, f"smolt tank pick-up: down the line, grasp, back up ({settings.model} in {settings.medium.replace('_', ' ')})", 16 if settings.quick else 50, line=np.vstack([stowed[:3, 3], floor[:3, 3]]), t=t)
     return Report("4_smolt_tank", "4. The smolt tank", lines, [csv, figure, gif])

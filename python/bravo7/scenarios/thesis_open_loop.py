@@ -107,7 +107,7 @@ def thesis_open_loop(out_dir: pathlib.Path, settings: Settings) -> Report:
     files = [csv, *figures]
     if gif_source is not None:
         gif = out / "sim3_animation.gif"
-        animate(gif_source[0], gif_source[1].q, gif, f"simulation 3 under constant torque, {settings.model} in {settings.medium.replace('_', ' ')}", 12 if settings.quick else 40)
+        animate(gif_source[0], gif_source[1].q, gif, f"simulation 3 under constant torque, {settings.model} in {settings.medium.replace('_', ' ')}", 12 if settings.quick else 40, t=gif_source[1].t)
         files.append(gif)
     lines += [
         "",

@@ -1,0 +1,227 @@
+"""The 3-D view without a browser: what it draws checked against FK, its quaternions against
+SciPy's, what a replay reads, its errors, its server and ``bravo7 view``. (The page itself is
+tested in a real browser in test_viewer_browser.py.)"""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+import urllib.request
+
+import numpy as np
+import pytest
+
+import bravo7
+
+from conftest import random_q
+
+viser = pytest.importorskip("viser", reason='the viewer needs viser: pip install "bravo7[view]"')
+
+from bravo7.viewer import View, arm_primitives, motion_of, wxyz_of  # noqa: E402
+
+
+def test_quaternions_agree_with_scipy_including_half_turns():
+    rotation = pytest.importorskip("scipy.spatial.transform").Rotation
+    rng = np.random.default_rng(3)
+    mats = rotation.random(1000, random_state=4).as_matrix()
+    axes = rng.normal(size=(200, 3))
+    axes /= np.linalg.norm(axes, axis=1, keepdims=True)
+    half_turns = rotation.from_rotvec(axes * (np.pi - 1e-9 * rng.random((200, 1)))).as_matrix()
+    for batch in (mats, half_turns, np.eye(3)[None]):
+        ours = wxyz_of(batch)
+        xyzw = rotation.from_matrix(batch).as_quat()
+        theirs = np.column_stack([xyzw[:, 3], xyzw[:, :3]])
+        # q and -q are one rotation: compare up to sign.
+        err = np.minimum(np.abs(ours - theirs).max(axis=1), np.abs(ours + theirs).max(axis=1))
+        assert err.max() < 1e-12
+    # Negative: a quaternion of another rotation is far.
+    assert np.abs(wxyz_of(mats[:1]) - wxyz_of(mats[1:2])).max() > 1e-3
+
+
+def _world(poses, prim):
+    return poses[prim.frame] @ prim.placement
+
+
+def test_the_skeleton_joins_the_frame_origins_in_every_pose(robot):
+    """Each skeleton segment is rigid on one frame (the one it was found fixed in on 8 probe
+    states): on 50 other seeded states its ends are still the two frame origins, to 1e-9 m."""
+    prims = [p for p in arm_primitives(robot) if p.group == "skeleton"]
+    assert len(prims) >= robot.dof  # one per pair of successive frames, less those that coincide
+    for q in random_q(robot, np.random.default_rng(11), 50):
+        poses = robot.fk_all(q)
+        origins = poses[:, :3, 3]
+        for prim in prims:
+            k = int(prim.name.split("/")[1])
+            pose = _world(poses, prim)
+            ends = [pose[:3, 3] - pose[:3, 2] * prim.length / 2, pose[:3, 3] + pose[:3, 2] * prim.length / 2]
+            assert np.abs(ends[0] - origins[k]).max() < 1e-9 and np.abs(ends[1] - origins[k + 1]).max() < 1e-9
+
+
+def _rotate_about(points, centre, axis, angle):
+    """Rodrigues' formula: ``points`` turned by ``angle`` about the line through ``centre`` along
+    the unit ``axis``."""
+    v = points - centre
+    return centre + v * np.cos(angle) + np.cross(axis, v) * np.sin(angle) + np.outer(v @ axis, axis) * (1 - np.cos(angle))
+
+
+def test_each_joint_drum_lies_on_the_axis_its_joint_turns_about(robot):
+    """Turning joint k by δ turns every point of the links after it about joint k's axis: the
+    tool's position after the turn equals the tool turned about the drum's axis line by δ (sign
+    by the joint's convention, either way round accepted once, then held)."""
+    drums = {p.name.split("/")[1]: p for p in arm_primitives(robot) if p.group == "joint"}
+    rng = np.random.default_rng(5)
+    for q in random_q(robot, rng, 30):
+        poses = robot.fk_all(q)
+        for k, name in enumerate(robot.joint_names):
+            drum = _world(poses, drums[name])
+            centre, axis = drum[:3, 3], drum[:3, 2]
+            delta = 0.3
+            moved = q.copy()
+            moved[k] += delta
+            after = robot.fk_all(moved)[-1, :3, 3]
+            tool = poses[-1, :3, 3]
+            turned = [_rotate_about(tool[None], centre, s * axis, delta)[0] for s in (1, -1)]
+            assert min(np.abs(after - x).max() for x in turned) < 1e-9, f"joint {name}: the tool does not turn about the drum's axis"
+            # Negative: about a line 5 cm off the drum's, the turned tool misses.
+            off = centre + 0.05 * np.cross(axis, [0.0, 0.0, 1.0] if abs(axis[2]) < 0.9 else [1.0, 0.0, 0.0])
+            assert min(np.abs(after - _rotate_about(tool[None], off, s * axis, delta)[0]).max() for s in (1, -1)) > 1e-3
+
+
+def test_the_collision_shapes_are_drawn_where_the_collision_model_puts_them():
+    robot = bravo7.Robot.bravo7_mk2()
+    drawn = {p.name.split("/", 1)[1]: p for p in arm_primitives(robot) if p.group in ("arm", "jaws")}
+    objects = [o for o in robot.collision_objects if o["frame"] != "world"]
+    assert set(drawn) == {o["name"] for o in objects}
+    q = random_q(robot, np.random.default_rng(2), 1)[0]
+    poses = robot.fk_all(q)
+    for o in objects:
+        # The model's own world pose of the object: frame_pose times its placement.
+        expected = robot.frame_pose(q, o["frame"]) @ o["placement"]
+        assert np.abs(_world(poses, drawn[o["name"]]) - expected).max() < 1e-12
+
+
+def _simulation(robot, seconds=0.5):
+    return robot.simulate(robot.home, np.zeros(robot.dof), seconds, dt=0.01)
+
+
+def test_a_replay_reads_what_bravo7_writes(tmp_path):
+    from bravo7.scenarios import write_csv
+
+    robot = bravo7.Robot.bravo7()
+    sim = _simulation(robot)
+    m = motion_of(sim, robot)
+    assert np.array_equal(m.q, sim.q) and np.array_equal(m.t, sim.t)
+    csv = tmp_path / "timeseries.csv"
+    write_csv(csv, [("first", sim), ("second", _simulation(robot, 0.3))], every=0.01)
+    read = motion_of(csv, robot)
+    assert read.q.shape == sim.q.shape  # only the first run
+    assert np.abs(read.q - sim.q).max() < 1e-8 and np.abs(read.tau - sim.tau).max() < 1e-6
+    # Negative: the second run's rows are not mixed in.
+    assert len(read.t) == len(sim.t)
+
+
+def test_a_replay_refuses_what_it_cannot_show(tmp_path):
+    robot = bravo7.Robot.bravo7()
+    t = np.linspace(0, 1, 11)
+    with pytest.raises(bravo7.ShapeError, match=r"\(11, 6\)"):
+        motion_of((t, np.zeros((11, 5))), robot)
+    bad = np.zeros((11, 6))
+    bad[4, 2] = np.nan
+    with pytest.raises(bravo7.NonFiniteError, match="row 4"):
+        motion_of((t, bad), robot)
+    with pytest.raises(bravo7.ArgumentError, match="non-decreasing"):
+        motion_of((t[::-1], np.zeros((11, 6))), robot)
+    with pytest.raises(bravo7.InputTypeError, match="got int"):
+        motion_of(3, robot)
+    with pytest.raises(bravo7.ArgumentError, match="not a file"):
+        motion_of(tmp_path / "missing.csv", robot)
+    no_joint = tmp_path / "no_joint.csv"
+    no_joint.write_text("t [s],q1 [rad]\n0,0\n")
+    with pytest.raises(bravo7.ArgumentError, match="'q2'"):
+        motion_of(no_joint, robot)
+    words = tmp_path / "words.csv"
+    words.write_text("t [s]," + ",".join(f"q{i + 1} [rad]" for i in range(6)) + "\n0,1,2,x,4,5,6\n")
+    with pytest.raises(bravo7.ArgumentError, match="not numbers"):
+        motion_of(words, robot)
+
+
+@pytest.fixture
+def view():
+    with View(bravo7.Robot.bravo7_mk2()) as v:
+        yield v
+
+
+def test_the_view_serves_its_page_on_loopback(view):
+    assert view.host == "127.0.0.1" and view.url.startswith("http://127.0.0.1:")
+    with urllib.request.urlopen(view.url, timeout=5) as reply:
+        assert reply.status == 200 and b"<html" in reply.read(4096).lower()
+
+
+def test_a_replay_seeks_to_the_sample_at_a_time(view):
+    robot = view.robot
+    t = np.linspace(0.0, 2.0, 21)
+    q = robot.home + np.outer(t, np.linspace(0.1, 0.6, robot.dof))
+    view.replay((t, q), play=False)
+    for time_s, k in ((0.0, 0), (0.95, 9), (1.0, 10), (2.0, 20), (5.0, 20)):
+        view.seek(time_s)
+        assert np.array_equal(view.q, q[k]), f"t = {time_s}: expected sample {k}"
+    # Negative: between samples the earlier one is shown, not the later.
+    view.seek(1.09)
+    assert not np.array_equal(view.q, q[11])
+
+
+def test_the_view_names_bad_arguments(view):
+    with pytest.raises(bravo7.ArgumentError, match=r"q: expected 6 finite"):
+        view.set_q(np.zeros(5))
+    with pytest.raises(bravo7.ArgumentError, match="group"):
+        view.show("mesh")
+    with pytest.raises(bravo7.ArgumentError, match="speed"):
+        view.replay((np.arange(3.0), np.zeros((3, 6))), speed=0)
+    with pytest.raises(bravo7.ArgumentError, match="pose"):
+        view.add_target("t", np.zeros(2))
+    with pytest.raises(bravo7.InputTypeError, match="robot"):
+        View("bravo7")
+    with pytest.raises(bravo7.ArgumentError, match="port"):
+        View(bravo7.Robot.bravo7(), port=70000)
+
+
+def test_robot_view_is_the_view():
+    robot = bravo7.Robot.alpha5()
+    with robot.view(show=["buoyancy"]) as v:
+        assert isinstance(v, View) and v.robot is robot
+
+
+def test_a_recording_is_written_whole_or_not_at_all(view, tmp_path):
+    path = view.save_html(tmp_path / "pose.html")
+    text = path.read_text()
+    assert "__VISER_EMBED_DATA__" in text and "<html" in text.lower()
+    assert not list(tmp_path.glob(".*partial"))
+    with pytest.raises(OSError):
+        view.save_html(tmp_path / "no such folder" / "x.html")
+    assert not (tmp_path / "no such folder").exists()
+
+
+def test_bravo7_view_saves_a_replay_and_serves_until_its_duration(tmp_path):
+    robot = bravo7.Robot.bravo7()
+    sim = _simulation(robot)
+    from bravo7.scenarios import write_csv
+
+    csv = tmp_path / "log.csv"
+    write_csv(csv, [("free", sim)])
+    out = tmp_path / "replay.html"
+    done = subprocess.run([sys.executable, "-m", "bravo7", "view", str(csv), "--save", str(out)], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert out.stat().st_size > 100_000 and "wrote" in done.stdout
+    bad = subprocess.run([sys.executable, "-m", "bravo7", "view", str(tmp_path / "none.csv")], capture_output=True, text=True, timeout=120)
+    assert bad.returncode == 2 and "not a file" in bad.stderr and "Traceback" not in bad.stderr
+    with subprocess.Popen([sys.executable, "-m", "bravo7", "view", "--duration", "8"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True) as served:
+        try:
+            line = served.stdout.readline()
+            assert line.startswith("bravo7 view: http://127.0.0.1:"), line
+            url = line.split()[2]
+            with urllib.request.urlopen(url, timeout=5) as reply:
+                assert reply.status == 200
+            _, err = served.communicate(timeout=60)
+            assert served.returncode == 0, err
+        finally:
+            served.kill()
