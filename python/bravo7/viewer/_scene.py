@@ -191,8 +191,14 @@ def shape_primitive(obj: dict, group: str, colour: tuple, opacity: float = 1.0) 
 
 
 def obstacle_primitives(robot: Robot) -> list[Primitive]:
-    """The robot's obstacles (collision objects fixed in the world): translucent red."""
-    return [shape_primitive(obj, "obstacle", OBSTACLE_COLOUR, opacity=0.45) for obj in robot.collision_objects if obj["frame"] == WORLD]
+    """The robot's obstacles (collision objects fixed in the world): translucent red, each labelled
+    with its name."""
+    out = []
+    for obj in robot.collision_objects:
+        if obj["frame"] == WORLD:
+            prim = shape_primitive(obj, "obstacle", OBSTACLE_COLOUR, opacity=0.45)
+            out.append(dataclasses.replace(prim, label=f"obstacle: {obj['name']}"))
+    return out
 
 
 def _body_frame(body: dict) -> int:

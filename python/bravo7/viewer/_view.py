@@ -262,8 +262,9 @@ class View:
         wanted = range(frames) if self._frames_option == "all" else [frames - 1]
         for k in wanted:
             self._nodes["frames"].append(scene.add_frame(f"/arm/frame{k}/axes", axes_length=0.08, axes_radius=0.004))
-            name = "tool" if k == frames - 1 else ("base" if k == 0 else f"frame {k} ({self.robot.joint_names[k - 1]})")
-            self._nodes["frames"].append(scene.add_label(f"/arm/frame{k}/axes_label", name, position=(0.0, 0.0, 0.09), font_screen_scale=0.7))
+            name = "tool frame" if k == frames - 1 else ("base frame" if k == 0 else f"frame {k} ({self.robot.joint_names[k - 1]})")
+            name += " (x red, y green, z blue)" if k in (0, frames - 1) else ""
+            self._nodes["frames"].append(scene.add_label(f"/arm/frame{k}/axes_label", name, position=(0.0, 0.0, 0.09), font_screen_scale=0.7, anchor="bottom-left"))
 
     def _add_current(self) -> None:
         current = np.asarray(self.robot.medium["current"], dtype=float)
@@ -355,16 +356,24 @@ class View:
         with gui.add_folder("Joints (rad)"):
             self._sliders = []
             for k, name in enumerate(robot.joint_names):
-                label = name + (" (continuous, ±π)" if robot.continuous[k] else "")
+                label = f"{k + 1} {name}" + (" (continuous, ±π)" if robot.continuous[k] else "")
                 slider = gui.add_slider(label, min=float(lo[k]), max=float(hi[k]), step=0.001, initial_value=float(np.clip(robot.home[k], lo[k], hi[k])))
                 slider.on_update(self._on_slider)
                 self._sliders.append(slider)
         with gui.add_folder("Tool and clearance"):
             self._readout = gui.add_markdown("")
-        with gui.add_folder("Joint torques (|τ| / effort limit)", expand_by_default=False) as folder:
+        with gui.add_folder("Joint torques (|τ| / effort limit)") as folder:
             self._torque_folder = folder
             self._torque_bars = [gui.add_progress_bar(0.0, color="blue") for _ in robot.joint_names]
             self._torque_text = gui.add_markdown("no torques: move a replay or the live arm")
+        with gui.add_folder("Legend", expand_by_default=False):
+            gui.add_markdown(
+                "**blue**: the arm's collision shapes (jaws dark grey) · **orange**: skeleton between the frames' origins · "
+                "**dark drums**: joint axes · **magenta**: the tool (jaw tip) · **red, translucent**: obstacles · "
+                "**green**: targets · **line between two shapes**: their closest points (green apart, red overlapping) · "
+                "**cyan, translucent**: the cylinders drag and added mass act on · **blue dots**: centres of buoyancy · "
+                "world frame: +z up, m"
+            )
         with gui.add_folder("Show", expand_by_default=False):
             self._show_boxes = {}
             for group in GROUPS:
@@ -484,7 +493,8 @@ class View:
             if abs(bar.value - value) > 0.5:
                 bar.value = value
                 bar.color = "red" if s > 1.0 else "blue"
-        self._torque_text.content = " · ".join(f"{n}: {t:+.2f} N·m" for n, t in zip(self.robot.joint_names, tau))
+        # The bars from the top are joints 1, 2, ...: the text names them in that order.
+        self._torque_text.content = "  \n".join(f"{k + 1} {n}: {t:+.2f} N·m ({100 * x:.0f} %)" for k, (n, t, x) in enumerate(zip(self.robot.joint_names, tau, share)))
 
     # -- replay -----------------------------------------------------------------------------------
     def replay(self, source: Any, *, play: bool = True, speed: float = 1.0, loop: bool = True) -> Motion:
@@ -498,7 +508,6 @@ class View:
         with self._lock:
             self._motion, self._speed, self._loop = motion, float(speed), bool(loop)
             self._replay_folder.visible = True
-            self._torque_folder.expand_by_default = motion.tau is not None
             self._updating_gui = True
             try:
                 self._time_slider.max = max(motion.duration, 1e-3)
