@@ -16,8 +16,8 @@ Rust floors, bottom to top:
 Test-only imports (after the first `#[cfg(test)]` of a file) are left out.
 
 Python floors (python/bravo7), bottom to top:
-  _bravo7 (the compiled extension)  <  __init__, _scenario_models  <  _codec (the Reach codec)
-  <  _client, _virtual_arm  <  reach (re-exports only)  <  _smolt_tank, identify  <  montecarlo
+  _bravo7 (the compiled extension)  <  __init__, _scenario_models  <  _codec (the Reach codec),
+  mcap (logs in MCAP)  <  _client, _virtual_arm  <  reach (re-exports only)  <  _smolt_tank, identify  <  montecarlo
   <  scenarios  <  cli  <  __main__
 A floor's unit is a top-level module or a whole subpackage (identify, scenarios): the modules inside
 a subpackage are on its floor. `__init__` is the package's own __init__.py (`from .. import Robot`
@@ -46,7 +46,7 @@ PACKAGE = pathlib.Path(__file__).resolve().parents[1] / "python" / "bravo7"
 PYTHON_FLOORS = [
     ["_bravo7"],
     ["__init__", "_scenario_models"],
-    ["_codec"],
+    ["_codec", "mcap"],
     ["_client", "_virtual_arm"],
     ["reach"],
     ["_smolt_tank", "identify"],

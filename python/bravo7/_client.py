@@ -191,7 +191,8 @@ class ArmState:
 class ArmLog:
     """A recording: host time ``t`` (N,) s; readings ``q``, ``qd`` (N, dof) rad, rad/s; ``current``
     (N, dof) A; ``torque`` (N, dof) N·m (the currents × the arm's torque per amp); ``jaw`` (N,) m;
-    the last commanded ``q_command`` (N, dof) rad (NaN before the first command)."""
+    the last commanded ``q_command`` (N, dof) rad (NaN before the first command); ``joint_names``
+    (dof,), the recording robot's (``Arm.record`` fills them; None for a log made without them)."""
 
     t: np.ndarray
     q: np.ndarray
@@ -200,6 +201,7 @@ class ArmLog:
     torque: np.ndarray
     jaw: np.ndarray
     q_command: np.ndarray
+    joint_names: Optional[list] = None
 
     def to_csv(self, path: str) -> None:
         """Writes the log as CSV, one row per sample, units in the header."""
@@ -210,6 +212,39 @@ class ArmLog:
         header.append("jaw [m]")
         table = np.column_stack([self.t, self.q, self.qd, self.current, self.torque, self.q_command, self.jaw])
         np.savetxt(path, table, delimiter=",", header=",".join(header), comments="", fmt="%.9g")
+
+    def to_mcap(self, path: Any, robot: Optional[Robot] = None, *, start_time: int = 0, frame_prefix: str = "", compression: str = "zstd") -> None:
+        """Writes the log as MCAP (``bravo7.mcap``, docs/logs.md): ``/joint_states`` (``q`` rad,
+        ``qd`` rad/s, ``effort`` = ``torque`` N·m), ``/joint_currents`` (``effort`` = ``current``
+        A), ``/jaw_state`` (``jaw`` m) and, with ``robot``, ``/tf`` (its frames by
+        ``robot.fk_all(q)``, parent ``world``). The joint names are ``robot``'s, else the log's
+        ``joint_names``; a robot whose names differ from the log's is an ``ArgumentError``. Stamps
+        are ``start_time + round(t * 1e9)`` ns. ``q_command`` is not written. Needs
+        ``pip install bravo7[mcap]``."""
+        from .mcap import write_joint_log
+
+        if robot is not None and not isinstance(robot, Robot):
+            raise InputTypeError(f"robot: expected a bravo7.Robot (the joint names and the /tf frames) or None, got {type(robot).__name__}")
+        if robot is None and self.joint_names is None:
+            raise ArgumentError(
+                "robot: expected a bravo7.Robot, or a log with joint_names (Arm.record fills them), for the joint names; got no robot and a log without joint_names"
+            )
+        if robot is not None and self.joint_names is not None and list(self.joint_names) != list(robot.joint_names):
+            raise ArgumentError(f"robot: expected the recording arm's joints {list(self.joint_names)}, got {robot.name!r} with {list(robot.joint_names)}")
+        write_joint_log(
+            path,
+            self.t,
+            self.q,
+            self.qd,
+            self.torque,
+            robot=robot,
+            joint_names=self.joint_names,
+            current=self.current,
+            jaw=self.jaw,
+            start_time=start_time,
+            frame_prefix=frame_prefix,
+            compression=compression,
+        )
 
 
 class _Udp:
@@ -656,6 +691,7 @@ class Arm:
             torque=np.array([s.torque for s, _ in rows]),
             jaw=np.array([s.jaw for s, _ in rows]),
             q_command=np.array([c for _, c in rows]),
+            joint_names=list(self.robot.joint_names),
         )
 
     def listen(self, listener: Callable[[float, Packet], None]) -> None:

@@ -9,6 +9,7 @@ subcommand per scenario runs one. Options: ``--model``, ``--medium``, ``--integr
 ``--arms`` (the Monte Carlo's sampled arms) — each subcommand accepts only those it reads —,
 ``--quick`` (a shortened run), ``--force`` (write into an ``--out`` that holds files); each
 scenario's wall and CPU time is printed at the end. ``bravo7 identify LOG.csv ...`` fits a model to a log;
+``bravo7 convert LOG.csv LOG.mcap`` writes a CSV log as MCAP (docs/logs.md);
 ``bravo7 virtual-arm`` runs a virtual arm (any preset but ``thesis``: a Bravo 7, the Bravo 5, the
 Alpha 5); ``bravo7 --version``; ``python -m bravo7`` is the same command. Bad input, an unusable ``--out`` or a closed pipe is one line on stderr and a
 non-zero exit.
@@ -210,6 +211,25 @@ def identify_command(args: argparse.Namespace) -> int:
     return 0
 
 
+def convert_command(args: argparse.Namespace) -> int:
+    """``bravo7 convert LOG.csv LOG.mcap [--model M] [--run K] [--start-time NS] [--force]``."""
+    import pathlib
+
+    from .mcap import convert_csv
+
+    out = pathlib.Path(args.out)
+    if out.exists() and not args.force:
+        print(f"bravo7 convert: {out} exists (choose another name, or pass --force to replace it)", file=sys.stderr)
+        return 2
+    try:
+        said = convert_csv(args.log, out, Robot.preset(args.model), run=args.run, start_time=args.start_time)
+    except (ValueError, TypeError, ImportError) as e:  # bravo7's errors are ValueErrors (InputTypeError a TypeError too)
+        print(f"bravo7 convert: {e}", file=sys.stderr)
+        return 2
+    print(f"wrote {out}: {said}")
+    return 0
+
+
 def _main(argv: Optional[Sequence[str]] = None) -> int:
     from . import __version__
 
@@ -298,7 +318,21 @@ def _main(argv: Optional[Sequence[str]] = None) -> int:
     p_id.add_argument("--held-out", default=None, help="a second log to measure the prediction on (default: the identification log)")
     p_id.add_argument("--cutoff", type=float, default=2.0, help="low-pass cut-off of the position filter, Hz (default: 2)")
     p_id.add_argument("--drop-nonfinite", action="store_true", help="leave out rows with NaN or inf instead of refusing the log")
+    p_conv = sub.add_parser(
+        "convert",
+        help="convert a CSV log (the client's or a scenario's) to MCAP for Foxglove, Lichtblick or ros2 bag",
+        description="A CSV log to MCAP: sensor_msgs/JointState on /joint_states, the frames on /tf, the motor currents on "
+        "/joint_currents and the jaws on /jaw_state when the log has them (docs/logs.md).",
+    )
+    p_conv.add_argument("log", help="the CSV: the client's (bravo7.reach.Arm.record(...).to_csv) or a scenario's (bravo7 scenarios)")
+    p_conv.add_argument("out", help="the MCAP file to write")
+    p_conv.add_argument("--model", default="bravo7", choices=PRESETS, help="the robot: its joint names and frames (default: bravo7)")
+    p_conv.add_argument("--run", type=int, default=None, help="the run to convert, from a scenario's CSV that holds several (its 'run' column)")
+    p_conv.add_argument("--start-time", type=int, default=0, metavar="NS", help="the stamp of t = 0, ns (default: 0)")
+    p_conv.add_argument("--force", action="store_true", help="replace OUT if it exists")
     args = parser.parse_args(argv)
+    if args.command == "convert":
+        return convert_command(args)
     if args.command == "identify":
         return identify_command(args)
     if args.command == "info":

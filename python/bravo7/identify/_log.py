@@ -138,6 +138,59 @@ class Log:
             drop_nonfinite=drop_nonfinite,
         )
 
+    @staticmethod
+    def from_mcap(
+        path: Union[str, pathlib.Path],
+        *,
+        robot: Any = None,
+        topic: str = "/joint_states",
+        torque_per_amp: Any = None,
+        drop_nonfinite: bool = False,
+    ) -> "Log":
+        """Reads an MCAP file's ``sensor_msgs/msg/JointState`` messages on ``topic``
+        (``bravo7.mcap.read_joint_log``: ``ArmLog.to_mcap``'s, ``Simulation.to_mcap``'s, or any
+        ROS 2 recording's): ``t`` s since the file's epoch, ``q`` = ``position`` rad, ``tau`` =
+        ``effort`` N·m. Without efforts, the motor currents on ``/joint_currents`` (``effort`` in
+        A, stamped as the joint states) times ``torque_per_amp`` (default ``robot``'s table, see
+        :meth:`from_arrays`). With ``robot`` (a ``Robot`` or a preset name), the columns are put in the order of
+        ``robot.joint_names``, and a file naming other joints is an ``ArgumentError``. Needs
+        ``pip install bravo7[mcap]``."""
+        from ..mcap import JOINT_CURRENTS, read_joint_log
+
+        log = read_joint_log(path, topic)
+        q, tau = log.q, log.effort
+        if q is None:
+            raise ArgumentError(f"log {path}: expected joint positions on {topic!r}, got messages without (names {log.joint_names})")
+        current = None
+        if tau is None:
+            try:
+                currents = read_joint_log(path, JOINT_CURRENTS, start_time=log.start_time)
+            except ArgumentError as e:
+                raise ArgumentError(f"log {path}: expected joint torques (effort on {topic!r}) or motor currents on {JOINT_CURRENTS!r}, got neither ({e})") from None
+            if currents.effort is None or currents.joint_names != log.joint_names or currents.t.shape != log.t.shape or not np.array_equal(currents.t, log.t):
+                raise ArgumentError(
+                    f"log {path}: expected the currents on {JOINT_CURRENTS!r} to name {log.joint_names} at the stamps of {topic!r} and carry effort (A), "
+                    f"got {currents.joint_names} at {currents.t.size} stamps"
+                )
+            current = currents.effort
+        if robot is not None:
+            from .. import PRESETS, Robot
+
+            if isinstance(robot, str) and robot in PRESETS:
+                robot = Robot.preset(robot)
+            if not isinstance(robot, Robot):
+                raise ArgumentError(f"robot: expected a bravo7.Robot or a preset name ({', '.join(PRESETS)}), for the order of the joints, got {robot!r}")
+            wanted = list(robot.joint_names)
+            if sorted(wanted) != sorted(log.joint_names):
+                raise ArgumentError(f"log {path}: expected the joints of {robot.name!r} {wanted}, got {log.joint_names}")
+            order = [log.joint_names.index(n) for n in wanted]
+            q = q[:, order]
+            tau = None if tau is None else tau[:, order]
+            current = None if current is None else current[:, order]
+        return Log.from_arrays(
+            log.t, q, tau, current=current, torque_per_amp=torque_per_amp, robot=robot, source=f"{path} ({topic})", drop_nonfinite=drop_nonfinite
+        )
+
 
 def _column_letter(index: int) -> str:
     """A spreadsheet's name of 0-based column ``index``: A, B, .., Z, AA, .."""

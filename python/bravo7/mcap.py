@@ -1,0 +1,735 @@
+"""Logs in MCAP: the arm's recordings and the simulations as ROS 2 messages, for Foxglove,
+Lichtblick and ``ros2 bag`` (docs/logs.md).
+
+What is written (every stamp on one clock, SI units):
+
+- ``/joint_states``, ``sensor_msgs/msg/JointState``: ``name`` = the robot's ``joint_names``,
+  ``position`` rad, ``velocity`` rad/s (empty when the log has none), ``effort`` N·m, the joint
+  torque (empty when the log has none); ``header.frame_id`` is empty.
+- ``/tf``, ``tf2_msgs/msg/TFMessage`` (when a robot is given): one ``TransformStamped`` per frame of
+  ``robot.fk_all(q)``, parent ``world`` and children ``frame0`` (the base, frame {0}), ``frame1`` ..
+  ``frame{dof}`` (the link frames) and ``tool`` — the names ``Robot.frame_pose`` accepts — each the
+  ``world <- frame`` pose (translation m, rotation a unit quaternion with w >= 0). ``frame_prefix``
+  is put before every name, ``world`` included.
+- ``/joint_currents``, ``sensor_msgs/msg/JointState`` (when the log has currents): the same names,
+  ``effort`` = the motor currents in A, ``position`` and ``velocity`` empty.
+- ``/jaw_state``, ``sensor_msgs/msg/JointState`` (when the log has the jaws): ``name`` =
+  ``["jaws"]``, ``position`` = the opening in m.
+
+Each sample ``k`` is one message per topic, with ``header.stamp`` and the MCAP ``log_time`` and
+``publish_time`` all ``start_time + round(t[k] * 1e9)`` ns: ``start_time`` (ns, default 0) is the
+epoch, so by default ``t = 0`` is 0 ns. It is also stored in the file's metadata record ``bravo7``
+(``start_time_ns``, with the robot's name and the frames), from which :func:`read_joint_states`
+takes it back.
+
+Written with the MCAP project's ``mcap`` writer; the CDR payloads are encoded here with NumPy, all
+samples at once (``mcap-ros2-support``'s dictionary encoder takes ~16 s for a 60 s log at 1 kHz,
+this ~0.2 s; bench/mcap_benchmark.py). Read with the same library, decoded here (the file's own
+schema names are checked). Needs ``pip install bravo7[mcap]``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import numbers
+import os
+import pathlib
+import struct
+import tempfile
+from typing import Any, Optional, Sequence, Union
+
+import numpy as np
+
+from . import ArgumentError, InputTypeError, NonFiniteError, Robot, ShapeError
+
+JOINT_STATES = "/joint_states"
+"""The topic of the joint positions, velocities and torques (``sensor_msgs/msg/JointState``)."""
+TF = "/tf"
+"""The topic of the frames' poses (``tf2_msgs/msg/TFMessage``)."""
+JOINT_CURRENTS = "/joint_currents"
+"""The topic of the motor currents (``sensor_msgs/msg/JointState``, ``effort`` in A)."""
+JAW_STATE = "/jaw_state"
+"""The topic of the jaws' opening (``sensor_msgs/msg/JointState``, one joint ``jaws``, m)."""
+WORLD = "world"
+"""The parent frame of every transform on ``/tf`` (after ``frame_prefix``)."""
+JAWS = "jaws"
+"""The joint name of the jaws on ``/jaw_state``."""
+COMPRESSIONS = ("zstd", "lz4", "none")
+"""The chunk compressions :func:`write_joint_log` accepts."""
+METADATA = "bravo7"
+"""The name of the metadata record bravo7 writes (``start_time_ns``, ``robot``, ``frames``)."""
+
+_Path = Union[str, "os.PathLike[str]"]
+
+# The ROS 2 message definitions (ros2msg, as `ros2 bag record` stores them: the message, then each
+# type it uses after a line of 80 '=' and `MSG: package/Type`).
+_SEPARATOR = "=" * 80 + "\n"
+_TIME = "MSG: builtin_interfaces/Time\nint32 sec\nuint32 nanosec\n"
+_HEADER = "MSG: std_msgs/Header\nbuiltin_interfaces/Time stamp\nstring frame_id\n"
+JOINT_STATE_DEFINITION = (
+    "std_msgs/Header header\nstring[] name\nfloat64[] position\nfloat64[] velocity\nfloat64[] effort\n" + _SEPARATOR + _HEADER + _SEPARATOR + _TIME
+)
+TF_MESSAGE_DEFINITION = (
+    "geometry_msgs/TransformStamped[] transforms\n"
+    + _SEPARATOR
+    + "MSG: geometry_msgs/TransformStamped\nstd_msgs/Header header\nstring child_frame_id\ngeometry_msgs/Transform transform\n"
+    + _SEPARATOR
+    + _HEADER
+    + _SEPARATOR
+    + _TIME
+    + _SEPARATOR
+    + "MSG: geometry_msgs/Transform\ngeometry_msgs/Vector3 translation\ngeometry_msgs/Quaternion rotation\n"
+    + _SEPARATOR
+    + "MSG: geometry_msgs/Vector3\nfloat64 x\nfloat64 y\nfloat64 z\n"
+    + _SEPARATOR
+    + "MSG: geometry_msgs/Quaternion\nfloat64 x 0\nfloat64 y 0\nfloat64 z 0\nfloat64 w 1\n"
+)
+JOINT_STATE = "sensor_msgs/msg/JointState"
+TF_MESSAGE = "tf2_msgs/msg/TFMessage"
+# CDR, little endian (the encapsulation header of every payload).
+_CDR_LE = b"\x00\x01\x00\x00"
+_MAX_STAMP = (2**31 - 1) * 10**9  # builtin_interfaces/Time's sec is an int32
+
+
+def _mcap() -> Any:
+    """The MCAP library, imported when first needed, or an ImportError that says how to install it."""
+    try:
+        import mcap.reader  # noqa: F401
+        import mcap.stream_reader  # noqa: F401
+        import mcap.writer  # noqa: F401
+    except ImportError as e:
+        raise ImportError(f"bravo7.mcap needs the MCAP library ({e}): pip install bravo7[mcap]") from e
+    import mcap
+
+    return mcap
+
+
+def frame_names(robot: Robot, frame_prefix: str = "") -> list[str]:
+    """The child frame names on ``/tf`` for ``robot``, in the order of ``robot.fk_all``:
+    ``frame0`` (the base, frame {0}), ``frame1`` .. ``frame{dof}`` (the link frames), ``tool``,
+    each after ``frame_prefix``."""
+    if not isinstance(robot, Robot):
+        raise InputTypeError(f"robot: expected a bravo7.Robot, got {type(robot).__name__}")
+    return [f"{frame_prefix}frame{i}" for i in range(robot.dof + 1)] + [f"{frame_prefix}tool"]
+
+
+# --- encoding --------------------------------------------------------------------------------------
+
+
+class _Layout:
+    """A CDR payload whose layout is fixed (strings and sequence lengths known): the constant bytes,
+    and where each variable field goes. Offsets are from the start of the payload; CDR alignment
+    counts from the end of the 4-byte encapsulation header."""
+
+    def __init__(self) -> None:
+        self.data = bytearray(_CDR_LE)
+        self.fields: dict[str, tuple[int, int]] = {}  # name -> (offset, count of 8-byte values)
+
+    def align(self, n: int) -> None:
+        self.data += b"\x00" * (-(len(self.data) - 4) % n)
+
+    def u32(self, value: int) -> None:
+        self.align(4)
+        self.data += struct.pack("<I", value)
+
+    def string(self, text: str) -> None:
+        raw = text.encode("utf-8")
+        self.u32(len(raw) + 1)
+        self.data += raw + b"\x00"
+
+    def stamp(self, name: str) -> None:
+        self.align(4)
+        self.fields[name] = (len(self.data), 0)
+        self.data += b"\x00" * 8
+
+    def doubles(self, name: str, count: int) -> None:
+        self.align(8)
+        self.fields[name] = (len(self.data), count)
+        self.data += b"\x00" * (8 * count)
+
+    def sequence(self, name: str, count: int) -> None:
+        self.u32(count)
+        if count:
+            self.doubles(name, count)
+
+
+def _joint_state_layout(names: Sequence[str], position: int, velocity: int, effort: int) -> _Layout:
+    layout = _Layout()
+    layout.stamp("stamp")
+    layout.string("")  # header.frame_id
+    layout.u32(len(names))
+    for name in names:
+        layout.string(name)
+    layout.sequence("position", position)
+    layout.sequence("velocity", velocity)
+    layout.sequence("effort", effort)
+    return layout
+
+
+def _tf_layout(parent: str, children: Sequence[str]) -> _Layout:
+    layout = _Layout()
+    layout.u32(len(children))
+    for i, child in enumerate(children):
+        layout.stamp(f"stamp{i}")
+        layout.string(parent)
+        layout.string(child)
+        layout.doubles(f"pose{i}", 7)  # translation x y z, rotation x y z w
+    return layout
+
+
+def _fill(layout: _Layout, samples: int, stamps: np.ndarray, values: dict) -> tuple[bytes, int]:
+    """All ``samples`` payloads of ``layout``, one after another, and the length of one: the stamps
+    (sec, nanosec) in every stamp field, ``values[name]`` (samples, count) in the others."""
+    size = len(layout.data)
+    table = np.empty((samples, size), dtype=np.uint8)
+    table[:] = np.frombuffer(bytes(layout.data), dtype=np.uint8)
+    sec_nsec = np.empty((samples, 2), dtype="<u4")
+    sec_nsec[:, 0] = stamps // 10**9
+    sec_nsec[:, 1] = stamps % 10**9
+    stamp_bytes = sec_nsec.view(np.uint8)
+    for name, (offset, count) in layout.fields.items():
+        if count == 0:
+            table[:, offset : offset + 8] = stamp_bytes
+        else:
+            block = np.ascontiguousarray(values[name], dtype="<f8").reshape(samples, count)
+            table[:, offset : offset + 8 * count] = block.view(np.uint8)
+    return table.tobytes(), size
+
+
+def _quaternions(rotations: np.ndarray) -> np.ndarray:
+    """Unit quaternions (..., 4) as x, y, z, w with w >= 0 of rotation matrices (..., 3, 3), by
+    Shepperd's method: each from the largest of w, x, y, z (chosen by the trace and the diagonal),
+    accurate at every angle, half-turns included."""
+    m = rotations
+    m00, m11, m22 = m[..., 0, 0], m[..., 1, 1], m[..., 2, 2]
+    # 4 w^2, 4 x^2, 4 y^2, 4 z^2; the off-diagonal sums and differences are 4 times the products.
+    squares = np.stack([1.0 + m00 + m11 + m22, 1.0 + m00 - m11 - m22, 1.0 - m00 + m11 - m22, 1.0 - m00 - m11 + m22], axis=-1)
+    wx, wy, wz = m[..., 2, 1] - m[..., 1, 2], m[..., 0, 2] - m[..., 2, 0], m[..., 1, 0] - m[..., 0, 1]
+    xy, xz, yz = m[..., 0, 1] + m[..., 1, 0], m[..., 0, 2] + m[..., 2, 0], m[..., 1, 2] + m[..., 2, 1]
+    largest = np.argmax(squares, axis=-1)
+    s = 2.0 * np.sqrt(np.maximum(np.take_along_axis(squares, largest[..., None], axis=-1)[..., 0], 1e-300))  # 4 |largest|
+    # Each row: (x, y, z, w) times s, for the largest being w, x, y, z.
+    times_s = np.stack(
+        [
+            np.stack([wx, wy, wz, 0.25 * s * s], axis=-1),
+            np.stack([0.25 * s * s, xy, xz, wx], axis=-1),
+            np.stack([xy, 0.25 * s * s, yz, wy], axis=-1),
+            np.stack([xz, yz, 0.25 * s * s, wz], axis=-1),
+        ],
+        axis=-2,
+    )
+    q = np.take_along_axis(times_s, largest[..., None, None], axis=-2)[..., 0, :] / s[..., None]
+    q *= np.where(q[..., 3:4] < 0, -1.0, 1.0)
+    return q / np.linalg.norm(q, axis=-1, keepdims=True)
+
+
+# --- checking the input ----------------------------------------------------------------------------
+
+
+def _path(path: Any, what: str = "path") -> pathlib.Path:
+    if not isinstance(path, (str, os.PathLike)):
+        raise InputTypeError(f"{what}: expected a file path (str or os.PathLike), got {type(path).__name__}")
+    return pathlib.Path(os.fspath(path))
+
+
+def _start_time(start_time: Any) -> int:
+    if isinstance(start_time, bool) or not isinstance(start_time, numbers.Integral):
+        raise InputTypeError(f"start_time: expected a whole number of ns (the stamp of t = 0), got {type(start_time).__name__} {start_time!r}")
+    value = int(start_time)
+    if not 0 <= value <= _MAX_STAMP:
+        raise ArgumentError(f"start_time: expected 0 <= start_time <= {_MAX_STAMP} ns (an MCAP log_time is unsigned, a ROS stamp's sec an int32), got {value}")
+    return value
+
+
+def _names(joint_names: Any, dof: int, whose: str) -> list[str]:
+    if joint_names is None:
+        raise ArgumentError(f"{whose}: expected the joint names (a robot, or a log's joint_names), got none")
+    if isinstance(joint_names, str) or not all(isinstance(n, str) for n in joint_names):
+        raise InputTypeError(f"{whose}: expected a list of {dof} joint names (str), got {joint_names!r}")
+    names = list(joint_names)
+    if len(names) != dof:
+        raise ShapeError(f"{whose}: expected {dof} joint names, one per column of q, got {len(names)}: {names}")
+    return names
+
+
+def _array(name: str, x: Any, samples: int, columns: Optional[int]) -> np.ndarray:
+    """``x`` as floats of shape (samples, columns) (or (samples,) when columns is None), every value
+    finite, or an error naming ``name``, the first bad row and what it holds."""
+    try:
+        a = np.asarray(x, dtype=float)
+    except (TypeError, ValueError) as e:
+        raise InputTypeError(f"{name}: expected an array of numbers, got {type(x).__name__} ({e})") from None
+    shape: tuple = (samples,) if columns is None else (samples, columns)
+    if a.shape != shape:
+        raise ShapeError(f"{name}: expected shape {shape}, got {a.shape}")
+    bad = ~np.isfinite(a if a.ndim == 2 else a[:, None]).all(axis=1)
+    if bad.any():
+        row = int(np.argmax(bad))
+        raise NonFiniteError(f"{name}: expected finite values in every row, got NaN or inf in row {row} ({a[row].tolist()}) and {int(bad.sum()) - 1} more rows")
+    return a
+
+
+def _stamps(t: Any, start_time: int) -> tuple[np.ndarray, np.ndarray]:
+    try:
+        t = np.asarray(t, dtype=float)
+    except (TypeError, ValueError) as e:
+        raise InputTypeError(f"t: expected an array of times in s, got {type(t).__name__} ({e})") from None
+    if t.ndim != 1 or t.size == 0:
+        raise ShapeError(f"t: expected shape (N,) with N >= 1 samples, s, got {t.shape}")
+    t = _array("t", t, t.size, None)
+    steps = np.diff(t)
+    if not (steps > 0).all():
+        row = int(np.argmax(~(steps > 0))) + 1
+        raise ArgumentError(f"t: expected strictly increasing times, got t[{row}] = {t[row]!r} s after t[{row - 1}] = {t[row - 1]!r} s")
+    ns = np.rint(t * 1e9)
+    first, last = start_time + ns[0], start_time + ns[-1]
+    if first < 0 or last > _MAX_STAMP:
+        raise ArgumentError(
+            f"t: expected start_time + t * 1e9 within [0, {_MAX_STAMP}] ns (MCAP log_time is unsigned), got [{first:.0f}, {last:.0f}] ns "
+            f"(t from {t[0]!r} s to {t[-1]!r} s, start_time {start_time} ns)"
+        )
+    stamps = start_time + ns.astype(np.int64)
+    if not (np.diff(stamps) > 0).all():
+        row = int(np.argmax(~(np.diff(stamps) > 0))) + 1
+        raise ArgumentError(f"t: expected samples at least 1 ns apart (the stamps' resolution), got t[{row - 1}] = {t[row - 1]!r} s and t[{row}] = {t[row]!r} s")
+    return t, stamps
+
+
+# --- writing ---------------------------------------------------------------------------------------
+
+
+def write_joint_log(
+    path: _Path,
+    t: Any,
+    q: Any,
+    qd: Any = None,
+    effort: Any = None,
+    *,
+    robot: Optional[Robot] = None,
+    joint_names: Optional[Sequence[str]] = None,
+    current: Any = None,
+    jaw: Any = None,
+    start_time: int = 0,
+    frame_prefix: str = "",
+    compression: str = "zstd",
+) -> None:
+    """Writes a log as MCAP (the topics of the module docs): ``t`` (N,) s, strictly increasing;
+    ``q`` (N, dof) rad; optional ``qd`` (N, dof) rad/s, ``effort`` (N, dof) N·m (joint torques),
+    ``current`` (N, dof) A, ``jaw`` (N,) m. The joint names are ``robot.joint_names`` or
+    ``joint_names``; with a ``robot``, ``/tf`` holds its frames at every sample (``robot.fk_all``,
+    named as :func:`frame_names` says; ``frame_prefix`` before each), without one there is no
+    ``/tf``. Stamps are ``start_time + round(t * 1e9)`` ns. ``compression`` of the chunks:
+    ``"zstd"`` (default), ``"lz4"`` or ``"none"``.
+
+    Every input is checked before anything is written (shapes, finite values — a NaN row is a
+    ``NonFiniteError`` naming it —, names); the file is written beside ``path`` under a temporary
+    name and renamed to ``path`` only when complete, so a failed write leaves no file (and an
+    existing ``path`` untouched)."""
+    target = _path(path)
+    start_time = _start_time(start_time)
+    if robot is not None and not isinstance(robot, Robot):
+        raise InputTypeError(f"robot: expected a bravo7.Robot (its joint names and frames) or None, got {type(robot).__name__}")
+    if not isinstance(frame_prefix, str):
+        raise InputTypeError(f"frame_prefix: expected a str, got {type(frame_prefix).__name__}")
+    if compression not in COMPRESSIONS:
+        raise ArgumentError(f"compression: expected one of {', '.join(COMPRESSIONS)}, got {compression!r}")
+    t, stamps = _stamps(t, start_time)
+    samples = t.size
+    try:
+        q_shape = np.shape(q)
+    except (TypeError, ValueError):
+        q_shape = ()
+    if len(q_shape) != 2:
+        raise ShapeError(f"q: expected shape ({samples}, dof), rad, got {q_shape}")
+    dof = int(q_shape[1])
+    if robot is not None:
+        if robot.dof != dof:
+            raise ShapeError(f"q: expected {robot.dof} columns, one per joint of robot {robot.name!r}, got shape {q_shape}")
+        names = list(robot.joint_names)
+        if joint_names is not None and list(joint_names) != names:
+            raise ArgumentError(f"joint_names: expected robot {robot.name!r}'s {names} (or None), got {list(joint_names)!r}")
+    else:
+        names = _names(joint_names, dof, "joint_names")
+    q = _array("q", q, samples, dof)
+    columns = {"position": q}
+    for name, x in (("qd", qd), ("effort", effort)):
+        if x is not None:
+            columns[{"qd": "velocity", "effort": "effort"}[name]] = _array(name, x, samples, dof)
+    current = None if current is None else _array("current", current, samples, dof)
+    jaw = None if jaw is None else _array("jaw", jaw, samples, None)
+    if target.is_dir():
+        raise ArgumentError(f"path: expected a file to write, got the folder {target}")
+    folder = target.parent if str(target.parent) else pathlib.Path(".")
+    if not folder.is_dir():
+        raise ArgumentError(f"path: expected a file in an existing folder, got {target} (the folder {folder} does not exist)")
+    mcap = _mcap()
+
+    # Every payload, encoded before the file is opened.
+    topics = []
+    layout = _joint_state_layout(names, dof, dof if "velocity" in columns else 0, dof if "effort" in columns else 0)
+    topics.append((JOINT_STATES, JOINT_STATE, _fill(layout, samples, stamps, columns)))
+    frames: list[str] = []
+    if robot is not None:
+        frames = frame_names(robot, frame_prefix)
+        poses = np.asarray(robot.fk_all(q))  # (N, frames, 4, 4), world <- frame
+        pose = np.empty((samples, len(frames), 7))
+        pose[..., :3] = poses[..., :3, 3]
+        pose[..., 3:] = _quaternions(poses[..., :3, :3])
+        layout = _tf_layout(frame_prefix + WORLD, frames)
+        topics.append((TF, TF_MESSAGE, _fill(layout, samples, stamps, {f"pose{i}": pose[:, i] for i in range(len(frames))})))
+    if current is not None:
+        layout = _joint_state_layout(names, 0, 0, dof)
+        topics.append((JOINT_CURRENTS, JOINT_STATE, _fill(layout, samples, stamps, {"effort": current})))
+    if jaw is not None:
+        layout = _joint_state_layout([JAWS], 1, 0, 0)
+        topics.append((JAW_STATE, JOINT_STATE, _fill(layout, samples, stamps, {"position": jaw[:, None]})))
+
+    kind = {"zstd": mcap.writer.CompressionType.ZSTD, "lz4": mcap.writer.CompressionType.LZ4, "none": mcap.writer.CompressionType.NONE}[compression]
+    handle, temporary = tempfile.mkstemp(dir=folder, prefix=f".{target.name}.", suffix=".part")
+    try:
+        with os.fdopen(handle, "wb") as stream:
+            writer = mcap.writer.Writer(stream, compression=kind)
+            writer.start(profile="ros2", library="bravo7")
+            schemas = {
+                JOINT_STATE: writer.register_schema(JOINT_STATE, "ros2msg", JOINT_STATE_DEFINITION.encode()),
+            }
+            if robot is not None:
+                schemas[TF_MESSAGE] = writer.register_schema(TF_MESSAGE, "ros2msg", TF_MESSAGE_DEFINITION.encode())
+            channels = [writer.register_channel(topic, "cdr", schemas[kind_]) for topic, kind_, _ in topics]
+            writer.add_metadata(
+                METADATA,
+                {
+                    "start_time_ns": str(start_time),
+                    "robot": robot.name if robot is not None else "",
+                    "joint_names": ",".join(names),
+                    "frames": ",".join(frames),
+                    "parent_frame": frame_prefix + WORLD if frames else "",
+                },
+            )
+            add = writer.add_message
+            blobs = [(channel, blob, size) for channel, (_, _, (blob, size)) in zip(channels, topics)]
+            for k, stamp in enumerate(stamps.tolist()):
+                for channel, blob, size in blobs:
+                    add(channel, stamp, blob[k * size : (k + 1) * size], stamp, k)
+            writer.finish()
+        os.replace(temporary, target)
+    except BaseException:
+        try:
+            os.unlink(temporary)
+        except OSError:
+            pass
+        raise
+
+
+def write_simulation(sim: Any, robot: Robot, path: _Path, *, start_time: int = 0, frame_prefix: str = "", compression: str = "zstd") -> None:
+    """Writes a ``Simulation`` (``robot.simulate(...)``) as MCAP: ``/joint_states`` with ``q``,
+    ``qd`` and ``effort`` = ``tau`` (the applied torques, N·m), ``/tf`` with ``robot``'s frames
+    (the robot that ran: its joint names and FK). Stamps ``start_time + round(t * 1e9)`` ns; see
+    :func:`write_joint_log` for the options and the checks. Also ``Simulation.to_mcap(path,
+    robot)``."""
+    from . import Simulation
+
+    if not isinstance(sim, Simulation):
+        raise InputTypeError(f"sim: expected a bravo7.Simulation (robot.simulate(...)), got {type(sim).__name__}")
+    if not isinstance(robot, Robot):
+        raise InputTypeError(f"robot: expected the bravo7.Robot that ran the simulation (its joint names and frames), got {type(robot).__name__}")
+    write_joint_log(path, sim.t, sim.q, sim.qd, sim.tau, robot=robot, start_time=start_time, frame_prefix=frame_prefix, compression=compression)
+
+
+# --- reading ---------------------------------------------------------------------------------------
+
+
+@dataclasses.dataclass(frozen=True)
+class JointLog:
+    """The joint states read from an MCAP file: ``t`` (N,) s since ``start_time``; ``q`` (N, dof)
+    rad, ``qd`` (N, dof) rad/s and ``effort`` (N, dof) N·m (A on ``/joint_currents``), each None
+    when the messages carry none;
+    ``joint_names`` (dof,); ``start_time`` the epoch in ns (the stamp of t = 0); ``path`` and
+    ``topic`` where they came from."""
+
+    t: np.ndarray
+    q: np.ndarray
+    qd: Optional[np.ndarray]
+    effort: Optional[np.ndarray]
+    joint_names: list[str]
+    start_time: int
+    path: str
+    topic: str
+
+
+class _Cdr:
+    """A little reader of one CDR payload (alignment from the end of the encapsulation header)."""
+
+    def __init__(self, data: bytes) -> None:
+        if len(data) < 4 or data[1] not in (0, 1):
+            raise ValueError("not a CDR payload (no plain CDR encapsulation header)")
+        self.data = data
+        self.end = "<" if data[1] == 1 else ">"
+        self.at = 4
+
+    def align(self, n: int) -> None:
+        self.at += -(self.at - 4) % n
+
+    def u32(self) -> int:
+        self.align(4)
+        (value,) = struct.unpack_from(self.end + "I", self.data, self.at)
+        self.at += 4
+        return int(value)
+
+    def string(self) -> str:
+        n = self.u32()
+        raw = self.data[self.at : self.at + n]
+        if n == 0 or len(raw) != n:
+            raise ValueError("a string runs past the payload")
+        self.at += n
+        return raw[:-1].decode("utf-8")
+
+    def doubles(self) -> np.ndarray:
+        n = self.u32()
+        if n:
+            self.align(8)
+        values = np.frombuffer(self.data, dtype=self.end + "f8", count=n, offset=self.at)
+        self.at += 8 * n
+        return values
+
+
+def _decode_joint_state(data: bytes) -> tuple[int, list[str], np.ndarray, np.ndarray, np.ndarray]:
+    r = _Cdr(data)
+    sec, nanosec = struct.unpack_from(r.end + "iI", data, r.at)
+    r.at += 8
+    r.string()  # frame_id
+    names = [r.string() for _ in range(r.u32())]
+    return sec * 10**9 + nanosec, names, r.doubles(), r.doubles(), r.doubles()
+
+
+def read_joint_log(path: _Path, topic: str = JOINT_STATES, *, start_time: Optional[int] = None) -> JointLog:
+    """Reads the ``sensor_msgs/msg/JointState`` messages on ``topic`` of an MCAP file (bravo7's, or
+    any ROS 2 recording's) in log-time order. ``t`` is ``(header.stamp - start_time) / 1e9`` s, with
+    ``start_time`` (ns) by default the one bravo7 stored in the file's metadata, else the first
+    message's stamp (so that t starts at 0). Every message must name the same joints in the same
+    order and carry a ``position``, a ``velocity`` and an ``effort`` for each joint, or none (a
+field left empty is None in the result).
+
+    A file that is not MCAP, one cut short or damaged, one without JointState messages on
+    ``topic``, or one whose messages disagree is an ``ArgumentError`` that says which."""
+    source = _path(path)
+    if not isinstance(topic, str):
+        raise InputTypeError(f"topic: expected a topic name (str), got {type(topic).__name__}")
+    if start_time is not None:
+        start_time = _start_time(start_time)
+    mcap = _mcap()
+    from mcap.records import Channel, Message, Metadata, Schema
+
+    schemas: dict[int, Schema] = {}
+    channels: dict[int, Channel] = {}
+    messages: list[Message] = []
+    metadata: dict[str, str] = {}
+    topics: dict[str, str] = {}
+    try:
+        with open(source, "rb") as stream:
+            for record in mcap.stream_reader.StreamReader(stream, validate_crcs=True).records:
+                if isinstance(record, Schema):
+                    schemas[record.id] = record
+                elif isinstance(record, Channel):
+                    channels[record.id] = record
+                    schema = schemas.get(record.schema_id)
+                    topics[record.topic] = schema.name if schema is not None else "(no schema)"
+                elif isinstance(record, Message):
+                    channel = channels.get(record.channel_id)
+                    if channel is not None and channel.topic == topic:
+                        messages.append(record)
+                elif isinstance(record, Metadata) and record.name == METADATA:
+                    metadata = dict(record.metadata)
+    except OSError as e:
+        raise ArgumentError(f"path: expected a readable MCAP file, got {source}: {e.strerror or e}") from None
+    except mcap.exceptions.InvalidMagic:
+        raise ArgumentError(f"path: expected an MCAP file, got {source}, which does not start or end with the MCAP magic bytes (not MCAP, or cut short)") from None
+    except (mcap.exceptions.McapError, struct.error, ValueError, EOFError, KeyError) as e:
+        raise ArgumentError(f"path: expected a complete MCAP file, got {source}, which is cut short or damaged ({type(e).__name__}: {e})") from None
+    if not messages:
+        found = ", ".join(f"{name} ({kind})" for name, kind in sorted(topics.items())) or "no topics"
+        raise ArgumentError(f"path: expected {JOINT_STATE} messages on topic {topic!r}, got none in {source} (it holds {found})")
+    channel = channels[messages[0].channel_id]
+    schema = schemas.get(channel.schema_id)
+    if schema is None or schema.name != JOINT_STATE or channel.message_encoding != "cdr":
+        what = f"{schema.name if schema else 'no schema'} in {channel.message_encoding!r}"
+        raise ArgumentError(f"path: expected {topic!r} to carry {JOINT_STATE} in CDR, got {what} in {source}")
+    messages.sort(key=lambda m: m.log_time)
+    stamps = np.empty(len(messages), dtype=np.int64)
+    columns: list[list[np.ndarray]] = [[], [], []]
+    names: list[str] = []
+    for k, message in enumerate(messages):
+        try:
+            stamp, these, position, velocity, effort = _decode_joint_state(message.data)
+        except (ValueError, struct.error, UnicodeDecodeError) as e:
+            raise ArgumentError(f"path: expected {JOINT_STATE} messages on {topic!r}, got message {k} of {source} that cannot be decoded ({e})") from None
+        if k == 0:
+            names = these
+            widths = [len(position), len(velocity), len(effort)]
+            if any(w not in (0, len(names)) for w in widths):
+                raise ArgumentError(
+                    f"path: expected a position, a velocity and an effort per joint, or none, on {topic!r}, got message 0 of {source} "
+                    f"with {len(names)} names, {widths[0]} positions, {widths[1]} velocities and {widths[2]} efforts"
+                )
+        elif these != names:
+            raise ArgumentError(f"path: expected every message on {topic!r} to name the joints {names}, got message {k} of {source} naming {these}")
+        for column, values, width in zip(columns, (position, velocity, effort), widths):
+            if len(values) != width:
+                raise ArgumentError(f"path: expected {width} values per field on {topic!r} as in message 0, got message {k} of {source} with {len(values)}")
+            column.append(values)
+        stamps[k] = stamp
+    if start_time is None:
+        stored = metadata.get("start_time_ns")
+        start_time = int(stored) if stored is not None and stored.isdigit() else int(stamps[0])
+    t = (stamps - start_time) / 1e9
+    dof = len(names)
+    arrays = [np.array(c, dtype=float).reshape(len(messages), dof) if w else None for c, w in zip(columns, widths)]
+    return JointLog(t=t, q=arrays[0], qd=arrays[1], effort=arrays[2], joint_names=names, start_time=start_time, path=str(source), topic=topic)
+
+
+def read_joint_states(path: _Path, topic: str = JOINT_STATES, *, start_time: Optional[int] = None) -> tuple[np.ndarray, np.ndarray, list[str]]:
+    """``(t, q, joint_names)`` of the JointState messages on ``topic`` of an MCAP file: ``t`` (N,)
+    s since ``start_time`` (see :func:`read_joint_log`, which this is, less the velocities and
+    efforts), ``q`` (N, dof) rad, ``joint_names`` (dof,) as the messages name them. For a replay:
+    ``robot.fk_all(q)`` gives the frames (order the columns by ``robot.joint_names`` first)."""
+    log = read_joint_log(path, topic, start_time=start_time)
+    if log.q is None:
+        raise ArgumentError(f"path: expected a position per joint on {topic!r}, got messages of {log.path} with none (names {log.joint_names})")
+    return log.t, log.q, log.joint_names
+
+
+# --- the CSV logs ----------------------------------------------------------------------------------
+
+
+def _read_table(path: pathlib.Path) -> tuple[list[str], list[str], np.ndarray, list[int]]:
+    """The comment lines (``#``, without it), the column names, the rows of floats and each row's
+    line number in the file (1-based) of a CSV log, or an ``ArgumentError`` that says where."""
+    try:
+        text = path.read_text()
+    except (OSError, UnicodeDecodeError) as e:
+        raise ArgumentError(f"csv: expected a readable CSV log, got {path}: {e}") from None
+    comments, header, rows, lines = [], None, [], []
+    for number, line in enumerate(text.splitlines(), start=1):
+        if not line.strip():
+            continue
+        if line.startswith("#"):
+            comments.append(line[1:].strip())
+        elif header is None:
+            header = [h.strip() for h in line.split(",")]
+        else:
+            cells = line.split(",")
+            if len(cells) != len(header):
+                raise ArgumentError(f"csv: expected {len(header)} values per line (one per header column), got {len(cells)} on line {number} of {path}")
+            try:
+                rows.append([float(c) for c in cells])
+            except ValueError:
+                bad = next(c for c in cells if not _is_float(c))
+                raise ArgumentError(f"csv: expected numbers, got {bad.strip()!r} on line {number} of {path}") from None
+            lines.append(number)
+    if header is None or not rows:
+        raise ArgumentError(f"csv: expected a header line and at least one row, got {'no header' if header is None else 'no rows'} in {path}")
+    return comments, header, np.array(rows, dtype=float), lines
+
+
+def _is_float(cell: str) -> bool:
+    try:
+        float(cell)
+    except ValueError:
+        return False
+    return True
+
+
+def convert_csv(csv: _Path, path: _Path, robot: Robot, *, run: Optional[int] = None, start_time: int = 0, frame_prefix: str = "", compression: str = "zstd") -> str:
+    """Converts a CSV log to MCAP (what ``bravo7 convert`` does) and says what was written. Reads
+    the client's CSV (``ArmLog.to_csv``: ``t [s]``, ``q1 [rad]``.., ``qd1``.., ``current1 [A]``..,
+    ``torque1 [N*m]``.., ``jaw [m]``: torque as ``effort``, currents on ``/joint_currents``, the jaws
+    on ``/jaw_state``) or a scenario's (``bravo7 scenarios``: ``run``, ``t [s]``, ``q``.., ``qd``..,
+    ``tau``..: one ``run``, chosen by number when the file holds more than one). ``robot`` gives the
+    joint names and the frames (its dof must match the q columns). A row holding NaN is refused,
+    naming its line."""
+    source = _path(csv, "csv")
+    if not isinstance(robot, Robot):
+        raise InputTypeError(f"robot: expected a bravo7.Robot (the joint names and frames), got {type(robot).__name__}")
+    comments, header, table, lines = _read_table(source)
+    short = [h.split(" ")[0] for h in header]
+
+    def columns(prefix: str) -> Optional[np.ndarray]:
+        found = sorted((int(h[len(prefix) :]), c) for c, h in enumerate(short) if h.startswith(prefix) and h[len(prefix) :].isdigit())
+        if not found:
+            return None
+        if [i for i, _ in found] != list(range(1, len(found) + 1)):
+            raise ArgumentError(f"csv: expected columns {prefix}1..{prefix}{len(found)} in {source}, got {[short[c] for _, c in found]}")
+        return table[:, [c for _, c in found]]
+
+    if "t" not in short:
+        raise ArgumentError(f"csv: expected a column 't [s]' in {source}, got the columns {header}")
+    q = columns("q")
+    if q is None:
+        raise ArgumentError(f"csv: expected joint position columns q1 [rad], q2 [rad], .. in {source}, got the columns {header}")
+    what = "the client's log"
+    if "run" in short:
+        labels = [c for c in comments if c.startswith("run ")]
+        runs = sorted({int(r) for r in table[:, short.index("run")]})
+        if run is None and len(runs) > 1:
+            raise ArgumentError(f"run: expected one of the runs {runs} of {source} (it holds {len(runs)}: " + "; ".join(labels) + "), got none")
+        chosen = runs[0] if run is None else run
+        if chosen not in runs:
+            raise ArgumentError(f"run: expected one of the runs {runs} of {source}, got {run!r}")
+        keep = table[:, short.index("run")] == chosen
+        table, lines = table[keep], [n for n, k in zip(lines, keep) if k]
+        q = columns("q")
+        label = next((c for c in labels if c.startswith(f"run {chosen}:")), f"run {chosen}")
+        what = f"scenario {label}"
+    elif run is not None:
+        raise ArgumentError(f"run: expected none for {source}, which has no 'run' column (a client's log), got {run!r}")
+    assert q is not None
+    if q.shape[1] != robot.dof:
+        raise ShapeError(f"robot: expected a robot of {q.shape[1]} joints, one per q column of {source}, got {robot.name!r} with {robot.dof}")
+    qd, torque, tau, current = columns("qd"), columns("torque"), columns("tau"), columns("current")
+    jaw = table[:, short.index("jaw")] if "jaw" in short else None
+    used = [short.index("t")] + [c for c, h in enumerate(short) if h[:1] == "q" and h[1:].isdigit()]
+    for prefix in ("qd", "torque", "tau", "current", "jaw"):
+        used += [c for c, h in enumerate(short) if h == prefix or (h.startswith(prefix) and h[len(prefix) :].isdigit())]
+    bad = ~np.isfinite(table[:, used])
+    if bad.any():
+        row, col = (int(x) for x in np.argwhere(bad)[0])
+        raise NonFiniteError(f"csv: expected finite values, got {table[row, used[col]]} in column {header[used[col]]!r} on line {lines[row]} of {source}")
+    write_joint_log(
+        path,
+        table[:, short.index("t")],
+        q,
+        qd,
+        torque if torque is not None else tau,
+        robot=robot,
+        current=current,
+        jaw=jaw,
+        start_time=start_time,
+        frame_prefix=frame_prefix,
+        compression=compression,
+    )
+    topics = [JOINT_STATES, TF] + ([JOINT_CURRENTS] if current is not None else []) + ([JAW_STATE] if jaw is not None else [])
+    return f"{what}: {table.shape[0]} samples, {robot.dof} joints of {robot.name} -> {', '.join(topics)}"
+
+
+__all__ = [
+    "COMPRESSIONS",
+    "JAWS",
+    "JAW_STATE",
+    "JOINT_CURRENTS",
+    "JOINT_STATE",
+    "JOINT_STATES",
+    "JOINT_STATE_DEFINITION",
+    "METADATA",
+    "TF",
+    "TF_MESSAGE",
+    "TF_MESSAGE_DEFINITION",
+    "WORLD",
+    "JointLog",
+    "convert_csv",
+    "frame_names",
+    "read_joint_log",
+    "read_joint_states",
+    "write_joint_log",
+    "write_simulation",
+]
