@@ -37,6 +37,7 @@ import os
 import pathlib
 import struct
 import tempfile
+import zlib
 from typing import Any, Optional, Sequence, Union
 
 import numpy as np
@@ -363,7 +364,7 @@ def write_joint_log(
     folder = target.parent if str(target.parent) else pathlib.Path(".")
     if not folder.is_dir():
         raise ArgumentError(f"path: expected a file in an existing folder, got {target} (the folder {folder} does not exist)")
-    mcap = _mcap()
+    _mcap()  # the ImportError, if any, before the work
 
     # Every payload, encoded before the file is opened.
     topics = []
@@ -385,34 +386,17 @@ def write_joint_log(
         layout = _joint_state_layout([JAWS], 1, 0, 0)
         topics.append((JAW_STATE, JOINT_STATE, _fill(layout, samples, stamps, {"position": jaw[:, None]})))
 
-    kind = {"zstd": mcap.writer.CompressionType.ZSTD, "lz4": mcap.writer.CompressionType.LZ4, "none": mcap.writer.CompressionType.NONE}[compression]
+    metadata = {
+        "start_time_ns": str(start_time),
+        "robot": robot.name if robot is not None else "",
+        "joint_names": ",".join(names),
+        "frames": ",".join(frames),
+        "parent_frame": frame_prefix + WORLD if frames else "",
+    }
     handle, temporary = tempfile.mkstemp(dir=folder, prefix=f".{target.name}.", suffix=".part")
     try:
         with os.fdopen(handle, "wb") as stream:
-            writer = mcap.writer.Writer(stream, compression=kind)
-            writer.start(profile="ros2", library="bravo7")
-            schemas = {
-                JOINT_STATE: writer.register_schema(JOINT_STATE, "ros2msg", JOINT_STATE_DEFINITION.encode()),
-            }
-            if robot is not None:
-                schemas[TF_MESSAGE] = writer.register_schema(TF_MESSAGE, "ros2msg", TF_MESSAGE_DEFINITION.encode())
-            channels = [writer.register_channel(topic, "cdr", schemas[kind_]) for topic, kind_, _ in topics]
-            writer.add_metadata(
-                METADATA,
-                {
-                    "start_time_ns": str(start_time),
-                    "robot": robot.name if robot is not None else "",
-                    "joint_names": ",".join(names),
-                    "frames": ",".join(frames),
-                    "parent_frame": frame_prefix + WORLD if frames else "",
-                },
-            )
-            add = writer.add_message
-            blobs = [(channel, blob, size) for channel, (_, _, (blob, size)) in zip(channels, topics)]
-            for k, stamp in enumerate(stamps.tolist()):
-                for channel, blob, size in blobs:
-                    add(channel, stamp, blob[k * size : (k + 1) * size], stamp, k)
-            writer.finish()
+            _write_file(stream, topics, stamps, metadata, compression)
         os.replace(temporary, target)
     except BaseException:
         try:
@@ -420,6 +404,159 @@ def write_joint_log(
         except OSError:
             pass
         raise
+
+
+CHUNK_SIZE = 1024 * 1024
+"""The uncompressed size a chunk of messages reaches before the next begins, bytes (the MCAP
+library's Writer's default)."""
+
+
+def _write_file(stream: Any, topics: list, stamps: np.ndarray, metadata: dict, compression: str) -> None:
+    """The MCAP file, as the MCAP library's ``Writer`` lays it out: the magic, the header, the
+    schemas and channels, the metadata, the chunks, the data end, the summary (schemas, channels,
+    statistics, chunk and metadata indexes, summary offsets), the footer, the magic. Every record
+    but the messages is written by the library's record classes; the message records inside the
+    chunks (opcode, length, channel, sequence, log_time, publish_time, payload: one per topic per
+    sample, in time order) are laid out by NumPy, all at once — the Writer's ``add_message`` costs
+    ~8 µs a message in Python, 2 s for a minute of four topics at 1 kHz —, and so are the message
+    indexes after each chunk (each channel's log times and offsets in the chunk)."""
+    mcap = _mcap()
+    from mcap.data_stream import RecordBuilder
+    from mcap.opcode import Opcode
+    from mcap.records import Channel, Chunk, ChunkIndex, DataEnd, Footer, Header, Metadata, MetadataIndex, Schema, Statistics, SummaryOffset
+
+    magic = mcap.writer.MCAP0_MAGIC
+    samples = stamps.size
+    records = RecordBuilder()
+    schemas: dict[str, Schema] = {}
+    for _, kind, _ in topics:
+        if kind not in schemas:
+            definition = {JOINT_STATE: JOINT_STATE_DEFINITION, TF_MESSAGE: TF_MESSAGE_DEFINITION}[kind]
+            schemas[kind] = Schema(id=len(schemas) + 1, name=kind, encoding="ros2msg", data=definition.encode())
+    channels = [Channel(id=i + 1, topic=topic, message_encoding="cdr", schema_id=schemas[kind].id, metadata={}) for i, (topic, kind, _) in enumerate(topics)]
+
+    # One row per sample: its message records, one per topic, side by side.
+    head = 1 + 8 + 2 + 4 + 8 + 8
+    widths = [head + size for _, _, (_, size) in topics]
+    row = sum(widths)
+    table = np.empty((samples, row), dtype=np.uint8)
+    at = 0
+    sequence = np.arange(samples, dtype="<u4").reshape(samples, 1).view(np.uint8)
+    times = stamps.astype("<u8").reshape(samples, 1).view(np.uint8)
+    for channel, width, (_, _, (blob, size)) in zip(channels, widths, topics):
+        table[:, at] = int(Opcode.MESSAGE)
+        table[:, at + 1 : at + 9] = np.frombuffer(struct.pack("<Q", width - 9), dtype=np.uint8)
+        table[:, at + 9 : at + 11] = np.frombuffer(struct.pack("<H", channel.id), dtype=np.uint8)
+        table[:, at + 11 : at + 15] = sequence
+        table[:, at + 15 : at + 23] = times
+        table[:, at + 23 : at + 31] = times
+        table[:, at + head : at + width] = np.frombuffer(blob, dtype=np.uint8).reshape(samples, size)
+        at += width
+
+    stream.write(magic)
+    Header(profile="ros2", library="bravo7").write(records)
+    for schema in schemas.values():
+        schema.write(records)
+    for channel in channels:
+        channel.write(records)
+    stream.write(records.end())
+    offset = stream.tell()
+    Metadata(name=METADATA, metadata=metadata).write(records)
+    metadata_index = MetadataIndex(offset=offset, length=records.count, name=METADATA)
+    stream.write(records.end())
+    if compression == "zstd":
+        import zstandard
+
+        compress = zstandard.ZstdCompressor().compress
+    elif compression == "lz4":
+        import lz4.frame
+
+        compress = lz4.frame.compress
+    else:
+        compress = None
+    per_chunk = max(1, CHUNK_SIZE // row)
+    chunk_indexes = []
+    for first in range(0, samples, per_chunk):
+        last = min(samples, first + per_chunk)
+        data = table[first:last].tobytes()
+        packed = compress(data) if compress is not None else data
+        chunk = Chunk(
+            compression=compression if compress is not None else "",
+            data=packed,
+            message_start_time=int(stamps[first]),
+            message_end_time=int(stamps[last - 1]),
+            uncompressed_crc=zlib.crc32(data),
+            uncompressed_size=len(data),
+        )
+        start = stream.tell()
+        chunk.write(records)
+        length = records.count
+        stream.write(records.end())
+        # Each channel's message index: (log_time, offset in the chunk's records) per message.
+        index_start = stream.tell()
+        index_offsets = {}
+        count = last - first
+        rows = np.arange(count, dtype=np.uint64) * np.uint64(row)
+        at = 0
+        for channel, width in zip(channels, widths):
+            index_offsets[channel.id] = stream.tell()
+            pairs = np.empty((count, 2), dtype="<u8")
+            pairs[:, 0] = stamps[first:last]
+            pairs[:, 1] = rows + np.uint64(at)
+            stream.write(struct.pack("<BQHI", int(Opcode.MESSAGE_INDEX), 2 + 4 + 16 * count, channel.id, 16 * count))
+            stream.write(pairs.tobytes())
+            at += width
+        chunk_indexes.append(
+            ChunkIndex(
+                message_start_time=chunk.message_start_time,
+                message_end_time=chunk.message_end_time,
+                chunk_start_offset=start,
+                chunk_length=length,
+                message_index_offsets=index_offsets,
+                message_index_length=stream.tell() - index_start,
+                compression=chunk.compression,
+                compressed_size=len(packed),
+                uncompressed_size=len(data),
+            )
+        )
+    DataEnd(data_section_crc=0).write(records)
+    stream.write(records.end())
+
+    summary_start = stream.tell()
+    summary = RecordBuilder()
+    offsets = []
+
+    def group(opcode: int, items: list) -> None:
+        begin = summary.count
+        for item in items:
+            item.write(summary)
+        offsets.append(SummaryOffset(group_opcode=opcode, group_start=summary_start + begin, group_length=summary.count - begin))
+
+    group(Opcode.SCHEMA, list(schemas.values()))
+    group(Opcode.CHANNEL, channels)
+    statistics = Statistics(
+        attachment_count=0,
+        channel_count=len(channels),
+        channel_message_counts={c.id: samples for c in channels},
+        chunk_count=len(chunk_indexes),
+        message_count=samples * len(channels),
+        message_end_time=int(stamps[-1]),
+        message_start_time=int(stamps[0]),
+        metadata_count=1,
+        schema_count=len(schemas),
+    )
+    group(Opcode.STATISTICS, [statistics])
+    group(Opcode.CHUNK_INDEX, chunk_indexes)
+    group(Opcode.METADATA_INDEX, [metadata_index])
+    summary_offset_start = summary_start + summary.count
+    for item in offsets:
+        item.write(summary)
+    data = summary.end()
+    crc = zlib.crc32(struct.pack("<BQQQ", Opcode.FOOTER, 8 + 8 + 4, summary_start, summary_offset_start), zlib.crc32(data))
+    stream.write(data)
+    Footer(summary_start=summary_start, summary_offset_start=summary_offset_start, summary_crc=crc).write(records)
+    stream.write(records.end())
+    stream.write(magic)
 
 
 def write_simulation(sim: Any, robot: Robot, path: _Path, *, start_time: int = 0, frame_prefix: str = "", compression: str = "zstd") -> None:
@@ -449,7 +586,7 @@ class JointLog:
     ``topic`` where they came from."""
 
     t: np.ndarray
-    q: np.ndarray
+    q: Optional[np.ndarray]
     qd: Optional[np.ndarray]
     effort: Optional[np.ndarray]
     joint_names: list[str]

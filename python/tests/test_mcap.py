@@ -429,29 +429,70 @@ def test_bad_logs_are_refused_before_anything_is_written(tmp_path):
 
 
 def test_a_write_that_fails_midway_leaves_no_file(tmp_path, monkeypatch):
-    import mcap.writer
+    import mcap.records
 
     robot = bravo7.Robot.bravo7()
-    log = random_log(18, 500, robot)
+    log = random_log(18, 3000, robot)
     path = tmp_path / "log.mcap"
     path.write_bytes(b"kept")
     calls = []
-    original = mcap.writer.Writer.add_message
+    original = mcap.records.Chunk.write
 
     def failing(self, *args, **kwargs):
         calls.append(1)
-        if len(calls) == 1000:
+        if len(calls) == 3:
             raise OSError(28, "No space left on device")
         return original(self, *args, **kwargs)
 
-    monkeypatch.setattr(mcap.writer.Writer, "add_message", failing)
+    monkeypatch.setattr(bm, "CHUNK_SIZE", 64 * 1024)
+    monkeypatch.setattr(mcap.records.Chunk, "write", failing)
     with pytest.raises(OSError, match="No space left"):
         log.to_mcap(path, robot)
-    assert len(calls) == 1000
+    assert len(calls) == 3
     assert path.read_bytes() == b"kept" and sorted(os.listdir(tmp_path)) == ["log.mcap"]
-    monkeypatch.undo()
+    monkeypatch.setattr(mcap.records.Chunk, "write", original)
     log.to_mcap(path, robot)
     assert arm_log_mismatches(path, log, robot) == []
+
+
+def test_the_file_reads_through_its_indexes_as_the_mcap_writers_own_would(tmp_path, monkeypatch):
+    # The same messages written by the MCAP library's Writer, one add_message each: read through the
+    # summary, the chunk indexes and the message indexes (the library's seeking reader), both files
+    # give the same messages, in the same order, and the same statistics.
+    from mcap.reader import NonSeekingReader, make_reader
+    from mcap.writer import Writer
+
+    robot = bravo7.Robot.bravo7()
+    log = random_log(21, 5000, robot)
+    ours = tmp_path / "ours.mcap"
+    monkeypatch.setattr(bm, "CHUNK_SIZE", 100 * 1024)  # several chunks
+    log.to_mcap(ours, robot)
+    theirs = tmp_path / "theirs.mcap"
+    with open(ours, "rb") as f, open(theirs, "wb") as out:
+        writer = Writer(out, chunk_size=100 * 1024)
+        writer.start(profile="ros2", library="test")
+        schemas, channels = {}, {}
+        for schema, channel, message in NonSeekingReader(f).iter_messages(log_time_order=False):
+            if schema.id not in schemas:
+                schemas[schema.id] = writer.register_schema(schema.name, schema.encoding, schema.data)
+            if channel.id not in channels:
+                channels[channel.id] = writer.register_channel(channel.topic, channel.message_encoding, schemas[schema.id])
+            writer.add_message(channels[channel.id], message.log_time, message.data, message.publish_time, message.sequence)
+        writer.finish()
+
+    def read(path, **kw):
+        with open(path, "rb") as f:
+            reader = make_reader(f, validate_crcs=True)
+            summary = reader.get_summary()
+            messages = [(c.topic, s.name, m.log_time, m.publish_time, m.sequence, m.data) for s, c, m in reader.iter_messages(**kw)]
+        stats = summary.statistics
+        return messages, (stats.message_count, stats.channel_count, stats.schema_count, stats.message_start_time, stats.message_end_time, sorted(stats.channel_message_counts.values()))
+
+    assert len(read(ours)[0]) == 4 * 5000
+    assert read(ours) == read(theirs)
+    window = dict(topics=["/tf", "/jaw_state"], starting_at=round(log.t[1000] * 1e9), ending_before=round(log.t[3000] * 1e9))
+    assert read(ours, **window) == read(theirs, **window) and len(read(ours, **window)[0]) == 2 * 2000
+    assert read(ours, reverse=True)[0] == read(theirs, reverse=True)[0] != read(ours)[0]
 
 
 def test_a_csv_with_a_nan_row_is_refused_naming_its_line(tmp_path, capsys):

@@ -6,7 +6,7 @@ use bravo7_core::model::Model;
 use bravo7_core::sim::{self, Controller, Integrator, JointController, LimitMode, SimOptions};
 use numpy::PyArray1;
 use pyo3::prelude::*;
-use pyo3::types::PyTuple;
+use pyo3::types::{PyDict, PyTuple};
 
 use bravo7_core::ik;
 
@@ -210,6 +210,18 @@ impl Simulation {
     #[getter]
     fn evaluations(&self) -> usize {
         self.result.evaluations
+    }
+
+    /// Writes the run as an MCAP file of ROS 2 messages (``sensor_msgs/msg/JointState`` on
+    /// ``/joint_states``, ``tf2_msgs/msg/TFMessage`` on ``/tf``) for Foxglove, Lichtblick or
+    /// ``ros2 bag``: ``bravo7.mcap.write_simulation(self, robot, path, **options)``, which says the
+    /// options (``start_time``, ``frame_prefix``, ``compression``); docs/logs.md. ``robot`` (the
+    /// robot that ran) gives the joint names and the frames. Needs ``pip install bravo7[mcap]``.
+    #[pyo3(signature = (path, robot, **options))]
+    fn to_mcap(slf: &Bound<'_, Self>, path: &Bound<'_, PyAny>, robot: &Bound<'_, PyAny>, options: Option<&Bound<'_, PyDict>>) -> PyResult<()> {
+        let write = slf.py().import("bravo7.mcap")?.getattr("write_simulation")?;
+        write.call((slf, robot, path), options)?;
+        Ok(())
     }
 
     fn __iter__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
