@@ -31,7 +31,7 @@ schema names are checked). Needs ``pip install bravo7[mcap]``.
 from __future__ import annotations
 
 import dataclasses
-import math
+import io
 import numbers
 import os
 import pathlib
@@ -631,13 +631,155 @@ class _Cdr:
         return values
 
 
-def _decode_joint_state(data: bytes) -> tuple[int, list[str], np.ndarray, np.ndarray, np.ndarray]:
+def _decode_joint_state(data: bytes) -> tuple[int, list[str], list[np.ndarray], list[int], bool]:
+    """A JointState payload: its stamp (ns), names, (position, velocity, effort), where each of
+    the three starts in the payload, and whether it is little endian."""
     r = _Cdr(data)
     sec, nanosec = struct.unpack_from(r.end + "iI", data, r.at)
     r.at += 8
     r.string()  # frame_id
     names = [r.string() for _ in range(r.u32())]
-    return sec * 10**9 + nanosec, names, r.doubles(), r.doubles(), r.doubles()
+    arrays, offsets = [], []
+    for _ in range(3):
+        arrays.append(r.doubles())
+        offsets.append(r.at - 8 * len(arrays[-1]))
+    return sec * 10**9 + nanosec, names, arrays, offsets, r.end == "<"
+
+
+def _scan(source: pathlib.Path, topic: str) -> tuple:
+    """An MCAP file's schemas and channels, bravo7's metadata, the topics it holds, the channels of
+    ``topic`` and the payloads of their messages as (log_time, payload), in file order. A file with
+    a summary is read through it (its chunk indexes: only the chunks that hold ``topic``, and no
+    message index is read); one without, from start to end. Chunks are decompressed, and their
+    CRCs checked, by the MCAP library; the records inside are walked here, only the messages of
+    ``topic`` kept (the library's readers make an object of every message, ~10 µs each)."""
+    mcap = _mcap()
+    from mcap.data_stream import ReadDataStream
+    from mcap.opcode import Opcode
+    from mcap.records import Channel, Chunk, Message, Metadata, Schema
+    from mcap.stream_reader import get_chunk_data_stream
+
+    schemas: dict[int, Schema] = {}
+    channels: dict[int, Channel] = {}
+    metadata: dict[str, str] = {}
+    wanted: set[int] = set()
+    picked: list[tuple[int, bytes]] = []
+
+    def add_channel(channel: Channel) -> None:
+        channels[channel.id] = channel
+        if channel.topic == topic:
+            wanted.add(channel.id)
+
+    unpack = struct.unpack_from
+
+    def walk(chunk: Chunk) -> None:
+        reader, size = get_chunk_data_stream(chunk, validate_crc=True)
+        data = reader.read(size)
+        at = 0
+        while at < size:
+            opcode, length = unpack("<BQ", data, at)
+            body, end = at + 9, at + 9 + length
+            if end > size:
+                raise ValueError(f"a record of {length} bytes runs past the end of its chunk ({size} bytes)")
+            if opcode == Opcode.MESSAGE:
+                (channel_id,) = unpack("<H", data, body)
+                if channel_id in wanted:
+                    picked.append((unpack("<Q", data, body + 6)[0], data[body + 22 : end]))
+            elif opcode == Opcode.SCHEMA:
+                schema = Schema.read(ReadDataStream(io.BytesIO(data[body:end])))
+                schemas[schema.id] = schema
+            elif opcode == Opcode.CHANNEL:
+                add_channel(Channel.read(ReadDataStream(io.BytesIO(data[body:end]))))
+            at = end
+
+    with open(source, "rb") as stream:
+        if stream.read(len(mcap.writer.MCAP0_MAGIC)) != mcap.writer.MCAP0_MAGIC:
+            raise mcap.exceptions.InvalidMagic(b"")
+        stream.seek(0)
+        try:
+            reader = mcap.reader.make_reader(stream, validate_crcs=True)
+            summary = reader.get_summary()
+            metadata = next((dict(m.metadata) for m in reader.iter_metadata() if m.name == METADATA), {}) if summary is not None else {}
+        except (mcap.exceptions.McapError, struct.error, ValueError, EOFError, KeyError):
+            summary = None  # no summary, or a damaged one: read the file from the start
+        if summary is not None and summary.chunk_indexes:
+            schemas.update(summary.schemas)
+            for channel in summary.channels.values():
+                add_channel(channel)
+            for index in sorted(summary.chunk_indexes, key=lambda c: c.chunk_start_offset):
+                if index.message_index_offsets and not wanted & set(index.message_index_offsets):
+                    continue  # the chunk's message indexes say it holds nothing of topic
+                stream.seek(index.chunk_start_offset + 1 + 8)
+                walk(Chunk.read(ReadDataStream(stream)))
+        else:
+            stream.seek(0)
+            for record in mcap.stream_reader.StreamReader(stream, validate_crcs=True, emit_chunks=True).records:
+                if isinstance(record, Chunk):
+                    walk(record)
+                elif isinstance(record, Schema):
+                    schemas[record.id] = record
+                elif isinstance(record, Channel):
+                    add_channel(record)
+                elif isinstance(record, Message):
+                    if record.channel_id in wanted:
+                        picked.append((record.log_time, record.data))
+                elif isinstance(record, Metadata) and record.name == METADATA:
+                    metadata = dict(record.metadata)
+    topics = {}
+    for channel in channels.values():
+        schema = schemas.get(channel.schema_id)
+        topics[channel.topic] = schema.name if schema is not None else "(no schema)"
+    return schemas, channels, metadata, topics, [channels[i] for i in sorted(wanted)], picked
+
+
+def _decode_all(payloads: list, topic: str, source: pathlib.Path) -> tuple:
+    """The stamps (ns), the joint names and the position, velocity and effort columns (each
+    (M, dof), or None when empty) of JointState payloads. When every payload has the layout of the
+    first (the same length and the same bytes but for the stamp and the numbers, as a log of one
+    arm has), all are read at once from one table; otherwise one by one, and names or lengths that
+    change are an error naming the message."""
+    try:
+        stamp, names, arrays, offsets, little = _decode_joint_state(payloads[0])
+    except (ValueError, struct.error, UnicodeDecodeError) as e:
+        raise ArgumentError(f"path: expected {JOINT_STATE} messages on {topic!r}, got message 0 of {source} that cannot be decoded ({e})") from None
+    dof = len(names)
+    widths = [len(a) for a in arrays]
+    if any(w not in (0, dof) for w in widths):
+        raise ArgumentError(
+            f"path: expected a position, a velocity and an effort per joint, or none, on {topic!r}, got message 0 of {source} "
+            f"with {dof} names, {widths[0]} positions, {widths[1]} velocities and {widths[2]} efforts"
+        )
+    m = len(payloads)
+    size = len(payloads[0])
+    if all(len(p) == size for p in payloads):
+        table = np.frombuffer(b"".join(payloads), dtype=np.uint8).reshape(m, size)
+        fixed = np.ones(size, dtype=bool)
+        fixed[4:12] = False
+        for offset, width in zip(offsets, widths):
+            fixed[offset : offset + 8 * width] = False
+        if (table[:, fixed] == table[0, fixed]).all():
+            end = "<" if little else ">"
+            sec = np.ascontiguousarray(table[:, 4:8]).view(end + "i4")[:, 0].astype(np.int64)
+            nanosec = np.ascontiguousarray(table[:, 8:12]).view(end + "u4")[:, 0].astype(np.int64)
+            columns = [
+                np.ascontiguousarray(table[:, offset : offset + 8 * width]).view(end + "f8").astype(float) if width else None for offset, width in zip(offsets, widths)
+            ]
+            return sec * 10**9 + nanosec, names, columns
+    stamps = np.empty(m, dtype=np.int64)
+    values: list[list[np.ndarray]] = [[], [], []]
+    for k, payload in enumerate(payloads):
+        try:
+            stamp, these, arrays, _, _ = _decode_joint_state(payload)
+        except (ValueError, struct.error, UnicodeDecodeError) as e:
+            raise ArgumentError(f"path: expected {JOINT_STATE} messages on {topic!r}, got message {k} of {source} that cannot be decoded ({e})") from None
+        if these != names:
+            raise ArgumentError(f"path: expected every message on {topic!r} to name the joints {names}, got message {k} of {source} naming {these}")
+        for column, array, width in zip(values, arrays, widths):
+            if len(array) != width:
+                raise ArgumentError(f"path: expected {width} values per field on {topic!r} as in message 0, got message {k} of {source} with {len(array)}")
+            column.append(array)
+        stamps[k] = stamp
+    return stamps, names, [np.array(c, dtype=float).reshape(m, dof) if w else None for c, w in zip(values, widths)]
 
 
 def read_joint_log(path: _Path, topic: str = JOINT_STATES, *, start_time: Optional[int] = None) -> JointLog:
@@ -646,7 +788,7 @@ def read_joint_log(path: _Path, topic: str = JOINT_STATES, *, start_time: Option
     ``start_time`` (ns) by default the one bravo7 stored in the file's metadata, else the first
     message's stamp (so that t starts at 0). Every message must name the same joints in the same
     order and carry a ``position``, a ``velocity`` and an ``effort`` for each joint, or none (a
-field left empty is None in the result).
+    field left empty is None in the result).
 
     A file that is not MCAP, one cut short or damaged, one without JointState messages on
     ``topic``, or one whose messages disagree is an ``ArgumentError`` that says which."""
@@ -656,73 +798,29 @@ field left empty is None in the result).
     if start_time is not None:
         start_time = _start_time(start_time)
     mcap = _mcap()
-    from mcap.records import Channel, Message, Metadata, Schema
-
-    schemas: dict[int, Schema] = {}
-    channels: dict[int, Channel] = {}
-    messages: list[Message] = []
-    metadata: dict[str, str] = {}
-    topics: dict[str, str] = {}
     try:
-        with open(source, "rb") as stream:
-            for record in mcap.stream_reader.StreamReader(stream, validate_crcs=True).records:
-                if isinstance(record, Schema):
-                    schemas[record.id] = record
-                elif isinstance(record, Channel):
-                    channels[record.id] = record
-                    schema = schemas.get(record.schema_id)
-                    topics[record.topic] = schema.name if schema is not None else "(no schema)"
-                elif isinstance(record, Message):
-                    channel = channels.get(record.channel_id)
-                    if channel is not None and channel.topic == topic:
-                        messages.append(record)
-                elif isinstance(record, Metadata) and record.name == METADATA:
-                    metadata = dict(record.metadata)
+        schemas, channels, metadata, topics, mine, picked = _scan(source, topic)
     except OSError as e:
         raise ArgumentError(f"path: expected a readable MCAP file, got {source}: {e.strerror or e}") from None
     except mcap.exceptions.InvalidMagic:
         raise ArgumentError(f"path: expected an MCAP file, got {source}, which does not start or end with the MCAP magic bytes (not MCAP, or cut short)") from None
     except (mcap.exceptions.McapError, struct.error, ValueError, EOFError, KeyError) as e:
         raise ArgumentError(f"path: expected a complete MCAP file, got {source}, which is cut short or damaged ({type(e).__name__}: {e})") from None
-    if not messages:
+    if not picked:
         found = ", ".join(f"{name} ({kind})" for name, kind in sorted(topics.items())) or "no topics"
         raise ArgumentError(f"path: expected {JOINT_STATE} messages on topic {topic!r}, got none in {source} (it holds {found})")
-    channel = channels[messages[0].channel_id]
-    schema = schemas.get(channel.schema_id)
-    if schema is None or schema.name != JOINT_STATE or channel.message_encoding != "cdr":
-        what = f"{schema.name if schema else 'no schema'} in {channel.message_encoding!r}"
-        raise ArgumentError(f"path: expected {topic!r} to carry {JOINT_STATE} in CDR, got {what} in {source}")
-    messages.sort(key=lambda m: m.log_time)
-    stamps = np.empty(len(messages), dtype=np.int64)
-    columns: list[list[np.ndarray]] = [[], [], []]
-    names: list[str] = []
-    for k, message in enumerate(messages):
-        try:
-            stamp, these, position, velocity, effort = _decode_joint_state(message.data)
-        except (ValueError, struct.error, UnicodeDecodeError) as e:
-            raise ArgumentError(f"path: expected {JOINT_STATE} messages on {topic!r}, got message {k} of {source} that cannot be decoded ({e})") from None
-        if k == 0:
-            names = these
-            widths = [len(position), len(velocity), len(effort)]
-            if any(w not in (0, len(names)) for w in widths):
-                raise ArgumentError(
-                    f"path: expected a position, a velocity and an effort per joint, or none, on {topic!r}, got message 0 of {source} "
-                    f"with {len(names)} names, {widths[0]} positions, {widths[1]} velocities and {widths[2]} efforts"
-                )
-        elif these != names:
-            raise ArgumentError(f"path: expected every message on {topic!r} to name the joints {names}, got message {k} of {source} naming {these}")
-        for column, values, width in zip(columns, (position, velocity, effort), widths):
-            if len(values) != width:
-                raise ArgumentError(f"path: expected {width} values per field on {topic!r} as in message 0, got message {k} of {source} with {len(values)}")
-            column.append(values)
-        stamps[k] = stamp
+    for channel in mine:
+        schema = schemas.get(channel.schema_id)
+        if schema is None or schema.name != JOINT_STATE or channel.message_encoding != "cdr":
+            what = f"{schema.name if schema else 'no schema'} in {channel.message_encoding!r}"
+            raise ArgumentError(f"path: expected {topic!r} to carry {JOINT_STATE} in CDR, got {what} in {source}")
+    order = sorted(range(len(picked)), key=lambda k: picked[k][0])  # stable: file order among equal times
+    stamps, names, (q, qd, effort) = _decode_all([picked[k][1] for k in order], topic, source)
     if start_time is None:
         stored = metadata.get("start_time_ns")
         start_time = int(stored) if stored is not None and stored.isdigit() else int(stamps[0])
     t = (stamps - start_time) / 1e9
-    dof = len(names)
-    arrays = [np.array(c, dtype=float).reshape(len(messages), dof) if w else None for c, w in zip(columns, widths)]
-    return JointLog(t=t, q=arrays[0], qd=arrays[1], effort=arrays[2], joint_names=names, start_time=start_time, path=str(source), topic=topic)
+    return JointLog(t=t, q=q, qd=qd, effort=effort, joint_names=names, start_time=start_time, path=str(source), topic=topic)
 
 
 def read_joint_states(path: _Path, topic: str = JOINT_STATES, *, start_time: Optional[int] = None) -> tuple[np.ndarray, np.ndarray, list[str]]:

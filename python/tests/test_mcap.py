@@ -493,6 +493,26 @@ def test_the_file_reads_through_its_indexes_as_the_mcap_writers_own_would(tmp_pa
     window = dict(topics=["/tf", "/jaw_state"], starting_at=round(log.t[1000] * 1e9), ending_before=round(log.t[3000] * 1e9))
     assert read(ours, **window) == read(theirs, **window) and len(read(ours, **window)[0]) == 2 * 2000
     assert read(ours, reverse=True)[0] == read(theirs, reverse=True)[0] != read(ours)[0]
+    # Without a summary or any index (the Writer told to write none), our reader reads the file from
+    # the start, and finds the same.
+    from mcap.writer import IndexType
+
+    bare = tmp_path / "bare.mcap"
+    with open(ours, "rb") as f, open(bare, "wb") as out:
+        writer = Writer(out, chunk_size=100 * 1024, index_types=IndexType.NONE, repeat_channels=False, repeat_schemas=False, use_statistics=False, use_summary_offsets=False)
+        writer.start(profile="ros2", library="test")
+        ids = {}
+        for schema, channel, message in NonSeekingReader(f).iter_messages(log_time_order=False):
+            if channel.topic not in ids:
+                ids[channel.topic] = writer.register_channel(channel.topic, channel.message_encoding, writer.register_schema(schema.name, schema.encoding, schema.data))
+            writer.add_message(ids[channel.topic], message.log_time, message.data, message.publish_time, message.sequence)
+        writer.finish()
+    with open(bare, "rb") as f:
+        assert make_reader(f).get_summary() is None
+    full, stripped = bm.read_joint_log(ours), bm.read_joint_log(bare)
+    assert stripped.start_time == int(round(log.t[0] * 1e9))  # no bravo7 metadata copied: the first stamp
+    assert np.array_equal(stripped.q, full.q) and np.array_equal(stripped.effort, log.torque) and stripped.joint_names == full.joint_names
+    assert np.array_equal(bm.read_joint_log(bare, "/joint_currents").effort, log.current)
 
 
 def test_a_csv_with_a_nan_row_is_refused_naming_its_line(tmp_path, capsys):
