@@ -22,10 +22,14 @@ epoch, so by default ``t = 0`` is 0 ns. It is also stored in the file's metadata
 (``start_time_ns``, with the robot's name and the frames), from which :func:`read_joint_states`
 takes it back.
 
-Written with the MCAP project's ``mcap`` writer; the CDR payloads are encoded here with NumPy, all
-samples at once (``mcap-ros2-support``'s dictionary encoder takes ~16 s for a 60 s log at 1 kHz,
-this ~0.2 s; bench/mcap_benchmark.py). Read with the same library, decoded here (the file's own
-schema names are checked). Needs ``pip install bravo7[mcap]``.
+Written and read with the MCAP project's library (``mcap``): its record classes write every record
+of the file but the messages, and decompress and check the chunks when reading. What the library's
+``Writer`` would do one message at a time in Python (~8 µs a message: 2.7 s for a minute of the
+four topics at 1 kHz) is done here with NumPy for all samples at once: the CDR payloads (fixed
+layouts: the names are known), the message records in the chunks and the message indexes. A
+minute at 1 kHz takes ~1.2 s to write and ~0.4 s to read on an AMD EPYC core
+(bench/mcap_benchmark.py; ``mcap-ros2-support``'s dictionary encoder would take ~20 s). Needs
+``pip install bravo7[mcap]``.
 """
 
 from __future__ import annotations
