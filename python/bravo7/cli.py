@@ -195,8 +195,14 @@ def identify_command(args: argparse.Namespace) -> int:
     robot = Robot.preset(args.model)
     robot.set_medium(args.medium)
     try:
-        log = identify.Log.from_csv(args.log, robot=robot, drop_nonfinite=args.drop_nonfinite)
-        held_out = identify.Log.from_csv(args.held_out, robot=robot, drop_nonfinite=args.drop_nonfinite) if args.held_out else None
+        def read(path: str) -> identify.Log:
+            # A .mcap log (ArmLog.to_mcap, bravo7 convert, a ROS 2 recording) or the client's CSV.
+            if path.lower().endswith(".mcap"):
+                return identify.Log.from_mcap(path, robot=robot, drop_nonfinite=args.drop_nonfinite)
+            return identify.Log.from_csv(path, robot=robot, drop_nonfinite=args.drop_nonfinite)
+
+        log = read(args.log)
+        held_out = read(args.held_out) if args.held_out else None
         result = identify.identify(robot, log, held_out=held_out, cutoff=args.cutoff)
     except ValueError as e:  # bravo7's errors are ValueErrors: a bad log, a log that does not excite
         print(f"bravo7 identify: {e}", file=sys.stderr)
@@ -225,6 +231,9 @@ def convert_command(args: argparse.Namespace) -> int:
         said = convert_csv(args.log, out, Robot.preset(args.model), run=args.run, start_time=args.start_time)
     except (ValueError, TypeError, ImportError) as e:  # bravo7's errors are ValueErrors (InputTypeError a TypeError too)
         print(f"bravo7 convert: {e}", file=sys.stderr)
+        return 2
+    except OSError as e:  # the folder is not writable, the disk full: nothing is left behind
+        print(f"bravo7 convert: cannot write {out}: {e.strerror or e}", file=sys.stderr)
         return 2
     print(f"wrote {out}: {said}")
     return 0
@@ -310,7 +319,7 @@ def _main(argv: Optional[Sequence[str]] = None) -> int:
         description="Identification: base parameters by weighted least squares with standard deviations, then a physically "
         "consistent model; the report, the parameters and the measured-vs-predicted torques go into --out.",
     )
-    p_id.add_argument("log", help="the log: the client's CSV (bravo7.reach.Arm.record(...).to_csv)")
+    p_id.add_argument("log", help="the log: the client's CSV (bravo7.reach.Arm.record(...).to_csv) or an MCAP file (.mcap, docs/logs.md)")
     p_id.add_argument("--model", default="bravo7", choices=PHYSICAL_MODELS, help="the nominal model (default: bravo7)")
     p_id.add_argument("--medium", default="fresh_water", choices=["air", "fresh_water", "sea_water"], help="medium of the log (default: fresh_water)")
     p_id.add_argument("--out", required=True, help="output folder: new, or empty (or any, with --force)")

@@ -75,6 +75,8 @@ _HEADER = "MSG: std_msgs/Header\nbuiltin_interfaces/Time stamp\nstring frame_id\
 JOINT_STATE_DEFINITION = (
     "std_msgs/Header header\nstring[] name\nfloat64[] position\nfloat64[] velocity\nfloat64[] effort\n" + _SEPARATOR + _HEADER + _SEPARATOR + _TIME
 )
+"""The ``ros2msg`` schema of ``sensor_msgs/msg/JointState`` (with ``std_msgs/Header`` and
+``builtin_interfaces/Time``), as ``ros2 bag record`` stores it."""
 TF_MESSAGE_DEFINITION = (
     "geometry_msgs/TransformStamped[] transforms\n"
     + _SEPARATOR
@@ -90,8 +92,11 @@ TF_MESSAGE_DEFINITION = (
     + _SEPARATOR
     + "MSG: geometry_msgs/Quaternion\nfloat64 x 0\nfloat64 y 0\nfloat64 z 0\nfloat64 w 1\n"
 )
+"""The ``ros2msg`` schema of ``tf2_msgs/msg/TFMessage`` and the types it uses."""
 JOINT_STATE = "sensor_msgs/msg/JointState"
+"""The schema name of the JointState topics."""
 TF_MESSAGE = "tf2_msgs/msg/TFMessage"
+"""The schema name of ``/tf``."""
 # CDR, little endian (the encapsulation header of every payload).
 _CDR_LE = b"\x00\x01\x00\x00"
 _MAX_STAMP = (2**31 - 1) * 10**9  # builtin_interfaces/Time's sec is an int32

@@ -203,6 +203,15 @@ def test_a_log_without_a_robot_has_no_tf_and_its_own_joint_names(tmp_path):
     assert arm_log_mismatches(path, log, robot) != []  # no /tf in it
 
 
+def test_the_schemas_stored_are_rosbags_own_ros2_definitions():
+    store = typesys.get_typestore(typesys.Stores.ROS2_HUMBLE)
+    for text, name, count in ((bm.JOINT_STATE_DEFINITION, JOINT_STATE, 3), (bm.TF_MESSAGE_DEFINITION, TF_MESSAGE, 7)):
+        types = typesys.get_types_from_msg(text, name)
+        assert len(types) == count and all(store.fielddefs[k] == v for k, v in types.items()), name
+    wrong = typesys.get_types_from_msg(bm.JOINT_STATE_DEFINITION.replace("float64[] effort", "float32[] effort"), JOINT_STATE)
+    assert wrong[JOINT_STATE] != store.fielddefs[JOINT_STATE]
+
+
 def test_frames_at_half_turns_are_exact(tmp_path):
     # Rotations by pi about axes where the trace is -1: the quaternion's w is 0, its sign taken from
     # the largest component; checked against the matrix through this file's own formula.
@@ -349,6 +358,20 @@ def test_convert_writes_one_run_of_a_scenarios_csv(tmp_path, capsys):
     assert mismatches(out, other[:, 1], other[:, 2:8], robot, qd=other[:, 8:14], effort=other[:, 14:20]) != []
     assert cli.main(["convert", str(csv), str(tmp_path / "x.mcap"), "--run", "7"]) == 2
     assert "run: expected one of the runs [0, 1] of" in capsys.readouterr().err
+
+
+def test_identify_reads_an_mcap_log(tmp_path, capsys):
+    # The route only (an identification needs an exciting log): a .mcap log goes to Log.from_mcap,
+    # whose errors name the file; a CSV of the same name would be refused as a CSV.
+    fake = tmp_path / "log.mcap"
+    fake.write_text("t [s],q1 [rad]\n0,0\n")
+    assert cli.main(["identify", str(fake), "--out", str(tmp_path / "out")]) == 2
+    assert "path: expected an MCAP file, got" in capsys.readouterr().err
+    robot = bravo7.Robot.bravo7()
+    short = tmp_path / "short.mcap"
+    random_log(22, 50, robot).to_mcap(short, robot)
+    assert cli.main(["identify", str(short), "--out", str(tmp_path / "out")]) == 2
+    assert "log: expected at least 200 samples, got 50" in capsys.readouterr().err
 
 
 def test_the_console_command_converts(tmp_path):
