@@ -6,7 +6,8 @@ dictionary encoder) on a slice of the same log, for comparison. Prints the times
 
 Timed: the client's log (``ArmLog.to_mcap``: /joint_states, /tf, /joint_currents, /jaw_state:
 240,000 messages), a simulation's (``write_simulation``: /joint_states, /tf: 120,000 messages),
-each with the default zstd chunks, and ``read_joint_states`` of the first file. The target is
+each with the default zstd chunks, and ``read_joint_states`` of the first file; the MCAP library's
+``Writer`` given the same payloads one ``add_message`` at a time. The target is
 <= 2 s for the client's log. Run pinned to one core: ``taskset -c 1 python bench/mcap_benchmark.py``.
 """
 
@@ -81,6 +82,30 @@ def main() -> None:
         print(f"write_simulation (2 topics, {2 * len(sim.t)} messages): {simulation:.3f} s ({sim_path.stat().st_size / 1e6:.1f} MB)")
         read = best(args.repeat, lambda: bm.read_joint_states(arm_path))
         print(f"read_joint_states of the client's log ({n} messages): {read:.3f} s")
+
+        # The MCAP library's Writer given the same payloads: one add_message per message.
+        from mcap.reader import NonSeekingReader
+        from mcap.writer import Writer as McapWriter
+
+        with open(arm_path, "rb") as f:
+            records = [(c.topic, s.name, s.data, m.log_time, m.data, m.sequence) for s, c, m in NonSeekingReader(f).iter_messages(log_time_order=False)]
+
+        def library_writer() -> None:
+            with open(pathlib.Path(folder) / "library.mcap", "wb") as out:
+                writer = McapWriter(out)
+                writer.start(profile="ros2", library="bench")
+                ids: dict = {}
+                schema_ids: dict = {}
+                for topic, name, data, log_time, payload, sequence in records:
+                    if topic not in ids:
+                        if name not in schema_ids:
+                            schema_ids[name] = writer.register_schema(name, "ros2msg", data)
+                        ids[topic] = writer.register_channel(topic, "cdr", schema_ids[name])
+                    writer.add_message(ids[topic], log_time, payload, log_time, sequence)
+                writer.finish()
+
+        library = best(1, library_writer)
+        print(f"the MCAP library's Writer, add_message for each of the same {len(records)} payloads (encoding not counted): {library:.3f} s")
 
         # The MCAP project's ROS 2 writer: a Python dictionary per message, encoded from the schema.
         from mcap_ros2.writer import Writer

@@ -27,8 +27,8 @@ of the file but the messages, and decompress and check the chunks when reading. 
 ``Writer`` would do one message at a time in Python (~8 µs a message: 2.7 s for a minute of the
 four topics at 1 kHz) is done here with NumPy for all samples at once: the CDR payloads (fixed
 layouts: the names are known), the message records in the chunks and the message indexes. A
-minute at 1 kHz takes ~1.2 s to write and ~0.4 s to read on an AMD EPYC core
-(bench/mcap_benchmark.py; ``mcap-ros2-support``'s dictionary encoder would take ~20 s). Needs
+minute at 1 kHz takes 0.6–1.4 s to write and 0.2–0.4 s to read on an AMD EPYC core
+(bench/mcap_benchmark.py, docs/logs.md; ``mcap-ros2-support``'s dictionary encoder 10–22 s). Needs
 ``pip install bravo7[mcap]``.
 """
 
