@@ -22,8 +22,8 @@ epoch, so by default ``t = 0`` is 0 ns. It is also stored in the file's metadata
 (``start_time_ns``, with the robot's name and the frames), from which :func:`read_joint_states`
 takes it back.
 
-Written and read with the MCAP project's library (``mcap``): its record classes write every record
-of the file but the messages, and decompress and check the chunks when reading. What the library's
+Written and read with the MCAP project's library (``mcap``): its record classes write and read
+every record of the file but the messages inside the chunks. What the library's
 ``Writer`` would do one message at a time in Python (~8 µs a message: 2.7 s for a minute of the
 four topics at 1 kHz) is done here with NumPy for all samples at once: the CDR payloads (fixed
 layouts: the names are known), the message records in the chunks and the message indexes. A
@@ -655,18 +655,44 @@ def _decode_joint_state(data: bytes) -> tuple[int, list[str], list[np.ndarray], 
     return sec * 10**9 + nanosec, names, arrays, offsets, r.end == "<"
 
 
+def _chunk_data(chunk: Any) -> bytes:
+    """The records of an MCAP chunk, decompressed with the libraries the MCAP library itself uses
+    (zstandard, lz4), their size and CRC checked (a CRC of 0 is none, as the format says)."""
+    if chunk.compression not in ("zstd", "lz4", ""):
+        raise ValueError(f"a chunk compressed with {chunk.compression!r}, which is none of zstd, lz4 or none")
+    try:
+        if chunk.compression == "zstd":
+            import zstandard
+
+            data = zstandard.ZstdDecompressor().decompress(chunk.data, max_output_size=chunk.uncompressed_size)
+        elif chunk.compression == "lz4":
+            import lz4.frame
+
+            data = lz4.frame.decompress(chunk.data)
+        else:
+            data = chunk.data
+    except ImportError:
+        raise
+    except Exception as e:  # zstandard.ZstdError, lz4's RuntimeError: damaged data
+        raise ValueError(f"a {chunk.compression} chunk that does not decompress ({e})") from None
+    if len(data) != chunk.uncompressed_size:
+        raise ValueError(f"a chunk holds {len(data)} bytes, its record says {chunk.uncompressed_size}")
+    if chunk.uncompressed_crc and zlib.crc32(data) != chunk.uncompressed_crc:
+        raise ValueError(f"a chunk's CRC {zlib.crc32(data):#010x} is not the {chunk.uncompressed_crc:#010x} its record says")
+    return bytes(data)
+
+
 def _scan(source: pathlib.Path, topic: str) -> tuple:
     """An MCAP file's schemas and channels, bravo7's metadata, the topics it holds, the channels of
     ``topic`` and the payloads of their messages as (log_time, payload), in file order. A file with
     a summary is read through it (its chunk indexes: only the chunks that hold ``topic``, and no
-    message index is read); one without, from start to end. Chunks are decompressed, and their
-    CRCs checked, by the MCAP library; the records inside are walked here, only the messages of
-    ``topic`` kept (the library's readers make an object of every message, ~10 µs each)."""
+    message index is read); one without, from start to end. The MCAP library reads the records; the
+    records inside each chunk are walked here (:func:`_chunk_data`), only the messages of ``topic``
+    kept (the library's readers make an object of every message, ~10 µs each)."""
     mcap = _mcap()
     from mcap.data_stream import ReadDataStream
     from mcap.opcode import Opcode
     from mcap.records import Channel, Chunk, Message, Metadata, Schema
-    from mcap.stream_reader import get_chunk_data_stream
 
     schemas: dict[int, Schema] = {}
     channels: dict[int, Channel] = {}
@@ -682,8 +708,8 @@ def _scan(source: pathlib.Path, topic: str) -> tuple:
     unpack = struct.unpack_from
 
     def walk(chunk: Chunk) -> None:
-        reader, size = get_chunk_data_stream(chunk, validate_crc=True)
-        data = reader.read(size)
+        data = _chunk_data(chunk)
+        size = len(data)
         at = 0
         while at < size:
             opcode, length = unpack("<BQ", data, at)
@@ -709,8 +735,10 @@ def _scan(source: pathlib.Path, topic: str) -> tuple:
             reader = mcap.reader.make_reader(stream, validate_crcs=True)
             summary = reader.get_summary()
             metadata = next((dict(m.metadata) for m in reader.iter_metadata() if m.name == METADATA), {}) if summary is not None else {}
-        except (mcap.exceptions.McapError, struct.error, ValueError, EOFError, KeyError):
-            summary = None  # no summary, or a damaged one: read the file from the start
+        except (mcap.exceptions.McapError, struct.error, ValueError, EOFError, KeyError, MemoryError, OverflowError):
+            # No summary, or a damaged one (an old MCAP library, given a garbage record length,
+            # tries to read it all: a MemoryError): read the file from the start.
+            summary = None
         if summary is not None and summary.chunk_indexes:
             schemas.update(summary.schemas)
             for channel in summary.channels.values():
@@ -813,7 +841,7 @@ def read_joint_log(path: _Path, topic: str = JOINT_STATES, *, start_time: Option
         raise ArgumentError(f"path: expected a readable MCAP file, got {source}: {e.strerror or e}") from None
     except mcap.exceptions.InvalidMagic:
         raise ArgumentError(f"path: expected an MCAP file, got {source}, which does not start or end with the MCAP magic bytes (not MCAP, or cut short)") from None
-    except (mcap.exceptions.McapError, struct.error, ValueError, EOFError, KeyError) as e:
+    except (mcap.exceptions.McapError, struct.error, ValueError, EOFError, KeyError, MemoryError, OverflowError) as e:
         raise ArgumentError(f"path: expected a complete MCAP file, got {source}, which is cut short or damaged ({type(e).__name__}: {e})") from None
     if not picked:
         found = ", ".join(f"{name} ({kind})" for name, kind in sorted(topics.items())) or "no topics"
