@@ -985,6 +985,7 @@ def convert_csv(csv: _Path, path: _Path, robot: Robot, *, run: Optional[int] = N
 
 
 __all__ = [
+    "CHUNK_SIZE",
     "COMPRESSIONS",
     "JAWS",
     "JAW_STATE",
