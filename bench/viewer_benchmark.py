@@ -64,6 +64,35 @@ def main() -> None:
             wall, cpu = time.monotonic() - wall, time.process_time() - cpu
             browser.close()
         print(f"replay to a connected page: {100 * cpu / wall:.1f} % of one core over {wall:.1f} s at {FPS:g} frames/s (the whole Python process)")
+    live(robot=bravo7.Robot.bravo7())
+
+
+def live(robot: bravo7.Robot, seconds: float = 5.0) -> None:
+    """A client's own loop (``arm.read()`` back to back, as a controller polls) against a virtual
+    arm on loopback, for ``seconds`` alone and then with a view following the arm through a second
+    client: the loop's rate both ways, and the frames the view drew per second."""
+    from bravo7.reach import Arm, VirtualArm
+
+    def loop(arm: Arm) -> float:
+        count, end = 0, time.monotonic() + seconds
+        while time.monotonic() < end:
+            arm.read()
+            count += 1
+        return count / seconds
+
+    with VirtualArm(robot, noise=False) as sim, Arm(sim.url, robot) as client, Arm(sim.url, robot) as link:
+        loop(client)  # warm-up: the first second of a virtual arm and a client is slower
+        before = loop(client)
+        with View(robot) as view:
+            view.follow(link)
+            together = loop(client)
+            frames = view.live_frames
+        after = loop(client)
+        alone = (before + after) / 2
+        print(
+            f"live: the client's read loop {before:.0f} and {after:.0f} reads/s alone (before and after), {together:.0f} reads/s "
+            f"with a view following ({100 * (together / alone - 1):+.0f} % on their mean); the view drew {frames / seconds:.1f} frames/s"
+        )
 
 
 if __name__ == "__main__":

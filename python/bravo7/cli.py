@@ -9,6 +9,7 @@ subcommand per scenario runs one. Options: ``--model``, ``--medium``, ``--integr
 ``--arms`` (the Monte Carlo's sampled arms) — each subcommand accepts only those it reads —,
 ``--quick`` (a shortened run), ``--force`` (write into an ``--out`` that holds files); each
 scenario's wall and CPU time is printed at the end. ``bravo7 identify LOG.csv ...`` fits a model to a log;
+``bravo7 convert LOG.csv LOG.mcap`` writes a CSV log as MCAP (docs/logs.md);
 ``bravo7 virtual-arm`` runs a virtual arm (any preset but ``thesis``: a Bravo 7, the Bravo 5, the
 Alpha 5); ``bravo7 view [LOG] [--arm URL] [--save FILE.html]`` shows the arm in 3-D in the browser
 (``bravo7.viewer``); ``bravo7 --version``; ``python -m bravo7`` is the same command. Bad input, an unusable ``--out`` or a closed pipe is one line on stderr and a
@@ -195,8 +196,14 @@ def identify_command(args: argparse.Namespace) -> int:
     robot = Robot.preset(args.model)
     robot.set_medium(args.medium)
     try:
-        log = identify.Log.from_csv(args.log, robot=robot, drop_nonfinite=args.drop_nonfinite)
-        held_out = identify.Log.from_csv(args.held_out, robot=robot, drop_nonfinite=args.drop_nonfinite) if args.held_out else None
+        def read(path: str) -> identify.Log:
+            # A .mcap log (ArmLog.to_mcap, bravo7 convert, a ROS 2 recording) or the client's CSV.
+            if path.lower().endswith(".mcap"):
+                return identify.Log.from_mcap(path, robot=robot, drop_nonfinite=args.drop_nonfinite)
+            return identify.Log.from_csv(path, robot=robot, drop_nonfinite=args.drop_nonfinite)
+
+        log = read(args.log)
+        held_out = read(args.held_out) if args.held_out else None
         result = identify.identify(robot, log, held_out=held_out, cutoff=args.cutoff)
     except ValueError as e:  # bravo7's errors are ValueErrors: a bad log, a log that does not excite
         print(f"bravo7 identify: {e}", file=sys.stderr)
@@ -208,6 +215,28 @@ def identify_command(args: argparse.Namespace) -> int:
     files = result.write(args.out)
     print(result.report())
     print("wrote " + ", ".join(str(f) for f in files))
+    return 0
+
+
+def convert_command(args: argparse.Namespace) -> int:
+    """``bravo7 convert LOG.csv LOG.mcap [--model M] [--run K] [--start-time NS] [--force]``."""
+    import pathlib
+
+    from .mcap import convert_csv
+
+    out = pathlib.Path(args.out)
+    if out.exists() and not args.force:
+        print(f"bravo7 convert: {out} exists (choose another name, or pass --force to replace it)", file=sys.stderr)
+        return 2
+    try:
+        said = convert_csv(args.log, out, Robot.preset(args.model), run=args.run, start_time=args.start_time)
+    except (ValueError, TypeError, ImportError) as e:  # bravo7's errors are ValueErrors (InputTypeError a TypeError too)
+        print(f"bravo7 convert: {e}", file=sys.stderr)
+        return 2
+    except OSError as e:  # the folder is not writable, the disk full: nothing is left behind
+        print(f"bravo7 convert: cannot write {out}: {e.strerror or e}", file=sys.stderr)
+        return 2
+    print(f"wrote {out}: {said}")
     return 0
 
 
@@ -291,7 +320,7 @@ def _main(argv: Optional[Sequence[str]] = None) -> int:
         description="Identification: base parameters by weighted least squares with standard deviations, then a physically "
         "consistent model; the report, the parameters and the measured-vs-predicted torques go into --out.",
     )
-    p_id.add_argument("log", help="the log: the client's CSV (bravo7.reach.Arm.record(...).to_csv)")
+    p_id.add_argument("log", help="the log: the client's CSV (bravo7.reach.Arm.record(...).to_csv) or an MCAP file (.mcap, docs/logs.md)")
     p_id.add_argument("--model", default="bravo7", choices=PHYSICAL_MODELS, help="the nominal model (default: bravo7)")
     p_id.add_argument("--medium", default="fresh_water", choices=["air", "fresh_water", "sea_water"], help="medium of the log (default: fresh_water)")
     p_id.add_argument("--out", required=True, help="output folder: new, or empty (or any, with --force)")
@@ -318,9 +347,23 @@ def _main(argv: Optional[Sequence[str]] = None) -> int:
     p_view.add_argument("--water-surface", type=float, default=None, metavar="Z", help="draw the water's surface at world height Z, m")
     p_view.add_argument("--save", default=None, metavar="FILE.html", help="write a self-contained HTML recording (the replay, or the pose) and exit")
     p_view.add_argument("--duration", type=float, default=None, help="stop after this many seconds (default: until Ctrl-C)")
+    p_conv = sub.add_parser(
+        "convert",
+        help="convert a CSV log (the client's or a scenario's) to MCAP for Foxglove, Lichtblick or ros2 bag",
+        description="A CSV log to MCAP: sensor_msgs/JointState on /joint_states, the frames on /tf, the motor currents on "
+        "/joint_currents and the jaws on /jaw_state when the log has them (docs/logs.md).",
+    )
+    p_conv.add_argument("log", help="the CSV: the client's (bravo7.reach.Arm.record(...).to_csv) or a scenario's (bravo7 scenarios)")
+    p_conv.add_argument("out", help="the MCAP file to write")
+    p_conv.add_argument("--model", default="bravo7", choices=PRESETS, help="the robot: its joint names and frames (default: bravo7)")
+    p_conv.add_argument("--run", type=int, default=None, help="the run to convert, from a scenario's CSV that holds several (its 'run' column)")
+    p_conv.add_argument("--start-time", type=int, default=0, metavar="NS", help="the stamp of t = 0, ns (default: 0)")
+    p_conv.add_argument("--force", action="store_true", help="replace OUT if it exists")
     args = parser.parse_args(argv)
     if args.command == "view":
         return view_command(args)
+    if args.command == "convert":
+        return convert_command(args)
     if args.command == "identify":
         return identify_command(args)
     if args.command == "info":
