@@ -120,6 +120,23 @@ def test_a_replay_reads_what_bravo7_writes(tmp_path):
     assert len(read.t) == len(sim.t)
 
 
+def test_a_replay_reads_an_mcap_log_in_the_robots_joint_order(tmp_path):
+    pytest.importorskip("mcap", reason='MCAP logs need the mcap package: pip install "bravo7[mcap]"')
+    from bravo7 import mcap
+
+    robot = bravo7.Robot.bravo7()
+    sim = _simulation(robot)
+    path = tmp_path / "sim.mcap"
+    # The joints written in reverse order: the replay must put them back in the robot's.
+    names = robot.joint_names[::-1]
+    mcap.write_joint_log(path, sim.t, sim.q[:, ::-1], effort=sim.tau[:, ::-1], joint_names=names)
+    m = motion_of(path, robot)
+    assert np.abs(m.q - sim.q).max() < 1e-12 and np.abs(m.tau - sim.tau).max() < 1e-12
+    assert np.abs(m.t - (sim.t - sim.t[0])).max() < 1e-9  # ns stamps
+    with pytest.raises(bravo7.ArgumentError, match="expected alpha5's joints"):
+        motion_of(path, bravo7.Robot.alpha5())
+
+
 def test_a_replay_refuses_what_it_cannot_show(tmp_path):
     robot = bravo7.Robot.bravo7()
     t = np.linspace(0, 1, 11)

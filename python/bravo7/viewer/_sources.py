@@ -124,12 +124,18 @@ def motion_of(source: Any, robot: Robot) -> Motion:
         if not path.is_file():
             raise ArgumentError(f"source: expected a CSV or MCAP file, got {str(path)!r}, which is not a file")
         if path.suffix.lower() == ".mcap":
-            from ..mcap import read_joint_states
+            from ..mcap import read_joint_log
 
-            t, q, names = read_joint_states(path)
-            if list(names) != list(robot.joint_names):
-                raise ArgumentError(f"source: {path.name}'s joints are {list(names)}, expected {robot.name}'s {robot.joint_names} (pass the robot the log was recorded with)")
-            return checked(np.asarray(t) - t[0], q, None, robot.dof, f"source {path.name}")
+            log = read_joint_log(path)
+            names = list(log.joint_names)
+            if sorted(names) != sorted(robot.joint_names) or log.q is None:
+                raise ArgumentError(
+                    f"source: {path.name}'s /joint_states name {names}{'' if log.q is not None else ' with no positions'}, "
+                    f"expected {robot.name}'s joints {robot.joint_names} (pass the robot the log was recorded with)"
+                )
+            order = [names.index(n) for n in robot.joint_names]  # the messages' columns in the robot's order
+            tau = None if log.effort is None else log.effort[:, order]
+            return checked(log.t - log.t[0], log.q[:, order], tau, robot.dof, f"source {path.name}")
         return _csv_motion(path, robot)
     if isinstance(source, tuple) and len(source) in (2, 3):
         return checked(source[0], source[1], source[2] if len(source) == 3 else None, robot.dof, "source (t, q[, tau])")
