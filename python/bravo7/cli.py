@@ -345,6 +345,8 @@ def _main(argv: Optional[Sequence[str]] = None) -> int:
                         help="also draw GROUP: hydrodynamics, buoyancy, frames (repeatable)")
     p_view.add_argument("--frames", default=None, choices=["tool", "all"], help="draw the tool's frame or every frame's axes")
     p_view.add_argument("--water-surface", type=float, default=None, metavar="Z", help="draw the water's surface at world height Z, m")
+    p_view.add_argument("--meshes", default=None, metavar="URDF", help="draw your own URDF's <visual> meshes (bravo7 ships none) instead of the collision shapes")
+    p_view.add_argument("--package-dir", action="append", default=[], metavar="DIR", help="a folder holding the URDF's package:// packages (repeatable)")
     p_view.add_argument("--save", default=None, metavar="FILE.html", help="write a self-contained HTML recording (the replay, or the pose) and exit")
     p_view.add_argument("--duration", type=float, default=None, help="stop after this many seconds (default: until Ctrl-C)")
     p_conv = sub.add_parser(
@@ -429,7 +431,7 @@ def view_command(args) -> int:
         return 2
     arm = None
     try:
-        view = View(robot, host=args.host, port=args.port, show=args.show, frames=args.frames, water_surface=args.water_surface)
+        view = View(robot, host=args.host, port=args.port, show=args.show, frames=args.frames, water_surface=args.water_surface, meshes=args.meshes, package_dirs=args.package_dir)
     except (ValueError, OSError) as e:
         print(f"bravo7 view: {e}", file=sys.stderr)
         return 2
@@ -445,6 +447,8 @@ def view_command(args) -> int:
 
             arm = Arm(args.arm, robot)
             view.follow(arm)
+        for note in view.notes:
+            print(f"bravo7 view: not drawn: {note}", file=sys.stderr)
         print(f"bravo7 view: {view.url} (Ctrl-C stops)", flush=True)
         deadline = None if args.duration is None else time.monotonic() + args.duration
         while deadline is None or time.monotonic() < deadline:

@@ -242,3 +242,58 @@ def test_bravo7_view_saves_a_replay_and_serves_until_its_duration(tmp_path):
             assert served.returncode == 0, err
         finally:
             served.kill()
+
+
+def _box_stl(path, size):
+    trimesh = pytest.importorskip("trimesh")
+    trimesh.creation.box(extents=size).export(path)
+
+
+def test_a_users_urdf_meshes_sit_where_their_links_collision_shapes_are(tmp_path):
+    """A URDF of our own (bravo7 ships no meshes): each link's visual has the origin of its first
+    collision and a box mesh of that collision's size, so the mesh's corners must be the collision
+    box's corners as the robot's collision model places it (to 1e-7 m: STL stores float32); a link the
+    robot does not know is named in the notes."""
+    robot = bravo7.Robot.bravo7_mk2()
+    boxes = {o["name"].split("/")[0]: o for o in robot.collision_objects if o["shape"] == "box" and o["name"].endswith("/0")}
+    package = tmp_path / "my_arm" / "meshes"
+    package.mkdir(parents=True)
+    links = []
+    for k, (link, o) in enumerate(sorted(boxes.items())):
+        _box_stl(package / f"{k}.stl", o["size"])
+        origin = f'<origin xyz="0.01 {0.02 * k} -0.03" rpy="0.1 {0.2 + k} 0.3"/>'
+        links.append(
+            f'<link name="{link}"><visual>{origin}<geometry><mesh filename="package://my_arm/meshes/{k}.stl"/></geometry></visual>'
+            f'<collision>{origin}<geometry><box size="1 1 1"/></geometry></collision></link>'
+        )
+    links.append('<link name="not_a_link_of_ours"><visual><geometry><mesh filename="x.stl"/></geometry></visual><collision><geometry><box size="1 1 1"/></geometry></collision></link>')
+    urdf = tmp_path / "my_arm" / "urdf" / "arm.urdf"
+    urdf.parent.mkdir()
+    urdf.write_text("<robot name='mine'>" + "".join(links) + "</robot>")
+    from bravo7.viewer._meshes import urdf_meshes
+
+    placed, notes = urdf_meshes(robot, urdf)
+    assert len(placed) == len(boxes) >= 2
+    assert any("not_a_link_of_ours" in n for n in notes)
+    trimesh = pytest.importorskip("trimesh")
+    q = random_q(robot, np.random.default_rng(8), 1)[0]
+    poses = robot.fk_all(q)
+    for m in placed:
+        o = boxes[m.name.split("/")[0]]
+        corners = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)]) * np.asarray(o["size"]) / 2
+        expected = (robot.frame_pose(q, o["frame"]) @ o["placement"] @ np.c_[corners, np.ones(8)].T).T[:, :3]
+        vertices = np.asarray(trimesh.load(m.path, force="mesh").vertices)
+        drawn = (poses[m.frame] @ m.placement @ np.c_[vertices, np.ones(len(vertices))].T).T[:, :3]
+        gap = np.abs(drawn[:, None, :] - expected[None, :, :]).max(axis=2).min(axis=1)
+        assert gap.max() < 1e-7, f"{m.name}: the mesh's corners are {gap.max():.2e} m from the collision box's"
+    # Negative: a visual origin 1 cm off its collision's moves the mesh by 1 cm.
+    text = urdf.read_text().replace('<origin xyz="0.01 0.0 -0.03"', '<origin xyz="0.02 0.0 -0.03"', 1)
+    urdf.write_text(text)
+    moved, _ = urdf_meshes(robot, urdf)
+    assert np.abs(moved[0].placement - placed[0].placement)[:3, 3].max() > 5e-3
+    # The view draws them in place of the collision shapes.
+    with View(robot, meshes=urdf) as view:
+        assert len(view._nodes["meshes"]) == len(boxes) and not view._visible["arm"]
+        assert any("not_a_link_of_ours" in n for n in view.notes)
+    with pytest.raises(bravo7.ArgumentError, match="not a file"):
+        urdf_meshes(robot, tmp_path / "none.urdf")

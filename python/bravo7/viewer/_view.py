@@ -17,7 +17,7 @@ from typing import Any, Optional, Sequence, Union
 import numpy as np
 
 from .. import ArgumentError, InputTypeError, Robot
-from . import _scene
+from . import _meshes, _scene
 from ._scene import WORLD, Primitive
 from ._sources import Motion, motion_of
 
@@ -26,7 +26,7 @@ FPS = 30.0
 MAX_RECORDED_FRAMES = 1800
 """A recording holds at most this many frames (a minute at 30 frames/s); a longer motion is
 recorded at a lower frame rate, said in the recording's caption."""
-GROUPS = ("arm", "jaws", "skeleton", "joint", "tool", "hydrodynamics", "buoyancy", "obstacle", "target", "water", "frames", "current")
+GROUPS = ("arm", "jaws", "meshes", "skeleton", "joint", "tool", "hydrodynamics", "buoyancy", "obstacle", "target", "water", "frames", "current")
 """What can be shown, each switched by ``View.show(group, visible)`` and a checkbox of the page."""
 DEFAULT_HIDDEN = ("hydrodynamics", "buoyancy", "frames")
 GUI_HZ = 10.0
@@ -86,7 +86,9 @@ class View:
     ``host`` (default 127.0.0.1: only this machine can open it; ``"0.0.0.0"`` shares it on the
     network) and ``port`` (default: a free one). What is drawn at first: the arm (its collision
     shapes, a skeleton between the frame origins, a drum on each joint's axis, a magenta sphere at
-    the tool), the obstacles and targets; on request (``show=`` a list of names of ``GROUPS``, or
+    the tool), the obstacles and targets; ``meshes`` a URDF whose ``<visual>`` meshes (the user's own:
+    bravo7 ships none) are drawn instead of the collision shapes (``package_dirs`` the folders of its
+    ``package://`` packages; what cannot be placed is in ``notes``); on request (``show=`` a list of names of ``GROUPS``, or
     later ``view.show(name)``) the hydrodynamic cylinders, the centres of buoyancy and the frames
     (``frames="tool"`` or ``"all"``). ``water_surface`` (m, world z) draws the surface of the
     water, which the model does not know. The current (``robot.medium["current"]``) is an arrow.
@@ -112,6 +114,8 @@ class View:
         frames: Optional[str] = None,
         water_surface: Optional[float] = None,
         label: Optional[str] = None,
+        meshes: Union[str, pathlib.Path, None] = None,
+        package_dirs: Sequence[Union[str, pathlib.Path]] = (),
     ) -> None:
         if not isinstance(robot, Robot):
             raise InputTypeError(f"robot: expected a bravo7.Robot, got {type(robot).__name__}")
@@ -126,6 +130,9 @@ class View:
             raise ArgumentError(f"port: expected a TCP port in 1..65535 or None (a free one), got {port!r}")
         viser = _viser()
         self.robot = robot
+        #: What could not be drawn of ``meshes`` (a link the robot has no collision of, a file not found).
+        self.notes: list[str] = []
+        self._user_meshes = _meshes.urdf_meshes(robot, meshes, package_dirs) if meshes is not None else None
         self._lock = threading.RLock()
         # viser prints a banner on start and a line on stop, whatever its verbose flag: the view
         # says where it is itself (``url``), so they are kept off the caller's stdout.
@@ -139,6 +146,8 @@ class View:
         self._server.scene.add_light_directional("/lights/key", intensity=2.0, position=(1.0, -1.0, 2.0), cast_shadow=False)
         self._server.gui.configure_theme(control_width="medium", show_logo=False, show_share_button=False)
         self._visible = {g: g not in DEFAULT_HIDDEN for g in GROUPS}
+        if self._user_meshes is not None:  # the user's meshes in place of the collision shapes (a box toggles them back)
+            self._visible["arm"] = self._visible["jaws"] = False
         for g in show:
             self._visible[g] = True
         self._frames_option = frames
@@ -219,6 +228,7 @@ class View:
                 where = prim.placement[:3, 3]
                 label = scene.add_label(f"{parent}/labels/{prim.name}", prim.label, position=tuple(where), font_screen_scale=0.8, anchor="bottom-left")
                 self._nodes[prim.group].append(label)
+        self._add_meshes()
         self._add_frame_axes(frames)
         self._add_current()
         self._add_water()
@@ -256,6 +266,25 @@ class View:
         if prim.kind == "tube":
             return scene.add_cylinder(name, radius=prim.radius, height=prim.length, color=prim.colour, opacity=opacity, side="double", radial_segments=64, **common)
         raise ArgumentError(f"primitive {prim.name!r}: unknown kind {prim.kind!r}")  # pragma: no cover
+
+    def _add_meshes(self) -> None:
+        if self._user_meshes is None:
+            return
+        import trimesh  # viser's own dependency
+
+        placements, self.notes = self._user_meshes[0], list(self._user_meshes[1])
+        for m in placements:
+            try:
+                mesh: Any = trimesh.load(m.path, force="mesh")
+            except Exception as e:  # trimesh raises many kinds for a file it cannot read
+                self.notes.append(f"{m.name}: {m.path.name} could not be read as a mesh: {e}")
+                continue
+            vertices = np.asarray(mesh.vertices, dtype=float) * np.asarray(m.scale, dtype=float)
+            handle = self._server.scene.add_mesh_simple(
+                f"/arm/frame{m.frame}/meshes/{m.name}", vertices, np.asarray(mesh.faces), color=m.colour,
+                wxyz=tuple(wxyz_of(m.placement[:3, :3])), position=tuple(m.placement[:3, 3]), cast_shadow=False, receive_shadow=False,
+            )
+            self._nodes["meshes"].append(handle)
 
     def _add_frame_axes(self, frames: int) -> None:
         scene = self._server.scene
