@@ -218,7 +218,12 @@ impl Simulation {
     /// options (``start_time``, ``frame_prefix``, ``compression``); docs/logs.md. ``robot`` (the
     /// robot that ran) gives the joint names and the frames. Needs ``pip install bravo7[mcap]``.
     #[pyo3(signature = (path, robot, **options))]
-    fn to_mcap(slf: &Bound<'_, Self>, path: &Bound<'_, PyAny>, robot: &Bound<'_, PyAny>, options: Option<&Bound<'_, PyDict>>) -> PyResult<()> {
+    fn to_mcap(
+        slf: &Bound<'_, Self>,
+        path: &Bound<'_, PyAny>,
+        robot: &Bound<'_, PyAny>,
+        options: Option<&Bound<'_, PyDict>>,
+    ) -> PyResult<()> {
         let write = slf.py().import("bravo7.mcap")?.getattr("write_simulation")?;
         write.call((slf, robot, path), options)?;
         Ok(())

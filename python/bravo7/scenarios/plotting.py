@@ -32,11 +32,21 @@ def write_replay(robot: Robot, t: np.ndarray, q: np.ndarray, path: pathlib.Path,
         return view.save_html(path, (t, q, tau))
 
 
-def animate(robot: Robot, q: np.ndarray, path: pathlib.Path, title: str, frames: int, line: Optional[np.ndarray] = None, t: Optional[np.ndarray] = None) -> None:
+def animate(
+    robot: Robot,
+    q: np.ndarray,
+    path: pathlib.Path,
+    title: str,
+    frames: int,
+    line: Optional[np.ndarray] = None,
+    t: Optional[np.ndarray] = None,
+    line_label: str = "planned line",
+) -> None:
     """A GIF of the arm: side (x-z) and top (x-y) views of the frame origins, from ``fk_all``; a bar
     along the bottom edge grows with the frames (how far through ``q`` the frame is). Beside it,
     ``<name>_3d.html``: the motion's 3-D replay (:func:`write_replay`), at the times ``t`` (N,) s
-    (default: the GIF's 12 frames per second over its frames)."""
+    (default: the GIF's 12 frames per second over its frames). ``line`` (k, 3) m, a dashed path
+    drawn in both views, keyed ``line_label``."""
     if t is None:
         picks = np.linspace(0, len(q) - 1, frames).round().astype(int)
         write_replay(robot, np.arange(frames) / 12.0, q[picks], path.with_name(f"{path.stem}_3d.html"), title)
@@ -66,7 +76,7 @@ def animate(robot: Robot, q: np.ndarray, path: pathlib.Path, title: str, frames:
     # The key, drawn once with the background: stand-in lines of the moving ones' styles.
     key = [Line2D([], [], marker="o", color="tab:blue", lw=3, label="arm (frame origins, base at 0)"), Line2D([], [], color="tab:orange", lw=1, label="jaw-tip path so far")]
     if line is not None:
-        key.append(Line2D([], [], ls="--", color="tab:green", lw=1, label="planned line"))
+        key.append(Line2D([], [], ls="--", color="tab:green", lw=1, label=line_label))
     key.append(Line2D([], [], color="0.5", lw=3, label="bar below: time through the run"))
     fig.subplots_adjust(top=0.86, bottom=0.22)
     fig.legend(handles=key, loc="lower center", fontsize=7, ncol=len(key), frameon=False, bbox_to_anchor=(0.5, 0.035))
