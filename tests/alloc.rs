@@ -56,6 +56,8 @@ fn dynamics_and_regressor_calls_never_allocate_in_air_water_with_payload_and_fri
                     std::hint::black_box(bravo7::jacobian::tool_velocity_derivative(&model, &mut data, q, v).unwrap());
                     std::hint::black_box(rnea_derivatives(&model, &mut data, q, v, a).unwrap());
                     std::hint::black_box(aba_derivatives(&model, &mut data, q, v, a).unwrap());
+                    std::hint::black_box(rnea_derivatives_with_wrenches(&model, &mut data, q, v, a, &fext).unwrap());
+                    std::hint::black_box(aba_derivatives_with_wrenches(&model, &mut data, q, v, a, &fext).unwrap());
                     std::hint::black_box(minverse(&model, &mut data, q).unwrap());
                     std::hint::black_box(gravity_derivatives(&model, &mut data, q).unwrap());
                     for integrator in [Rk4, SemiImplicitEuler, ImplicitEuler] {

@@ -23,7 +23,17 @@
 //! **Conventions.** `q` lives in `ℝⁿ` (no wrapping), so the tangent space is `ℝⁿ` and
 //! `(∂τ/∂q)[(i, k)] = ∂τ_i/∂q_k`: row `i` is the torque of joint `i`, column `k` the coordinate it
 //! is differentiated by, as Pinocchio's `dtau_dq`. Friction (smooth Coulomb and viscous) and armature
-//! are joint-side and included; external wrenches are not (see [`rnea_derivatives`]).
+//! are joint-side and included.
+//!
+//! **External wrenches** ([`rnea_derivatives_with_wrenches`], [`aba_derivatives_with_wrenches`]):
+//! the wrenches of [`super::rnea_with_wrenches`] are held constant in WORLD axes, at points fixed on
+//! their bodies (link-frame origins, the tool origin). Their torque is `−S_iᵀ F` summed over the
+//! bodies from `i` on, `F = [f; p × f + m]` the wrench at the world origin, so by the chain rule
+//! `∂τ_i/∂q_k = −(S_k × S_i)ᵀ F` (`k < i`: joint `k` turns axis `i`) `− S_iᵀ [0; ṗ_k × f]` (`ṗ_k`:
+//! the point's velocity for `q̇_k = 1`, zero past the wrench's body) — `−(∂J/∂q_k)ᵀ w` in Jacobian
+//! terms. Pinocchio's `fext` is held constant in the joint's LOCAL frame instead (it turns with the
+//! body), so its `∂τ/∂q` differs by `−Jᵀ (ω_k × w)` per wrench. `∂τ/∂q̇` gains nothing. Added after
+//! the recursion, in world axes on forward kinematics: `O(n²)` for all of them.
 //!
 //! No call allocates: every matrix lives in the [`Data`] workspace.
 
@@ -31,13 +41,13 @@ use nalgebra::{DMatrix, Matrix3, Vector3, Vector6};
 
 use super::fluid::lift_force;
 use super::placements::{force_to_parent, joint_component, joint_placements};
-use super::world::check;
+use super::world::{check, check_wrenches, wrench_point};
 use crate::data::{BodyMotion, CylinderNominal, Data};
 use crate::error::{check_result, Result};
 use crate::lanes::{Lanes, Pair3, PairForce};
 use crate::model::derived::Cylinder;
 use crate::model::{JointKind, Model};
-use crate::spatial::cross_force;
+use crate::spatial::{cross_force, cross_motion, motion_subspace};
 
 /// `−z × x`: the derivative of `Rz(θ)ᵀ x` by `θ`, for a vector `x` already in the rotated frame.
 #[inline(always)]
@@ -529,18 +539,105 @@ pub struct RneaDerivatives<'d> {
 
 /// `(∂τ/∂q, ∂τ/∂q̇, M)` of [`super::rnea`] at positions `q`, velocities `v` and accelerations `a`
 /// (`dof` each; rad, rad/s, rad/s²), everything in the model's environment differentiated: gravity,
-/// buoyancy, added mass, drag in a current, the payload, friction and armature. External wrenches
-/// ([`super::rnea_with_wrenches`]) are not part of it. No allocation.
+/// buoyancy, added mass, drag in a current, the payload, friction and armature. With external
+/// wrenches: [`rnea_derivatives_with_wrenches`]. No allocation.
 pub fn rnea_derivatives<'d>(model: &Model, data: &'d mut Data, q: &[f64], v: &[f64], a: &[f64]) -> Result<RneaDerivatives<'d>> {
+    rnea_derivatives_impl(model, data, q, v, a, None)
+}
+
+/// [`rnea_derivatives`] of [`super::rnea_with_wrenches`]: `fext` holds `dof + 1` wrenches
+/// `[force; torque]` (N, N·m) in world axes, the first `dof` at the origins of link frames
+/// {1}..{dof}, the last at the tool origin, each held constant in WORLD axes while its point moves
+/// with its body (see the module's documentation for the derivation; Pinocchio's `fext` is held in
+/// the joint's local frame instead). `∂τ/∂q` gains `−Σ (∂J/∂q_k)ᵀ w`; `∂τ/∂q̇` and `M` are
+/// unchanged. `data.dyn_.tau` holds the torques of `rnea_with_wrenches`. No allocation.
+pub fn rnea_derivatives_with_wrenches<'d>(
+    model: &Model,
+    data: &'d mut Data,
+    q: &[f64],
+    v: &[f64],
+    a: &[f64],
+    fext: &[Vector6<f64>],
+) -> Result<RneaDerivatives<'d>> {
+    rnea_derivatives_impl(model, data, q, v, a, Some(fext))
+}
+
+#[inline(always)]
+fn rnea_derivatives_impl<'d>(
+    model: &Model,
+    data: &'d mut Data,
+    q: &[f64],
+    v: &[f64],
+    a: &[f64],
+    fext: Option<&[Vector6<f64>]>,
+) -> Result<RneaDerivatives<'d>> {
     check_inputs(model, data, q, v, a, "qdd")?;
+    if let Some(w) = fext {
+        check_wrenches(model, w)?;
+    }
     nominal_pass(model, data, q, v, a, Forces::All);
     derivative_matrices(model, data, v, true);
-    check_result("rnea_derivatives", "q, qd, qdd", data.deriv.dtau_dq.as_slice())?;
-    check_result("rnea_derivatives", "q, qd, qdd", data.deriv.dtau_dv.as_slice())?;
+    let inputs = match fext {
+        None => "q, qd, qdd",
+        Some(w) => {
+            add_wrench_terms(model, data, q, w)?;
+            "q, qd, qdd, f_ext"
+        }
+    };
+    check_result("rnea_derivatives", inputs, data.deriv.dtau_dq.as_slice())?;
+    check_result("rnea_derivatives", inputs, data.deriv.dtau_dv.as_slice())?;
     // The mass matrix on the nominal pass's placements (no second sine and cosine).
     super::crba::mass_matrix_on_placements(model, &mut data.dyn_);
     check_result("mass_matrix", "q", data.dyn_.mass.as_slice())?;
     Ok(RneaDerivatives { dtau_dq: &data.deriv.dtau_dq, dtau_dv: &data.deriv.dtau_dv, mass: &data.dyn_.mass })
+}
+
+/// Adds the external wrenches `fext` (checked) to the torques in `data.dyn_.tau` and their
+/// derivative to `data.deriv.dtau_dq`, on forward kinematics at `q` (world axes; `data.dyn_.s` holds
+/// the world motion subspaces). With `F` the wrenches at the world origin on the bodies from `b`
+/// on, and, over their points `p` and forces `f`, `Σf`, `P = Σ p fᵀ`, `c = Σ p·f` (suffix sums,
+/// tip to base): `τ_b −= S_bᵀ F`; for `k < i`, `∂τ_i/∂q_k −= (S_k × S_i)ᵀ F_(i)`; and for all
+/// `i`, `k`, `∂τ_i/∂q_k −= ω_iᵀ u_k` on the suffix from `max(i, k)`, where
+/// `u_k = Σ ṗ_k × f = v_k × Σf + (P − c E) ω_k` (`(ω × p) × f = p (f·ω) − ω (f·p)`), `S_k = [v_k; ω_k]`.
+fn add_wrench_terms(model: &Model, data: &mut Data, q: &[f64], fext: &[Vector6<f64>]) -> Result<()> {
+    crate::kinematics::forward_kinematics(model, data, q)?;
+    let n = model.dof();
+    for (i, joint) in model.joints().iter().enumerate() {
+        data.dyn_.s[i] = motion_subspace(joint.kind, &data.joint_frames[i]);
+    }
+    let (mut total, mut force, mut moments, mut dot) = (Vector6::zeros(), Vector3::zeros(), Matrix3::zeros(), 0.0);
+    let angular = |s: &Vector6<f64>| s.fixed_rows::<3>(3).into_owned();
+    for b in (0..n).rev() {
+        // The wrenches on body b: its link frame's, and on the last body the tool's.
+        for k in if b + 1 == n { b..n + 1 } else { b..b + 1 } {
+            let (_, p) = wrench_point(model, data, k);
+            let w = &fext[k];
+            let f = Vector3::new(w[0], w[1], w[2]);
+            let m = p.cross(&f) + Vector3::new(w[3], w[4], w[5]);
+            total += six(&f, &m);
+            force += f;
+            moments += p * f.transpose();
+            dot += p.dot(&f);
+        }
+        let s = &data.dyn_.s;
+        let u = |k: usize| {
+            let (v_k, w_k) = (s[k].fixed_rows::<3>(0).into_owned(), angular(&s[k]));
+            v_k.cross(&force) + moments * w_k - w_k * dot
+        };
+        data.dyn_.tau[b] -= s[b].dot(&total);
+        let dq = data.deriv.dtau_dq.as_mut_slice();
+        // Row b, columns k ≤ b; then column b, rows i < b (the suffix from b is theirs).
+        let w_b = angular(&s[b]);
+        for k in 0..b {
+            dq[k * n + b] -= cross_motion(&s[k], &s[b]).dot(&total) + w_b.dot(&u(k));
+        }
+        let u_b = u(b);
+        dq[b * n + b] -= w_b.dot(&u_b);
+        for i in 0..b {
+            dq[b * n + i] -= angular(&s[i]).dot(&u_b);
+        }
+    }
+    Ok(())
 }
 
 fn check_inputs(model: &Model, data: &Data, q: &[f64], v: &[f64], a: &[f64], a_name: &'static str) -> Result<()> {
@@ -666,29 +763,59 @@ pub struct AbaDerivatives<'d> {
 
 /// `(q̈, ∂q̈/∂q, ∂q̈/∂q̇, M⁻¹)` of [`super::aba`] at positions `q`, velocities `v` and torques `tau`,
 /// with everything [`rnea_derivatives`] differentiates. From the identity `τ = rnea(q, q̇, q̈(q, q̇, τ))`:
-/// `∂q̈/∂x = −M⁻¹ ∂τ/∂x` at `q̈`, and `∂q̈/∂τ = M⁻¹` (as Pinocchio's `computeABADerivatives`). No
-/// allocation.
+/// `∂q̈/∂x = −M⁻¹ ∂τ/∂x` at `q̈`, and `∂q̈/∂τ = M⁻¹` (as Pinocchio's `computeABADerivatives`). With
+/// external wrenches: [`aba_derivatives_with_wrenches`]. No allocation.
 pub fn aba_derivatives<'d>(model: &Model, data: &'d mut Data, q: &[f64], v: &[f64], tau: &[f64]) -> Result<AbaDerivatives<'d>> {
+    aba_derivatives_impl(model, data, q, v, tau, None)
+}
+
+/// [`aba_derivatives`] of [`super::aba_with_wrenches`], `fext` as for
+/// [`rnea_derivatives_with_wrenches`] (held constant in world axes): `∂q̈/∂q = −M⁻¹ ∂τ/∂q` with the
+/// wrenches' term in `∂τ/∂q`, at `q̈ = aba_with_wrenches(q, q̇, τ, fext)`. No allocation.
+pub fn aba_derivatives_with_wrenches<'d>(
+    model: &Model,
+    data: &'d mut Data,
+    q: &[f64],
+    v: &[f64],
+    tau: &[f64],
+    fext: &[Vector6<f64>],
+) -> Result<AbaDerivatives<'d>> {
+    aba_derivatives_impl(model, data, q, v, tau, Some(fext))
+}
+
+#[inline(always)]
+fn aba_derivatives_impl<'d>(
+    model: &Model,
+    data: &'d mut Data,
+    q: &[f64],
+    v: &[f64],
+    tau: &[f64],
+    fext: Option<&[Vector6<f64>]>,
+) -> Result<AbaDerivatives<'d>> {
     check(model, "tau", tau)?;
-    super::aba(model, data, q, v, tau)?;
+    match fext {
+        None => super::aba(model, data, q, v, tau)?,
+        Some(w) => super::aba_with_wrenches(model, data, q, v, tau, w)?,
+    };
     let qdd = std::mem::take(&mut data.dyn_.qdd);
-    let result = aba_derivatives_at(model, data, q, v, qdd.as_slice());
+    let result = aba_derivatives_at(model, data, q, v, qdd.as_slice(), fext);
     data.dyn_.qdd = qdd;
     result?;
     Ok(AbaDerivatives { qdd: &data.dyn_.qdd, dqdd_dq: &data.deriv.dqdd_dq, dqdd_dv: &data.deriv.dqdd_dv, minv: &data.deriv.minv })
 }
 
 /// [`aba_derivatives`] after `q̈ = qdd` is known: RNEA's derivatives there, `M⁻¹`, the products.
-fn aba_derivatives_at(model: &Model, data: &mut Data, q: &[f64], v: &[f64], qdd: &[f64]) -> Result<()> {
-    rnea_derivatives(model, data, q, v, qdd)?;
+fn aba_derivatives_at(model: &Model, data: &mut Data, q: &[f64], v: &[f64], qdd: &[f64], fext: Option<&[Vector6<f64>]>) -> Result<()> {
+    rnea_derivatives_impl(model, data, q, v, qdd, fext)?;
     invert_mass_matrix(model, data)?;
     let dv = &mut data.deriv;
     let n = model.dof();
     minus_minv_times(n, &dv.minv, &dv.dtau_dq, &mut dv.dqdd_dq);
     minus_minv_times(n, &dv.minv, &dv.dtau_dv, &mut dv.dqdd_dv);
-    check_result("aba_derivatives", "q, qd, tau", dv.dqdd_dq.as_slice())?;
-    check_result("aba_derivatives", "q, qd, tau", dv.dqdd_dv.as_slice())?;
-    check_result("aba_derivatives", "q, qd, tau", dv.minv.as_slice())?;
+    let inputs = if fext.is_some() { "q, qd, tau, f_ext" } else { "q, qd, tau" };
+    check_result("aba_derivatives", inputs, dv.dqdd_dq.as_slice())?;
+    check_result("aba_derivatives", inputs, dv.dqdd_dv.as_slice())?;
+    check_result("aba_derivatives", inputs, dv.minv.as_slice())?;
     Ok(())
 }
 
@@ -926,6 +1053,205 @@ mod tests {
         }
         assert_eq!(states, presets::PRESET_NAMES.len() * 3 * 300 + 8 * 3 * 100);
         assert!(other_step * 100 < states, "{other_step} of {states} states needed the smaller step");
+    }
+
+    /// Random external wrenches for `n` joints: forces in ±20 N, torques in ±3 N·m, each of the
+    /// `n + 1` zero with probability 1/3 (so single wrenches, on the tool alone or on a link, occur).
+    fn random_wrenches(rng: &mut Rng, n: usize) -> Vec<Vector6<f64>> {
+        (0..=n)
+            .map(|_| {
+                if rng.uniform(0.0, 1.0) < 1.0 / 3.0 {
+                    return Vector6::zeros();
+                }
+                let mut w = [0.0; 6];
+                rng.fill_uniform(&mut w[..3], -20.0, 20.0);
+                rng.fill_uniform(&mut w[3..], -3.0, 3.0);
+                Vector6::from_column_slice(&w)
+            })
+            .collect()
+    }
+
+    /// `∂τ/∂q` and `∂τ/∂q̇` with external wrenches (held in world axes) against central differences
+    /// of `rnea_with_wrenches` at the same wrenches: 200 states per preset and environment, 50 per
+    /// random chain (prismatic joints, general placements); the torques against
+    /// `rnea_with_wrenches`, `∂τ/∂q̇` and `M` against the derivatives without wrenches (a constant
+    /// wrench adds nothing to them). Negative check: `∂τ/∂q` without the wrenches' term (the
+    /// derivatives of `rnea` alone) misses the differences on every state where that term is over
+    /// 1 % of the matrix (over 80 % of the states).
+    #[test]
+    fn rnea_derivatives_with_wrenches_match_central_differences() {
+        let mut rng = Rng::new(89);
+        let (mut states, mut other_step, mut dropped_misses, mut significant) = (0, 0, 0, 0);
+        for model in models(89) {
+            let n = model.dof();
+            let (mut data, mut reference) = (Data::new(&model), Data::new(&model));
+            let count = if model.name() == "random" { 50 } else { 200 };
+            for _ in 0..count {
+                let x = state(&mut rng, n);
+                let fext = random_wrenches(&mut rng, n);
+                let (q, v, a) = (&x[..n], &x[n..2 * n], &x[2 * n..]);
+                let d = rnea_derivatives_with_wrenches(&model, &mut data, q, v, a, &fext).unwrap();
+                let (dq, dv, m) = (d.dtau_dq.clone(), d.dtau_dv.clone(), d.mass.clone());
+                let tau = data.dyn_.tau.clone();
+                let expected = crate::dynamics::rnea_with_wrenches(&model, &mut reference, q, v, a, &fext).unwrap();
+                assert!((&tau - expected).amax() <= 1e-12 * expected.amax().max(1.0), "{}: torques", model.name());
+                let mut rnea_of = |y: &[f64]| {
+                    crate::dynamics::rnea_with_wrenches(&model, &mut reference, &y[..n], &y[n..2 * n], a, &fext).unwrap().clone()
+                };
+                let (e, fd_q) = agreement(n, &x[..2 * n], (&dq, &dv), &mut rnea_of, &[1e-4, 1e-3, 1e-5], TOLERANCE, &mut other_step);
+                assert!(e < TOLERANCE, "{} {:?}: {e:e}\n{dq}{fd_q}", model.name(), model.environment().medium);
+                let plain = rnea_derivatives(&model, &mut reference, q, v, a).unwrap();
+                assert_eq!(&dv, plain.dtau_dv);
+                assert_eq!(&m, plain.mass);
+                // Where the wrenches' term is more than 1 % of the matrix (a wrench on the first
+                // body at a point on its axis has none), the comparison must see it dropped.
+                if (&dq - plain.dtau_dq).amax() > 1e-2 * dq.amax() {
+                    significant += 1;
+                    dropped_misses += usize::from(worst(plain.dtau_dq, &fd_q) > 1e3 * TOLERANCE);
+                }
+                states += 1;
+            }
+        }
+        assert_eq!(states, presets::PRESET_NAMES.len() * 3 * 200 + 8 * 3 * 50);
+        assert!(other_step * 100 < states, "{other_step} of {states} states needed another step");
+        assert_eq!(dropped_misses, significant, "the derivative without the wrenches' term matched the differences");
+        assert!(significant * 10 > states * 8, "{significant} of {states}");
+        eprintln!("rnea derivatives with wrenches: {states} states, {significant} with a term over 1 %, {other_step} at another step");
+    }
+
+    /// The wrenches' term alone, one wrench at a time (each link's, the tool's; force only, torque
+    /// only) on every preset in air: the difference of the derivatives with and without it against
+    /// central differences of `−Jᵀ w` built from the tool Jacobian or the link frame's Jacobian
+    /// (`crate::jacobian`, not the dynamics), 20 states each. Negative check: the same term of
+    /// Pinocchio's convention (the wrench turning with its body, `∂w/∂q_k = ω_k × w` for the joints
+    /// before it) is not it on any state.
+    #[test]
+    fn the_wrench_term_is_the_derivative_of_minus_jacobian_transpose_w() {
+        // The geometric Jacobian (world axes) of the point of wrench k, from forward kinematics:
+        // columns of the joints before its body `[z × (p − o); z]` or `[z; 0]`, zeros after.
+        fn point_jacobian(model: &Model, data: &mut Data, q: &[f64], k: usize) -> DMatrix<f64> {
+            let n = model.dof();
+            crate::kinematics::forward_kinematics(model, data, q).unwrap();
+            let frame = if k < n { crate::model::Frame::Link(k) } else { crate::model::Frame::Tool };
+            let p = data.frame_pose(model, frame).translation.vector;
+            let mut j = DMatrix::zeros(6, n);
+            for l in 0..=k.min(n - 1) {
+                let f = data.joint_frame(l);
+                let z: Vector3<f64> = f.rotation.matrix().column(2).into_owned();
+                let column = match model.joints()[l].kind {
+                    JointKind::Revolute => six(&z.cross(&(p - f.translation.vector)), &z),
+                    JointKind::Prismatic => six(&z, &Vector3::zeros()),
+                };
+                j.column_mut(l).copy_from(&column);
+            }
+            j
+        }
+        let mut rng = Rng::new(97);
+        let mut checked = 0;
+        for name in presets::PRESET_NAMES {
+            let model = presets::by_name(name).unwrap().unwrap();
+            let n = model.dof();
+            let (mut data, mut reference) = (Data::new(&model), Data::new(&model));
+            for k in 0..=n {
+                for part in [0..3, 3..6] {
+                    for _ in 0..20 {
+                        let x = state(&mut rng, n);
+                        let (q, v, a) = (&x[..n], &x[n..2 * n], &x[2 * n..]);
+                        let mut fext = vec![Vector6::zeros(); n + 1];
+                        for r in part.clone() {
+                            fext[k][r] = rng.uniform(-10.0, 10.0);
+                        }
+                        let with = rnea_derivatives_with_wrenches(&model, &mut data, q, v, a, &fext).unwrap().dtau_dq.clone();
+                        let term = with - rnea_derivatives(&model, &mut data, q, v, a).unwrap().dtau_dq;
+                        let mut minus_jt_w = |y: &[f64]| -(point_jacobian(&model, &mut reference, y, k).transpose() * fext[k]);
+                        let fd = central(n, q, 0, 1e-4, &mut minus_jt_w);
+                        assert!((&term - &fd).amax() <= 1e-8 * fd.amax().max(1.0), "{name} wrench {k}: {term}{fd}");
+                        // Pinocchio's local-frame wrench: the extra −Jᵀ (ω_l × w) in column l ≤ body.
+                        let j = point_jacobian(&model, &mut reference, q, k);
+                        let body = k.min(n - 1);
+                        let mut local = term.clone();
+                        for l in 0..=body {
+                            let w_l = Vector3::new(j[(3, l)], j[(4, l)], j[(5, l)]);
+                            let (f, m) = (fext[k].fixed_rows::<3>(0).into_owned(), fext[k].fixed_rows::<3>(3).into_owned());
+                            let turned = six(&w_l.cross(&f), &w_l.cross(&m));
+                            local.column_mut(l).axpy(-1.0, &(j.transpose() * turned), 1.0);
+                        }
+                        // A revolute joint before the body turns the wrench and makes the two differ
+                        // (the body's own joint may not: a wrench on its axis turns without a moment).
+                        if (0..body).any(|l| model.joints()[l].kind == JointKind::Revolute) {
+                            assert!((&local - &fd).amax() > 1e-4 * fd.amax().max(1e-3), "{name} wrench {k}: the local-frame term matched");
+                        }
+                        checked += 1;
+                    }
+                }
+            }
+        }
+        let joints: usize = presets::PRESET_NAMES.iter().map(|name| presets::by_name(name).unwrap().unwrap().dof() + 1).sum();
+        assert_eq!(checked, joints * 2 * 20);
+    }
+
+    /// `∂q̈/∂q`, `∂q̈/∂q̇` with external wrenches against central differences of `aba_with_wrenches`
+    /// at the same wrenches, `q̈` against it, `M⁻¹` against the derivatives without wrenches: 100
+    /// states per preset and environment, 30 per random chain. Negative check: `−M⁻¹ ∂τ/∂q` with the
+    /// wrenches' term dropped misses the differences wherever that term is over 1 % (over 80 % of
+    /// the states).
+    #[test]
+    fn aba_derivatives_with_wrenches_match_central_differences() {
+        let mut rng = Rng::new(101);
+        let (mut states, mut other_step, mut dropped_misses, mut significant) = (0, 0, 0, 0);
+        for model in models(101) {
+            let n = model.dof();
+            let (mut data, mut reference) = (Data::new(&model), Data::new(&model));
+            let count = if model.name() == "random" { 30 } else { 100 };
+            for _ in 0..count {
+                let x = state(&mut rng, n);
+                let fext = random_wrenches(&mut rng, n);
+                let (q, v) = (&x[..n], &x[n..2 * n]);
+                let tau: Vec<f64> = x[2 * n..].iter().map(|t| 5.0 * t).collect();
+                let d = aba_derivatives_with_wrenches(&model, &mut data, q, v, &tau, &fext).unwrap();
+                let (dq, dv, minv, qdd) = (d.dqdd_dq.clone(), d.dqdd_dv.clone(), d.minv.clone(), d.qdd.clone());
+                assert_eq!(&qdd, crate::dynamics::aba_with_wrenches(&model, &mut reference, q, v, &tau, &fext).unwrap());
+                let mut aba_of = |y: &[f64]| {
+                    crate::dynamics::aba_with_wrenches(&model, &mut reference, &y[..n], &y[n..2 * n], &tau, &fext).unwrap().clone()
+                };
+                let (e, fd_q) = agreement(n, &x[..2 * n], (&dq, &dv), &mut aba_of, &[1e-3, 1e-2, 1e-4], TOLERANCE_ABA, &mut other_step);
+                assert!(e < TOLERANCE_ABA, "{} {:?}: {e:e}\n{dq}{fd_q}", model.name(), model.environment().medium);
+                assert_eq!(&minv, crate::dynamics::minverse(&model, &mut reference, q).unwrap());
+                let plain = rnea_derivatives(&model, &mut reference, q, v, qdd.as_slice()).unwrap().dtau_dq.clone();
+                let dropped = -(&minv * plain);
+                if (&dq - &dropped).amax() > 1e-2 * dq.amax() {
+                    significant += 1;
+                    dropped_misses += usize::from(worst(&dropped, &fd_q) > 1e2 * TOLERANCE_ABA);
+                }
+                states += 1;
+            }
+        }
+        assert_eq!(states, presets::PRESET_NAMES.len() * 3 * 100 + 8 * 3 * 30);
+        assert!(other_step * 100 < states, "{other_step} of {states} states needed another step");
+        assert_eq!(dropped_misses, significant, "the derivative without the wrenches' term matched the differences");
+        assert!(significant * 10 > states * 8, "{significant} of {states}");
+    }
+
+    /// Bad wrenches are refused by name, as by `rnea_with_wrenches`: a wrong count, a NaN entry
+    /// (index `6 k + r` in the flattened wrenches).
+    #[test]
+    fn bad_wrenches_are_refused() {
+        let model = presets::bravo7().unwrap();
+        let n = model.dof();
+        let mut data = Data::new(&model);
+        let z = vec![0.0; n];
+        let short = vec![Vector6::zeros(); n];
+        let err = rnea_derivatives_with_wrenches(&model, &mut data, &z, &z, &z, &short).unwrap_err();
+        assert!(
+            matches!(err, crate::Error::SizeMismatch { what: "f_ext (dof + 1 wrenches)", expected, got } if expected == n + 1 && got == n),
+            "{err}"
+        );
+        let mut nan = vec![Vector6::zeros(); n + 1];
+        nan[2][4] = f64::NAN;
+        let err = aba_derivatives_with_wrenches(&model, &mut data, &z, &z, &z, &nan).unwrap_err();
+        assert!(matches!(err, crate::Error::NonFinite { what: "f_ext", index: 16, .. }), "{err}");
+        let err = rnea_derivatives_with_wrenches(&model, &mut data, &z, &z, &z, &nan).unwrap_err();
+        assert!(matches!(err, crate::Error::NonFinite { what: "f_ext", index: 16, .. }), "{err}");
     }
 
     /// `∂g/∂q` against central differences of the holding torque, and symmetric (a potential's

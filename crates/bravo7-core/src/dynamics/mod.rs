@@ -29,7 +29,10 @@ mod world;
 
 pub use aba::{aba, aba_with_wrenches};
 pub use crba::{coriolis_matrix, mass_matrix};
-pub use derivatives::{aba_derivatives, gravity_derivatives, minverse, rnea_derivatives, AbaDerivatives, RneaDerivatives};
+pub use derivatives::{
+    aba_derivatives, aba_derivatives_with_wrenches, gravity_derivatives, minverse, rnea_derivatives, rnea_derivatives_with_wrenches,
+    AbaDerivatives, RneaDerivatives,
+};
 pub use energy::{energy, Energy};
 pub use gravity::gravity_torque;
 pub use regressor::{parameter_count, parameter_layout, parameters, regressor, regressor_row_major, with_parameters};

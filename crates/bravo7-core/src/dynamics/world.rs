@@ -78,6 +78,18 @@ pub(crate) use super::fluid::total_inertia;
 /// Subtracts external wrenches from the forces the bodies need (`data.dyn_.f`). `fext`: world axes,
 /// `dof` rows at the link-frame origins, then one at the tool origin, `[force; torque]`.
 pub(crate) fn subtract_external_forces(model: &Model, data: &mut Data, fext: &[Vector6<f64>]) -> Result<()> {
+    check_wrenches(model, fext)?;
+    for (k, w) in fext.iter().enumerate() {
+        let (joint, origin) = wrench_point(model, data, k);
+        let force = Vector3::new(w[0], w[1], w[2]);
+        let moment = origin.cross(&force) + Vector3::new(w[3], w[4], w[5]);
+        data.dyn_.f[joint] -= Vector6::new(force.x, force.y, force.z, moment.x, moment.y, moment.z);
+    }
+    Ok(())
+}
+
+/// Checks external wrenches: `dof + 1` of them, every entry finite.
+pub(crate) fn check_wrenches(model: &Model, fext: &[Vector6<f64>]) -> Result<()> {
     let n = model.dof();
     if fext.len() != n + 1 {
         return Err(Error::SizeMismatch { what: "f_ext (dof + 1 wrenches)", expected: n + 1, got: fext.len() });
@@ -86,13 +98,20 @@ pub(crate) fn subtract_external_forces(model: &Model, data: &mut Data, fext: &[V
         if let Some(index) = w.iter().position(|x| !x.is_finite()) {
             return Err(Error::NonFinite { what: "f_ext", index: 6 * k + index, value: w[index] });
         }
-        let (joint, origin) =
-            if k < n { (k, data.frame_pose(model, Frame::Link(k)).translation.vector) } else { (n - 1, data.tool.translation.vector) };
-        let force = Vector3::new(w[0], w[1], w[2]);
-        let moment = origin.cross(&force) + Vector3::new(w[3], w[4], w[5]);
-        data.dyn_.f[joint] -= Vector6::new(force.x, force.y, force.z, moment.x, moment.y, moment.z);
     }
     Ok(())
+}
+
+/// Where external wrench `k` acts, after forward kinematics: the body (joint index) it pushes and
+/// the world position of its point, link frame `k + 1`'s origin for `k < dof`, else the tool's.
+#[inline(always)]
+pub(crate) fn wrench_point(model: &Model, data: &Data, k: usize) -> (usize, Vector3<f64>) {
+    let n = model.dof();
+    if k < n {
+        (k, data.frame_pose(model, Frame::Link(k)).translation.vector)
+    } else {
+        (n - 1, data.tool.translation.vector)
+    }
 }
 
 /// Checks a joint-space vector argument.
