@@ -230,3 +230,183 @@ def test_tool_velocity_derivative_matches_pinocchios_frame_velocity_derivatives(
     assert worst["fd"] < 1e-8 and worst["pinocchio"] < 1e-9 and worst["jacobian"] < 1e-12, worst
     # Negative check: without the frame's motion term Pinocchio's derivative is not ours.
     assert relative(ours[-1], dv_dq) > 1e-3 or np.abs(omega).max() < 1e-6
+
+
+# External wrenches. bravo7's f_ext (as rnea's): dof + 1 rows [force; torque] in WORLD axes at the
+# origins of link frames 1..dof and the tool, differentiated as held constant in world axes while
+# their points move with the arm. Pinocchio's fext: one wrench per joint in the joint's LOCAL frame at
+# its origin, held constant in that frame — it turns with its body. The two derivatives differ.
+
+
+def random_wrenches(rng, robot, count):
+    """Forces in ±20 N, torques in ±3 N·m, on every link frame and the tool."""
+    w = np.empty((count, robot.dof + 1, 6))
+    w[..., :3] = rng.uniform(-20, 20, (count, robot.dof + 1, 3))
+    w[..., 3:] = rng.uniform(-3, 3, (count, robot.dof + 1, 3))
+    return w
+
+
+def as_pinocchio_fext(pin, model, data, robot, q, f_ext):
+    """bravo7's world wrenches at ``q`` as Pinocchio's fext: each moved to its joint's origin and
+    expressed in that joint's frame (the tool's on the last joint); joint frames from Pinocchio's
+    forward kinematics, the points from bravo7's ``fk_all`` (link frames 1..dof, tool)."""
+    pin.forwardKinematics(model, data, pin_configuration(model, q))
+    points = robot.fk_all(q)[1:, :3, 3]
+    fext = pin.StdVec_Force()
+    for _ in range(model.njoints):
+        fext.append(pin.Force.Zero())
+    for k, (p, w) in enumerate(zip(points, f_ext)):
+        j = min(k, robot.dof - 1) + 1
+        placement = data.oMi[j]
+        r_t = placement.rotation.T
+        moment = w[3:] + np.cross(p - placement.translation, w[:3])
+        fext[j] = fext[j] + pin.Force(r_t @ w[:3], r_t @ moment)
+    return fext
+
+
+def local_frame_term(pin, model, data, robot, q, f_ext):
+    """Pinocchio's ∂τ/∂q minus bravo7's for the same wrenches: a wrench held in its body's frame turns
+    with the joints l up to its body (∂w/∂q_l = ω_l × w, ω_l joint l's world axis, zero for a
+    prismatic one), which adds −J_pᵀ (ω_l × w) to column l, J_p the world-axes Jacobian of the
+    wrench's point (Pinocchio's joint Jacobian in LOCAL_WORLD_ALIGNED, moved to the point). A
+    world-fixed wrench does not turn: bravo7's derivative has no such term."""
+    qp = pin_configuration(model, q)
+    pin.computeJointJacobians(model, data, qp)
+    points = robot.fk_all(q)[1:, :3, 3]
+    n = robot.dof
+    term = np.zeros((n, n))
+    for k, (p, w) in enumerate(zip(points, f_ext)):
+        j = min(k, n - 1) + 1
+        jac = pin.getJointJacobian(model, data, j, pin.LOCAL_WORLD_ALIGNED)
+        at_point = jac.copy()
+        at_point[:3] += np.cross(jac[3:].T, p - data.oMi[j].translation).T  # v_p = v_o + ω × (p − o)
+        for l in range(j):
+            omega = jac[3:, l]
+            turned = np.concatenate([np.cross(omega, w[:3]), np.cross(omega, w[3:])])
+            term[:, l] -= at_point.T @ turned
+    return term
+
+
+def turning_with_the_bodies(robot, q0, f_ext):
+    """The wrenches ``f_ext`` (world axes at ``q0``) held in their link frames' (the tool's) axes
+    instead: a function of q giving bravo7's f_ext at q — Pinocchio's convention, for differences."""
+    frames = robot.fk_all(q0)[1:, :3, :3]
+    local = [(r.T @ w[:3], r.T @ w[3:]) for r, w in zip(frames, f_ext)]
+
+    def at(q):
+        return np.array([np.concatenate([r @ f, r @ m]) for r, (f, m) in zip(robot.fk_all(q)[1:, :3, :3], local)])
+
+    return at
+
+
+@pytest.mark.parametrize("name", bravo7.PRESETS)
+def test_wrench_derivatives_against_pinocchios_fext_and_why_they_differ(pin, name):
+    """Rigid models in air (the URDF export), 100 states with wrenches on every link and the tool,
+    given to Pinocchio in its convention (local frames): the torques, ∂τ/∂q̇ and M agree to 1e-9;
+    ∂τ/∂q agrees to 1e-9 once the local-frame term (the wrench turning with its body,
+    ``local_frame_term``) is added to bravo7's — without it they differ on every state. ABA's
+    derivatives likewise (∂q̈/∂q differs by −M⁻¹ times the term). On 10 of the states, each
+    against five-point differences of its own convention: bravo7's of rnea with the world-fixed
+    wrenches, Pinocchio's of rnea with wrenches that turn with the bodies."""
+    robot = bravo7.Robot.preset(name)
+    robot.set_friction_enabled(False)
+    model = pin.buildModelFromXML(robot.to_urdf())
+    data = model.createData()
+    q, v, a = states(robot, 100, 47)
+    f_ext = random_wrenches(np.random.default_rng(47), robot, len(q))
+    dq, dv, m = robot.rnea_derivatives(q, v, a, f_ext)
+    tau = robot.rnea(q, v, a, f_ext)
+    aq, av, minv = robot.aba_derivatives(q, v, tau, f_ext)
+    worst = dict.fromkeys(["tau", "dtau_dv", "M", "dtau_dq + term", "dqdd_dq - Minv term", "dqdd_dv", "Minv", "qdd"], 0.0)
+    unlike = []
+    for k in range(len(q)):
+        qp = pin_configuration(model, q[k])
+        fext = as_pinocchio_fext(pin, model, data, robot, q[k], f_ext[k])
+        p_tau = pin.rnea(model, data, qp, v[k], a[k], fext).copy()
+        p_dq, p_dv, p_m = (x.copy() for x in pin.computeRNEADerivatives(model, data, qp, v[k], a[k], fext))
+        p_aq, p_av, p_minv = (x.copy() for x in pin.computeABADerivatives(model, data, qp, v[k], tau[k], fext))
+        term = local_frame_term(pin, model, data, robot, q[k], f_ext[k])
+        pairs = {
+            "tau": (tau[k], p_tau),
+            "dtau_dv": (dv[k], p_dv),
+            "M": (m[k], symmetric(p_m)),
+            "dtau_dq + term": (dq[k] + term, p_dq),
+            "dqdd_dq - Minv term": (aq[k] - minv[k] @ term, p_aq),
+            "dqdd_dv": (av[k], p_av),
+            "Minv": (minv[k], symmetric(p_minv)),
+            "qdd": (robot.aba(q[k], v[k], tau[k], f_ext[k]), a[k]),
+        }
+        for key, (ours, theirs) in pairs.items():
+            worst[key] = max(worst[key], relative(ours, theirs))
+        unlike.append(relative(dq[k], p_dq))
+        if k < 10:
+            fd = central(lambda x: robot.rnea(x, v[k], a[k], f_ext[k]), q[k])
+            assert relative(dq[k], fd) < 1e-6, relative(dq[k], fd)
+            turning = turning_with_the_bodies(robot, q[k], f_ext[k])
+            fd_turning = central(lambda x: robot.rnea(x, v[k], a[k], turning(x)), q[k])
+            assert relative(p_dq, fd_turning) < 1e-6, relative(p_dq, fd_turning)
+            # Each convention's differences are not the other's derivative.
+            assert relative(dq[k], fd_turning) > 1e-3 and relative(p_dq, fd) > 1e-3
+    assert all(w < 1e-9 for w in worst.values()), worst
+    # The term is what separates them: without it, ∂τ/∂q differs on every state.
+    assert min(unlike) > 1e-3, min(unlike)
+
+
+def test_wrench_derivatives_in_water_match_differences():
+    """Fresh water with a buoyant payload and sea water with a current (bravo7_mk2, friction on):
+    ∂τ/∂q and ∂τ/∂q̇ with wrenches against five-point differences of rnea with the same wrenches,
+    ∂q̈/∂q and ∂q̈/∂q̇ against those of aba (to 1e-6 and 1e-5); negative check: the derivatives
+    without f_ext miss them."""
+    robot = bravo7.Robot.preset("bravo7_mk2")
+    rng = np.random.default_rng(48)
+    for medium, current in [("fresh_water", [0.0, 0.0, 0.0]), ("sea_water", [0.3, -0.2, 0.05])]:
+        robot.set_medium(medium, current=current)
+        robot.set_payload(1.0, [0.0, 0.0, 0.05], volume=5e-4)
+        q, v, a = states(robot, 20, 48)
+        v = np.sign(v) * (0.3 + np.abs(v))  # outside the smooth Coulomb knee
+        f_ext = random_wrenches(rng, robot, len(q))
+        for k in range(len(q)):
+            dq, dv, _ = robot.rnea_derivatives(q[k], v[k], a[k], f_ext[k])
+            fd_q = central(lambda x: robot.rnea(x, v[k], a[k], f_ext[k]), q[k])
+            fd_v = central(lambda x: robot.rnea(q[k], x, a[k], f_ext[k]), v[k])
+            assert relative(dq, fd_q) < 1e-6 and relative(dv, fd_v) < 1e-6, medium
+            assert relative(robot.rnea_derivatives(q[k], v[k], a[k])[0], fd_q) > 1e-3
+            tau = 5 * a[k]
+            aq, av, _ = robot.aba_derivatives(q[k], v[k], tau, f_ext[k])
+            fd_aq = central(lambda x: robot.aba(x, v[k], tau, f_ext[k]), q[k], 1e-3)
+            fd_av = central(lambda x: robot.aba(q[k], x, tau, f_ext[k]), v[k], 1e-3)
+            assert relative(aq, fd_aq) < 1e-5 and relative(av, fd_av) < 1e-5, medium
+
+
+def test_wrench_derivatives_batches_out_and_errors():
+    """(N, dof + 1, 6) wrenches with (N, dof) states equal the single calls; out= is filled; f_ext of
+    zeros is the call without it; a wrong f_ext shape or a NaN names f_ext, as rnea does."""
+    robot = bravo7.Robot.preset("bravo7")
+    robot.set_medium("fresh_water")
+    n = robot.dof
+    q, v, a = states(robot, 16, 49)
+    f_ext = random_wrenches(np.random.default_rng(49), robot, 16)
+    batch = robot.rnea_derivatives(q, v, a, f_ext, threads=2)
+    tau = robot.rnea(q, v, a, f_ext)
+    aba_batch = robot.aba_derivatives(q, v, tau, f_ext, threads=1)
+    for k in (0, 7, 15):
+        for single, many in zip(robot.rnea_derivatives(q[k], v[k], a[k], f_ext[k]), batch):
+            assert single.shape == (n, n) and np.array_equal(single, many[k])
+        for single, many in zip(robot.aba_derivatives(q[k], v[k], tau[k], f_ext=f_ext[k]), aba_batch):
+            assert np.array_equal(single, many[k])
+    out = np.empty((16, 3, n, n))
+    viewed = robot.rnea_derivatives(q, v, a, f_ext, out=out)
+    assert all(np.shares_memory(x, out) for x in viewed) and np.array_equal(out[:, 0], batch[0])
+    zero = robot.rnea_derivatives(q[3], v[3], a[3], np.zeros((n + 1, 6)))
+    plain = robot.rnea_derivatives(q[3], v[3], a[3])
+    assert all(np.allclose(x, y, rtol=1e-12, atol=1e-12 * np.abs(y).max()) for x, y in zip(zero, plain))
+    with pytest.raises(bravo7.ShapeError, match="f_ext"):
+        robot.rnea_derivatives(q[0], v[0], a[0], np.zeros((n, 6)))
+    with pytest.raises(bravo7.ShapeError, match="f_ext"):
+        robot.aba_derivatives(q, v, tau, np.zeros((15, n + 1, 6)))
+    bad = np.zeros((n + 1, 6))
+    bad[2, 4] = np.nan
+    with pytest.raises(bravo7.NonFiniteError, match="f_ext"):
+        robot.aba_derivatives(q[0], v[0], tau[0], bad)
+    with pytest.raises(bravo7.NonFiniteError, match="f_ext"):
+        robot.rnea(q[0], v[0], a[0], bad)

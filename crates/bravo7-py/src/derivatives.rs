@@ -100,6 +100,38 @@ fn aba_triple(
     Ok(())
 }
 
+/// A triple kernel with external wrenches (`dof + 1` of them, world axes).
+type WrenchTripleKernel =
+    fn(&Model, &mut Data, &[f64], &[f64], &[f64], &[nalgebra::Vector6<f64>], &mut dyn FnMut([&DMatrix<f64>; 3])) -> bravo7_core::Result<()>;
+
+fn rnea_wrench_triple(
+    m: &Model,
+    d: &mut Data,
+    q: &[f64],
+    v: &[f64],
+    a: &[f64],
+    fext: &[nalgebra::Vector6<f64>],
+    emit: &mut dyn FnMut([&DMatrix<f64>; 3]),
+) -> bravo7_core::Result<()> {
+    let r = dynamics::rnea_derivatives_with_wrenches(m, d, q, v, a, fext)?;
+    emit([r.dtau_dq, r.dtau_dv, r.mass]);
+    Ok(())
+}
+
+fn aba_wrench_triple(
+    m: &Model,
+    d: &mut Data,
+    q: &[f64],
+    v: &[f64],
+    tau: &[f64],
+    fext: &[nalgebra::Vector6<f64>],
+    emit: &mut dyn FnMut([&DMatrix<f64>; 3]),
+) -> bravo7_core::Result<()> {
+    let r = dynamics::aba_derivatives_with_wrenches(m, d, q, v, tau, fext)?;
+    emit([r.dqdd_dq, r.dqdd_dv, r.minv]);
+    Ok(())
+}
+
 /// The integrator of `step_derivatives` by name, `"auto"` as `simulate` resolves it.
 fn step_integrator(model: &Model, name: &str) -> PyResult<Integrator> {
     if name == "auto" {
@@ -129,6 +161,29 @@ impl Robot {
         })?;
         three_views(py, &all)
     }
+
+    /// [`Robot::triple_batch`] with external wrenches `f_ext`, `(dof + 1, 6)` per state, checked as
+    /// `rnea`'s: one `(…, 3, dof, dof)` array (for a single state too) and its three views.
+    fn wrench_triple_batch<'py>(
+        &self,
+        py: Python<'py>,
+        threads: Option<usize>,
+        out: Option<&Bound<'py, PyAny>>,
+        inputs: [(&str, &Bound<'py, PyAny>); 3],
+        f_ext: &Bound<'py, PyAny>,
+        kernel: WrenchTripleKernel,
+    ) -> PyResult<Bound<'py, PyTuple>> {
+        let n = self.dof;
+        let [a, b, c] = inputs.map(|(name, obj)| (name, obj, [n, 0]));
+        let all = self.map_items(py, threads, out, [a, b, c, ("f_ext", f_ext, [n + 1, 6])], &[3, n, n], |m, d, x, out| {
+            kernel(m, d, x[0], x[1], x[2], &crate::dynamics::wrenches(x[3]), &mut |ms| {
+                for (k, matrix) in ms.into_iter().enumerate() {
+                    write_row_major(matrix, &mut out[k * n * n..], n, 0);
+                }
+            })
+        })?;
+        three_views(py, &all)
+    }
 }
 
 #[pymethods]
@@ -138,9 +193,14 @@ impl Robot {
     /// accelerations ``qdd`` (rad, rad/s, rad/s²). ``dtau_dq[i, k] = ∂τ_i/∂q_k`` (N·m/rad), as
     /// Pinocchio's ``computeRNEADerivatives``; ``M = ∂τ/∂q̈`` is the mass matrix. Everything the
     /// robot's ``rnea`` contains is differentiated: gravity, buoyancy, added mass, drag in a current,
-    /// the payload, friction and armature (external wrenches are not taken). ``out``: one float64
-    /// array of shape ``(3, dof, dof)`` (or ``(N, 3, dof, dof)``); the three results are views of it.
-    #[pyo3(signature = (q, qd, qdd, *, threads=None, out=None))]
+    /// the payload, friction and armature. ``f_ext``: optional external wrenches as for ``rnea``,
+    /// ``(dof + 1, 6)`` (or ``(N, dof + 1, 6)``), rows ``[force; torque]`` (N, N·m) in world axes at
+    /// the origins of link frames 1..dof and the tool, differentiated as held constant in WORLD axes
+    /// while their points move with the arm (``dtau_dq`` gains ``−(∂J/∂q)ᵀ f``; Pinocchio's ``fext``
+    /// is held in the joint's local frame instead, see docs/dynamics.md). ``out``: one float64
+    /// array of shape ``(3, dof, dof)`` (or ``(N, 3, dof, dof)``); the three results are views of it
+    /// (with ``f_ext``, for a single state too).
+    #[pyo3(signature = (q, qd, qdd, f_ext=None, *, threads=None, out=None))]
     #[allow(clippy::too_many_arguments)] // Python's keyword arguments
     fn rnea_derivatives<'py>(
         &self,
@@ -148,10 +208,14 @@ impl Robot {
         q: &Bound<'py, PyAny>,
         qd: &Bound<'py, PyAny>,
         qdd: &Bound<'py, PyAny>,
+        f_ext: Option<&Bound<'py, PyAny>>,
         #[pyo3(from_py_with = crate::convert::counts::threads_opt)] threads: Option<usize>,
         out: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyTuple>> {
         let inputs = [("q", q), ("qd", qd), ("qdd", qdd)];
+        if let Some(w) = f_ext {
+            return self.wrench_triple_batch(py, threads, out, inputs, w, rnea_wrench_triple);
+        }
         if let Some(single) = single_triple(self, py, inputs, out, rnea_triple)? {
             return Ok(single);
         }
@@ -161,8 +225,10 @@ impl Robot {
     /// Derivatives of forward dynamics: ``(dqdd_dq, dqdd_dqd, Minv)``, each ``(dof, dof)`` (or
     /// ``(N, dof, dof)``), for ``q``, ``qd`` and joint torques ``tau``: ``∂q̈/∂q`` (1/s²), ``∂q̈/∂q̇``
     /// (1/s) and ``∂q̈/∂τ = M⁻¹``, as Pinocchio's ``computeABADerivatives``, with everything
-    /// ``rnea_derivatives`` differentiates. ``out`` as for ``rnea_derivatives``.
-    #[pyo3(signature = (q, qd, tau, *, threads=None, out=None))]
+    /// ``rnea_derivatives`` differentiates. ``f_ext`` (external wrenches, held constant in world
+    /// axes) and ``out`` as for ``rnea_derivatives``; with ``f_ext`` the state is
+    /// ``q̈ = aba(q, qd, tau, f_ext)``.
+    #[pyo3(signature = (q, qd, tau, f_ext=None, *, threads=None, out=None))]
     #[allow(clippy::too_many_arguments)] // Python's keyword arguments
     fn aba_derivatives<'py>(
         &self,
@@ -170,10 +236,14 @@ impl Robot {
         q: &Bound<'py, PyAny>,
         qd: &Bound<'py, PyAny>,
         tau: &Bound<'py, PyAny>,
+        f_ext: Option<&Bound<'py, PyAny>>,
         #[pyo3(from_py_with = crate::convert::counts::threads_opt)] threads: Option<usize>,
         out: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyTuple>> {
         let inputs = [("q", q), ("qd", qd), ("tau", tau)];
+        if let Some(w) = f_ext {
+            return self.wrench_triple_batch(py, threads, out, inputs, w, aba_wrench_triple);
+        }
         if let Some(single) = single_triple(self, py, inputs, out, aba_triple)? {
             return Ok(single);
         }

@@ -219,6 +219,6 @@ impl Robot {
 }
 
 /// The wrenches of a row-major `(dof + 1, 6)` slice.
-fn wrenches(flat: &[f64]) -> Vec<nalgebra::Vector6<f64>> {
+pub(crate) fn wrenches(flat: &[f64]) -> Vec<nalgebra::Vector6<f64>> {
     flat.chunks_exact(6).map(nalgebra::Vector6::from_column_slice).collect()
 }
