@@ -542,7 +542,15 @@ pub struct RneaDerivatives<'d> {
 /// buoyancy, added mass, drag in a current, the payload, friction and armature. With external
 /// wrenches: [`rnea_derivatives_with_wrenches`]. No allocation.
 pub fn rnea_derivatives<'d>(model: &Model, data: &'d mut Data, q: &[f64], v: &[f64], a: &[f64]) -> Result<RneaDerivatives<'d>> {
-    rnea_derivatives_impl(model, data, q, v, a, None)
+    check_inputs(model, data, q, v, a, "qdd")?;
+    nominal_pass(model, data, q, v, a, Forces::All);
+    derivative_matrices(model, data, v, true);
+    check_result("rnea_derivatives", "q, qd, qdd", data.deriv.dtau_dq.as_slice())?;
+    check_result("rnea_derivatives", "q, qd, qdd", data.deriv.dtau_dv.as_slice())?;
+    // The mass matrix on the nominal pass's placements (no second sine and cosine).
+    super::crba::mass_matrix_on_placements(model, &mut data.dyn_);
+    check_result("mass_matrix", "q", data.dyn_.mass.as_slice())?;
+    Ok(RneaDerivatives { dtau_dq: &data.deriv.dtau_dq, dtau_dv: &data.deriv.dtau_dv, mass: &data.dyn_.mass })
 }
 
 /// [`rnea_derivatives`] of [`super::rnea_with_wrenches`]: `fext` holds `dof + 1` wrenches
@@ -559,40 +567,16 @@ pub fn rnea_derivatives_with_wrenches<'d>(
     a: &[f64],
     fext: &[Vector6<f64>],
 ) -> Result<RneaDerivatives<'d>> {
-    rnea_derivatives_impl(model, data, q, v, a, Some(fext))
-}
-
-#[inline(always)]
-fn rnea_derivatives_impl<'d>(
-    model: &Model,
-    data: &'d mut Data,
-    q: &[f64],
-    v: &[f64],
-    a: &[f64],
-    fext: Option<&[Vector6<f64>]>,
-) -> Result<RneaDerivatives<'d>> {
-    check_inputs(model, data, q, v, a, "qdd")?;
-    if let Some(w) = fext {
-        check_wrenches(model, w)?;
-    }
-    nominal_pass(model, data, q, v, a, Forces::All);
-    derivative_matrices(model, data, v, true);
-    let inputs = match fext {
-        None => "q, qd, qdd",
-        Some(w) => {
-            add_wrench_terms(model, data, q, w)?;
-            "q, qd, qdd, f_ext"
-        }
-    };
-    check_result("rnea_derivatives", inputs, data.deriv.dtau_dq.as_slice())?;
-    check_result("rnea_derivatives", inputs, data.deriv.dtau_dv.as_slice())?;
-    // The mass matrix on the nominal pass's placements (no second sine and cosine).
-    super::crba::mass_matrix_on_placements(model, &mut data.dyn_);
-    check_result("mass_matrix", "q", data.dyn_.mass.as_slice())?;
+    // The call without wrenches, untouched (and as fast as before), then their terms: the inputs
+    // are checked in rnea_with_wrenches' order, q, qd, qdd, then f_ext.
+    rnea_derivatives(model, data, q, v, a)?;
+    check_wrenches(model, fext)?;
+    add_wrench_terms(model, data, q, fext)?;
+    check_result("rnea_derivatives", "q, qd, qdd, f_ext", data.deriv.dtau_dq.as_slice())?;
     Ok(RneaDerivatives { dtau_dq: &data.deriv.dtau_dq, dtau_dv: &data.deriv.dtau_dv, mass: &data.dyn_.mass })
 }
 
-/// Adds the external wrenches `fext` (checked) to the torques in `data.dyn_.tau` and their
+/// Adds the external wrenches `fext` (checked by the caller) to the torques in `data.dyn_.tau` and their
 /// derivative to `data.deriv.dtau_dq`, on forward kinematics at `q` (world axes; `data.dyn_.s` holds
 /// the world motion subspaces). With `F` the wrenches at the world origin on the bodies from `b`
 /// on, and, over their points `p` and forces `f`, `Σf`, `P = Σ p fᵀ`, `c = Σ p·f` (suffix sums,
@@ -766,7 +750,13 @@ pub struct AbaDerivatives<'d> {
 /// `∂q̈/∂x = −M⁻¹ ∂τ/∂x` at `q̈`, and `∂q̈/∂τ = M⁻¹` (as Pinocchio's `computeABADerivatives`). With
 /// external wrenches: [`aba_derivatives_with_wrenches`]. No allocation.
 pub fn aba_derivatives<'d>(model: &Model, data: &'d mut Data, q: &[f64], v: &[f64], tau: &[f64]) -> Result<AbaDerivatives<'d>> {
-    aba_derivatives_impl(model, data, q, v, tau, None)
+    check(model, "tau", tau)?;
+    super::aba(model, data, q, v, tau)?;
+    let qdd = std::mem::take(&mut data.dyn_.qdd);
+    let result = aba_derivatives_at(model, data, q, v, qdd.as_slice());
+    data.dyn_.qdd = qdd;
+    result?;
+    Ok(AbaDerivatives { qdd: &data.dyn_.qdd, dqdd_dq: &data.deriv.dqdd_dq, dqdd_dv: &data.deriv.dqdd_dv, minv: &data.deriv.minv })
 }
 
 /// [`aba_derivatives`] of [`super::aba_with_wrenches`], `fext` as for
@@ -780,39 +770,32 @@ pub fn aba_derivatives_with_wrenches<'d>(
     tau: &[f64],
     fext: &[Vector6<f64>],
 ) -> Result<AbaDerivatives<'d>> {
-    aba_derivatives_impl(model, data, q, v, tau, Some(fext))
-}
-
-#[inline(always)]
-fn aba_derivatives_impl<'d>(
-    model: &Model,
-    data: &'d mut Data,
-    q: &[f64],
-    v: &[f64],
-    tau: &[f64],
-    fext: Option<&[Vector6<f64>]>,
-) -> Result<AbaDerivatives<'d>> {
     check(model, "tau", tau)?;
-    match fext {
-        None => super::aba(model, data, q, v, tau)?,
-        Some(w) => super::aba_with_wrenches(model, data, q, v, tau, w)?,
-    };
+    super::aba_with_wrenches(model, data, q, v, tau, fext)?;
     let qdd = std::mem::take(&mut data.dyn_.qdd);
-    let result = aba_derivatives_at(model, data, q, v, qdd.as_slice(), fext);
+    let result = rnea_derivatives_with_wrenches(model, data, q, v, qdd.as_slice(), fext)
+        .map(|_| ())
+        .and_then(|()| minus_minv_products(model, data, "q, qd, tau, f_ext"));
     data.dyn_.qdd = qdd;
     result?;
     Ok(AbaDerivatives { qdd: &data.dyn_.qdd, dqdd_dq: &data.deriv.dqdd_dq, dqdd_dv: &data.deriv.dqdd_dv, minv: &data.deriv.minv })
 }
 
 /// [`aba_derivatives`] after `q̈ = qdd` is known: RNEA's derivatives there, `M⁻¹`, the products.
-fn aba_derivatives_at(model: &Model, data: &mut Data, q: &[f64], v: &[f64], qdd: &[f64], fext: Option<&[Vector6<f64>]>) -> Result<()> {
-    rnea_derivatives_impl(model, data, q, v, qdd, fext)?;
+fn aba_derivatives_at(model: &Model, data: &mut Data, q: &[f64], v: &[f64], qdd: &[f64]) -> Result<()> {
+    rnea_derivatives(model, data, q, v, qdd)?;
+    minus_minv_products(model, data, "q, qd, tau")
+}
+
+/// After RNEA's derivatives and the mass matrix at `q̈`: `M⁻¹`, `∂q̈/∂q = −M⁻¹ ∂τ/∂q` and
+/// `∂q̈/∂q̇ = −M⁻¹ ∂τ/∂q̇`, checked (`inputs` names the arguments in the error).
+#[inline(always)]
+fn minus_minv_products(model: &Model, data: &mut Data, inputs: &'static str) -> Result<()> {
     invert_mass_matrix(model, data)?;
     let dv = &mut data.deriv;
     let n = model.dof();
     minus_minv_times(n, &dv.minv, &dv.dtau_dq, &mut dv.dqdd_dq);
     minus_minv_times(n, &dv.minv, &dv.dtau_dv, &mut dv.dqdd_dv);
-    let inputs = if fext.is_some() { "q, qd, tau, f_ext" } else { "q, qd, tau" };
     check_result("aba_derivatives", inputs, dv.dqdd_dq.as_slice())?;
     check_result("aba_derivatives", inputs, dv.dqdd_dv.as_slice())?;
     check_result("aba_derivatives", inputs, dv.minv.as_slice())?;
