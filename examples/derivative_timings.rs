@@ -11,7 +11,9 @@
 use std::hint::black_box;
 use std::time::Instant;
 
-use bravo7::dynamics::{aba, aba_derivatives, minverse, rnea, rnea_derivatives};
+use bravo7::dynamics::{
+    aba, aba_derivatives, aba_derivatives_with_wrenches, minverse, rnea, rnea_derivatives, rnea_derivatives_with_wrenches,
+};
 use bravo7::model::{presets, Medium, Model};
 use bravo7::random::Rng;
 use bravo7::sim::{step_derivatives, Integrator};
@@ -61,8 +63,13 @@ fn time(model: &Model, rounds: usize, label: &str) {
         "step_derivatives (rk4)",
         "central differences of rnea",
         "central differences of aba",
+        "rnea_derivatives with f_ext",
+        "aba_derivatives with f_ext",
     ];
-    let mut best = [f64::INFINITY; 8];
+    let mut best = [f64::INFINITY; 10];
+    // A wrench on every link frame and the tool (the f_ext path costs the same for any values).
+    let fext: Vec<nalgebra::Vector6<f64>> =
+        (0..=n).map(|k| nalgebra::Vector6::new(3.0, -2.0, 5.0, 0.1, 0.2, -0.3) * (1.0 + k as f64)).collect();
     let mut scratch = vec![0.0; 2 * n];
     for _ in 0..rounds {
         for (call, best) in best.iter_mut().enumerate() {
@@ -79,7 +86,9 @@ fn time(model: &Model, rounds: usize, label: &str) {
                     5 => drop(black_box(step_derivatives(model, &mut data, q, v, t, 1e-3, Integrator::Rk4).unwrap())),
                     // Every torque is computed by each call; one is kept per column (the cost is the calls).
                     6 => central_differences(n, q, v, &mut scratch, |q, v| rnea(model, &mut data, q, v, a).unwrap()[0]),
-                    _ => central_differences(n, q, v, &mut scratch, |q, v| aba(model, &mut data, q, v, t).unwrap()[0]),
+                    7 => central_differences(n, q, v, &mut scratch, |q, v| aba(model, &mut data, q, v, t).unwrap()[0]),
+                    8 => drop(black_box(rnea_derivatives_with_wrenches(model, &mut data, q, v, a, &fext).unwrap())),
+                    _ => drop(black_box(aba_derivatives_with_wrenches(model, &mut data, q, v, t, &fext).unwrap())),
                 }
                 black_box(&scratch);
             }
