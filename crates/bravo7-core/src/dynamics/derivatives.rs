@@ -32,8 +32,9 @@
 //! `∂τ_i/∂q_k = −(S_k × S_i)ᵀ F` (`k < i`: joint `k` turns axis `i`) `− S_iᵀ [0; ṗ_k × f]` (`ṗ_k`:
 //! the point's velocity for `q̇_k = 1`, zero past the wrench's body) — `−(∂J/∂q_k)ᵀ w` in Jacobian
 //! terms. Pinocchio's `fext` is held constant in the joint's LOCAL frame instead (it turns with the
-//! body), so its `∂τ/∂q` differs by `−Jᵀ (ω_k × w)` per wrench. `∂τ/∂q̇` gains nothing. Added after
-//! the recursion, in world axes on forward kinematics: `O(n²)` for all of them.
+//! body), so its `∂τ/∂q` is this one plus `−J_pᵀ [ω_k × f; ω_k × m]` in column `k` for each wrench
+//! and joint `k` up to its body (`J_p` the Jacobian of its point). `∂τ/∂q̇` gains nothing. Added
+//! after the recursion, in world axes on forward kinematics: `O(n²)` for all of them.
 //!
 //! No call allocates: every matrix lives in the [`Data`] workspace.
 
@@ -558,7 +559,7 @@ pub fn rnea_derivatives<'d>(model: &Model, data: &'d mut Data, q: &[f64], v: &[f
 /// {1}..{dof}, the last at the tool origin, each held constant in WORLD axes while its point moves
 /// with its body (see the module's documentation for the derivation; Pinocchio's `fext` is held in
 /// the joint's local frame instead). `∂τ/∂q` gains `−Σ (∂J/∂q_k)ᵀ w`; `∂τ/∂q̇` and `M` are
-/// unchanged. `data.dyn_.tau` holds the torques of `rnea_with_wrenches`. No allocation.
+/// unchanged. No allocation.
 pub fn rnea_derivatives_with_wrenches<'d>(
     model: &Model,
     data: &'d mut Data,
