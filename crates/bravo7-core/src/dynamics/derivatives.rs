@@ -34,11 +34,12 @@
 //! terms. Pinocchio's `fext` is held constant in the joint's LOCAL frame instead (it turns with the
 //! body), so its `∂τ/∂q` is this one plus `−J_pᵀ [ω_k × f; ω_k × m]` in column `k` for each wrench
 //! and joint `k` up to its body (`J_p` the Jacobian of its point). `∂τ/∂q̇` gains nothing. Added
-//! after the recursion, in world axes on forward kinematics: `O(n²)` for all of them.
+//! after the recursion, in world axes on the joint frames its placements compose: `O(n²)` for all
+//! of them.
 //!
 //! No call allocates: every matrix lives in the [`Data`] workspace.
 
-use nalgebra::{DMatrix, Matrix3, Vector3, Vector6};
+use nalgebra::{DMatrix, IsometryMatrix3, Matrix3, Rotation3, Vector3, Vector6};
 
 use super::fluid::lift_force;
 use super::placements::{force_to_parent, joint_component, joint_placements};
@@ -48,7 +49,7 @@ use crate::error::{check_result, Result};
 use crate::lanes::{Lanes, Pair3, PairForce};
 use crate::model::derived::Cylinder;
 use crate::model::{JointKind, Model};
-use crate::spatial::{cross_force, cross_motion, motion_subspace};
+use crate::spatial::{cross_force, motion_subspace};
 
 /// `−z × x`: the derivative of `Rz(θ)ᵀ x` by `θ`, for a vector `x` already in the rotated frame.
 #[inline(always)]
@@ -572,24 +573,34 @@ pub fn rnea_derivatives_with_wrenches<'d>(
     // are checked in rnea_with_wrenches' order, q, qd, qdd, then f_ext.
     rnea_derivatives(model, data, q, v, a)?;
     check_wrenches(model, fext)?;
-    add_wrench_terms(model, data, q, fext)?;
+    add_wrench_terms(model, data, fext);
     check_result("rnea_derivatives", "q, qd, qdd, f_ext", data.deriv.dtau_dq.as_slice())?;
     Ok(RneaDerivatives { dtau_dq: &data.deriv.dtau_dq, dtau_dv: &data.deriv.dtau_dv, mass: &data.dyn_.mass })
 }
 
 /// Adds the external wrenches `fext` (checked by the caller) to the torques in `data.dyn_.tau` and their
-/// derivative to `data.deriv.dtau_dq`, on forward kinematics at `q` (world axes; `data.dyn_.s` holds
-/// the world motion subspaces). With `F` the wrenches at the world origin on the bodies from `b`
+/// derivative to `data.deriv.dtau_dq`, after the nominal pass at `q`: the joint frames and the tool
+/// in world axes composed from its placements into `data` (as forward kinematics would leave them),
+/// the world motion subspaces in `data.dyn_.s`. With `F` the wrenches at the world origin on the bodies from `b`
 /// on, and, over their points `p` and forces `f`, `Σf`, `P = Σ p fᵀ`, `c = Σ p·f` (suffix sums,
 /// tip to base): `τ_b −= S_bᵀ F`; for `k < i`, `∂τ_i/∂q_k −= (S_k × S_i)ᵀ F_(i)`; and for all
 /// `i`, `k`, `∂τ_i/∂q_k −= ω_iᵀ u_k` on the suffix from `max(i, k)`, where
 /// `u_k = Σ ṗ_k × f = v_k × Σf + (P − c E) ω_k` (`(ω × p) × f = p (f·ω) − ω (f·p)`), `S_k = [v_k; ω_k]`.
-fn add_wrench_terms(model: &Model, data: &mut Data, q: &[f64], fext: &[Vector6<f64>]) -> Result<()> {
-    crate::kinematics::forward_kinematics(model, data, q)?;
+fn add_wrench_terms(model: &Model, data: &mut Data, fext: &[Vector6<f64>]) {
     let n = model.dof();
+    // The joint frames in world axes from the nominal pass's placements (no second sine and
+    // cosine): what forward kinematics would write, to rounding.
+    let (mut r, mut o) = (data.dyn_.xr[0], data.dyn_.xp[0]);
     for (i, joint) in model.joints().iter().enumerate() {
-        data.dyn_.s[i] = motion_subspace(joint.kind, &data.joint_frames[i]);
+        if i > 0 {
+            o += r * data.dyn_.xp[i];
+            r *= data.dyn_.xr[i];
+        }
+        let frame = IsometryMatrix3::from_parts(o.into(), Rotation3::from_matrix_unchecked(r));
+        data.dyn_.s[i] = motion_subspace(joint.kind, &frame);
+        data.joint_frames[i] = frame;
     }
+    data.tool = data.joint_frames[n - 1] * model.tool_offset();
     let (mut total, mut force, mut moments, mut dot) = (Vector6::zeros(), Vector3::zeros(), Matrix3::zeros(), 0.0);
     let angular = |s: &Vector6<f64>| s.fixed_rows::<3>(3).into_owned();
     for b in (0..n).rev() {
@@ -605,24 +616,21 @@ fn add_wrench_terms(model: &Model, data: &mut Data, q: &[f64], fext: &[Vector6<f
             dot += p.dot(&f);
         }
         let s = &data.dyn_.s;
-        let u = |k: usize| {
-            let (v_k, w_k) = (s[k].fixed_rows::<3>(0).into_owned(), angular(&s[k]));
-            v_k.cross(&force) + moments * w_k - w_k * dot
-        };
         data.dyn_.tau[b] -= s[b].dot(&total);
         let dq = data.deriv.dtau_dq.as_mut_slice();
-        // Row b, columns k ≤ b; then column b, rows i < b (the suffix from b is theirs).
-        let w_b = angular(&s[b]);
+        // Row b, columns k < b: both terms are dot products with S_k of one vector of row b,
+        // (S_k × S_b)ᵀ F = S_kᵀ (S_b ×* F) and ω_bᵀ u_k = v_kᵀ (Σf × ω_b) + ω_kᵀ (Pᵀ − c E) ω_b.
+        let (v_b, w_b) = (s[b].fixed_rows::<3>(0).into_owned(), angular(&s[b]));
+        let row = cross_force(&s[b], &total) + six(&force.cross(&w_b), &(moments.tr_mul(&w_b) - w_b * dot));
         for k in 0..b {
-            dq[k * n + b] -= cross_motion(&s[k], &s[b]).dot(&total) + w_b.dot(&u(k));
+            dq[k * n + b] -= s[k].dot(&row);
         }
-        let u_b = u(b);
-        dq[b * n + b] -= w_b.dot(&u_b);
-        for i in 0..b {
+        // Column b, rows i ≤ b (the suffix from b is theirs): ω_iᵀ u_b.
+        let u_b = v_b.cross(&force) + moments * w_b - w_b * dot;
+        for i in 0..=b {
             dq[b * n + i] -= angular(&s[i]).dot(&u_b);
         }
     }
-    Ok(())
 }
 
 fn check_inputs(model: &Model, data: &Data, q: &[f64], v: &[f64], a: &[f64], a_name: &'static str) -> Result<()> {

@@ -6,7 +6,7 @@ use nalgebra::{Vector3, Vector6};
 use crate::data::Data;
 use crate::error::{Error, Result};
 use crate::kinematics::forward_kinematics;
-use crate::model::{Frame, Model};
+use crate::model::Model;
 use crate::spatial::{cross_force, motion_subspace};
 
 /// Which inertia [`setup`] puts in `data.dyn_.inertia`.
@@ -108,7 +108,8 @@ pub(crate) fn check_wrenches(model: &Model, fext: &[Vector6<f64>]) -> Result<()>
 pub(crate) fn wrench_point(model: &Model, data: &Data, k: usize) -> (usize, Vector3<f64>) {
     let n = model.dof();
     if k < n {
-        (k, data.frame_pose(model, Frame::Link(k)).translation.vector)
+        // The link frame's origin alone: its offset's translation carried by the joint frame.
+        (k, data.joint_frames[k].transform_point(&model.link_offset(k).translation.vector.into()).coords)
     } else {
         (n - 1, data.tool.translation.vector)
     }
