@@ -336,6 +336,7 @@ def _main(argv: Optional[Sequence[str]] = None) -> int:
         "--arm it shows the arm as it moves; with --save it writes a self-contained HTML recording and exits.",
     )
     p_view.add_argument("log", nargs="?", default=None, help="a log to replay (CSV or MCAP)")
+    p_view.add_argument("--run", type=int, default=None, help="the run to replay, from a scenario's CSV that holds several (default: the first)")
     p_view.add_argument("--model", default="bravo7", choices=PRESETS, help="the arm's model (default: bravo7)")
     p_view.add_argument("--medium", default=None, choices=["air", "fresh_water", "sea_water"], help="medium, for the water's drawing (default: the model's)")
     p_view.add_argument("--arm", default=None, metavar="URL", help="follow a (virtual or real) arm: udp://host:port or serial:///dev/...")
@@ -432,12 +433,15 @@ def view_command(args) -> int:
     arm = None
     try:
         view = View(robot, host=args.host, port=args.port, show=args.show, frames=args.frames, water_surface=args.water_surface, meshes=args.meshes, package_dirs=args.package_dir)
-    except (ValueError, OSError) as e:
+    except (ValueError, OSError, ImportError) as e:
         print(f"bravo7 view: {e}", file=sys.stderr)
         return 2
     try:
         if args.log is not None:
-            view.replay(args.log, play=args.save is None)
+            view.replay(args.log, play=args.save is None, run=args.run)
+        elif args.run is not None:
+            print("bravo7 view: --run picks a run of a LOG: give the LOG", file=sys.stderr)
+            return 2
         if args.save is not None:
             path = view.save_html(args.save)
             print(f"wrote {path}")
@@ -447,6 +451,11 @@ def view_command(args) -> int:
 
             arm = Arm(args.arm, robot)
             view.follow(arm)
+            deadline_first = time.monotonic() + 2.0
+            while view.live_frames == 0 and time.monotonic() < deadline_first:
+                time.sleep(0.05)
+            if view.live_frames == 0:
+                print(f"bravo7 view: warning: the arm at {args.arm} has not answered in 2 s ({view.live_errors} failed reads); the view keeps trying", file=sys.stderr)
         for note in view.notes:
             print(f"bravo7 view: not drawn: {note}", file=sys.stderr)
         print(f"bravo7 view: {view.url} (Ctrl-C stops)", flush=True)
@@ -454,7 +463,8 @@ def view_command(args) -> int:
         while deadline is None or time.monotonic() < deadline:
             time.sleep(0.05 if deadline is None else min(0.05, max(0.0, deadline - time.monotonic())))
         return 0
-    except ValueError as e:  # bravo7's errors: a log that cannot be read, an arm URL that is not one
+    except (ValueError, OSError, ImportError) as e:  # bravo7's errors (a log that cannot be read, an arm URL that is not
+        # one), a file or serial port that cannot be opened, viser or pyserial missing: one line each
         print(f"bravo7 view: {e}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:

@@ -406,6 +406,10 @@ def write_joint_log(
     try:
         with os.fdopen(handle, "wb") as stream:
             _write_file(stream, topics, stamps, metadata, compression)
+        # mkstemp makes the file 0600: give it the mode any file of this user gets (umask applied).
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(temporary, 0o666 & ~umask)
         os.replace(temporary, target)
     except BaseException:
         try:
@@ -592,7 +596,8 @@ class JointLog:
     rad, ``qd`` (N, dof) rad/s and ``effort`` (N, dof) N·m (A on ``/joint_currents``), each None
     when the messages carry none;
     ``joint_names`` (dof,); ``start_time`` the epoch in ns (the stamp of t = 0); ``path`` and
-    ``topic`` where they came from."""
+    ``topic`` where they came from; ``clock`` which time ``t`` is: ``"header.stamp"``, or
+    ``"log_time"`` for a recording whose headers carry no time (every stamp the same)."""
 
     t: np.ndarray
     q: Optional[np.ndarray]
@@ -602,6 +607,7 @@ class JointLog:
     start_time: int
     path: str
     topic: str
+    clock: str = "header.stamp"
 
 
 class _Cdr:
@@ -853,11 +859,19 @@ def read_joint_log(path: _Path, topic: str = JOINT_STATES, *, start_time: Option
             raise ArgumentError(f"path: expected {topic!r} to carry {JOINT_STATE} in CDR, got {what} in {source}")
     order = sorted(range(len(picked)), key=lambda k: picked[k][0])  # stable: file order among equal times
     stamps, names, (q, qd, effort) = _decode_all([picked[k][1] for k in order], topic, source)
+    clock = "header.stamp"
+    log_times = np.array([picked[k][0] for k in order], dtype=np.int64)
+    if len(stamps) > 1 and np.all(stamps == stamps[0]) and np.any(log_times != log_times[0]):
+        # Many ROS nodes publish JointState with an unset header (stamp 0): the recorder's log
+        # time is then the only clock the file has, and it is used, said in ``clock``.
+        stamps, clock = log_times, "log_time"
+        if start_time is None:
+            start_time = int(stamps[0])
     if start_time is None:
         stored = metadata.get("start_time_ns")
         start_time = int(stored) if stored is not None and stored.isdigit() else int(stamps[0])
     t = (stamps - start_time) / 1e9
-    return JointLog(t=t, q=q, qd=qd, effort=effort, joint_names=names, start_time=start_time, path=str(source), topic=topic)
+    return JointLog(t=t, q=q, qd=qd, effort=effort, joint_names=names, start_time=start_time, path=str(source), topic=topic, clock=clock)
 
 
 def read_joint_states(path: _Path, topic: str = JOINT_STATES, *, start_time: Optional[int] = None) -> tuple[np.ndarray, np.ndarray, list[str]]:

@@ -267,6 +267,29 @@ def test_our_reader_reads_a_recording_of_the_mcap_projects_writer(tmp_path):
         bm.read_joint_log(mixed)
 
 
+def test_a_recording_whose_headers_carry_no_time_is_read_on_its_log_time(tmp_path):
+    """Many ROS nodes publish JointState with an unset header (stamp 0): the file's log time is then
+    the clock, and the log says so; a file whose stamps do vary keeps its stamps."""
+    names = ["a", "b"]
+    q = np.arange(10.0).reshape(5, 2)
+    log_times = [5_000_000_000 + 2_000_000 * k for k in range(5)]
+    path = tmp_path / "unstamped.mcap"
+    write_with_mcap_ros2(path, [(s, joint_state(0, names, p)) for s, p in zip(log_times, q)])
+    log = bm.read_joint_log(path)
+    assert log.clock == "log_time" and np.allclose(log.t, np.arange(5) * 2e-3) and np.array_equal(log.q, q)
+    stamped = tmp_path / "stamped.mcap"
+    write_with_mcap_ros2(stamped, [(s, joint_state(s + 7, names, p)) for s, p in zip(log_times, q)])
+    assert bm.read_joint_log(stamped).clock == "header.stamp"
+
+
+def test_a_written_log_has_the_mode_of_any_new_file(tmp_path):
+    plain = tmp_path / "plain"
+    plain.write_bytes(b"")
+    path = tmp_path / "log.mcap"
+    bm.write_joint_log(path, np.arange(3.0), np.zeros((3, 2)), joint_names=["a", "b"])
+    assert (path.stat().st_mode & 0o777) == (plain.stat().st_mode & 0o777)
+
+
 def test_identification_reads_the_log_back_from_mcap(tmp_path):
     robot = bravo7.Robot.bravo7()
     log = random_log(13, 300, robot)

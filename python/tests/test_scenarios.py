@@ -63,6 +63,30 @@ def test_every_promised_file_is_written(quick_run):
         assert (quick_run / link).is_file(), link
 
 
+def test_every_motion_has_its_3d_replay_and_index_html_gathers_them(quick_run):
+    """Each scenario's folder but the Monte Carlo's (a hundred arms, no one motion) holds a
+    self-contained 3-D replay (viser's client and the scene inlined), linked from summary.md and
+    from index.html, whose every link and image resolves."""
+    summary = (quick_run / "summary.md").read_text()
+    index = (quick_run / "index.html").read_text()
+    folders = sorted(d for d in quick_run.iterdir() if d.is_dir())
+    assert len(folders) == 10
+    for d in folders:
+        replays = sorted(d.glob("*_3d.html"))
+        if d.name == "8_monte_carlo":
+            assert not replays
+            continue
+        assert len(replays) == 1, d.name
+        text = replays[0].read_text()
+        assert replays[0].stat().st_size > 100_000 and "__VISER_EMBED_DATA__" in text
+        rel = f"{d.name}/{replays[0].name}"
+        assert rel in summary and f'src="{rel}"' in index
+    links = re.findall(r'(?:src|href)="([^"#:]+)"', index)
+    assert len(links) > 30
+    for link in links:
+        assert (quick_run / link).is_file(), link
+
+
 def _column_names(csv):
     with open(csv) as f:
         for line in f:

@@ -17,7 +17,7 @@ from conftest import random_q
 
 viser = pytest.importorskip("viser", reason='the viewer needs viser: pip install "bravo7[view]"')
 
-from bravo7.viewer import View, arm_primitives, motion_of, wxyz_of  # noqa: E402
+from bravo7.viewer import View, arm_primitives, free_port, motion_of, wxyz_of  # noqa: E402
 
 
 def test_quaternions_agree_with_scipy_including_half_turns():
@@ -87,17 +87,81 @@ def test_each_joint_drum_lies_on_the_axis_its_joint_turns_about(robot):
             assert min(np.abs(after - _rotate_about(tool[None], off, s * axis, delta)[0]).max() for s in (1, -1)) > 1e-3
 
 
-def test_the_collision_shapes_are_drawn_where_the_collision_model_puts_them():
+def _surface_gap(prim, pose, point):
+    """How far ``point`` (world) is from the surface of a drawn box or cylinder at ``pose``: the
+    test's own geometry, not the collision library's."""
+    local = np.linalg.solve(pose, np.append(point, 1.0))[:3]
+    if prim.kind == "box":
+        half = np.asarray(prim.size) / 2
+        outside = np.maximum(np.abs(local) - half, 0.0)
+        inside = np.min(half - np.abs(local))
+        return float(np.linalg.norm(outside)) if outside.any() else float(inside)
+    assert prim.kind == "cylinder"
+    radial, axial = np.hypot(local[0], local[1]) - prim.radius, abs(local[2]) - prim.length / 2
+    if radial > 0 or axial > 0:
+        return float(np.hypot(max(radial, 0.0), max(axial, 0.0)))
+    return float(min(-radial, -axial))
+
+
+def test_the_collision_shapes_are_drawn_where_the_collision_model_finds_its_nearest_points():
+    """On 40 seeded states, the two nearest points the collision model reports for its closest pair
+    lie on the surfaces of the two shapes as drawn (1e-9 m); on the shape of another frame they
+    do not."""
     robot = bravo7.Robot.bravo7_mk2()
     drawn = {p.name.split("/", 1)[1]: p for p in arm_primitives(robot) if p.group in ("arm", "jaws")}
-    objects = [o for o in robot.collision_objects if o["frame"] != "world"]
-    assert set(drawn) == {o["name"] for o in objects}
-    q = random_q(robot, np.random.default_rng(2), 1)[0]
-    poses = robot.fk_all(q)
-    for o in objects:
-        # The model's own world pose of the object: frame_pose times its placement.
-        expected = robot.frame_pose(q, o["frame"]) @ o["placement"]
-        assert np.abs(_world(poses, drawn[o["name"]]) - expected).max() < 1e-12
+    objects = robot.collision_objects
+    assert set(drawn) == {o["name"] for o in objects if o["frame"] != "world"}
+    checked = 0
+    for q in random_q(robot, np.random.default_rng(2), 40):
+        poses = robot.fk_all(q)
+        i, j, d = robot.closest_collision_pair(q)
+        for k, point in ((i, d.point_a), (j, d.point_b)):
+            prim = drawn[objects[k]["name"]]
+            assert _surface_gap(prim, _world(poses, prim), np.asarray(point)) < 1e-9
+            # Negative: the same shape drawn on the next frame does not carry the point.
+            other = (prim.frame + 1) % len(poses)
+            assert _surface_gap(prim, poses[other] @ prim.placement, np.asarray(point)) > 1e-4
+            checked += 1
+    assert checked == 80
+
+
+def test_the_centres_of_buoyancy_are_drawn_where_buoyancy_acts():
+    """The buoyancy torque (the gravity torque in water less that in air) is the torque of an upward
+    force ρ V g at each drawn centre of buoyancy, the points' Jacobians taken by central differences
+    of FK here (1e-6 N·m); at the bodies' centres of mass it is not."""
+    from bravo7.viewer._scene import buoyancy_primitives
+
+    air, water = bravo7.Robot.bravo7(), bravo7.Robot.bravo7()
+    water.set_medium("fresh_water")
+    rho, g = water.medium["density"], np.linalg.norm(water.medium["gravity"])
+    prims = buoyancy_primitives(water)
+    bodies = {f"buoyancy/{i}": b for i, b in enumerate(water.bodies)}
+    up = -np.asarray(water.medium["gravity"]) / g
+
+    def torque_of(q, placement_of):
+        tau = np.zeros(water.dof)
+        for prim in prims:
+            body = bodies[prim.name]
+            for k in range(water.dof):
+                h = 1e-6
+                dq = np.zeros(water.dof)
+                dq[k] = h
+                p_plus = (water.fk_all(q + dq)[prim.frame] @ placement_of(prim, body))[:3, 3]
+                p_minus = (water.fk_all(q - dq)[prim.frame] @ placement_of(prim, body))[:3, 3]
+                tau[k] += ((p_plus - p_minus) / (2 * h)) @ (rho * body["volume"] * g * up)
+        return tau
+
+    def at_com(prim, body):
+        pose = np.eye(4)
+        pose[:3, 3] = body["com"]
+        return pose
+
+    for q in random_q(water, np.random.default_rng(4), 10):
+        buoyancy = water.gravity_torque(q) - air.gravity_torque(q)
+        drawn = torque_of(q, lambda prim, body: prim.placement)
+        sign = 1.0 if np.abs(buoyancy - drawn).max() < np.abs(buoyancy + drawn).max() else -1.0
+        assert np.abs(buoyancy - sign * drawn).max() < 1e-6
+        assert np.abs(buoyancy - sign * torque_of(q, at_com)).max() > 1e-4
 
 
 def _simulation(robot, seconds=0.5):
@@ -188,8 +252,15 @@ def test_a_replay_seeks_to_the_sample_at_a_time(view):
 
 
 def test_the_view_names_bad_arguments(view):
-    with pytest.raises(bravo7.ArgumentError, match=r"q: expected 6 finite"):
+    with pytest.raises(bravo7.ArgumentError, match=r"q: expected 6 joint angles, rad, shape \(6,\), got shape \(5,\)"):
         view.set_q(np.zeros(5))
+    with pytest.raises(bravo7.ArgumentError, match=r"q: expected finite joint angles, rad, got \[nan"):
+        view.set_q(np.full(6, np.nan))
+    with pytest.raises(bravo7.ArgumentError, match="show: expected a list of group names"):
+        View(bravo7.Robot.bravo7(), show="buoyancy")
+    view.replay((np.arange(3.0), np.zeros((3, 6))), play=False)
+    with pytest.raises(bravo7.ArgumentError, match="time_s: expected a finite time"):
+        view.seek("x")
     with pytest.raises(bravo7.ArgumentError, match="group"):
         view.show("mesh")
     with pytest.raises(bravo7.ArgumentError, match="speed"):
@@ -231,6 +302,8 @@ def test_bravo7_view_saves_a_replay_and_serves_until_its_duration(tmp_path):
     assert out.stat().st_size > 100_000 and "wrote" in done.stdout
     bad = subprocess.run([sys.executable, "-m", "bravo7", "view", str(tmp_path / "none.csv")], capture_output=True, text=True, timeout=120)
     assert bad.returncode == 2 and "not a file" in bad.stderr and "Traceback" not in bad.stderr
+    unwritable = subprocess.run([sys.executable, "-m", "bravo7", "view", "--save", str(tmp_path / "no folder" / "x.html")], capture_output=True, text=True, timeout=120)
+    assert unwritable.returncode == 2 and "No such file" in unwritable.stderr and "Traceback" not in unwritable.stderr
     with subprocess.Popen([sys.executable, "-m", "bravo7", "view", "--duration", "8"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True) as served:
         try:
             line = served.stdout.readline()
@@ -250,50 +323,133 @@ def _box_stl(path, size):
 
 
 def test_a_users_urdf_meshes_sit_where_their_links_collision_shapes_are(tmp_path):
-    """A URDF of our own (bravo7 ships no meshes): each link's visual has the origin of its first
-    collision and a box mesh of that collision's size, so the mesh's corners must be the collision
-    box's corners as the robot's collision model places it (to 1e-7 m: STL stores float32); a link the
-    robot does not know is named in the notes."""
+    """A URDF of our own (bravo7 ships no meshes), a box mesh per link of the collision box's size.
+    Links whose visual shares its collision's origin: the mesh's corners must be the collision
+    box's corners as the robot's collision model places it (to 1e-7 m: STL stores float32). A link
+    whose visual has another origin: the mesh at frame ← collision · C⁻¹ · V, the origins' rotations
+    built by SciPy from the rpy. A link the robot does not know, and one whose collision is not the
+    robot's (another size), are named in the notes."""
+    rotation = pytest.importorskip("scipy.spatial.transform").Rotation
+    trimesh = pytest.importorskip("trimesh")
     robot = bravo7.Robot.bravo7_mk2()
     boxes = {o["name"].split("/")[0]: o for o in robot.collision_objects if o["shape"] == "box" and o["name"].endswith("/0")}
+    assert len(boxes) >= 3
     package = tmp_path / "my_arm" / "meshes"
     package.mkdir(parents=True)
-    links = []
-    for k, (link, o) in enumerate(sorted(boxes.items())):
-        _box_stl(package / f"{k}.stl", o["size"])
-        origin = f'<origin xyz="0.01 {0.02 * k} -0.03" rpy="0.1 {0.2 + k} 0.3"/>'
+
+    def origin(xyz, rpy):
+        pose = np.eye(4)
+        pose[:3, :3] = rotation.from_euler("xyz", rpy).as_matrix()  # URDF rpy: fixed axes x, y, z
+        pose[:3, 3] = xyz
+        return pose, f'<origin xyz="{" ".join(map(str, xyz))}" rpy="{" ".join(map(str, rpy))}"/>'
+
+    links, visual_of = [], {}
+    names = sorted(boxes)
+    for k, link in enumerate(names):
+        o = boxes[link]
+        trimesh.creation.box(extents=o["size"]).export(package / f"{k}.stl")
+        c_pose, c_xml = origin([0.01, 0.02 * k, -0.03], [0.1, 0.2 + k, 0.3])
+        v_pose, v_xml = (c_pose, c_xml) if k > 0 else origin([0.05, -0.01, 0.02], [-0.4, 0.25, 1.1])
+        visual_of[link] = (c_pose, v_pose)
+        size = " ".join(map(str, o["size"]))
         links.append(
-            f'<link name="{link}"><visual>{origin}<geometry><mesh filename="package://my_arm/meshes/{k}.stl"/></geometry></visual>'
-            f'<collision>{origin}<geometry><box size="1 1 1"/></geometry></collision></link>'
+            f'<link name="{link}"><visual>{v_xml}<geometry><mesh filename="package://my_arm/meshes/{k}.stl"/></geometry></visual>'
+            f'<collision>{c_xml}<geometry><box size="{size}"/></geometry></collision></link>'
         )
     links.append('<link name="not_a_link_of_ours"><visual><geometry><mesh filename="x.stl"/></geometry></visual><collision><geometry><box size="1 1 1"/></geometry></collision></link>')
+    wrong = sorted(o["name"].split("/")[0] for o in robot.collision_objects if o["shape"] == "cylinder" and o["name"].endswith("/0"))[0]
+    links.append(f'<link name="{wrong}"><visual><geometry><mesh filename="x.stl"/></geometry></visual><collision><geometry><cylinder radius="0.5" length="2"/></geometry></collision></link>')
     urdf = tmp_path / "my_arm" / "urdf" / "arm.urdf"
     urdf.parent.mkdir()
     urdf.write_text("<robot name='mine'>" + "".join(links) + "</robot>")
     from bravo7.viewer._meshes import urdf_meshes
 
     placed, notes = urdf_meshes(robot, urdf)
-    assert len(placed) == len(boxes) >= 2
-    assert any("not_a_link_of_ours" in n for n in notes)
-    trimesh = pytest.importorskip("trimesh")
+    assert len(placed) == len(boxes)
+    assert any("not_a_link_of_ours" in n for n in notes) and any(wrong in n and "is not the robot's" in n for n in notes)
     q = random_q(robot, np.random.default_rng(8), 1)[0]
     poses = robot.fk_all(q)
     for m in placed:
-        o = boxes[m.name.split("/")[0]]
-        corners = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)]) * np.asarray(o["size"]) / 2
-        expected = (robot.frame_pose(q, o["frame"]) @ o["placement"] @ np.c_[corners, np.ones(8)].T).T[:, :3]
+        link = m.name.split("/")[0]
+        o = boxes[link]
         vertices = np.asarray(trimesh.load(m.path, force="mesh").vertices)
         drawn = (poses[m.frame] @ m.placement @ np.c_[vertices, np.ones(len(vertices))].T).T[:, :3]
-        gap = np.abs(drawn[:, None, :] - expected[None, :, :]).max(axis=2).min(axis=1)
-        assert gap.max() < 1e-7, f"{m.name}: the mesh's corners are {gap.max():.2e} m from the collision box's"
-    # Negative: a visual origin 1 cm off its collision's moves the mesh by 1 cm.
-    text = urdf.read_text().replace('<origin xyz="0.01 0.0 -0.03"', '<origin xyz="0.02 0.0 -0.03"', 1)
-    urdf.write_text(text)
-    moved, _ = urdf_meshes(robot, urdf)
-    assert np.abs(moved[0].placement - placed[0].placement)[:3, 3].max() > 5e-3
+        c_pose, v_pose = visual_of[link]
+        # The collision box's pose in the world, as the robot's collision model has it, then the
+        # link (collision · C⁻¹) and the visual on it (· V).
+        box_world = robot.frame_pose(q, o["frame"]) @ o["placement"]
+        expected_pose = box_world @ np.linalg.inv(c_pose) @ v_pose
+        expected = (expected_pose @ np.c_[vertices, np.ones(len(vertices))].T).T[:, :3]
+        assert np.abs(drawn - expected).max() < 1e-7, f"{m.name}: {np.abs(drawn - expected).max():.2e} m off"
+        if v_pose is c_pose:  # the same origin: the mesh's corners are the collision box's corners
+            corners = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)]) * np.asarray(o["size"]) / 2
+            box_corners = (box_world @ np.c_[corners, np.ones(8)].T).T[:, :3]
+            gap = np.abs(drawn[:, None, :] - box_corners[None, :, :]).max(axis=2).min(axis=1)
+            assert gap.max() < 1e-7
+        else:  # negative: the visual's origin matters
+            assert np.abs(drawn - (box_world @ np.c_[vertices, np.ones(len(vertices))].T).T[:, :3]).max() > 1e-2
     # The view draws them in place of the collision shapes.
     with View(robot, meshes=urdf) as view:
         assert len(view._nodes["meshes"]) == len(boxes) and not view._visible["arm"]
         assert any("not_a_link_of_ours" in n for n in view.notes)
     with pytest.raises(bravo7.ArgumentError, match="not a file"):
         urdf_meshes(robot, tmp_path / "none.urdf")
+
+
+def test_a_bad_view_leaves_no_server_running():
+    import threading
+
+    before = {t.ident for t in threading.enumerate()}
+    with pytest.raises(bravo7.ArgumentError, match="q: expected 6"):
+        View(bravo7.Robot.bravo7(), q=np.zeros(5))
+    with pytest.raises(bravo7.ArgumentError, match="water_surface"):
+        View(bravo7.Robot.bravo7(), water_surface=float("nan"))
+    assert not ({t.ident for t in threading.enumerate()} - before)
+    # Negative: a good view does start threads (so the check above can see them).
+    with View(bravo7.Robot.bravo7()):
+        assert {t.ident for t in threading.enumerate()} - before
+
+
+def test_a_busy_port_is_refused_not_swapped(view):
+    with pytest.raises(bravo7.ArgumentError, match=f"port: expected a free TCP port, got {view.port}, which is in use"):
+        View(bravo7.Robot.bravo7(), port=view.port)
+    with View(bravo7.Robot.bravo7(), port=free_port()) as other:  # a free port is taken as given
+        assert other.port != view.port
+
+
+def test_refresh_keeps_the_targets_the_caption_and_the_lights(view):
+    view.add_target("pick-up", [0.5, 0.0, -0.2])
+    view.caption("before")
+    view.refresh()
+    view.caption("after")  # the label was re-made: assigning to it works
+    assert view._nodes["target"] and view._caption.text == "after"
+
+
+def test_a_replay_sets_the_speed_the_page_shows(view):
+    view.replay((np.arange(3.0), np.zeros((3, 6))), play=False, speed=2)
+    assert view._speed_box.value == "2"
+    view.replay((np.arange(3.0), np.zeros((3, 6))), play=False, speed=3)
+    assert view._speed_box.value == "3" and "3" in view._speed_box.options
+
+
+def test_a_recording_leaves_the_view_as_it_was(view, tmp_path):
+    q = view.robot.home + 0.1
+    view.set_q(q)
+    t = np.linspace(0, 1, 11)
+    view.save_html(tmp_path / "r.html", (t, view.robot.home + np.outer(t, np.ones(6))))
+    assert np.array_equal(view.q, q)
+
+
+def test_a_replay_picks_a_run_of_a_scenario_csv(tmp_path):
+    from bravo7.scenarios import write_csv
+
+    robot = bravo7.Robot.bravo7()
+    first, second = _simulation(robot), _simulation(robot, 0.3)
+    csv = tmp_path / "runs.csv"
+    write_csv(csv, [("first", first), ("second", second)], every=0.01)
+    m = motion_of(csv, robot, run=1)
+    assert len(m.t) == len(second.t) and np.abs(m.q - second.q).max() < 1e-8 and "run 1 of runs [0, 1]" in m.source
+    with pytest.raises(bravo7.ArgumentError, match=r"run: expected one of the runs \[0, 1\]"):
+        motion_of(csv, robot, run=2)
+    with pytest.raises(bravo7.ArgumentError, match="run: picks a run"):
+        motion_of(first, robot, run=0)

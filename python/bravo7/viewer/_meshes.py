@@ -97,10 +97,16 @@ def urdf_meshes(robot: Robot, urdf: Union[str, pathlib.Path], package_dirs: Sequ
         anchor = None
         for k, collision in enumerate(link.findall("collision")):
             obj = objects.get(f"{name}/{k}")
-            if obj is not None:
-                # frame ← link = (frame ← collision) · (link ← collision)⁻¹
-                anchor = (int(obj["frame"]), np.asarray(obj["placement"], float) @ np.linalg.inv(_origin(collision.find("origin"))))
-                break
+            if obj is None:
+                continue
+            if not _same_geometry(collision, obj):
+                # The robot's k-th collision of this link is another shape: its URDF differs from
+                # this one (another order, another size), and placing by it would be a guess.
+                notes.append(f"{name}: collision {k} is not the robot's {obj['name']} ({obj['shape']}), so it does not place this link")
+                continue
+            # frame ← link = (frame ← collision) · (link ← collision)⁻¹
+            anchor = (int(obj["frame"]), np.asarray(obj["placement"], float) @ np.linalg.inv(_origin(collision.find("origin"))))
+            break
         for v, visual in enumerate(visuals):
             mesh = visual.find("geometry/mesh")
             if mesh is None:
@@ -116,6 +122,23 @@ def urdf_meshes(robot: Robot, urdf: Union[str, pathlib.Path], package_dirs: Sequ
             scale = tuple(float(s) for s in mesh.get("scale", "1 1 1").split())
             placed.append(MeshPlacement(f"{name}/{v}", file, anchor[0], anchor[1] @ _origin(visual.find("origin")), scale, _colour(visual, materials)))
     return placed, notes
+
+
+def _same_geometry(collision: ElementTree.Element, obj: dict, tolerance: float = 1e-6) -> bool:
+    """Whether a URDF ``<collision>``'s primitive is the robot's collision object ``obj`` (its
+    kind and sizes to ``tolerance`` m); a mesh collision is never."""
+    geometry = collision.find("geometry")
+    if geometry is None:
+        return False
+    for kind, element in ((child.tag, child) for child in geometry):
+        if kind == "box" and obj["shape"] == "box":
+            size = [float(v) for v in element.get("size", "").split()]
+            return len(size) == 3 and bool(np.allclose(size, obj["size"], atol=tolerance, rtol=0))
+        if kind == "cylinder" and obj["shape"] == "cylinder":
+            return abs(float(element.get("radius", "nan")) - obj["radius"]) <= tolerance and abs(float(element.get("length", "nan")) - obj["length"]) <= tolerance
+        if kind == "sphere" and obj["shape"] == "sphere":
+            return abs(float(element.get("radius", "nan")) - obj["radius"]) <= tolerance
+    return False
 
 
 def _colour(visual: ElementTree.Element, materials: dict) -> tuple:

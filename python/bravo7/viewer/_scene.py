@@ -28,7 +28,8 @@ SKELETON_COLOUR = (235, 130, 20)
 JOINT_COLOUR = (30, 45, 90)
 TOOL_COLOUR = (255, 0, 255)
 HYDRO_COLOUR = (0, 190, 210)
-BUOYANCY_COLOUR = (0, 90, 255)
+BUOYANCY_COLOUR = (230, 190, 0)
+CURRENT_COLOUR = (0, 150, 140)
 OBSTACLE_COLOUR = (200, 60, 40)
 TARGET_COLOUR = (40, 170, 60)
 WATER_COLOUR = (70, 140, 230)
@@ -222,10 +223,12 @@ def hydrodynamic_primitives(robot: Robot) -> list[Primitive]:
 
 
 def buoyancy_primitives(robot: Robot) -> list[Primitive]:
-    """A small blue sphere at each body's centre of buoyancy (the bodies that displace water)."""
-    out = []
+    """A small yellow sphere at each body's centre of buoyancy (the bodies that displace water);
+    the first one labelled, as the key to the others."""
+    out: list[Primitive] = []
     for i, body in enumerate(robot.bodies):
         if body["volume"] <= 0:
             continue
-        out.append(Primitive(f"buoyancy/{i}", "sphere", _body_frame(body), _translation(body["center_of_buoyancy"]), "buoyancy", BUOYANCY_COLOUR, radius=0.01, label=f"centre of buoyancy, {body['name']}" if i == 1 else None))
+        label = None if out else f"centre of buoyancy ({body['name']}; every yellow dot is one)"
+        out.append(Primitive(f"buoyancy/{i}", "sphere", _body_frame(body), _translation(body["center_of_buoyancy"]), "buoyancy", BUOYANCY_COLOUR, radius=0.01, label=label))
     return out

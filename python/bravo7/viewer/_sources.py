@@ -57,11 +57,11 @@ def checked(t: Any, q: Any, tau: Any, dof: int, source: str) -> Motion:
     return Motion(t, q, tau, source)
 
 
-def _csv_motion(path: pathlib.Path, robot: Robot) -> Motion:
+def _csv_motion(path: pathlib.Path, robot: Robot, run: Optional[int] = None) -> Motion:
     """A CSV of bravo7's: a header row naming ``t [s]`` and ``q1 [rad]`` … (``ArmLog.to_csv``,
     scenario 10's), after any ``#`` comment lines, with a ``run`` column when it holds several runs
-    (the scenarios' ``write_csv``: the first run is replayed). Torques are read from ``tau1`` … or
-    ``torque1`` … when present."""
+    (the scenarios' ``write_csv``: ``run`` picks one, default the first; the source names it and
+    the count). Torques are read from ``tau1`` … or ``torque1`` … when present."""
     with open(path, encoding="utf-8") as f:
         lines = (line.strip() for line in f)
         header = next((line for line in lines if line and not line.startswith("#")), "")
@@ -82,9 +82,17 @@ def _csv_motion(path: pathlib.Path, robot: Robot) -> Motion:
         raise ArgumentError(f"source: {str(path)!r} has a header but no data rows")
     if rows.shape[1] != len(names):
         raise ShapeError(f"source: {str(path)!r} has {rows.shape[1]} values per row, expected {len(names)}, one per header column")
+    source = f"source {path.name}"
     if "run" in names:
-        run = rows[:, names.index("run")]
-        rows = rows[run == run[0]]
+        runs = rows[:, names.index("run")]
+        present = list(dict.fromkeys(int(r) for r in runs))
+        chosen = present[0] if run is None else run
+        if chosen not in present:
+            raise ArgumentError(f"run: expected one of the runs {present} of {path.name}, got {run!r}")
+        rows = rows[runs == chosen]
+        source += f" (run {chosen} of runs {present})"
+    elif run is not None:
+        raise ArgumentError(f"run: {path.name} holds one run (no 'run' column), got run={run!r}")
     column = {n: rows[:, k] for k, n in enumerate(names)}
     for prefix in ("tau", "torque"):
         torques = [f"{prefix}{i + 1}" for i in range(robot.dof)]
@@ -93,7 +101,7 @@ def _csv_motion(path: pathlib.Path, robot: Robot) -> Motion:
             break
     else:
         tau = None
-    return checked(column["t"], np.column_stack([column[j] for j in joints]), tau, robot.dof, f"source {path.name}")
+    return checked(column["t"], np.column_stack([column[j] for j in joints]), tau, robot.dof, source)
 
 
 def _comment_lines(path: pathlib.Path) -> int:
@@ -107,8 +115,11 @@ def _comment_lines(path: pathlib.Path) -> int:
     return count
 
 
-def motion_of(source: Any, robot: Robot) -> Motion:
-    """The ``Motion`` of ``source`` for ``robot`` (see the module's docstring for what it reads)."""
+def motion_of(source: Any, robot: Robot, run: Optional[int] = None) -> Motion:
+    """The ``Motion`` of ``source`` for ``robot`` (see the module's docstring for what it reads);
+    ``run`` picks one run of a scenario's CSV."""
+    if run is not None and not (isinstance(source, (str, os.PathLike)) and pathlib.Path(source).suffix.lower() == ".csv"):
+        raise ArgumentError(f"run: picks a run of a scenario's CSV, got run={run!r} with a {type(source).__name__}")
     from .._bravo7 import OptimalMotion, Simulation
 
     if isinstance(source, Motion):
@@ -136,7 +147,7 @@ def motion_of(source: Any, robot: Robot) -> Motion:
             order = [names.index(n) for n in robot.joint_names]  # the messages' columns in the robot's order
             tau = None if log.effort is None else log.effort[:, order]
             return checked(log.t - log.t[0], log.q[:, order], tau, robot.dof, f"source {path.name}")
-        return _csv_motion(path, robot)
+        return _csv_motion(path, robot, run)
     if isinstance(source, tuple) and len(source) in (2, 3):
         return checked(source[0], source[1], source[2] if len(source) == 3 else None, robot.dof, "source (t, q[, tau])")
     raise InputTypeError(

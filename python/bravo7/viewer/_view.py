@@ -25,10 +25,12 @@ FPS = 30.0
 """Frames per second of replays, recordings and the live view."""
 MAX_RECORDED_FRAMES = 1800
 """A recording holds at most this many frames (a minute at 30 frames/s); a longer motion is
-recorded at a lower frame rate, said in the recording's caption."""
+recorded at a lower frame rate (its duration ÷ 1799 between frames)."""
 GROUPS = ("arm", "jaws", "meshes", "skeleton", "joint", "tool", "hydrodynamics", "buoyancy", "obstacle", "target", "water", "frames", "current")
 """What can be shown, each switched by ``View.show(group, visible)`` and a checkbox of the page."""
 DEFAULT_HIDDEN = ("hydrodynamics", "buoyancy", "frames")
+SPEEDS = ("0.25", "0.5", "1", "2", "4")
+"""The replay speeds the page offers (× real time); ``replay(speed=...)`` adds another."""
 GUI_HZ = 10.0
 """How often a replay or the live view updates the page's sliders, text and torque bars (the
 scene itself is drawn at every frame)."""
@@ -119,6 +121,8 @@ class View:
     ) -> None:
         if not isinstance(robot, Robot):
             raise InputTypeError(f"robot: expected a bravo7.Robot, got {type(robot).__name__}")
+        if isinstance(show, str):
+            raise ArgumentError(f"show: expected a list of group names, e.g. [{show!r}], got the string {show!r}")
         unknown = [g for g in show if g not in GROUPS]
         if unknown:
             raise ArgumentError(f"show: expected names among {list(GROUPS)}, got {unknown[0]!r}")
@@ -128,22 +132,31 @@ class View:
             raise ArgumentError(f"water_surface: expected a finite height in m (world z), got {water_surface!r}")
         if port is not None and not (isinstance(port, int) and 0 < port < 65536):
             raise ArgumentError(f"port: expected a TCP port in 1..65535 or None (a free one), got {port!r}")
+        first_q = self._checked_q(robot, robot.home if q is None else q)
         viser = _viser()
         self.robot = robot
         #: What could not be drawn of ``meshes`` (a link the robot has no collision of, a file not found).
         self.notes: list[str] = []
         self._user_meshes = _meshes.urdf_meshes(robot, meshes, package_dirs) if meshes is not None else None
         self._lock = threading.RLock()
+        self._stop = threading.Event()
+        self._player: Optional[threading.Thread] = None
+        self._follower: Optional[threading.Thread] = None
         # viser prints a banner on start and a line on stop, whatever its verbose flag: the view
         # says where it is itself (``url``), so they are kept off the caller's stdout.
         with contextlib.redirect_stdout(io.StringIO()):
             self._server = viser.ViserServer(host=host, port=port if port is not None else free_port(host), label=label or f"bravo7: {robot.name}", verbose=False)
-        self._server.scene.set_up_direction("+z")
-        # Two lights of our own instead of viser's image-based lighting, which renders every colour
-        # near white in Chromium's software WebGL (the headless tests' renderer) once a mesh is hidden.
-        self._server.scene.configure_environment_map(None)
-        self._server.scene.add_light_ambient("/lights/ambient", intensity=1.2)
-        self._server.scene.add_light_directional("/lights/key", intensity=2.0, position=(1.0, -1.0, 2.0), cast_shadow=False)
+        if port is not None and self.port != port:  # viser moves on to the next free port: not what was asked
+            taken = self.port
+            self.close()
+            raise ArgumentError(f"port: expected a free TCP port, got {port}, which is in use (viser would have served on {taken} instead)")
+        try:
+            self._setup(show, frames, water_surface, first_q)
+        except BaseException:
+            self.close()
+            raise
+
+    def _setup(self, show: Sequence[str], frames: Optional[str], water_surface: Optional[float], q: np.ndarray) -> None:
         self._server.gui.configure_theme(control_width="medium", show_logo=False, show_share_button=False)
         self._visible = {g: g not in DEFAULT_HIDDEN for g in GROUPS}
         if self._user_meshes is not None:  # the user's meshes in place of the collision shapes (a box toggles them back)
@@ -160,16 +173,18 @@ class View:
         self._playing = False
         self._speed = 1.0
         self._time = 0.0
-        self._stop = threading.Event()
-        self._player: Optional[threading.Thread] = None
-        self._follower: Optional[threading.Thread] = None
-        self._updating_gui = False
         self._caption: Any = None
+        self._caption_text: Optional[str] = None
+        self._targets: list[tuple[str, np.ndarray, float]] = []
         self._last_gui = 0.0
+        self._last_time_slider = 0.0
+        self._live_frames = 0
+        self._live_errors = 0
+        self._last_live = 0.0
         self._build_scene()
         self._build_gui()
         self.set_camera((1.1, -1.1, 0.8), (0.25, 0.0, 0.15))
-        self.set_q(robot.home if q is None else q)
+        self._draw(q, None)
 
     # -- the server -------------------------------------------------------------------------------
     @property
@@ -215,6 +230,12 @@ class View:
 
     def _build_scene(self) -> None:
         scene = self._server.scene
+        scene.set_up_direction("+z")
+        # Two lights of our own instead of viser's image-based lighting, which renders every colour
+        # near white in Chromium's software WebGL (the headless tests' renderer) once a mesh is hidden.
+        scene.configure_environment_map(None)
+        scene.add_light_ambient("/lights/ambient", intensity=1.2)
+        scene.add_light_directional("/lights/key", intensity=2.0, position=(1.0, -1.0, 2.0), cast_shadow=False)
         frames = self.robot.fk_all(self.robot.home).shape[0]
         self._frame_count = frames
         # One scene node per fk_all frame: a primitive rides on its frame's node, so a new pose is
@@ -234,6 +255,10 @@ class View:
         self._add_water()
         self._closest_line = scene.add_line_segments("/clearance/closest", np.zeros((1, 2, 3)), (0, 170, 0), thickness=0.004)
         self._closest_label = scene.add_label("/clearance/label", "", font_screen_scale=0.8, anchor="bottom-left")
+        for name, pose, size in self._targets:
+            self._draw_target(name, pose, size)
+        if self._caption_text is not None:
+            self._caption = scene.add_label("/world/caption", self._caption_text, position=(0.0, 0.0, 0.75), font_screen_scale=1.1, anchor="bottom-center")
         for group in GROUPS:
             self.show(group, self._visible[group])
 
@@ -304,7 +329,7 @@ class View:
         length = min(max(speed, 0.1), 0.5)  # drawn 0.1-0.5 m long; the label gives the speed
         tip = start + current / speed * length
         scene = self._server.scene
-        self._nodes["current"].append(scene.add_arrows("/world/current", np.array([[start, tip]]), (0, 120, 255), shaft_radius=0.006, head_radius=0.015, head_length=0.04))
+        self._nodes["current"].append(scene.add_arrows("/world/current", np.array([[start, tip]]), _scene.CURRENT_COLOUR, shaft_radius=0.006, head_radius=0.015, head_length=0.04))
         self._nodes["current"].append(scene.add_label("/world/current_label", f"water current {speed:.2f} m/s", position=tuple(start), font_screen_scale=0.8))
 
     def _add_water(self) -> None:
@@ -334,6 +359,7 @@ class View:
                 handle.remove()
             for group in self._nodes.values():
                 group.clear()
+            self._caption = None
             self._server.scene.reset()
             self._build_scene()
             self._draw(self._q, self._tau)
@@ -344,6 +370,12 @@ class View:
         p = np.asarray(pose, dtype=float)
         if p.shape not in ((3,), (4, 4)) or not np.isfinite(p).all():
             raise ArgumentError(f"pose: expected a finite position (3,) or pose (4, 4), m, got shape {p.shape}")
+        if not (isinstance(size, (int, float)) and math.isfinite(size) and size > 0):
+            raise ArgumentError(f"size: expected a finite diameter > 0, m, got {size!r}")
+        self._targets.append((name, p, float(size)))
+        self._draw_target(name, p, float(size))
+
+    def _draw_target(self, name: str, p: np.ndarray, size: float) -> None:
         position = p if p.shape == (3,) else p[:3, 3]
         scene = self._server.scene
         base = f"/world/targets/{name}"
@@ -356,6 +388,7 @@ class View:
         """Writes ``text`` above the arm, in the scene (so that a recording carries it too)."""
         if not isinstance(text, str):
             raise InputTypeError(f"text: expected a string, got {type(text).__name__}")
+        self._caption_text = text
         if self._caption is not None:
             self._caption.text = text
         else:
@@ -400,7 +433,8 @@ class View:
                 "**blue**: the arm's collision shapes (jaws dark grey) · **orange**: skeleton between the frames' origins · "
                 "**dark drums**: joint axes · **magenta**: the tool (jaw tip) · **red, translucent**: obstacles · "
                 "**green**: targets · **line between two shapes**: their closest points (green apart, red overlapping) · "
-                "**cyan, translucent**: the cylinders drag and added mass act on · **blue dots**: centres of buoyancy · "
+                "**cyan, translucent**: the cylinders drag and added mass act on · **yellow dots**: centres of buoyancy · "
+                "**teal arrow**: the water current (its speed labelled) · **pale blue sheet**: the water surface, when given · "
                 "world frame: +z up, m"
             )
         with gui.add_folder("Show", expand_by_default=False):
@@ -414,21 +448,30 @@ class View:
             self._time_slider = gui.add_slider("t (s)", min=0.0, max=1.0, step=0.001, initial_value=0.0)
             self._time_slider.on_update(self._on_time)
             self._play = gui.add_checkbox("play", initial_value=False)
-            self._play.on_update(lambda event: self.play(event.target.value))
-            self._speed_box = gui.add_dropdown("speed", ("0.25", "0.5", "1", "2", "4"), initial_value="1")
-            self._speed_box.on_update(lambda event: setattr(self, "_speed", float(event.target.value)))
+            self._play.on_update(self._on_play)
+            self._speed_box = gui.add_dropdown("speed", SPEEDS, initial_value="1")
+            self._speed_box.on_update(self._on_speed)
             self._source_text = gui.add_markdown("")
 
-    def _on_slider(self, _: Any) -> None:
-        if self._updating_gui:
+    # viser calls a control's callbacks for the server's own assignments too, with no client:
+    # those are the view following itself, not a user's move.
+    def _on_slider(self, event: Any) -> None:
+        if event.client is None:
             return
-        self._playing = False
+        self.play(False)
         self.set_q(np.array([s.value for s in self._sliders]))
 
-    def _on_time(self, _: Any) -> None:
-        if self._updating_gui:
+    def _on_time(self, event: Any) -> None:
+        if event.client is None:
             return
         self.seek(self._time_slider.value)
+
+    def _on_play(self, event: Any) -> None:
+        if event.client is not None:
+            self.play(event.target.value)
+
+    def _on_speed(self, event: Any) -> None:
+        self._speed = float(event.target.value)
 
     # -- poses ------------------------------------------------------------------------------------
     @property
@@ -442,12 +485,24 @@ class View:
         """The replay's time drawn now, s from its start (0 without a replay)."""
         return self._time
 
+    @staticmethod
+    def _checked_q(robot: Robot, q: Any) -> np.ndarray:
+        x = np.asarray(q, dtype=float)
+        if x.shape != (robot.dof,):
+            raise ArgumentError(f"q: expected {robot.dof} joint angles, rad, shape ({robot.dof},), got shape {x.shape}")
+        if not np.isfinite(x).all():
+            raise ArgumentError(f"q: expected finite joint angles, rad, got {x.tolist()}")
+        return x
+
     def set_q(self, q: Any, tau: Any = None) -> None:
         """Shows the arm at ``q`` (dof,) rad, with the joint torques ``tau`` (dof,) N·m if given."""
-        q = np.asarray(q, dtype=float)
-        if q.shape != (self.robot.dof,) or not np.isfinite(q).all():
-            raise ArgumentError(f"q: expected {self.robot.dof} finite joint angles, rad, shape ({self.robot.dof},), got shape {q.shape}")
-        self._draw(q, None if tau is None else np.asarray(tau, dtype=float))
+        x = self._checked_q(self.robot, q)
+        t = None
+        if tau is not None:
+            t = np.asarray(tau, dtype=float)
+            if t.shape != x.shape:
+                raise ArgumentError(f"tau: expected {self.robot.dof} joint torques, N·m, shape ({self.robot.dof},), got shape {t.shape}")
+        self._draw(x, t)
 
     def _draw(self, q: np.ndarray, tau: Optional[np.ndarray], readout: bool = True) -> None:
         with self._lock:
@@ -473,15 +528,13 @@ class View:
                     self._update_clearance(q)
 
     def _sync_sliders(self, q: np.ndarray) -> None:
-        self._updating_gui = True
-        try:
-            lo, hi = _limits(self.robot)
-            for slider, value, a, b in zip(self._sliders, q, lo, hi):
-                v = float(np.clip(value, a, b))
-                if abs(slider.value - v) > 5e-4:
-                    slider.value = v
-        finally:
-            self._updating_gui = False
+        # A slider cannot show a value outside its range (a continuous joint past ±π, a log past a
+        # limit): it stops at its end, while the arm is drawn at the true q (the readout says it).
+        lo, hi = _limits(self.robot)
+        for slider, value, a, b in zip(self._sliders, q, lo, hi):
+            v = float(np.clip(value, a, b))
+            if abs(slider.value - v) > 5e-4:
+                slider.value = v
 
     def _update_readout(self, q: np.ndarray, tool: np.ndarray) -> None:
         """The page's text (tool position, closest pair) and the scene's line between the closest
@@ -526,24 +579,26 @@ class View:
         self._torque_text.content = "  \n".join(f"{k + 1} {n}: {t:+.2f} N·m ({100 * x:.0f} %)" for k, (n, t, x) in enumerate(zip(self.robot.joint_names, tau, share)))
 
     # -- replay -----------------------------------------------------------------------------------
-    def replay(self, source: Any, *, play: bool = True, speed: float = 1.0, loop: bool = True) -> Motion:
+    def replay(self, source: Any, *, play: bool = True, speed: float = 1.0, loop: bool = True, run: Optional[int] = None) -> Motion:
         """Loads a motion to replay — a ``Simulation``, ``OptimalMotion``, ``ArmLog``, a CSV bravo7
-        wrote, an MCAP file of ``sensor_msgs/JointState``, or ``(t, q[, tau])`` — shows its first
-        pose, and plays it at ``speed`` × real time (from the start again when ``loop``) if
-        ``play``. Returns what was read."""
-        motion = motion_of(source, self.robot)
+        wrote (``run`` picks one run of a scenario's CSV that holds several: default the first, and
+        the page says which of how many), an MCAP file of ``sensor_msgs/JointState``, or
+        ``(t, q[, tau])`` — shows its first pose, and plays it at ``speed`` × real time (from the
+        start again when ``loop``) if ``play``. Returns what was read."""
         if not (isinstance(speed, (int, float)) and math.isfinite(speed) and speed > 0):
             raise ArgumentError(f"speed: expected a finite factor > 0 on real time, got {speed!r}")
+        motion = motion_of(source, self.robot, run=run)
         with self._lock:
+            self.play(False)
             self._motion, self._speed, self._loop = motion, float(speed), bool(loop)
             self._replay_folder.visible = True
-            self._updating_gui = True
-            try:
-                self._time_slider.max = max(motion.duration, 1e-3)
-                self._time_slider.step = max(motion.duration / 1000, 1e-3)
-                self._source_text.content = f"{motion.source}: {len(motion.t)} samples over {motion.duration:.3f} s"
-            finally:
-                self._updating_gui = False
+            label = f"{float(speed):g}"
+            if label not in self._speed_box.options:
+                self._speed_box.options = tuple(sorted(set(self._speed_box.options) | {label}, key=float))
+            self._speed_box.value = label
+            self._time_slider.max = max(motion.duration, 1e-3)
+            self._time_slider.step = max(motion.duration / 1000, 1e-3)
+            self._source_text.content = f"{motion.source}: {len(motion.t)} samples over {motion.duration:.3f} s"
             self.seek(0.0)
         self.play(play)
         return motion
@@ -554,30 +609,27 @@ class View:
         motion = self._motion
         if motion is None:
             raise ArgumentError("seek: no replay loaded (call replay(source) first)")
-        if not math.isfinite(time_s):
+        if isinstance(time_s, bool) or not isinstance(time_s, (int, float, np.floating, np.integer)) or not math.isfinite(time_s):
             raise ArgumentError(f"time_s: expected a finite time in s, got {time_s!r}")
         self._time = min(max(float(time_s), 0.0), motion.duration)
         k = motion.index_at(self._time)
         self._draw(motion.q[k], None if motion.tau is None else motion.tau[k])
-        self._updating_gui = True
-        try:
+        # While playing, the time slider follows at GUI_HZ, as the other controls do.
+        now = time.monotonic()
+        if not self._playing or now - self._last_time_slider >= 1.0 / GUI_HZ or self._time in (0.0, motion.duration):
+            self._last_time_slider = now
             self._time_slider.value = self._time
-        finally:
-            self._updating_gui = False
 
     def play(self, playing: bool = True) -> None:
-        """Starts or pauses the replay (a background thread draws 30 frames/s)."""
+        """Starts or pauses the replay (a background thread draws 30 frames/s); the page's "play"
+        box follows."""
         if self._motion is None:
             if playing:
                 raise ArgumentError("play: no replay loaded (call replay(source) first)")
             return
         self._playing = bool(playing)
         if self._play.value != self._playing:
-            self._updating_gui = True
-            try:
-                self._play.value = self._playing
-            finally:
-                self._updating_gui = False
+            self._play.value = self._playing
         if self._playing and (self._player is None or not self._player.is_alive()):
             self._player = threading.Thread(target=self._play_loop, name="bravo7-view-replay", daemon=True)
             self._player.start()
@@ -629,17 +681,26 @@ class View:
     @property
     def live_frames(self) -> int:
         """How many frames the live view has drawn since ``follow``."""
-        return getattr(self, "_live_frames", 0)
+        return self._live_frames
+
+    @property
+    def live_errors(self) -> int:
+        """How many of the live view's reads of the arm failed (no answer in the client's timeout)
+        since ``follow``; the page says so while the arm is silent."""
+        return self._live_errors
 
     def _follow_loop(self, arm: Any, hz: float, stop: threading.Event) -> None:
         period = 1.0 / hz
-        wake = time.monotonic()
+        wake = started = time.monotonic()
         while not (stop.is_set() or self._stop.is_set()):
             try:
                 state = arm.read()
-            except Exception:  # the arm did not answer in time: try again at the next frame
+            except Exception as e:  # the arm did not answer in time: said on the page, tried again at the next frame
                 self._live_errors += 1
+                silent = time.monotonic() - (self._last_live or started)
+                self._readout.content = f"**the arm is not answering** ({silent:.0f} s, {self._live_errors} failed reads: {e}); the pose shown is its last"
             else:
+                self._last_live = time.monotonic()
                 self._draw(np.asarray(state.q, float), np.asarray(state.torque, float))
                 self._live_frames += 1
             wake += period
@@ -661,18 +722,25 @@ class View:
             raise ArgumentError(f"fps: expected frames per second > 0, got {fps!r}")
         motion = motion_of(source, self.robot) if source is not None else self._motion
         with self._lock:
-            self._playing = False
+            self.play(False)
+            shown, tau = self._q, self._tau
             serializer = self._server.get_scene_serializer()
-            if motion is not None:
-                count = max(2, min(MAX_RECORDED_FRAMES, int(math.floor(motion.duration * fps)) + 1))
-                times = np.linspace(0.0, motion.duration, count)
-                step = motion.duration / (count - 1) if motion.duration > 0 else 1.0 / fps
-                picks = [motion.index_at(t) for t in times]
-                for k in picks:
-                    self._draw(motion.q[k], None, readout=False)
-                    serializer.insert_sleep(step)
-            html = serializer.as_html()
+            try:
+                if motion is not None:
+                    # Recording draws every frame into the scene (an open page sees it run through).
+                    count = max(2, min(MAX_RECORDED_FRAMES, int(math.floor(motion.duration * fps)) + 1))
+                    times = np.linspace(0.0, motion.duration, count)
+                    step = motion.duration / (count - 1) if motion.duration > 0 else 1.0 / fps
+                    for k in (motion.index_at(t) for t in times):
+                        self._draw(motion.q[k], None, readout=False)
+                        serializer.insert_sleep(step)
+                html = serializer.as_html()
+            finally:
+                self._draw(shown, tau)  # back to what was shown before
         tmp = path.with_name(f".{path.name}.partial")
-        tmp.write_text(html, encoding="utf-8")
-        tmp.replace(path)
+        try:
+            tmp.write_text(html, encoding="utf-8")
+            tmp.replace(path)
+        finally:
+            tmp.unlink(missing_ok=True)
         return path
