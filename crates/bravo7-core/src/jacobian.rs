@@ -160,23 +160,12 @@ mod tests {
                     let j = tool_jacobian(&model, &mut reference, q, JacobianFrame::World).unwrap();
                     (0..n).map(|k| j.fixed_view::<6, 1>(0, k) * qd[k]).sum::<Vector6<f64>>()
                 };
-                let h = 1e-4;
-                let mut worst = 0.0_f64;
-                let mut y = q.to_vec();
-                for k in 0..n {
-                    let mut at = |t: f64| {
-                        y[k] = q[k] + t;
-                        velocity(&y)
-                    };
-                    let (p1, m1, p2, m2) = (at(h), at(-h), at(2.0 * h), at(-2.0 * h));
-                    y[k] = q[k];
-                    let fd = ((p1 - m1) * 8.0 - (p2 - m2)) / (12.0 * h);
-                    worst = worst.max((fd - analytic.column(k)).amax());
-                    if k == n - 1 && model.joints()[k].kind == JointKind::Revolute && checked % 97 == 0 && analytic.column(k).amax() > 1e-3
-                    {
-                        // The sign of the turn flipped must fail.
-                        assert!((fd + analytic.column(k)).amax() > 1e-6 * analytic.amax());
-                    }
+                let fd = crate::math::five_point_jacobian(q, 0..n, 1e-4, |y| nalgebra::DVector::from_column_slice(velocity(y).as_slice()));
+                let worst = (&fd - &analytic).amax();
+                let last = n - 1;
+                if model.joints()[last].kind == JointKind::Revolute && checked % 97 == 0 && analytic.column(last).amax() > 1e-3 {
+                    // The sign of the turn flipped must fail.
+                    assert!((fd.column(last) + analytic.column(last)).amax() > 1e-6 * analytic.amax());
                 }
                 assert!(worst <= 1e-8 * analytic.amax().max(1.0), "{}: {worst:e}\n{analytic}", model.name());
                 // ∂v/∂q̇ is the Jacobian, left in data.

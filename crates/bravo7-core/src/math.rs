@@ -150,6 +150,31 @@ pub(crate) fn mul_add<SA, SB, SC>(
     }
 }
 
+/// Five-point central differences, for the tests: the Jacobian of `f` by the coordinates `coords`
+/// of `x` (rows: `f`'s length), step `h`; column `k` is `(8 (f₊₁ − f₋₁) − (f₊₂ − f₋₂)) / 12h`
+/// with `f±ᵢ = f(x ± i h e_k)`, truncation error `O(h⁴)`. One helper for every derivative test of
+/// the crate (the dynamics', the step's linearisation, the Jacobian's).
+#[cfg(test)]
+pub(crate) fn five_point_jacobian(
+    x: &[f64],
+    coords: std::ops::Range<usize>,
+    h: f64,
+    mut f: impl FnMut(&[f64]) -> nalgebra::DVector<f64>,
+) -> nalgebra::DMatrix<f64> {
+    let mut y = x.to_vec();
+    let mut columns = Vec::with_capacity(coords.len());
+    for k in coords {
+        let mut at = |t: f64| {
+            y[k] = x[k] + t;
+            f(&y)
+        };
+        let (p1, m1, p2, m2) = (at(h), at(-h), at(2.0 * h), at(-2.0 * h));
+        y[k] = x[k];
+        columns.push(((p1 - m1) * 8.0 - (p2 - m2)) / (12.0 * h));
+    }
+    nalgebra::DMatrix::from_columns(&columns)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

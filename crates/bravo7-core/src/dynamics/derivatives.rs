@@ -850,21 +850,9 @@ mod tests {
     }
 
     /// Five-point central differences of `f` (a function of the state `x` into `dof` values) by the
-    /// coordinates `offset..offset + dof` of `x`, step `h`: `(8 (f₊₁ − f₋₁) − (f₊₂ − f₋₂)) / 12h`,
-    /// truncation error `O(h⁴)`.
-    fn central(n: usize, x: &[f64], offset: usize, h: f64, mut f: impl FnMut(&[f64]) -> nalgebra::DVector<f64>) -> DMatrix<f64> {
-        let mut out = DMatrix::zeros(n, n);
-        let mut y = x.to_vec();
-        for k in 0..n {
-            let mut at = |t: f64| {
-                y[offset + k] = x[offset + k] + t;
-                f(&y)
-            };
-            let (p1, m1, p2, m2) = (at(h), at(-h), at(2.0 * h), at(-2.0 * h));
-            y[offset + k] = x[offset + k];
-            out.column_mut(k).copy_from(&(((p1 - m1) * 8.0 - (p2 - m2)) / (12.0 * h)));
-        }
-        out
+    /// coordinates `offset..offset + dof` of `x`, step `h` (`crate::math::five_point_jacobian`).
+    fn central(n: usize, x: &[f64], offset: usize, h: f64, f: impl FnMut(&[f64]) -> nalgebra::DVector<f64>) -> DMatrix<f64> {
+        crate::math::five_point_jacobian(x, offset..offset + n, h, f)
     }
 
     /// The worst agreement of `(∂/∂q, ∂/∂q̇)` with five-point differences of `f` by the positions and

@@ -270,20 +270,8 @@ mod tests {
     }
 
     /// Five-point central differences of `f` by every coordinate of `z`, step `h`.
-    fn central(z: &[f64], h: f64, mut f: impl FnMut(&[f64]) -> DVector<f64>) -> DMatrix<f64> {
-        let rows = f(z).len();
-        let mut out = DMatrix::zeros(rows, z.len());
-        let mut y = z.to_vec();
-        for k in 0..z.len() {
-            let mut at = |t: f64| {
-                y[k] = z[k] + t;
-                f(&y)
-            };
-            let (p1, m1, p2, m2) = (at(h), at(-h), at(2.0 * h), at(-2.0 * h));
-            y[k] = z[k];
-            out.column_mut(k).copy_from(&(((p1 - m1) * 8.0 - (p2 - m2)) / (12.0 * h)));
-        }
-        out
+    fn central(z: &[f64], h: f64, f: impl FnMut(&[f64]) -> DVector<f64>) -> DMatrix<f64> {
+        crate::math::five_point_jacobian(z, 0..z.len(), h, f)
     }
 
     /// The worst entry of `|analytic − fd| / (|analytic| + 1e-3 max |analytic|)`.
