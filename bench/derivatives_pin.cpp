@@ -1,5 +1,5 @@
 // Pinocchio's analytic derivatives timed in C++ on a model read from a text file (the format of
-// bench/regressor_pin.cpp, written by bench/derivatives_benchmark.py from Pinocchio's own parse of
+// bench/pin_model_file.hpp, written by bench/derivatives_benchmark.py from Pinocchio's own parse of
 // bravo7's URDF export, so both sides time the same model). Built like ../shared/peers/bench_pin.cpp:
 // header-only, -O3 -march=native.
 //
@@ -10,12 +10,12 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
-#include <fstream>
 #include <functional>
 #include <random>
 #include <vector>
 
 #include <pinocchio/multibody.hpp>  // Pinocchio 4 layout
+#include "pin_model_file.hpp"
 #include <pinocchio/algorithm/aba.hpp>
 #include <pinocchio/algorithm/aba-derivatives.hpp>
 #include <pinocchio/algorithm/compute-all-terms.hpp>
@@ -33,25 +33,9 @@ int main(int argc, char** argv) {
   }
   const long states = argc > 2 ? std::atol(argv[2]) : 1000;
   const int repeats = argc > 3 ? std::atoi(argv[3]) : 15;
-  std::ifstream in(argv[1]);
-  int n = 0;
-  in >> n;
   Model model;
-  for (int j = 0; j < n; ++j) {
-    int parent;
-    Eigen::Vector3d p, c;
-    Eigen::Matrix3d r;
-    double m, xx, xy, yy, xz, yz, zz;
-    in >> parent >> p[0] >> p[1] >> p[2];
-    for (int k = 0; k < 9; ++k) in >> r(k / 3, k % 3);
-    in >> m >> c[0] >> c[1] >> c[2] >> xx >> xy >> yy >> xz >> yz >> zz;
-    if (!in) {
-      std::fprintf(stderr, "malformed model file at joint %d\n", j + 1);
-      return 2;
-    }
-    const JointIndex id = model.addJoint(parent, JointModelRZ(), SE3(r, p), "joint" + std::to_string(j + 1));
-    model.appendBodyToJoint(id, Inertia(m, c, Symmetric3(xx, xy, yy, xz, yz, zz)), SE3::Identity());
-  }
+  if (!read_model_file(argv[1], model)) return 2;
+  const int n = model.nq;
   Data data(model);
   std::mt19937_64 rng(2024);
   std::uniform_real_distribution<double> angle(-3.14159, 3.14159), rate(-2.0, 2.0), accel(-5.0, 5.0);

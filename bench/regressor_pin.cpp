@@ -4,18 +4,16 @@
 //
 //   regressor_pin MODEL.txt [STATES=1000] [REPEATS=15]
 //
-// MODEL.txt: the joint count n, then per joint one line: parent, the placement (x y z, then the
-// rotation row-major), mass, COM (x y z), inertia about the COM (xx xy yy xz yz zz). Every joint
-// revolute about its z axis. Prints the median time per call over REPEATS passes of STATES calls,
-// and a self-check (Y · π against rnea).
+// MODEL.txt: bench/pin_model_file.hpp's format. Prints the median time per call over REPEATS
+// passes of STATES calls, and a self-check (Y · π against rnea).
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
-#include <fstream>
 #include <random>
 #include <vector>
 
 #include <pinocchio/multibody.hpp>  // Pinocchio 4 layout
+#include "pin_model_file.hpp"
 #include <pinocchio/algorithm/regressor.hpp>
 #include <pinocchio/algorithm/rnea.hpp>
 
@@ -29,26 +27,9 @@ int main(int argc, char** argv) {
   }
   const long states = argc > 2 ? std::atol(argv[2]) : 1000;
   const int repeats = argc > 3 ? std::atoi(argv[3]) : 15;
-  std::ifstream in(argv[1]);
-  int n = 0;
-  in >> n;
   Model model;
-  for (int j = 0; j < n; ++j) {
-    int parent;
-    Eigen::Vector3d p, c;
-    Eigen::Matrix3d r;
-    double m, xx, xy, yy, xz, yz, zz;
-    in >> parent >> p[0] >> p[1] >> p[2];
-    for (int k = 0; k < 9; ++k) in >> r(k / 3, k % 3);
-    in >> m >> c[0] >> c[1] >> c[2] >> xx >> xy >> yy >> xz >> yz >> zz;
-    if (!in) {
-      std::fprintf(stderr, "malformed model file at joint %d\n", j + 1);
-      return 2;
-    }
-    const JointIndex id = model.addJoint(parent, JointModelRZ(), SE3(r, p), "joint" + std::to_string(j + 1));
-    Symmetric3 inertia(xx, xy, yy, xz, yz, zz);
-    model.appendBodyToJoint(id, Inertia(m, c, inertia), SE3::Identity());
-  }
+  if (!read_model_file(argv[1], model)) return 2;
+  const int n = model.nq;
   Data data(model);
   std::mt19937_64 rng(2024);
   std::uniform_real_distribution<double> angle(-3.14159, 3.14159), rate(-2.0, 2.0), accel(-5.0, 5.0);
