@@ -8,7 +8,8 @@ skeleton between the frames' origins, a drum on each joint axis, a magenta spher
 Frames are ``Robot.fk_all``'s, lengths m, angles rad, world +z up.
 
 Modules: ``_scene`` (what is drawn, as data, no viser), ``_sources`` (what a replay reads),
-``_view`` (the server, the page's controls, replay, live, recordings).
+``_meshes`` (a user's own URDF meshes, placed through their links' collisions), ``_view`` (the
+server, the page's controls, replay, live, recordings).
 """
 
 from ._scene import Primitive, arm_primitives
