@@ -23,6 +23,7 @@ import numpy as np
 
 import bravo7
 from bravo7 import mcap as bm
+from bravo7._rotations import quaternions
 from bravo7.reach import ArmLog
 
 
@@ -112,7 +113,7 @@ def main() -> None:
 
         m = min(args.ros2_samples, n)
         poses = robot.fk_all(q[:m])
-        quats = bm._quaternions(poses[..., :3, :3])
+        quats = quaternions(poses[..., :3, :3])
         names = bm.frame_names(robot)
         start = time.perf_counter()
         with open(pathlib.Path(folder) / "ros2.mcap", "wb") as f:

@@ -16,7 +16,7 @@ Rust floors, bottom to top:
 Test-only imports (after the first `#[cfg(test)]` of a file) are left out.
 
 Python floors (python/bravo7), bottom to top:
-  _bravo7 (the compiled extension)  <  __init__, _scenario_models  <  _codec (the Reach codec),
+  _bravo7 (the compiled extension)  <  __init__, _scenario_models, _rotations  <  _codec (the Reach codec),
   mcap (logs in MCAP)  <  _client, _virtual_arm  <  reach (re-exports only)  <  _smolt_tank, identify  <  montecarlo, viewer
   <  scenarios  <  cli  <  __main__
 A floor's unit is a top-level module or a whole subpackage (identify, scenarios, viewer): the modules inside
@@ -45,7 +45,7 @@ PICTURES = {
 PACKAGE = pathlib.Path(__file__).resolve().parents[1] / "python" / "bravo7"
 PYTHON_FLOORS = [
     ["_bravo7"],
-    ["__init__", "_scenario_models"],
+    ["__init__", "_scenario_models", "_rotations"],
     ["_codec", "mcap"],
     ["_client", "_virtual_arm"],
     ["reach"],

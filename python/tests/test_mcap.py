@@ -15,6 +15,7 @@ import pytest
 import bravo7
 from bravo7 import cli
 from bravo7 import mcap as bm
+from bravo7._rotations import quaternions
 from bravo7.identify import Log
 from bravo7.reach import ArmLog
 from bravo7.scenarios.reporting import write_csv
@@ -219,7 +220,7 @@ def test_frames_at_half_turns_are_exact(tmp_path):
     axes /= np.linalg.norm(axes, axis=1, keepdims=True)
     angles = np.array([np.pi, np.pi, np.pi, np.pi, np.pi, np.pi, np.pi, np.pi - 1e-12])
     mats = np.array([np.cos(a) * np.eye(3) + np.sin(a) * np.cross(np.eye(3), u) + (1 - np.cos(a)) * np.outer(u, u) for u, a in zip(axes, angles)])
-    quats = bm._quaternions(mats)
+    quats = quaternions(mats)
     for qq, m in zip(quats, mats):
         assert qq[3] >= 0 and np.abs(rotation(*qq) - m).max() < 1e-15
     assert np.abs(rotation(*quats[0]) - mats[1]).max() > 0.1  # the check can fail
