@@ -17,6 +17,7 @@ from typing import Any, Optional, Sequence, Union
 import numpy as np
 
 from .. import ArgumentError, InputTypeError, Robot
+from .._rotations import quaternions
 from . import _meshes, _scene
 from ._scene import WORLD, Primitive
 from ._sources import Motion, motion_of
@@ -52,27 +53,9 @@ def free_port(host: str = "127.0.0.1") -> int:
 
 
 def wxyz_of(rotations: np.ndarray) -> np.ndarray:
-    """Unit quaternions (w, x, y, z), shape (..., 4), of rotation matrices (..., 3, 3): Shepperd's
-    method, branch by branch on the largest of w², x², y², z² (no loss near 180°)."""
-    r = np.asarray(rotations, dtype=float)
-    m00, m11, m22 = r[..., 0, 0], r[..., 1, 1], r[..., 2, 2]
-    trace = m00 + m11 + m22
-    q = np.empty(r.shape[:-2] + (4,))
-    cases = np.argmax(np.stack([trace, m00, m11, m22], axis=-1), axis=-1)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        s0 = np.sqrt(np.maximum(1.0 + trace, 1e-300)) * 2
-        s1 = np.sqrt(np.maximum(1.0 + m00 - m11 - m22, 1e-300)) * 2
-        s2 = np.sqrt(np.maximum(1.0 + m11 - m00 - m22, 1e-300)) * 2
-        s3 = np.sqrt(np.maximum(1.0 + m22 - m00 - m11, 1e-300)) * 2
-        options = [
-            np.stack([s0 / 4, (r[..., 2, 1] - r[..., 1, 2]) / s0, (r[..., 0, 2] - r[..., 2, 0]) / s0, (r[..., 1, 0] - r[..., 0, 1]) / s0], -1),
-            np.stack([(r[..., 2, 1] - r[..., 1, 2]) / s1, s1 / 4, (r[..., 0, 1] + r[..., 1, 0]) / s1, (r[..., 0, 2] + r[..., 2, 0]) / s1], -1),
-            np.stack([(r[..., 0, 2] - r[..., 2, 0]) / s2, (r[..., 0, 1] + r[..., 1, 0]) / s2, s2 / 4, (r[..., 1, 2] + r[..., 2, 1]) / s2], -1),
-            np.stack([(r[..., 1, 0] - r[..., 0, 1]) / s3, (r[..., 0, 2] + r[..., 2, 0]) / s3, (r[..., 1, 2] + r[..., 2, 1]) / s3, s3 / 4], -1),
-        ]
-    for k, option in enumerate(options):
-        q[cases == k] = option[cases == k]
-    return q / np.linalg.norm(q, axis=-1, keepdims=True)
+    """Unit quaternions (w, x, y, z), shape (..., 4), as viser orders them, of rotation matrices
+    (..., 3, 3): ``bravo7._rotations.quaternions`` (Shepperd's method, w >= 0) reordered."""
+    return np.roll(quaternions(np.asarray(rotations, dtype=float)), 1, axis=-1)
 
 
 def _limits(robot: Robot) -> tuple[np.ndarray, np.ndarray]:
@@ -177,7 +160,6 @@ class View:
         self._caption_text: Optional[str] = None
         self._targets: list[tuple[str, np.ndarray, float]] = []
         self._last_gui = 0.0
-        self._last_time_slider = 0.0
         self._live_frames = 0
         self._live_errors = 0
         self._last_live = 0.0
@@ -258,7 +240,7 @@ class View:
         for name, pose, size in self._targets:
             self._draw_target(name, pose, size)
         if self._caption_text is not None:
-            self._caption = scene.add_label("/world/caption", self._caption_text, position=(0.0, 0.0, 0.75), font_screen_scale=1.1, anchor="bottom-center")
+            self._draw_caption()
         for group in GROUPS:
             self.show(group, self._visible[group])
 
@@ -270,8 +252,8 @@ class View:
         position = tuple(prim.placement[:3, 3])
         # No shadows: a cylinder casting one washes the whole scene out in Chromium's software
         # WebGL (SwiftShader, the headless tests' renderer), and they show nothing the arm needs.
-        common: dict[str, Any] = dict(wxyz=wxyz, position=position, cast_shadow=False, receive_shadow=False)
         flat: dict[str, Any] = dict(cast_shadow=False, receive_shadow=False)
+        common: dict[str, Any] = dict(wxyz=wxyz, position=position, **flat)
         opacity = None if prim.opacity >= 1 else prim.opacity
         if prim.kind == "sphere":
             return scene.add_icosphere(name, radius=prim.radius, color=prim.colour, opacity=opacity, subdivisions=2, **common)
@@ -355,8 +337,6 @@ class View:
     def refresh(self) -> None:
         """Redraws the scene from the robot (after obstacles or collision shapes changed)."""
         with self._lock:
-            for handle in self._frame_handles:
-                handle.remove()
             for group in self._nodes.values():
                 group.clear()
             self._caption = None
@@ -392,7 +372,10 @@ class View:
         if self._caption is not None:
             self._caption.text = text
         else:
-            self._caption = self._server.scene.add_label("/world/caption", text, position=(0.0, 0.0, 0.75), font_screen_scale=1.1, anchor="bottom-center")
+            self._draw_caption()
+
+    def _draw_caption(self) -> None:
+        self._caption = self._server.scene.add_label("/world/caption", self._caption_text, position=(0.0, 0.0, 0.75), font_screen_scale=1.1, anchor="bottom-center")
 
     def set_camera(self, position: Any, look_at: Any, fov: Optional[float] = None) -> None:
         """Points the camera of every open page, and of pages opened later: from ``position`` at
@@ -504,7 +487,8 @@ class View:
                 raise ArgumentError(f"tau: expected {self.robot.dof} joint torques, N·m, shape ({self.robot.dof},), got shape {t.shape}")
         self._draw(x, t)
 
-    def _draw(self, q: np.ndarray, tau: Optional[np.ndarray], readout: bool = True) -> None:
+    def _draw(self, q: np.ndarray, tau: Optional[np.ndarray], readout: bool = True) -> bool:
+        """Draws the arm at ``q``; whether the page's controls and text were updated too."""
         with self._lock:
             self._q, self._tau = q, tau
             poses = self.robot.fk_all(q)
@@ -526,6 +510,7 @@ class View:
                         self._update_torques(tau)
                 else:
                     self._update_clearance(q)
+            return gui
 
     def _sync_sliders(self, q: np.ndarray) -> None:
         # A slider cannot show a value outside its range (a continuous joint past ±π, a log past a
@@ -613,11 +598,8 @@ class View:
             raise ArgumentError(f"time_s: expected a finite time in s, got {time_s!r}")
         self._time = min(max(float(time_s), 0.0), motion.duration)
         k = motion.index_at(self._time)
-        self._draw(motion.q[k], None if motion.tau is None else motion.tau[k])
-        # While playing, the time slider follows at GUI_HZ, as the other controls do.
-        now = time.monotonic()
-        if not self._playing or now - self._last_time_slider >= 1.0 / GUI_HZ or self._time in (0.0, motion.duration):
-            self._last_time_slider = now
+        # The time slider follows with the other controls (at GUI_HZ while playing), and always at the ends.
+        if self._draw(motion.q[k], None if motion.tau is None else motion.tau[k]) or self._time in (0.0, motion.duration):
             self._time_slider.value = self._time
 
     def play(self, playing: bool = True) -> None:
