@@ -814,22 +814,18 @@ fn minus_minv_products(model: &Model, data: &mut Data, inputs: &'static str) -> 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::dynamics::test_chains::{presets_and_random_chains, wet_payload};
-    use crate::model::{presets, JointFriction, Medium};
+    use crate::dynamics::test_chains::{presets_and_random_chains, wet_payload, with_friction};
+    use crate::model::{presets, Medium};
     use crate::random::Rng;
 
     /// The three environments every check runs in: air with friction and armature, fresh water with
     /// a buoyant payload, sea water with a current (and friction).
     fn environments(model: &Model) -> Vec<Model> {
         let n = model.dof();
-        let friction = vec![JointFriction { coulomb: 1.3, viscous: 0.7, smoothing_velocity: 0.05 }; n];
-        let air = model.clone().with_friction(friction.clone()).unwrap().with_armature(vec![0.01; n]).unwrap();
+        let air = with_friction(model, 1.3, 0.7, 0.05).with_armature(vec![0.01; n]).unwrap();
         let fresh = model.clone().with_medium(Medium::fresh_water()).unwrap().with_payload(Some(wet_payload())).unwrap();
-        let sea = model
-            .clone()
+        let sea = with_friction(model, 1.3, 0.7, 0.05)
             .with_medium(Medium { current: Vector3::new(0.3, -0.2, 0.05), ..Medium::sea_water() })
-            .unwrap()
-            .with_friction(friction)
             .unwrap();
         vec![air, fresh, sea]
     }
@@ -970,9 +966,7 @@ mod tests {
         for name in presets::PRESET_NAMES {
             let base = presets::by_name(name).unwrap().unwrap();
             let n = base.dof();
-            let knee = |v_s: f64| {
-                base.clone().with_friction(vec![JointFriction { coulomb: 2.0, viscous: 0.3, smoothing_velocity: v_s }; n]).unwrap()
-            };
+            let knee = |v_s: f64| with_friction(&base, 2.0, 0.3, v_s);
             let (model, narrow) = (knee(0.5), knee(0.05));
             let (mut data, mut reference) = (Data::new(&model), Data::new(&model));
             for _ in 0..300 {

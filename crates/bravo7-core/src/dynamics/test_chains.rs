@@ -3,7 +3,7 @@
 
 use nalgebra::{IsometryMatrix3, Matrix3, Rotation3, Translation3, Unit, Vector3};
 
-use crate::model::{presets, Body, Hydrodynamics, Inertia, JointKind, JointLimits, JointSpec, Model, ModelBuilder, Payload};
+use crate::model::{presets, Body, Hydrodynamics, Inertia, JointFriction, JointKind, JointLimits, JointSpec, Model, ModelBuilder, Payload};
 use crate::random::Rng;
 
 /// A random chain with generic, parallel and nearly parallel axes, prismatic joints, and a body
@@ -61,4 +61,10 @@ pub(crate) fn wet_payload() -> Payload {
         volume: 4e-4,
         center_of_buoyancy: Vector3::new(0.02, 0.0, 0.02),
     }
+}
+
+/// `model` with the same smooth Coulomb (`coulomb` N·m, knee `smoothing_velocity` rad/s) and viscous
+/// (`viscous` N·m·s/rad) friction on every joint: the derivative tests' friction.
+pub(crate) fn with_friction(model: &Model, coulomb: f64, viscous: f64, smoothing_velocity: f64) -> Model {
+    model.clone().with_friction(vec![JointFriction { coulomb, viscous, smoothing_velocity }; model.dof()]).unwrap()
 }

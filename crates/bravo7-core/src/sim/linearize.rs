@@ -253,8 +253,8 @@ fn implicit_euler(model: &Model, data: &mut Data, q: &[f64], v: &[f64], tau: &[f
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::dynamics::test_chains::{presets_and_random_chains, wet_payload};
-    use crate::model::{presets, JointFriction, Medium};
+    use crate::dynamics::test_chains::{presets_and_random_chains, wet_payload, with_friction};
+    use crate::model::{presets, Medium};
     use crate::random::Rng;
     use crate::sim::{JointController, LimitMode, SimOptions, Simulator};
     use nalgebra::Vector3;
@@ -297,14 +297,10 @@ mod tests {
         let (mut states, mut other_step, mut told_apart, mut apart_checks) = (0, 0, 0, 0);
         for base in presets_and_random_chains(&mut Rng::new(89)) {
             let n = base.dof();
-            let friction = vec![JointFriction { coulomb: 1.3, viscous: 0.7, smoothing_velocity: 0.05 }; n];
-            let air = base.clone().with_friction(friction.clone()).unwrap();
+            let air = with_friction(&base, 1.3, 0.7, 0.05);
             let fresh = base.clone().with_medium(Medium::fresh_water()).unwrap().with_payload(Some(wet_payload())).unwrap();
-            let sea = base
-                .clone()
+            let sea = with_friction(&base, 1.3, 0.7, 0.05)
                 .with_medium(Medium { current: Vector3::new(0.3, -0.2, 0.05), ..Medium::sea_water() })
-                .unwrap()
-                .with_friction(friction)
                 .unwrap();
             for model in [air, fresh, sea] {
                 let mut data = Data::new(&model);
@@ -366,9 +362,7 @@ mod tests {
         for name in presets::PRESET_NAMES {
             let base = presets::by_name(name).unwrap().unwrap();
             let n = base.dof();
-            let knee = |v_s: f64| {
-                base.clone().with_friction(vec![JointFriction { coulomb: 2.0, viscous: 0.3, smoothing_velocity: v_s }; n]).unwrap()
-            };
+            let knee = |v_s: f64| with_friction(&base, 2.0, 0.3, v_s);
             let (model, narrow) = (knee(0.5), knee(0.05));
             let mut data = Data::new(&model);
             let mut told_apart = 0;
