@@ -224,11 +224,14 @@ def hydrodynamic_primitives(robot: Robot) -> list[Primitive]:
 
 def buoyancy_primitives(robot: Robot) -> list[Primitive]:
     """A small yellow sphere at each body's centre of buoyancy (the bodies that displace water);
-    the first one labelled, as the key to the others."""
-    out: list[Primitive] = []
-    for i, body in enumerate(robot.bodies):
-        if body["volume"] <= 0:
-            continue
-        label = None if out else f"centre of buoyancy ({body['name']}; every yellow dot is one)"
-        out.append(Primitive(f"buoyancy/{i}", "sphere", _body_frame(body), _translation(body["center_of_buoyancy"]), "buoyancy", BUOYANCY_COLOUR, radius=0.01, label=label))
-    return out
+    one labelled, as the key to the others: the first moving body's (the base's would sit among the
+    base's own labels and obstacles)."""
+    floating = [(i, b) for i, b in enumerate(robot.bodies) if b["volume"] > 0]
+    keyed = next((i for i, b in floating if b["joint"] is not None), floating[0][0] if floating else None)
+    return [
+        Primitive(
+            f"buoyancy/{i}", "sphere", _body_frame(body), _translation(body["center_of_buoyancy"]), "buoyancy", BUOYANCY_COLOUR, radius=0.01,
+            label="centre of buoyancy (each yellow dot)" if i == keyed else None,
+        )
+        for i, body in floating
+    ]
