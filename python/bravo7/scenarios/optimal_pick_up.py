@@ -126,5 +126,5 @@ def optimal_pick_up(out_dir: pathlib.Path, settings: Settings) -> Report:
     table = np.column_stack([t, motion.q, np.vstack([motion.tau, motion.tau[-1:]]), effort_opt])
     np.savetxt(csv, table, delimiter=",", header=",".join(header), comments="", fmt="%.9g")
     gif = out / "optimal_pick_up.gif"
-    animate(robot, motion.q, gif, "optimal pick-up (least effort)", 16 if settings.quick else 50, line=np.vstack([line_tip[0], line_tip[-1]]), t=motion.t, line_label="scenario 4's straight line (not this motion's plan)")
+    animate(robot, motion.q, gif, "optimal pick-up (least effort)", 16 if settings.quick else 50, line=np.vstack([line_tip[0], line_tip[-1]]), t=motion.t, line_label="scenario 4's line")
     return Report("10_optimal_pick_up", "10. Optimal pick-up", lines, [figure, csv, gif])
